@@ -1,0 +1,72 @@
+# The study: Song et al. 2023, "Dynamic Traction of Deep-Sea Polymetallic Nodule Collector".
+# Every key is documented (meaning, unit, range) in workflow/schemas/config.schema.yaml.
+# How to run it (cores, cluster) lives in profiles, not here.
+
+# Fidelity preset used for every DEM scene: one of the names under fidelity_presets.
+# Override on the command line: snakemake -j2 all --config fidelity=draft
+fidelity: standard
+
+fidelity_presets:
+  draft:
+    radius_scale: 2.0          # particle radii x this (fewer, larger discs)
+    shear_speed_m_s: 0.1
+    shear_distance_mm: 6.0
+    record_interval_mm: 0.05
+  standard:
+    radius_scale: 1.5
+    shear_speed_m_s: 0.05
+    shear_distance_mm: 10.0
+    record_interval_mm: 0.05
+  paper:
+    radius_scale: 1.0
+    shear_speed_m_s: 0.05
+    shear_distance_mm: 15.0
+    record_interval_mm: 0.05
+
+soil:
+  name: bentonite simulant, 120 % water content
+  cohesion_kpa: 4.32
+  friction_angle_deg: 3.76
+
+direct_shear:
+  normal_stresses_kpa: [25, 50, 75, 100]
+  box_length_mm: 61.8
+  box_height_mm: 20.0
+  radius_min_mm: 0.1
+  radius_max_mm: 0.4
+  particle_density_kg_m3: 2650
+  packing_seed: 1
+
+# DEM micro-parameters of the bonded soil (YADE CohFrictMat); see README, "Calibration".
+dem_soil:
+  young_modulus_mpa: 20.0
+  stiffness_ratio: 1.0
+  contact_friction: 0.015
+  bond_strength_kpa: 20.0
+  rolling_stiffness: 0.0
+  rolling_friction: 0.0
+  local_damping: 0.2
+  timestep_safety: 0.5
+
+vehicle:
+  name: Kunlong 500
+  mass_t: 9.50
+  displaced_mass_t: 8.00
+  track_length_m: 2.75
+  track_width_m: 0.75
+  track_count: 2
+  grouser_height_m: 0.13
+  grouser_spacing_m: 0.21
+
+grouser:
+  lambdas: [0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4]
+
+traction:
+  slips: [0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8]
+  phases_per_period: 256
+  fluctuation_limit: 0.10
+
+dem_run:
+  threads: 1
+  timeout_min: 60
+  normal_stress_tolerance: 0.05
