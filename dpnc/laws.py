@@ -85,18 +85,21 @@ class ParameterRange:
         right = "]" if self.high_inclusive else ")"
         return f"{left}{_format_end(self.low)}, {_format_end(self.high)}{right}"
 
+    def _unit_suffix(self) -> str:
+        return " (dimensionless)" if self.unit == "-" else f" {self.unit}"
+
     def check(self, value: float) -> float:
         """Return ``value`` as float, or raise ValueError naming the parameter and its range."""
         try:
             number = float(value)
         except (TypeError, ValueError):
             raise ValueError(
-                f"{self.name} must be a real number in {self.describe()} {self.unit}, "
+                f"{self.name} must be a real number in {self.describe()}{self._unit_suffix()}, "
                 f"got {value!r}"
             ) from None
         if not self.contains(number):
             raise ValueError(
-                f"{self.name} ({self.meaning}) must be in {self.describe()} {self.unit}, "
+                f"{self.name} ({self.meaning}) must be in {self.describe()}{self._unit_suffix()}, "
                 f"got {number!r}"
             )
         return number
