@@ -1,0 +1,59 @@
+"""Render the Jinja2 scene templates into standalone YADE scripts.
+
+A missing template parameter is an error (``StrictUndefined``), never an empty string, and every
+value is rendered as a Python literal (``repr``), so a rendered scene reads back exactly the
+numbers it was given.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import jinja2
+
+TEMPLATES_DIR = Path(__file__).resolve().parent.parent / "templates"
+
+
+def python_literal(value: Any) -> str:
+    """A template value as Python source; refuses values that would not read back as given."""
+    if isinstance(value, bool) or value is None or isinstance(value, (int, str)):
+        return repr(value)
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"scene parameter is not finite: {value!r}")
+        return repr(value)
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(python_literal(item) for item in value) + "]"
+    raise TypeError(f"scene parameter of type {type(value).__name__} cannot be rendered: {value!r}")
+
+
+def template_environment(templates_dir: Path | str = TEMPLATES_DIR) -> jinja2.Environment:
+    environment = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir)),
+        undefined=jinja2.StrictUndefined,
+        keep_trailing_newline=True,
+        autoescape=False,
+    )
+    environment.filters["py"] = python_literal
+    return environment
+
+
+def template_sources(template_name: str, templates_dir: Path | str = TEMPLATES_DIR) -> list[Path]:
+    """The template file and every partial it includes (the inputs a rendered scene depends on)."""
+    templates_dir = Path(templates_dir)
+    return [templates_dir / template_name] + sorted((templates_dir / "partials").glob("*.j2"))
+
+
+def render_scene(template_name: str, parameters: Mapping[str, Any],
+                 templates_dir: Path | str = TEMPLATES_DIR) -> str:
+    """Render ``template_name`` (e.g. ``"direct_shear.py.j2"``) with ``parameters``.
+
+    Raises
+    ------
+    jinja2.UndefinedError
+        When the template uses a parameter that ``parameters`` lacks.
+    """
+    template = template_environment(templates_dir).get_template(template_name)
+    return template.render(**parameters)
