@@ -1,0 +1,588 @@
+"""Fitting the shear laws of :mod:`dpnc.laws` to shear stress - displacement curves.
+
+The paper fitted the Magic Formula with particle swarm optimisation (section 3.2.2). Here every
+law is fitted the same way: a seeded global search inside physical bounds derived from the data
+(:func:`scipy.optimize.differential_evolution`), then a local least-squares polish
+(:func:`scipy.optimize.least_squares`) from the best point found. A seed reproduces a fit
+exactly.
+
+* :func:`fit_law` fits one law to one curve and returns a :class:`FitResult`.
+* :func:`fit_all_laws` fits several laws to one curve; :func:`best_fit` picks the best by AIC
+  or BIC (the laws have 2 to 4 parameters, so R^2 alone favours the larger ones).
+* :func:`fit_law_joint` fits one law to the direct-shear curves at several normal stresses at
+  once, with ``tau_max = c + sigma tan(phi)`` and shared shape parameters, and returns a
+  :class:`JointFitResult`.
+
+Search bounds (``j_max`` = largest displacement, ``tau_peak`` = largest stress in the data):
+
+======================== =========================================== =========
+parameter                range searched                              scale
+======================== =========================================== =========
+``tau_max``              ``[0, 3 tau_peak]``                         linear
+``K``, ``Kw``            ``[1e-4 j_max, 10 j_max]``                  log
+``Kr``                   ``[1e-3, 1]``                               linear
+``C``                    ``[1, 2]``                                  linear
+``D``                    ``[0.1 / j_max, 1e4 / j_max]``              log
+``E``                    ``[-10, 0.999]``                            linear
+``c_pa`` (joint)         ``[0, 3 tau_peak]``                         linear
+``phi_deg`` (joint)      ``[0, atan(3 tau_peak / sigma_max)]``       linear
+======================== =========================================== =========
+
+Data without a peak (a monotone rise) is fitted like any other curve: a peaked law then puts
+its peak at or beyond the end of the data, and every parameter that ends on a search bound is
+named in the result's ``at_bound``; a fit never returns NaN parameters. Input that cannot be
+fitted (too few points, non-finite or negative displacements, non-finite stresses, a flat
+curve, no positive stress) raises :class:`ValueError` saying why.
+
+Fit quality: ``r2 = 1 - SSR / SST``, ``rmse = sqrt(SSR / n)``, and for Gaussian errors of
+unknown variance ``aic = n ln(SSR / n) + 2 k``, ``bic = n ln(SSR / n) + k ln(n)`` with ``k`` the
+number of fitted law parameters (the constant terms cancel when laws are compared on the same
+data). Parameter uncertainty is the asymptotic covariance ``s^2 (J^T J)^-1`` at the optimum,
+``s^2 = SSR / (n - k)``, with Student-t Wald confidence intervals; a parameter the data cannot
+determine (a singular ``J^T J``) gets an infinite variance and interval.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+from scipy import optimize, stats
+
+from dpnc.laws import LAWS, LawSpec, get_law
+
+__all__ = [
+    "FitResult",
+    "JointFitResult",
+    "fit_law",
+    "fit_all_laws",
+    "best_fit",
+    "fit_law_joint",
+]
+
+CONFIDENCE_LEVEL = 0.95
+"""Coverage of the reported parameter confidence intervals."""
+
+_TAU_MAX_SEARCH_FACTOR = 3.0
+_LENGTH_SEARCH_RANGE = (1e-4, 10.0)  # K and Kw, as multiples of the largest displacement
+_STIFFNESS_SEARCH_RANGE = (0.1, 1e4)  # D, as multiples of 1 / largest displacement
+_KR_SEARCH_RANGE = (1e-3, 1.0)
+_E_SEARCH_RANGE = (-10.0, 0.999)  # E < 1 keeps the Magic Formula single-peaked
+
+
+@dataclass(frozen=True)
+class _SearchParameter:
+    """One coordinate of the search: its physical range and whether it is searched in log10."""
+
+    name: str
+    low: float
+    high: float
+    log_scale: bool
+
+    def to_search(self, value: float) -> float:
+        return math.log10(value) if self.log_scale else value
+
+    def to_physical(self, coordinate: float) -> float:
+        return 10.0**coordinate if self.log_scale else coordinate
+
+    def physical_per_search(self, value: float) -> float:
+        """Derivative of the physical value by the search coordinate, at ``value``."""
+        return value * math.log(10.0) if self.log_scale else 1.0
+
+    def search_bounds(self) -> tuple[float, float]:
+        return self.to_search(self.low), self.to_search(self.high)
+
+
+@dataclass(frozen=True)
+class _Optimum:
+    """What the optimiser found, in physical units."""
+
+    values: np.ndarray
+    residuals_pa: np.ndarray
+    jacobian_pa: np.ndarray  # d residual / d physical parameter at the optimum
+
+
+@dataclass(frozen=True)
+class _Quality:
+    r2: float
+    rmse: float
+    aic: float
+    bic: float
+    covariance: np.ndarray
+    confidence_intervals: dict[str, tuple[float, float]]
+    at_bound: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """A shear law fitted to one shear stress - displacement curve.
+
+    Attributes
+    ----------
+    law : str
+        The law's function name, a key of :data:`dpnc.laws.LAWS`.
+    params : dict of str to float
+        Fitted parameters keyed by the law's parameter names, SI units (Pa, m, 1/m, -).
+    r2 : float
+        Coefficient of determination, ``1 - SSR / SST``.
+    rmse : float
+        Root-mean-square residual, Pa.
+    aic, bic : float
+        Akaike and Bayesian information criteria (lower is better; compare on the same data).
+    n_samples : int
+        Number of points fitted.
+    covariance : numpy.ndarray
+        Asymptotic parameter covariance, in the order of ``params``; ``inf`` where a parameter
+        is not determined by the data.
+    confidence_intervals : dict of str to (float, float)
+        Wald intervals at :data:`CONFIDENCE_LEVEL`, SI units; not clipped to the physical range.
+    at_bound : tuple of str
+        Parameters that ended on a search bound (the data does not pin them inside it).
+    search_bounds : dict of str to (float, float)
+        The ranges searched, SI units.
+    seed : int
+        Seed of the global search.
+    """
+
+    law: str
+    params: dict[str, float]
+    r2: float
+    rmse: float
+    aic: float
+    bic: float
+    n_samples: int
+    covariance: np.ndarray
+    confidence_intervals: dict[str, tuple[float, float]]
+    at_bound: tuple[str, ...]
+    search_bounds: dict[str, tuple[float, float]]
+    seed: int
+
+    @property
+    def spec(self) -> LawSpec:
+        """The fitted law's :class:`~dpnc.laws.LawSpec`."""
+        return LAWS[self.law]
+
+    @property
+    def standard_errors(self) -> dict[str, float]:
+        """Asymptotic standard error of each parameter, SI units."""
+        return _standard_errors(self.params, self.covariance)
+
+    def evaluate(self, j: ArrayLike) -> np.ndarray:
+        """Shear stress of the fitted law, Pa, at shear displacement ``j``, m."""
+        return self.spec.evaluate(j, self.params)
+
+    __call__ = evaluate
+
+    def as_row(self) -> dict[str, float | int | str]:
+        """A flat record for a table: law, parameters, metrics."""
+        return {
+            "law": self.law,
+            **self.params,
+            "r2": self.r2,
+            "rmse": self.rmse,
+            "aic": self.aic,
+            "bic": self.bic,
+            "n_samples": self.n_samples,
+        }
+
+
+@dataclass(frozen=True)
+class JointFitResult:
+    """A shear law fitted jointly to direct-shear curves at several normal stresses.
+
+    ``tau_max(sigma) = c + sigma tan(phi)``; the law's other (shape) parameters are shared by
+    all curves.
+
+    Attributes
+    ----------
+    law : str
+        The law's function name.
+    c_pa : float
+        Cohesion c, Pa.
+    phi_deg : float
+        Friction angle phi, degrees.
+    shape_params : dict of str to float
+        The shared shape parameters, keyed by the law's names, SI units.
+    params : dict of str to float
+        All fitted parameters: ``c_pa``, ``phi_deg`` and the shape parameters, in the order of
+        ``covariance``.
+    r2, rmse, aic, bic, n_samples
+        Fit quality over all points of all curves, as in :class:`FitResult`.
+    r2_by_sigma : dict of float to float
+        R^2 of each curve, keyed by its normal stress, Pa.
+    covariance, confidence_intervals, at_bound, search_bounds, seed
+        As in :class:`FitResult`.
+    """
+
+    law: str
+    c_pa: float
+    phi_deg: float
+    shape_params: dict[str, float]
+    params: dict[str, float]
+    r2: float
+    rmse: float
+    aic: float
+    bic: float
+    n_samples: int
+    r2_by_sigma: dict[float, float]
+    covariance: np.ndarray
+    confidence_intervals: dict[str, tuple[float, float]]
+    at_bound: tuple[str, ...]
+    search_bounds: dict[str, tuple[float, float]]
+    seed: int
+
+    @property
+    def spec(self) -> LawSpec:
+        """The fitted law's :class:`~dpnc.laws.LawSpec`."""
+        return LAWS[self.law]
+
+    @property
+    def standard_errors(self) -> dict[str, float]:
+        """Asymptotic standard error of each parameter (``phi_deg`` in degrees)."""
+        return _standard_errors(self.params, self.covariance)
+
+    def tau_max(self, sigma_pa: float) -> float:
+        """Mohr-Coulomb ``tau_max = c + sigma tan(phi)``, Pa, at normal stress ``sigma_pa``."""
+        return self.c_pa + sigma_pa * math.tan(math.radians(self.phi_deg))
+
+    def law_params(self, sigma_pa: float) -> dict[str, float]:
+        """The law's parameters at normal stress ``sigma_pa`` (Pa), keyed by the law's names."""
+        return {"tau_max": self.tau_max(sigma_pa), **self.shape_params}
+
+    def evaluate(self, j: ArrayLike, sigma_pa: float) -> np.ndarray:
+        """Shear stress, Pa, at shear displacement ``j`` (m) and normal stress ``sigma_pa``."""
+        return self.spec.evaluate(j, self.law_params(sigma_pa))
+
+
+def fit_law(name: str, j: ArrayLike, tau: ArrayLike, seed: int = 0) -> FitResult:
+    """Fit the shear law ``name`` to one shear stress - displacement curve.
+
+    Parameters
+    ----------
+    name : str
+        The law's function name: ``"janosi_hanamoto"``, ``"wong_peak"``, ``"wong_hump"`` or
+        ``"magic_formula"``.
+    j : array_like
+        Shear displacement, m, finite and ``>= 0``, 1-D.
+    tau : array_like
+        Shear stress, Pa, finite, same length as ``j``.
+    seed : int, optional
+        Seed of the global search; the same seed and data give the same fit.
+
+    Returns
+    -------
+    FitResult
+
+    Raises
+    ------
+    ValueError
+        Unknown law; fewer than (number of parameters + 2) points; non-finite values; negative
+        displacements; no spread in ``j`` or ``tau``; no positive stress.
+    """
+    spec = get_law(name)
+    j, tau = _checked_curve(j, tau, spec.n_parameters, "curve")
+    search = _law_search_space(spec, j, tau)
+
+    def residuals_pa(values: np.ndarray) -> np.ndarray:
+        return spec.function(j, *values) - tau
+
+    optimum = _least_squares_fit(search, residuals_pa, _stress_scale(tau), seed)
+    quality = _quality(optimum, search, tau)
+    return FitResult(
+        law=spec.name,
+        params=dict(zip(spec.parameter_names, optimum.values.tolist())),
+        r2=quality.r2,
+        rmse=quality.rmse,
+        aic=quality.aic,
+        bic=quality.bic,
+        n_samples=int(tau.size),
+        covariance=quality.covariance,
+        confidence_intervals=quality.confidence_intervals,
+        at_bound=quality.at_bound,
+        search_bounds={parameter.name: (parameter.low, parameter.high) for parameter in search},
+        seed=seed,
+    )
+
+
+def fit_all_laws(
+    j: ArrayLike, tau: ArrayLike, seed: int = 0, laws: Iterable[str] | None = None
+) -> dict[str, FitResult]:
+    """Fit several laws (default: all of :data:`dpnc.laws.LAWS`) to one curve, keyed by law."""
+    names = list(LAWS) if laws is None else list(laws)
+    return {name: fit_law(name, j, tau, seed=seed) for name in names}
+
+
+def best_fit(
+    fits: Mapping[str, FitResult] | Sequence[FitResult], criterion: str = "aic"
+) -> FitResult:
+    """The fit with the lowest information criterion, ``"aic"`` or ``"bic"``."""
+    if criterion not in ("aic", "bic"):
+        raise ValueError(f"criterion must be 'aic' or 'bic', got {criterion!r}")
+    candidates = list(fits.values()) if isinstance(fits, Mapping) else list(fits)
+    if not candidates:
+        raise ValueError("no fits to choose from")
+    sample_counts = {fit.n_samples for fit in candidates}
+    if len(sample_counts) > 1:
+        raise ValueError(
+            f"information criteria compare fits to the same data; got sizes {sample_counts}"
+        )
+    return min(candidates, key=lambda fit: getattr(fit, criterion))
+
+
+def fit_law_joint(
+    name: str, curves: Mapping[float, tuple[ArrayLike, ArrayLike]], seed: int = 0
+) -> JointFitResult:
+    """Fit one law to direct-shear curves at several normal stresses at once.
+
+    ``tau_max = c + sigma tan(phi)`` with ``c`` and ``phi`` fitted; the law's shape parameters
+    (``K``; ``Kw``; ``Kw, Kr``; ``C, D, E``) are shared by all curves.
+
+    Parameters
+    ----------
+    name : str
+        The law's function name.
+    curves : mapping of float to (array_like, array_like)
+        Normal stress sigma, Pa (finite, ``>= 0``), to its curve ``(j, tau)`` in m and Pa.
+        At least two distinct normal stresses.
+    seed : int, optional
+        Seed of the global search.
+
+    Returns
+    -------
+    JointFitResult
+
+    Raises
+    ------
+    ValueError
+        Fewer than two curves, a bad normal stress, or a curve that :func:`fit_law` would
+        reject.
+    """
+    spec = get_law(name)
+    if len(curves) < 2:
+        raise ValueError(
+            f"a joint fit needs curves at two or more normal stresses, got {len(curves)}"
+        )
+    checked: dict[float, tuple[np.ndarray, np.ndarray]] = {}
+    for sigma, (j, tau) in curves.items():
+        sigma_pa = float(sigma)
+        if not math.isfinite(sigma_pa) or sigma_pa < 0.0:
+            raise ValueError(f"normal stress sigma must be finite and >= 0 Pa, got {sigma!r}")
+        # Each curve must carry the shared shape and its own Mohr-Coulomb point.
+        label = f"curve at sigma = {sigma_pa:g} Pa"
+        checked[sigma_pa] = _checked_curve(j, tau, spec.n_parameters, label)
+    sigmas = sorted(checked)
+    all_j = np.concatenate([checked[sigma][0] for sigma in sigmas])
+    all_tau = np.concatenate([checked[sigma][1] for sigma in sigmas])
+
+    tau_peak = float(all_tau.max())
+    max_phi_deg = math.degrees(math.atan(_TAU_MAX_SEARCH_FACTOR * tau_peak / max(sigmas)))
+    shape_search = _law_search_space(spec, all_j, all_tau)[1:]  # all but tau_max
+    search = (
+        _SearchParameter("c_pa", 0.0, _TAU_MAX_SEARCH_FACTOR * tau_peak, log_scale=False),
+        _SearchParameter("phi_deg", 0.0, max_phi_deg, log_scale=False),
+        *shape_search,
+    )
+
+    def residuals_pa(values: np.ndarray) -> np.ndarray:
+        cohesion_pa, friction_angle_deg, *shape = values
+        tan_phi = math.tan(math.radians(friction_angle_deg))
+        return np.concatenate(
+            [
+                spec.function(checked[sigma][0], cohesion_pa + sigma * tan_phi, *shape)
+                - checked[sigma][1]
+                for sigma in sigmas
+            ]
+        )
+
+    optimum = _least_squares_fit(search, residuals_pa, _stress_scale(all_tau), seed)
+    quality = _quality(optimum, search, all_tau)
+    params = dict(zip((parameter.name for parameter in search), optimum.values.tolist()))
+    shape_params = {parameter.name: params[parameter.name] for parameter in shape_search}
+
+    r2_by_sigma = {}
+    start = 0
+    for sigma in sigmas:
+        tau = checked[sigma][1]
+        curve_residuals = optimum.residuals_pa[start : start + tau.size]
+        r2_by_sigma[sigma] = _r2(curve_residuals, tau)
+        start += tau.size
+
+    return JointFitResult(
+        law=spec.name,
+        c_pa=params["c_pa"],
+        phi_deg=params["phi_deg"],
+        shape_params=shape_params,
+        params=params,
+        r2=quality.r2,
+        rmse=quality.rmse,
+        aic=quality.aic,
+        bic=quality.bic,
+        n_samples=int(all_tau.size),
+        r2_by_sigma=r2_by_sigma,
+        covariance=quality.covariance,
+        confidence_intervals=quality.confidence_intervals,
+        at_bound=quality.at_bound,
+        search_bounds={parameter.name: (parameter.low, parameter.high) for parameter in search},
+        seed=seed,
+    )
+
+
+def _checked_curve(
+    j: ArrayLike, tau: ArrayLike, n_parameters: int, label: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """The curve as 1-D float arrays, or ValueError saying why it cannot be fitted."""
+    j = np.asarray(j, dtype=float)
+    tau = np.asarray(tau, dtype=float)
+    if j.ndim != 1 or tau.ndim != 1 or j.shape != tau.shape:
+        raise ValueError(
+            f"{label}: j and tau must be 1-D arrays of equal length, "
+            f"got shapes {j.shape} and {tau.shape}"
+        )
+    # Two points beyond the parameter count leave residual degrees of freedom for s^2 and R^2.
+    minimum_points = n_parameters + 2
+    if j.size < minimum_points:
+        raise ValueError(
+            f"{label}: a law with {n_parameters} parameters needs at least "
+            f"{minimum_points} points, got {j.size}"
+        )
+    if not (np.all(np.isfinite(j)) and np.all(np.isfinite(tau))):
+        raise ValueError(f"{label}: j and tau must be finite (no NaN or inf)")
+    if np.any(j < 0.0):
+        raise ValueError(f"{label}: shear displacement j must be >= 0 m, got min {j.min():g} m")
+    if np.ptp(j) == 0.0:
+        raise ValueError(f"{label}: all shear displacements are equal ({j[0]:g} m); nothing to fit")
+    if np.ptp(tau) == 0.0:
+        raise ValueError(
+            f"{label}: shear stress is flat (zero variance, {tau[0]:g} Pa); R^2 is undefined"
+        )
+    if tau.max() <= 0.0:
+        raise ValueError(
+            f"{label}: no positive shear stress (max {tau.max():g} Pa); the laws need tau_max > 0"
+        )
+    return j, tau
+
+
+def _law_search_space(
+    spec: LawSpec, j: np.ndarray, tau: np.ndarray
+) -> tuple[_SearchParameter, ...]:
+    """Search ranges for the law's parameters, scaled to the data (see the module docstring)."""
+    j_max = float(j.max())
+    tau_peak = float(tau.max())
+    ranges = {
+        "tau_max": (0.0, _TAU_MAX_SEARCH_FACTOR * tau_peak, False),
+        "K": (_LENGTH_SEARCH_RANGE[0] * j_max, _LENGTH_SEARCH_RANGE[1] * j_max, True),
+        "Kw": (_LENGTH_SEARCH_RANGE[0] * j_max, _LENGTH_SEARCH_RANGE[1] * j_max, True),
+        "Kr": (*_KR_SEARCH_RANGE, False),
+        "C": (1.0, 2.0, False),
+        "D": (_STIFFNESS_SEARCH_RANGE[0] / j_max, _STIFFNESS_SEARCH_RANGE[1] / j_max, True),
+        "E": (*_E_SEARCH_RANGE, False),
+    }
+    return tuple(_SearchParameter(name, *ranges[name]) for name in spec.parameter_names)
+
+
+def _stress_scale(tau: np.ndarray) -> float:
+    return float(np.max(np.abs(tau)))
+
+
+def _least_squares_fit(
+    search: Sequence[_SearchParameter], residuals_pa, stress_scale_pa: float, seed: int
+) -> _Optimum:
+    """Seeded global search then local polish of the sum of squared residuals."""
+
+    def to_physical(coordinates: np.ndarray) -> np.ndarray:
+        return np.array([parameter.to_physical(c) for parameter, c in zip(search, coordinates)])
+
+    def scaled_residuals(coordinates: np.ndarray) -> np.ndarray:
+        # Dimensionless residuals keep the optimiser's tolerances meaningful for any stress level.
+        return residuals_pa(to_physical(coordinates)) / stress_scale_pa
+
+    def cost(coordinates: np.ndarray) -> float:
+        residuals = scaled_residuals(coordinates)
+        return float(residuals @ residuals)
+
+    bounds = [parameter.search_bounds() for parameter in search]
+    global_search = optimize.differential_evolution(
+        cost, bounds, seed=seed, tol=1e-8, maxiter=1000, polish=False, init="latinhypercube"
+    )
+    lower, upper = np.array(bounds).T
+    polished = optimize.least_squares(
+        scaled_residuals,
+        np.clip(global_search.x, lower, upper),
+        bounds=(lower, upper),
+        method="trf",
+        x_scale="jac",
+        xtol=1e-12,
+        ftol=1e-12,
+        gtol=1e-12,
+    )
+    # The trust-region polish only accepts steps that lower the cost, so it never loses ground.
+    values = to_physical(polished.x)
+    search_per_physical = np.array(
+        [1.0 / parameter.physical_per_search(value) for parameter, value in zip(search, values)]
+    )
+    return _Optimum(
+        values=values,
+        residuals_pa=residuals_pa(values),
+        jacobian_pa=polished.jac * stress_scale_pa * search_per_physical,
+    )
+
+
+def _standard_errors(params: Mapping[str, float], covariance: np.ndarray) -> dict[str, float]:
+    return dict(zip(params, np.sqrt(np.diag(covariance)).tolist()))
+
+
+def _r2(residuals_pa: np.ndarray, tau: np.ndarray) -> float:
+    total = float(np.sum((tau - tau.mean()) ** 2))
+    return 1.0 - float(residuals_pa @ residuals_pa) / total
+
+
+def _quality(optimum: _Optimum, search: Sequence[_SearchParameter], tau: np.ndarray) -> _Quality:
+    n_samples = tau.size
+    n_parameters = len(search)
+    sum_squares = float(optimum.residuals_pa @ optimum.residuals_pa)
+    # An exact fit (synthetic data) would give log(0); floor SSR at round-off of the stresses.
+    sum_squares_floor = n_samples * (np.finfo(float).eps * _stress_scale(tau)) ** 2
+    log_likelihood_term = n_samples * math.log(max(sum_squares, sum_squares_floor) / n_samples)
+
+    residual_variance = sum_squares / (n_samples - n_parameters)
+    covariance = _covariance(optimum.jacobian_pa, residual_variance)
+    half_width_factor = stats.t.ppf(0.5 + CONFIDENCE_LEVEL / 2.0, n_samples - n_parameters)
+    half_widths = half_width_factor * np.sqrt(np.diag(covariance))
+    confidence_intervals = {
+        parameter.name: (float(value - half_width), float(value + half_width))
+        for parameter, value, half_width in zip(search, optimum.values, half_widths)
+    }
+    at_bound = tuple(
+        parameter.name
+        for parameter, value in zip(search, optimum.values)
+        if _on_bound(parameter.to_search(value), *parameter.search_bounds())
+    )
+    return _Quality(
+        r2=_r2(optimum.residuals_pa, tau),
+        rmse=math.sqrt(sum_squares / n_samples),
+        aic=log_likelihood_term + 2.0 * n_parameters,
+        bic=log_likelihood_term + n_parameters * math.log(n_samples),
+        covariance=covariance,
+        confidence_intervals=confidence_intervals,
+        at_bound=at_bound,
+    )
+
+
+def _on_bound(value: float, low: float, high: float) -> bool:
+    """Whether a search coordinate sits on an end of its range, to a millionth of the range."""
+    tolerance = 1e-6 * (high - low)
+    return value - low <= tolerance or high - value <= tolerance
+
+
+def _covariance(jacobian: np.ndarray, residual_variance: float) -> np.ndarray:
+    """``s^2 (J^T J)^-1`` by SVD; all ``inf`` if the data does not determine every parameter."""
+    _, singular_values, right_vectors = np.linalg.svd(jacobian, full_matrices=False)
+    threshold = np.finfo(float).eps * max(jacobian.shape) * singular_values[0]
+    if singular_values[0] == 0.0 or np.any(singular_values <= threshold):
+        # As scipy's curve_fit: a rank-deficient Jacobian leaves the uncertainty unknown.
+        return np.full((jacobian.shape[1], jacobian.shape[1]), np.inf)
+    inverse = (right_vectors.T / singular_values**2) @ right_vectors
+    return residual_variance * inverse
