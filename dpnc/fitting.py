@@ -45,7 +45,7 @@ determine (a singular ``J^T J``) gets an infinite variance and interval.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -488,7 +488,10 @@ def _stress_scale(tau: np.ndarray) -> float:
 
 
 def _least_squares_fit(
-    search: Sequence[_SearchParameter], residuals_pa, stress_scale_pa: float, seed: int
+    search: Sequence[_SearchParameter],
+    residuals_pa: Callable[[np.ndarray], np.ndarray],
+    stress_scale_pa: float,
+    seed: int,
 ) -> _Optimum:
     """Seeded global search then local polish of the sum of squared residuals."""
 
