@@ -43,7 +43,8 @@ def synthetic_curves(n_points: int, n_curves: int) -> list[tuple[str, np.ndarray
 
 
 def time_single_fits(curves) -> None:
-    print(f"{'law fitted':<17}{'median s':>10}{'max s':>9}{'mean s':>9}  (over {len(curves)} curves)")
+    header = f"{'law fitted':<17}{'median s':>10}{'max s':>9}{'mean s':>9}"
+    print(f"{header}  (over {len(curves)} curves)")
     for law in LAWS:
         seconds = []
         for _, j, tau in curves:

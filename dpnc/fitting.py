@@ -9,6 +9,8 @@ exactly.
 * :func:`fit_law` fits one law to one curve and returns a :class:`FitResult`.
 * :func:`fit_all_laws` fits several laws to one curve; :func:`best_fit` picks the best by AIC
   or BIC (the laws have 2 to 4 parameters, so R^2 alone favours the larger ones).
+* :func:`fit_curves` fits several laws to several named curves and :func:`fits_table` lays the
+  results out as a table (:func:`law_params_from_row` reads a row back).
 * :func:`fit_law_joint` fits one law to the direct-shear curves at several normal stresses at
   once, with ``tau_max = c + sigma tan(phi)`` and shared shape parameters, and returns a
   :class:`JointFitResult`.
@@ -49,6 +51,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import pandas as pd
 from numpy.typing import ArrayLike
 from scipy import optimize, stats
 
@@ -61,7 +64,16 @@ __all__ = [
     "fit_all_laws",
     "best_fit",
     "fit_law_joint",
+    "fit_curves",
+    "fits_table",
+    "table_column",
+    "law_params_from_row",
 ]
+
+_PARAMETER_UNITS = {
+    parameter.name: parameter.unit for spec in LAWS.values() for parameter in spec.parameters
+}
+_UNIT_SUFFIXES = {"Pa": "pa", "m": "m", "1/m": "per_m"}
 
 CONFIDENCE_LEVEL = 0.95
 """Coverage of the reported parameter confidence intervals."""
@@ -177,15 +189,16 @@ class FitResult:
     __call__ = evaluate
 
     def as_row(self) -> dict[str, float | int | str]:
-        """A flat record for a table: law, parameters, metrics."""
+        """The fit as a :func:`fits_table` row (without the curve name)."""
         return {
             "law": self.law,
-            **self.params,
+            **{table_column(name): value for name, value in self.params.items()},
             "r2": self.r2,
-            "rmse": self.rmse,
+            "rmse_pa": self.rmse,
             "aic": self.aic,
             "bic": self.bic,
             "n_samples": self.n_samples,
+            "at_bound": ";".join(self.at_bound),
         }
 
 
@@ -330,6 +343,52 @@ def best_fit(
             f"information criteria compare fits to the same data; got sizes {sample_counts}"
         )
     return min(candidates, key=lambda fit: getattr(fit, criterion))
+
+
+def fit_curves(
+    curves: Mapping[str, tuple[ArrayLike, ArrayLike]],
+    seed: int = 0,
+    laws: Iterable[str] | None = None,
+) -> dict[str, dict[str, FitResult]]:
+    """Fit several laws (default: all) to each named curve: ``{curve name: {law: FitResult}}``.
+
+    A curve that cannot be fitted raises ValueError naming the curve.
+    """
+    fits = {}
+    for curve_name, (j, tau) in curves.items():
+        try:
+            fits[curve_name] = fit_all_laws(j, tau, seed=seed, laws=laws)
+        except ValueError as error:
+            raise ValueError(f"curve {curve_name!r}: {error}") from error
+    return fits
+
+
+def table_column(parameter_name: str) -> str:
+    """Table column of a law parameter: its name with its SI unit, e.g. ``tau_max_pa``."""
+    unit = _PARAMETER_UNITS[parameter_name]
+    return parameter_name if unit == "-" else f"{parameter_name}_{_UNIT_SUFFIXES[unit]}"
+
+
+def fits_table(fits: Mapping[str, Mapping[str, FitResult]]) -> pd.DataFrame:
+    """One row per curve and law: ``curve``, ``law``, the parameters, the fit quality.
+
+    Parameter columns carry their unit (:func:`table_column`: ``tau_max_pa``, ``K_m``,
+    ``Kw_m``, ``Kr``, ``C``, ``D_per_m``, ``E``) and are empty for laws without that parameter;
+    ``rmse_pa`` is in Pa; ``at_bound`` lists parameters that ended on a search bound,
+    separated by ``;``.
+    """
+    parameter_columns = [table_column(name) for name in _PARAMETER_UNITS]
+    rows = []
+    for curve_name, curve_fits in fits.items():
+        rows.extend({"curve": curve_name, **fit.as_row()} for fit in curve_fits.values())
+    metric_columns = ["r2", "rmse_pa", "aic", "bic", "n_samples", "at_bound"]
+    return pd.DataFrame(rows, columns=["curve", "law", *parameter_columns, *metric_columns])
+
+
+def law_params_from_row(row: Mapping[str, object]) -> tuple[str, dict[str, float]]:
+    """The law and its parameters (SI, keyed by the law's names) from a :func:`fits_table` row."""
+    spec = get_law(str(row["law"]))
+    return spec.name, {name: float(row[table_column(name)]) for name in spec.parameter_names}
 
 
 def fit_law_joint(

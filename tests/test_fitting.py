@@ -8,7 +8,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dpnc.fitting import FitResult, best_fit, fit_all_laws, fit_law, fit_law_joint
+from dpnc.fitting import (
+    FitResult,
+    best_fit,
+    fit_all_laws,
+    fit_curves,
+    fit_law,
+    fit_law_joint,
+    fits_table,
+    law_params_from_row,
+)
 from dpnc.laws import LAWS
 
 # DEM-like sampling: 0.05 mm steps over 10 mm of shear.
@@ -90,7 +99,28 @@ def test_fit_result_is_a_frozen_record_that_evaluates_the_law(all_fits):
     assert fit.covariance.shape == (4, 4)
     row = fit.as_row()
     assert row["law"] == "magic_formula" and row["n_samples"] == J_M.size
-    assert {"tau_max", "C", "D", "E", "r2", "rmse", "aic", "bic"} <= set(row)
+    assert row["tau_max_pa"] == fit.params["tau_max"] and row["D_per_m"] == fit.params["D"]
+    assert law_params_from_row(row) == ("magic_formula", fit.params)
+
+
+def test_fits_table_has_one_row_per_curve_and_law_with_unit_columns(all_fits):
+    table = fits_table(all_fits)
+    assert len(table) == len(all_fits) * len(LAWS)
+    assert list(table.columns[:2]) == ["curve", "law"]
+    assert {"tau_max_pa", "K_m", "Kw_m", "Kr", "C", "D_per_m", "E"} <= set(table.columns)
+    assert {"r2", "rmse_pa", "aic", "bic", "n_samples"} <= set(table.columns)
+    hump = table[(table.curve == "wong_hump") & (table.law == "wong_hump")].iloc[0]
+    assert hump["Kr"] == all_fits["wong_hump"]["wong_hump"].params["Kr"]
+    assert np.isnan(hump["C"])  # not a parameter of this law
+    law, params = law_params_from_row(hump)
+    assert law == "wong_hump" and params == all_fits["wong_hump"]["wong_hump"].params
+
+
+def test_fit_curves_names_the_curve_that_cannot_be_fitted():
+    good = (J_M, noisy_curve("wong_peak", TRUE_PARAMS["wong_peak"]))
+    flat = (J_M, np.full(J_M.size, 1e3))
+    with pytest.raises(ValueError, match="curve 'lambda_0.4': .*flat"):
+        fit_curves({"lambda_1.2": good, "lambda_0.4": flat}, laws=["wong_peak"])
 
 
 def test_a_seed_reproduces_the_fit_exactly():
