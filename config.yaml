@@ -9,12 +9,12 @@ fidelity: standard
 fidelity_presets:
   draft:
     radius_scale: 2.0          # particle radii x this (fewer, larger discs)
-    shear_speed_m_s: 0.1
-    shear_distance_mm: 6.0
+    shear_speed_m_s: 0.2
+    shear_distance_mm: 5.0
     record_interval_mm: 0.05
   standard:
     radius_scale: 1.5
-    shear_speed_m_s: 0.05
+    shear_speed_m_s: 0.1
     shear_distance_mm: 10.0
     record_interval_mm: 0.05
   paper:
@@ -37,9 +37,16 @@ direct_shear:
   particle_density_kg_m3: 2650
   packing_seed: 1
 
+# The calibration check: peak = maximum of a moving average of the curve over peak_window_mm;
+# a Mohr-Coulomb line through the peaks must meet the soil target within the tolerances.
+calibration:
+  peak_window_mm: 0.6
+  cohesion_tolerance: 0.15
+  friction_angle_tolerance_deg: 1.0
+
 # DEM micro-parameters of the bonded soil (YADE CohFrictMat); see README, "Calibration".
 dem_soil:
-  young_modulus_mpa: 20.0
+  young_modulus_mpa: 5.0
   stiffness_ratio: 1.0
   contact_friction: 0.015
   bond_strength_kpa: 20.0

@@ -1,0 +1,120 @@
+"""Calibration check of the DEM soil: peak shear stresses against the Mohr-Coulomb target.
+
+tau_peak = c + sigma tan(phi): the peaks of the direct-shear curves at several normal stresses
+are fitted with a straight line and its c, phi compared with the soil's (Song et al. 2023,
+section 3.2.1 and Fig. 5; MODEL.md section 5.1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+
+def moving_average(x: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
+    """Centred moving average of y(x) over a window of width ``window`` (units of x).
+
+    x must be increasing.  Near the ends the window is cut short.  Cumulative sums make it
+    O(n) for any window.
+    """
+    x = np.asarray(x, dtype=float)
+    y = np.asarray(y, dtype=float)
+    if x.shape != y.shape or x.ndim != 1 or x.size == 0:
+        raise ValueError("x and y must be 1-D arrays of the same, non-zero length")
+    if window < 0:
+        raise ValueError(f"window must be >= 0, got {window!r}")
+    if np.any(np.diff(x) <= 0):
+        raise ValueError("x must be strictly increasing")
+    cumulative = np.concatenate([[0.0], np.cumsum(y)])
+    low = np.searchsorted(x, x - 0.5 * window, side="left")
+    high = np.searchsorted(x, x + 0.5 * window, side="right")
+    return (cumulative[high] - cumulative[low]) / (high - low)
+
+
+def peak_shear_stress(shear_displacement: np.ndarray, shear_stress: np.ndarray,
+                      window: float) -> tuple[float, float]:
+    """Peak of a curve: the maximum of its moving average over ``window`` (m).
+
+    Returns (peak shear stress in Pa, shear displacement at the peak in m).  The window keeps
+    single-record force spikes of a small DEM sample from being read as the soil's strength.
+    """
+    smooth = moving_average(shear_displacement, shear_stress, window)
+    index = int(np.argmax(smooth))
+    return float(smooth[index]), float(np.asarray(shear_displacement)[index])
+
+
+@dataclass(frozen=True)
+class MohrCoulombFit:
+    """A least-squares line tau = c + sigma tan(phi) through peak stresses (SI, phi in degrees)."""
+
+    cohesion: float               # Pa
+    friction_angle_deg: float
+    r2: float
+    normal_stresses: tuple        # Pa
+    peak_stresses: tuple          # Pa
+
+    def shear_strength(self, normal_stress):
+        """tau = c + sigma tan(phi), Pa of Pa."""
+        return self.cohesion + np.asarray(normal_stress) * np.tan(np.radians(self.friction_angle_deg))
+
+
+def fit_mohr_coulomb(normal_stresses, peak_stresses) -> MohrCoulombFit:
+    """Fit tau = c + sigma tan(phi) to peaks at two or more distinct normal stresses (Pa)."""
+    sigma = np.asarray(normal_stresses, dtype=float)
+    tau = np.asarray(peak_stresses, dtype=float)
+    if sigma.shape != tau.shape or sigma.ndim != 1:
+        raise ValueError("normal and peak stresses must be 1-D arrays of the same length")
+    if np.unique(sigma).size < 2:
+        raise ValueError("a Mohr-Coulomb line needs peaks at two or more distinct normal stresses")
+    if not (np.all(np.isfinite(sigma)) and np.all(np.isfinite(tau))):
+        raise ValueError("normal and peak stresses must be finite")
+    slope, intercept = np.polyfit(sigma, tau, 1)
+    residual = tau - (intercept + slope * sigma)
+    spread = np.sum((tau - tau.mean()) ** 2)
+    r2 = 1.0 - np.sum(residual ** 2) / spread if spread > 0 else float("nan")
+    return MohrCoulombFit(cohesion=float(intercept), friction_angle_deg=float(np.degrees(np.arctan(slope))),
+                          r2=float(r2), normal_stresses=tuple(map(float, sigma)),
+                          peak_stresses=tuple(map(float, tau)))
+
+
+@dataclass(frozen=True)
+class CalibrationCheck:
+    """A Mohr-Coulomb fit against its target, with the errors and whether they are in tolerance."""
+
+    fit: MohrCoulombFit
+    target_cohesion: float            # Pa
+    target_friction_angle_deg: float
+    cohesion_tolerance: float         # relative
+    friction_angle_tolerance_deg: float
+
+    @property
+    def cohesion_error(self) -> float:
+        """(c - c_target) / c_target"""
+        return (self.fit.cohesion - self.target_cohesion) / self.target_cohesion
+
+    @property
+    def friction_angle_error_deg(self) -> float:
+        """phi - phi_target, degrees"""
+        return self.fit.friction_angle_deg - self.target_friction_angle_deg
+
+    @property
+    def within_tolerance(self) -> bool:
+        return (abs(self.cohesion_error) <= self.cohesion_tolerance
+                and abs(self.friction_angle_error_deg) <= self.friction_angle_tolerance_deg)
+
+    def as_dict(self) -> dict:
+        return {
+            "cohesion_kpa": self.fit.cohesion / 1e3,
+            "friction_angle_deg": self.fit.friction_angle_deg,
+            "r2": self.fit.r2,
+            "target_cohesion_kpa": self.target_cohesion / 1e3,
+            "target_friction_angle_deg": self.target_friction_angle_deg,
+            "cohesion_error_relative": self.cohesion_error,
+            "friction_angle_error_deg": self.friction_angle_error_deg,
+            "cohesion_tolerance_relative": self.cohesion_tolerance,
+            "friction_angle_tolerance_deg": self.friction_angle_tolerance_deg,
+            "within_tolerance": self.within_tolerance,
+            "normal_stresses_kpa": [s / 1e3 for s in self.fit.normal_stresses],
+            "peak_stresses_kpa": [t / 1e3 for t in self.fit.peak_stresses],
+        }

@@ -1,0 +1,185 @@
+"""The study configuration: validation against the schema, and the records the scenes need.
+
+Every error names the config key and what it accepts, and all errors are reported at once,
+before any job starts.  The config holds units in its key names (``sigma_kpa``, ``h_mm``);
+the functions here convert to SI for the scenes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+import jsonschema
+import yaml
+
+SCHEMA_PATH = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
+
+
+class ConfigError(ValueError):
+    """The configuration does not satisfy the schema; the message lists every problem."""
+
+
+def load_schema(schema_path: Path | str = SCHEMA_PATH) -> dict:
+    with open(schema_path) as stream:
+        return yaml.safe_load(stream)
+
+
+def _key_name(path) -> str:
+    parts = []
+    for part in path:
+        if isinstance(part, int):
+            parts.append(f"[{part}]")
+        else:
+            parts.append(("." if parts else "") + str(part))
+    return "".join(parts) or "<top level>"
+
+
+def _accepted(schema: Mapping[str, Any]) -> str:
+    """The accepted values of a schema node, in words."""
+    bounds = []
+    if "minimum" in schema:
+        bounds.append(f">= {schema['minimum']}")
+    if "exclusiveMinimum" in schema:
+        bounds.append(f"> {schema['exclusiveMinimum']}")
+    if "maximum" in schema:
+        bounds.append(f"<= {schema['maximum']}")
+    if "exclusiveMaximum" in schema:
+        bounds.append(f"< {schema['exclusiveMaximum']}")
+    kind = schema.get("type", "value")
+    text = f"{kind} {' and '.join(bounds)}" if bounds else str(kind)
+    if "enum" in schema:
+        text = "one of " + ", ".join(repr(value) for value in schema["enum"])
+    description = schema.get("description")
+    return f"{text}; {description}" if description else text
+
+
+def _describe(error: jsonschema.ValidationError) -> str:
+    key = _key_name(error.absolute_path)
+    if error.validator == "required":
+        missing = error.message.split("'")[1]
+        child = error.schema.get("properties", {}).get(missing, {})
+        return (f"missing config key '{_key_name([*error.absolute_path, missing])}' "
+                f"(accepted: {_accepted(child)})")
+    if error.validator == "additionalProperties":
+        known = sorted(error.schema.get("properties", {}))
+        unknown = sorted(set(error.instance) - set(known))
+        where = f" under '{key}'" if error.absolute_path else ""
+        return (f"unknown config key{'s' if len(unknown) > 1 else ''} "
+                f"{', '.join(repr(name) for name in unknown)}{where} "
+                f"(accepted keys: {', '.join(known)})")
+    if error.validator in ("minItems", "maxItems", "uniqueItems", "minProperties"):
+        return f"config key '{key}': {error.message} ({_accepted(error.schema)})"
+    return (f"config key '{key}': {error.instance!r} is not accepted "
+            f"(accepted: {_accepted(error.schema)})")
+
+
+def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None = None) -> list[str]:
+    """Every problem of ``config``: schema violations, then the checks across keys."""
+    schema = load_schema() if schema is None else schema
+    validator = jsonschema.Draft202012Validator(schema)
+    problems = [_describe(error) for error in
+                sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))]
+    if problems:
+        return problems
+    presets = config["fidelity_presets"]
+    if config["fidelity"] not in presets:
+        problems.append(f"config key 'fidelity': {config['fidelity']!r} is not a preset "
+                        f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
+    shear = config["direct_shear"]
+    if shear["radius_min_mm"] > shear["radius_max_mm"]:
+        problems.append(f"config key 'direct_shear.radius_min_mm': {shear['radius_min_mm']!r} "
+                        f"is above radius_max_mm = {shear['radius_max_mm']!r} "
+                        f"(accepted: 0 < radius_min_mm <= radius_max_mm)")
+    vehicle = config["vehicle"]
+    if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
+        problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
+                        f"is not below mass_t = {vehicle['mass_t']!r} (accepted: 0 <= "
+                        f"displaced_mass_t < mass_t, so that the vehicle rests on the seabed)")
+    return problems
+
+
+def validate_config(config: Mapping[str, Any], schema: Mapping[str, Any] | None = None) -> None:
+    """Raise :class:`ConfigError` listing every problem of ``config``; return quietly if none."""
+    problems = config_problems(config, schema)
+    if problems:
+        raise ConfigError("invalid configuration:\n  - " + "\n  - ".join(problems))
+
+
+def load_config(path: Path | str) -> dict:
+    """Read and validate a YAML config file."""
+    with open(path) as stream:
+        config = yaml.safe_load(stream)
+    if not isinstance(config, dict):
+        raise ConfigError(f"{path}: the configuration must be a mapping of keys to values")
+    validate_config(config)
+    return config
+
+
+@dataclass(frozen=True)
+class FidelityPreset:
+    """A speed-accuracy preset of the DEM scenes, SI units."""
+
+    name: str
+    radius_scale: float
+    shear_speed: float        # m/s
+    shear_distance: float     # m
+    record_interval: float    # m
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any], name: str | None = None) -> "FidelityPreset":
+        name = config["fidelity"] if name is None else name
+        preset = config["fidelity_presets"][name]
+        return cls(name=name, radius_scale=float(preset["radius_scale"]),
+                   shear_speed=float(preset["shear_speed_m_s"]),
+                   shear_distance=1e-3 * float(preset["shear_distance_mm"]),
+                   record_interval=1e-3 * float(preset["record_interval_mm"]))
+
+
+def format_wildcard(value: float) -> str:
+    """A number as it appears in file names: ``25`` not ``25.0``, ``0.3`` not ``0.30000000000000004``."""
+    text = f"{float(value):.6g}"
+    if "e" in text:
+        raise ValueError(f"{value!r} is too large or too small for a file name")
+    return text
+
+
+def dem_soil_parameters(config: Mapping[str, Any]) -> dict[str, float]:
+    """The bonded-soil micro-parameters in SI, keyed as the scene templates name them."""
+    soil = config["dem_soil"]
+    return {
+        "young_modulus_pa": 1e6 * float(soil["young_modulus_mpa"]),
+        "stiffness_ratio": float(soil["stiffness_ratio"]),
+        "contact_friction": float(soil["contact_friction"]),
+        "bond_strength_pa": 1e3 * float(soil["bond_strength_kpa"]),
+        "rolling_stiffness": float(soil["rolling_stiffness"]),
+        "rolling_friction": float(soil["rolling_friction"]),
+        "local_damping": float(soil["local_damping"]),
+        "timestep_safety": float(soil["timestep_safety"]),
+    }
+
+
+def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
+                            fidelity: str | None = None) -> dict[str, Any]:
+    """Template parameters (SI) of the direct-shear scene at one normal stress."""
+    preset = FidelityPreset.from_config(config, fidelity)
+    shear = config["direct_shear"]
+    return {
+        "description": f"direct shear at {format_wildcard(normal_stress_kpa)} kPa, "
+                       f"fidelity {preset.name}",
+        "box_length_m": 1e-3 * float(shear["box_length_mm"]),
+        "box_height_m": 1e-3 * float(shear["box_height_mm"]),
+        "radius_min_m": 1e-3 * float(shear["radius_min_mm"]) * preset.radius_scale,
+        "radius_max_m": 1e-3 * float(shear["radius_max_mm"]) * preset.radius_scale,
+        "particle_density_kg_m3": float(shear["particle_density_kg_m3"]),
+        "packing_seed": int(shear["packing_seed"]),
+        "normal_stress_pa": 1e3 * float(normal_stress_kpa),
+        "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
+        "shear_speed_m_s": preset.shear_speed,
+        "shear_distance_m": preset.shear_distance,
+        "record_interval_m": preset.record_interval,
+        **dem_soil_parameters(config),
+        "output_csv": "curve.csv",
+        "output_summary": "summary.json",
+    }

@@ -1,0 +1,145 @@
+"""Run a rendered YADE scene: no network port, a set thread count, a timeout, atomic outputs.
+
+YADE's ``yade`` launcher opens a Python console and an XML-RPC server on all interfaces; a scene
+is therefore run with Debian's ``python3`` and the yade module path instead, which starts
+neither.  The scene runs in a scratch folder next to its destination; its outputs are moved into
+place only when it succeeded, so a failed, killed or timed-out run leaves nothing that looks
+complete.  A failure raises :class:`SceneFailed` with a named reason.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+from typing import Mapping
+
+YADE_PYTHON = "/usr/bin/python3.11"
+YADE_MODULE_DIRS = {
+    "double": "/usr/lib/x86_64-linux-gnu/yade-double/py",
+    "longdouble": "/usr/lib/x86_64-linux-gnu/yade-longdouble/py",
+}
+# Exit codes of the scenes' health monitor (templates/partials/health.py.j2).
+FAILURE_REASONS = {
+    3: "nan",
+    4: "escaped_particles",
+    5: "normal_stress_drift",
+    6: "runaway_kinetic_energy",
+    7: "consolidation_not_converged",
+}
+FAILURE_MARKER = "DPNC-FAILURE"
+
+
+class SceneFailed(RuntimeError):
+    """A DEM scene did not finish; ``reason`` names why (see :data:`FAILURE_REASONS`)."""
+
+    def __init__(self, reason: str, detail: str):
+        super().__init__(f"{reason}: {detail}")
+        self.reason = reason
+        self.detail = detail
+
+
+def scene_environment(threads: int, precision: str = "double") -> dict[str, str]:
+    """Environment of a scene process: the yade module path and an explicit thread count."""
+    if precision not in YADE_MODULE_DIRS:
+        raise ValueError(f"precision {precision!r} is not one of {', '.join(YADE_MODULE_DIRS)}")
+    if int(threads) < 1:
+        raise ValueError(f"threads must be >= 1, got {threads!r}")
+    module_dir = YADE_MODULE_DIRS[precision]
+    if not Path(module_dir).is_dir():
+        raise SceneFailed("yade_missing", f"{module_dir} does not exist: install Debian's yade "
+                                          f"package (make bootstrap)")
+    environment = {key: value for key, value in os.environ.items() if not key.startswith("PYTHON")}
+    environment.update(PYTHONPATH=module_dir, OMP_NUM_THREADS=str(int(threads)),
+                       PYTHONUNBUFFERED="1", MPLBACKEND="Agg")
+    return environment
+
+
+def start_scene(script: Path | str, workdir: Path | str, log_stream, threads: int = 1,
+                precision: str = "double") -> subprocess.Popen:
+    """Start ``script`` in ``workdir`` in its own process group, output to ``log_stream``."""
+    return subprocess.Popen([YADE_PYTHON, str(Path(script).resolve())], cwd=str(workdir),
+                            env=scene_environment(threads, precision), stdout=log_stream,
+                            stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                            start_new_session=True)
+
+
+def _stop(process: subprocess.Popen) -> None:
+    try:
+        os.killpg(process.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+    process.wait()
+
+
+def _failure_line(log_path: Path) -> str | None:
+    with open(log_path, errors="replace") as stream:
+        lines = [line.strip() for line in stream if FAILURE_MARKER in line]
+    return lines[-1] if lines else None
+
+
+def _log_tail(log_path: Path, lines: int = 15) -> str:
+    with open(log_path, errors="replace") as stream:
+        return "".join(stream.readlines()[-lines:])
+
+
+def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: Path | str,
+              timeout_s: float, threads: int = 1, precision: str = "double") -> float:
+    """Run a rendered scene and move its outputs into place; return the wall time in seconds.
+
+    Parameters
+    ----------
+    script : path of the rendered scene.
+    outputs : file name the scene writes in its working folder -> destination path.
+    log_path : the scene's stdout and stderr go here (progress lines included).
+    timeout_s : wall-clock limit, s; over it the scene is killed (reason ``"timeout"``).
+    threads : OpenMP threads of the scene.
+    precision : ``"double"`` or ``"longdouble"`` (Debian's yade-longdouble build).
+
+    Raises
+    ------
+    SceneFailed
+        With reason ``nan``, ``escaped_particles``, ``normal_stress_drift``,
+        ``runaway_kinetic_energy``, ``consolidation_not_converged``, ``timeout``,
+        ``missing_output`` or ``crash`` (any other non-zero exit).
+    """
+    if timeout_s <= 0:
+        raise ValueError(f"timeout_s must be > 0, got {timeout_s!r}")
+    log_path = Path(log_path)
+    log_path.parent.mkdir(parents=True, exist_ok=True)
+    destinations = {name: Path(path) for name, path in outputs.items()}
+    for destination in destinations.values():
+        destination.parent.mkdir(parents=True, exist_ok=True)
+        destination.unlink(missing_ok=True)
+    scratch_parent = next(iter(destinations.values())).parent if destinations else log_path.parent
+    workdir = Path(tempfile.mkdtemp(prefix=".scene-", dir=scratch_parent))
+    start = time.monotonic()
+    try:
+        with open(log_path, "w") as log_stream:
+            process = start_scene(script, workdir, log_stream, threads, precision)
+            try:
+                returncode = process.wait(timeout=timeout_s)
+            except subprocess.TimeoutExpired:
+                _stop(process)
+                raise SceneFailed("timeout", f"{script} ran over {timeout_s:.0f} s and was killed")
+            except BaseException:
+                _stop(process)
+                raise
+        elapsed = time.monotonic() - start
+        if returncode != 0:
+            reason = FAILURE_REASONS.get(returncode, "crash")
+            detail = _failure_line(log_path) or f"exit code {returncode}; log tail:\n{_log_tail(log_path)}"
+            raise SceneFailed(reason, f"{script}: {detail}")
+        missing = [name for name in destinations if not (workdir / name).is_file()]
+        if missing:
+            raise SceneFailed("missing_output", f"{script} exited 0 without writing "
+                                                f"{', '.join(missing)}")
+        for name, destination in destinations.items():
+            os.replace(workdir / name, destination)
+        return elapsed
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)

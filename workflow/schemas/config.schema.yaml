@@ -1,0 +1,265 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+title: dpnc study configuration
+description: >
+  The study of Song et al. 2023 (soil target, DEM scenes, vehicle, lambda sweep, fidelity).
+  Units are in the key names; SI is used inside the code.
+type: object
+additionalProperties: false
+required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil, vehicle, grouser, traction, dem_run]
+
+$defs:
+  fidelity_preset:
+    type: object
+    additionalProperties: false
+    required: [radius_scale, shear_speed_m_s, shear_distance_mm, record_interval_mm]
+    properties:
+      radius_scale:
+        description: Particle radii are multiplied by this (1 = the paper's 0.1-0.4 mm); larger means fewer discs.
+        type: number
+        minimum: 0.5
+        maximum: 4.0
+      shear_speed_m_s:
+        description: Speed of the moving half of the shear box, m/s (sets the inertial number).
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 1.0
+      shear_distance_mm:
+        description: Shear displacement at the end of a direct-shear run, mm.
+        type: number
+        minimum: 1.0
+        maximum: 30.0
+      record_interval_mm:
+        description: Shear displacement between two rows of a recorded curve, mm.
+        type: number
+        minimum: 0.001
+        maximum: 1.0
+
+properties:
+  fidelity:
+    description: Name of the fidelity preset used by every DEM scene (a key of fidelity_presets).
+    type: string
+  fidelity_presets:
+    description: Named speed-accuracy presets (draft, standard, paper, or your own).
+    type: object
+    minProperties: 1
+    additionalProperties: {$ref: "#/$defs/fidelity_preset"}
+  soil:
+    type: object
+    additionalProperties: false
+    required: [name, cohesion_kpa, friction_angle_deg]
+    properties:
+      name: {type: string, description: Free text naming the soil.}
+      cohesion_kpa:
+        description: Target Mohr-Coulomb cohesion c of the soil, kPa.
+        type: number
+        minimum: 0.0
+        maximum: 100.0
+      friction_angle_deg:
+        description: Target Mohr-Coulomb friction angle phi of the soil, degrees.
+        type: number
+        minimum: 0.0
+        maximum: 45.0
+  direct_shear:
+    type: object
+    additionalProperties: false
+    required: [normal_stresses_kpa, box_length_mm, box_height_mm, radius_min_mm, radius_max_mm,
+               particle_density_kg_m3, packing_seed]
+    properties:
+      normal_stresses_kpa:
+        description: Constant normal stresses of the direct-shear runs, kPa (at least two, for a Mohr-Coulomb line).
+        type: array
+        minItems: 2
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0.0, maximum: 1000.0}
+      box_length_mm:
+        description: Length of the shear box along the shear direction, mm.
+        type: number
+        minimum: 10.0
+        maximum: 500.0
+      box_height_mm:
+        description: Height of the sample (the shear plane is at half height), mm.
+        type: number
+        minimum: 5.0
+        maximum: 200.0
+      radius_min_mm:
+        description: Smallest particle radius before the fidelity's radius_scale, mm.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 5.0
+      radius_max_mm:
+        description: Largest particle radius before the fidelity's radius_scale, mm (at least radius_min_mm).
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 5.0
+      particle_density_kg_m3:
+        description: Density of the particles' solid, kg/m3.
+        type: number
+        minimum: 500.0
+        maximum: 10000.0
+      packing_seed:
+        description: Seed of the random particle cloud.
+        type: integer
+        minimum: 0
+  calibration:
+    description: How the calibration check reads the direct-shear curves and what it accepts.
+    type: object
+    additionalProperties: false
+    required: [peak_window_mm, cohesion_tolerance, friction_angle_tolerance_deg]
+    properties:
+      peak_window_mm:
+        description: Width of the moving average whose maximum is a curve's peak, mm (0 = the raw maximum).
+        type: number
+        minimum: 0.0
+        maximum: 10.0
+      cohesion_tolerance:
+        description: Accepted relative error of the fitted cohesion against soil.cohesion_kpa.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 1.0
+      friction_angle_tolerance_deg:
+        description: Accepted error of the fitted friction angle against soil.friction_angle_deg, degrees.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 45.0
+  dem_soil:
+    description: DEM micro-parameters of the bonded soil (YADE CohFrictMat).
+    type: object
+    additionalProperties: false
+    required: [young_modulus_mpa, stiffness_ratio, contact_friction, bond_strength_kpa,
+               rolling_stiffness, rolling_friction, local_damping, timestep_safety]
+    properties:
+      young_modulus_mpa:
+        description: Contact modulus E, MPa (kn = 2 E R1 R2 / (R1 + R2)).
+        type: number
+        minimum: 0.1
+        maximum: 1000.0
+      stiffness_ratio:
+        description: Shear to normal contact stiffness ratio ks/kn.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 1.0
+      contact_friction:
+        description: Contact friction coefficient (tangent of the contact friction angle).
+        type: number
+        minimum: 0.0
+        maximum: 1.0
+      bond_strength_kpa:
+        description: Normal and shear strength of a contact bond, kPa on the bond's cross-section 2 min(R1, R2) t.
+        type: number
+        minimum: 0.0
+        maximum: 1000.0
+      rolling_stiffness:
+        description: Rolling stiffness factor alphaKr (0 disables rolling resistance).
+        type: number
+        minimum: 0.0
+        maximum: 10.0
+      rolling_friction:
+        description: Rolling friction coefficient etaRoll (used when rolling_stiffness > 0).
+        type: number
+        minimum: 0.0
+        maximum: 10.0
+      local_damping:
+        description: Cundall local damping coefficient of the Newton integrator.
+        type: number
+        minimum: 0.0
+        exclusiveMaximum: 1.0
+      timestep_safety:
+        description: Time step as a fraction of the critical time step (GlobalStiffnessTimeStepper).
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 1.0
+  vehicle:
+    type: object
+    additionalProperties: false
+    required: [name, mass_t, displaced_mass_t, track_length_m, track_width_m, track_count,
+               grouser_height_m, grouser_spacing_m]
+    properties:
+      name: {type: string, description: Free text naming the vehicle.}
+      mass_t:
+        description: Vehicle mass in air, t.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 1000.0
+      displaced_mass_t:
+        description: Mass of the water the vehicle displaces, t (less than mass_t).
+        type: number
+        minimum: 0.0
+        maximum: 1000.0
+      track_length_m:
+        description: Ground contact length L of one track, m.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 50.0
+      track_width_m:
+        description: Width of one track, m.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 10.0
+      track_count:
+        description: Number of tracks.
+        type: integer
+        minimum: 1
+        maximum: 8
+      grouser_height_m:
+        description: Grouser height h, m.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 2.0
+      grouser_spacing_m:
+        description: Grouser spacing (pitch) b, m.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 5.0
+  grouser:
+    type: object
+    additionalProperties: false
+    required: [lambdas]
+    properties:
+      lambdas:
+        description: Grouser height-to-spacing ratios lambda = h/b of the track-shear sweep (dimensionless).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, minimum: 0.1, maximum: 5.0}
+  traction:
+    type: object
+    additionalProperties: false
+    required: [slips, phases_per_period, fluctuation_limit]
+    properties:
+      slips:
+        description: Slip ratios i = v_j / v_T of the traction study (dimensionless, 0 to 1).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, minimum: 0.0, maximum: 1.0}
+      phases_per_period:
+        description: Phases sampled over one grouser period T = b / v_T.
+        type: integer
+        minimum: 8
+        maximum: 100000
+      fluctuation_limit:
+        description: Largest accepted (max - min) / mean of the dynamic traction over a period, for the recommended lambda.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 10.0
+  dem_run:
+    description: How a DEM scene is run (not what it models).
+    type: object
+    additionalProperties: false
+    required: [threads, timeout_min, normal_stress_tolerance]
+    properties:
+      threads:
+        description: OpenMP threads per DEM job.
+        type: integer
+        minimum: 1
+        maximum: 256
+      timeout_min:
+        description: Wall-clock limit of one DEM job, minutes; a job over it fails with reason "timeout".
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 10080
+      normal_stress_tolerance:
+        description: Largest relative drift of the normal stress from its target while shearing before a run fails.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 0.5
