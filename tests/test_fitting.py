@@ -8,6 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from dpnc.fit_figures import atomic_output, plot_classical_fits, plot_fits, plot_magic_formula_fits
 from dpnc.fitting import (
     FitResult,
     best_fit,
@@ -260,3 +261,35 @@ def test_joint_fit_needs_two_valid_normal_stresses():
     flat = (J_M, np.full(J_M.size, 5e3))
     with pytest.raises(ValueError, match="sigma = 50000 Pa: shear stress is flat"):
         fit_law_joint("janosi_hanamoto", {25e3: curves[25e3], 50e3: flat})
+
+
+def test_fit_figures_write_one_panel_per_curve(all_fits, tmp_path):
+    curves = {law: (J_M, noisy_curve(law, TRUE_PARAMS[law])) for law in ("wong_peak", "wong_hump")}
+    figure = plot_fits(curves, all_fits, ["wong_hump"], "test")
+    visible = [axes for axes in figure.axes if axes.get_visible()]
+    assert len(visible) == len(curves)
+    assert visible[0].get_xlabel().endswith("(mm)") and visible[0].get_ylabel().endswith("(kPa)")
+    # Data drawn in mm and kPa: the largest plotted stress is the data's, converted.
+    data_line = visible[0].lines[0]
+    assert max(data_line.get_ydata()) == pytest.approx(curves["wong_peak"][1].max() / 1e3)
+    plot_classical_fits(curves, all_fits, tmp_path / "fig8.png")
+    plot_magic_formula_fits(curves, all_fits, tmp_path / "fig9.png")
+    for name in ("fig8.png", "fig9.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(path.name for path in tmp_path.iterdir()) == ["fig8.png", "fig9.png"]
+    with pytest.raises(ValueError, match="no fit for"):
+        plot_fits(curves, {}, ["wong_hump"], "test")
+
+
+def test_atomic_output_leaves_the_old_file_on_failure(tmp_path):
+    destination = tmp_path / "fits.csv"
+    destination.write_text("old")
+    with pytest.raises(RuntimeError), atomic_output(destination) as temporary:
+        temporary.write_text("half-writ")
+        raise RuntimeError("writer failed")
+    assert destination.read_text() == "old"
+    with atomic_output(destination) as temporary:
+        assert temporary.suffix == ".csv" and temporary.parent == tmp_path
+        temporary.write_text("new")
+    assert destination.read_text() == "new"
+    assert [path.name for path in tmp_path.iterdir()] == ["fits.csv"]

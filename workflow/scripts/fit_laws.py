@@ -1,0 +1,26 @@
+"""Snakemake script: fit the four shear laws to each shear curve, write a table and Fig. 8/9.
+
+Inputs: ``snakemake.input.curves``, curve CSVs with columns ``shear_displacement_m`` and
+``shear_stress_pa``; a curve is named by its file stem. Params: ``snakemake.params.seed``.
+Outputs: ``table`` (CSV, one row per curve and law, see :func:`dpnc.fitting.fits_table`),
+``fig_classical`` (paper Fig. 8) and ``fig_magic`` (Fig. 9).
+"""
+
+from dpnc.curves import read_curve
+from dpnc.fit_figures import atomic_output, plot_classical_fits, plot_magic_formula_fits
+from dpnc.fitting import fit_curves, fits_table
+
+
+def main(snakemake):
+    curves = {}
+    for path in snakemake.input.curves:
+        curve = read_curve(path)
+        curves[curve.name] = (curve.shear_displacement, curve.shear_stress)
+    fits = fit_curves(curves, seed=int(snakemake.params.seed))
+    with atomic_output(snakemake.output.table) as temporary:
+        fits_table(fits).to_csv(temporary, index=False)
+    plot_classical_fits(curves, fits, snakemake.output.fig_classical)
+    plot_magic_formula_fits(curves, fits, snakemake.output.fig_magic)
+
+
+main(snakemake)  # noqa: F821 (Snakemake injects the snakemake object)
