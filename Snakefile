@@ -1,0 +1,24 @@
+# dpnc: dynamic traction of a deep-sea polymetallic nodule collector (Song et al. 2023).
+#   snakemake -j2 all                          the study at the configured fidelity
+#   snakemake -j2 all --config fidelity=draft  the same at draft fidelity
+from dpnc.config import validate_config
+
+configfile: "config.yaml"
+
+
+# Stops the run before any job starts, naming every bad key and what it accepts.
+validate_config(config)
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/scenes.smk"
+include: "workflow/rules/dem.smk"
+include: "workflow/rules/calibration.smk"
+include: "workflow/rules/fits.smk"
+
+
+rule all:
+    input:
+        rules.calibration_check.output,
+        rules.fit_direct_shear_laws.output,
+        rules.collect_direct_shear.output,

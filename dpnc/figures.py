@@ -1,0 +1,63 @@
+"""Figures of the calibration (the top layer: it reads records from the layers below)."""
+
+from __future__ import annotations
+
+import os
+from typing import Sequence
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from dpnc.calibration import CalibrationCheck, moving_average  # noqa: E402
+from dpnc.curves import ShearCurve  # noqa: E402
+from dpnc.io import atomic_output  # noqa: E402
+
+
+def plot_direct_shear_calibration(curves: Sequence[ShearCurve], normal_stresses_pa: Sequence[float],
+                                  check: CalibrationCheck, peak_window: float,
+                                  path: os.PathLike | str) -> None:
+    """Paper Fig. 5: tau-j curves at each normal stress, and peaks against the envelope.
+
+    Left: the recorded curves (thin) and their moving averages over ``peak_window`` (m, thick)
+    with the peak marked.  Right: the peaks, the fitted Mohr-Coulomb line and the target line.
+    """
+    figure, (curve_axes, envelope_axes) = plt.subplots(1, 2, figsize=(11, 4.2))
+    colors = plt.cm.viridis(np.linspace(0.0, 0.85, len(curves)))
+    for curve, sigma, color in zip(curves, normal_stresses_pa, colors):
+        j_mm = 1e3 * curve.shear_displacement
+        smooth = moving_average(curve.shear_displacement, curve.shear_stress, peak_window)
+        curve_axes.plot(j_mm, curve.shear_stress / 1e3, color=color, alpha=0.3, linewidth=0.7)
+        curve_axes.plot(j_mm, smooth / 1e3, color=color, label=f"{sigma / 1e3:g} kPa")
+        peak = int(np.argmax(smooth))
+        curve_axes.plot(j_mm[peak], smooth[peak] / 1e3, "o", color=color)
+    curve_axes.set_xlabel("shear displacement j (mm)")
+    curve_axes.set_ylabel("shear stress tau (kPa)")
+    curve_axes.set_title(f"Direct shear (stationary half; moving average {1e3 * peak_window:g} mm)")
+    curve_axes.legend(title="normal stress")
+    curve_axes.grid(alpha=0.3)
+
+    fit = check.fit
+    sigma_line = np.linspace(0.0, 1.1 * max(normal_stresses_pa), 50)
+    envelope_axes.plot(np.array(fit.normal_stresses) / 1e3, np.array(fit.peak_stresses) / 1e3, "ko",
+                       label="DEM peaks")
+    envelope_axes.plot(sigma_line / 1e3, fit.shear_strength(sigma_line) / 1e3, "k-",
+                       label=f"fit: c = {fit.cohesion / 1e3:.2f} kPa, phi = {fit.friction_angle_deg:.2f} deg")
+    target = check.target_cohesion + sigma_line * np.tan(np.radians(check.target_friction_angle_deg))
+    envelope_axes.plot(sigma_line / 1e3, target / 1e3, "r--",
+                       label=f"target: c = {check.target_cohesion / 1e3:.2f} kPa, "
+                             f"phi = {check.target_friction_angle_deg:.2f} deg")
+    envelope_axes.set_xlabel("normal stress sigma (kPa)")
+    envelope_axes.set_ylabel("peak shear stress (kPa)")
+    verdict = "within" if check.within_tolerance else "outside"
+    envelope_axes.set_title(f"Mohr-Coulomb envelope ({verdict} tolerance)")
+    envelope_axes.set_xlim(left=0.0)
+    envelope_axes.set_ylim(bottom=0.0)
+    envelope_axes.legend(fontsize=8)
+    envelope_axes.grid(alpha=0.3)
+    figure.tight_layout()
+    with atomic_output(path) as temporary:
+        figure.savefig(temporary, dpi=120)
+    plt.close(figure)

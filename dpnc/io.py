@@ -1,0 +1,50 @@
+"""Atomic outputs: a file appears complete or not at all, whatever happens to the writer."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any, Iterator
+
+
+@contextlib.contextmanager
+def atomic_output(path: os.PathLike | str) -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; on success move it onto ``path`` in one step.
+
+    The temporary file keeps ``path``'s suffix, so writers that pick the format from the name
+    (matplotlib, pandas) behave as for ``path``.  On an exception it is removed and ``path`` is
+    left as it was.
+    """
+    destination = Path(path)
+    destination.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary_name = tempfile.mkstemp(
+        prefix=f".{destination.stem}.", suffix=destination.suffix, dir=destination.parent
+    )
+    os.close(handle)
+    temporary = Path(temporary_name)
+    try:
+        yield temporary
+        os.replace(temporary, destination)
+    finally:
+        temporary.unlink(missing_ok=True)
+
+
+def write_json(path: os.PathLike | str, data: Any) -> None:
+    """Write ``data`` as indented JSON, atomically."""
+    with atomic_output(path) as temporary:
+        temporary.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def configure_logging(log_path: os.PathLike | str | None) -> None:
+    """Send the ``logging`` records of a rule script to its Snakemake log (and to stderr)."""
+    import logging
+
+    handlers: list[logging.Handler] = [logging.StreamHandler()]
+    if log_path:
+        Path(log_path).parent.mkdir(parents=True, exist_ok=True)
+        handlers.append(logging.FileHandler(log_path, mode="w"))
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(levelname)s %(message)s",
+                        handlers=handlers, force=True)

@@ -1,0 +1,22 @@
+# The calibration check: Mohr-Coulomb line through the direct-shear peaks against the soil target.
+
+
+rule calibration_check:
+    input:
+        curves=direct_shear_curves(),
+        package=package_sources("calibration", "curves", "figures"),
+    output:
+        peaks=f"{RESULTS}/calibration/peaks.csv",
+        check=f"{RESULTS}/calibration/mohr_coulomb.json",
+        figure=f"{RESULTS}/figures/fig05_direct_shear_envelope.png",
+    params:
+        normal_stresses_kpa=list(NORMAL_STRESSES_KPA.values()),
+        cohesion_kpa=config["soil"]["cohesion_kpa"],
+        friction_angle_deg=config["soil"]["friction_angle_deg"],
+        peak_window_mm=config["calibration"]["peak_window_mm"],
+        cohesion_tolerance=config["calibration"]["cohesion_tolerance"],
+        friction_angle_tolerance_deg=config["calibration"]["friction_angle_tolerance_deg"],
+    log:
+        f"{RESULTS}/logs/calibration_check.log",
+    script:
+        "../scripts/calibration_check.py"

@@ -1,0 +1,37 @@
+# Run the rendered DEM scenes: one scene per job (a job's failure is Snakemake's failure), no
+# network port, explicit threads, a timeout, a log with progress and a benchmark per run.
+
+
+rule run_direct_shear:
+    input:
+        scene=rules.render_direct_shear.output.scene,
+    output:
+        curve=f"{RESULTS}/dem/direct_shear_{{sigma}}kpa.csv",
+        summary=f"{RESULTS}/dem/direct_shear_{{sigma}}kpa.json",
+    params:
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        precision="double",
+    threads: config["dem_run"]["threads"]
+    resources:
+        runtime=int(config["dem_run"]["timeout_min"]) + 5,
+        mem_mb=2000,
+    log:
+        f"{RESULTS}/logs/run_direct_shear_{{sigma}}kpa.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/run_direct_shear_{{sigma}}kpa.tsv"
+    script:
+        "../scripts/run_scene.py"
+
+
+rule collect_direct_shear:
+    input:
+        curves=direct_shear_curves(),
+        package=package_sources("curves"),
+    output:
+        table=f"{RESULTS}/dem/direct_shear_curves.csv",
+    params:
+        normal_stresses_kpa=list(NORMAL_STRESSES_KPA.values()),
+    log:
+        f"{RESULTS}/logs/collect_direct_shear.log",
+    script:
+        "../scripts/collect_curves.py"

@@ -1,0 +1,13 @@
+"""Run one rendered DEM scene; its outputs appear only if it succeeded (Snakemake script)."""
+import sys
+
+from dpnc.runner import SceneFailed, run_scene
+
+outputs = {"curve.csv": snakemake.output.curve, "summary.json": snakemake.output.summary}
+try:
+    run_scene(snakemake.input.scene, outputs, snakemake.log[0], timeout_s=snakemake.params.timeout_s,
+              threads=snakemake.threads, precision=snakemake.params.precision)
+except SceneFailed as failure:
+    with open(snakemake.log[0], "a") as log:
+        print(f"scene failed, reason {failure.reason}: {failure.detail}", file=log)
+    sys.exit(f"DEM scene {snakemake.input.scene} failed ({failure.reason}): {failure.detail}")
