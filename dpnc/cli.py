@@ -1,0 +1,301 @@
+"""The ``dpnc`` command line.
+
+``dpnc traction``: static and dynamic traction of the config's vehicle for a shear law given on
+the command line, a what-if without any DEM run::
+
+    dpnc traction --law magic_formula --param tau_max=4554 --param C=1.5 --param D=200 \\
+        --param E=-0.5 --slip 0.1 0.2 --config config.yaml [--json]
+
+Law parameters are in SI units (Pa, m, 1/m), named as in :mod:`dpnc.laws`. Without
+``tau_max`` the Coulomb strength ``c + p tan(phi)`` at the vehicle's mean ground pressure is
+used (config ``soil``). Slips and phases default to the config's ``traction`` section. Bad
+input exits with status 2 and a message naming the offending option or parameter.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from collections.abc import Mapping, Sequence
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import yaml
+
+from dpnc.laws import LAWS, get_law
+from dpnc.traction import coulomb_shear_strength, grouser_ratio_study, traction_table
+from dpnc.vehicle import Vehicle
+
+__all__ = ["main", "build_parser"]
+
+_DEFAULT_PHASES = 256
+
+
+def _slip(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"slip must be a number in [0, 1], got {text!r}")
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"slip must be in [0, 1], got {text!r}")
+    return value
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
+    return value
+
+
+def _parameter(text: str) -> tuple[str, str]:
+    name, separator, value = text.partition("=")
+    if not separator or not name.strip() or not value.strip():
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE, got {text!r}")
+    return name.strip(), value.strip()
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``dpnc`` argument parser with its subcommands."""
+    parser = argparse.ArgumentParser(
+        prog="dpnc", description="Dynamic traction of a deep-sea polymetallic nodule collector."
+    )
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    what_if = commands.add_parser(
+        "traction",
+        help="static and dynamic traction for a given shear law (no DEM)",
+        description=(
+            "Static traction Fs (Song et al. 2023, eq. 3) and dynamic traction Fd over one "
+            "grouser period (eq. 4) of the config's vehicle, for a shear law given here."
+        ),
+    )
+    what_if.add_argument(
+        "--law", required=True, metavar="NAME", help=f"shear law: {', '.join(sorted(LAWS))}"
+    )
+    what_if.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        type=_parameter,
+        metavar="NAME=VALUE",
+        help="law parameter in SI units (Pa, m, 1/m); repeat for each parameter",
+    )
+    what_if.add_argument(
+        "--slip", nargs="+", type=_slip, metavar="I", help="slips in [0, 1] (default: config)"
+    )
+    what_if.add_argument(
+        "--config", default="config.yaml", type=Path, help="study config (default config.yaml)"
+    )
+    what_if.add_argument(
+        "--phases", type=_positive_int, help="phases per grouser period (default: config)"
+    )
+    what_if.add_argument(
+        "--grouser-ratio",
+        type=_positive_float,
+        metavar="LAMBDA",
+        help="grouser ratio h/b; sets the spacing b = h / LAMBDA (default: config's b)",
+    )
+    what_if.add_argument("--json", action="store_true", help="print JSON (SI units)")
+    what_if.set_defaults(handler=_traction_command, command_parser=what_if)
+    return parser
+
+
+def _read_config(path: Path, parser: argparse.ArgumentParser) -> Mapping[str, Any]:
+    try:
+        config = yaml.safe_load(path.read_text())
+    except OSError as error:
+        parser.error(f"--config: cannot read {str(path)!r}: {error.strerror}")
+    except yaml.YAMLError as error:
+        parser.error(f"--config: {str(path)!r} is not valid YAML: {error}")
+    if not isinstance(config, Mapping) or not isinstance(config.get("vehicle"), Mapping):
+        parser.error(f"--config: {str(path)!r} has no 'vehicle' mapping")
+    return config
+
+
+def _default_tau_max(
+    config: Mapping[str, Any], vehicle: Vehicle, parser: argparse.ArgumentParser
+) -> float:
+    """Coulomb strength at the mean ground pressure from config ``soil``, Pa."""
+    soil = config.get("soil")
+    try:
+        cohesion = float(soil["cohesion_kpa"]) * 1000.0
+        friction_angle = math.radians(float(soil["friction_angle_deg"]))
+    except (TypeError, KeyError, ValueError):
+        parser.error(
+            "--param tau_max is missing and the config has no soil.cohesion_kpa and "
+            "soil.friction_angle_deg to compute c + p tan(phi) from"
+        )
+    return coulomb_shear_strength(cohesion, friction_angle, vehicle.mean_ground_pressure)
+
+
+def _law_parameters(
+    args: argparse.Namespace,
+    config: Mapping[str, Any],
+    vehicle: Vehicle,
+    parser: argparse.ArgumentParser,
+) -> tuple[dict[str, float], list[str]]:
+    """The law's parameters (SI) from ``--param``, checked, and notes on defaults used."""
+    spec = LAWS[args.law]
+    given: dict[str, str] = {}
+    for name, value in args.param:
+        if name not in spec.parameter_names:
+            parser.error(
+                f"--param {name}: {args.law} has no parameter {name!r}; "
+                f"its parameters are {', '.join(spec.parameter_names)}"
+            )
+        if name in given:
+            parser.error(f"--param {name}: given twice")
+        given[name] = value
+    notes = []
+    if "tau_max" not in given:
+        tau_max = _default_tau_max(config, vehicle, parser)
+        given["tau_max"] = repr(tau_max)
+        notes.append(f"tau_max = c + p tan(phi) = {tau_max:.0f} Pa (config soil)")
+    missing = [name for name in spec.parameter_names if name not in given]
+    if missing:
+        parser.error(
+            f"--param: {args.law} needs {', '.join(missing)} "
+            f"(all of {', '.join(spec.parameter_names)})"
+        )
+    params = {}
+    for parameter in spec.parameters:
+        try:
+            params[parameter.name] = parameter.check(given[parameter.name])
+        except ValueError as error:
+            parser.error(f"--param {parameter.name}: {error}")
+    return params, notes
+
+
+def _traction_settings(
+    args: argparse.Namespace, config: Mapping[str, Any], parser: argparse.ArgumentParser
+) -> tuple[list[float], int]:
+    """Slips and phases per period: the options, else the config's ``traction`` section."""
+    study = config.get("traction") or {}
+    slips = args.slip if args.slip is not None else study.get("slips")
+    if slips is None:
+        parser.error("--slip is required when the config has no traction.slips")
+    try:
+        slips = [_slip(str(slip)) for slip in slips]
+    except argparse.ArgumentTypeError as error:
+        parser.error(f"config traction.slips: {error}")
+    phases = args.phases if args.phases is not None else study.get("phases_per_period")
+    if phases is None:
+        phases = _DEFAULT_PHASES
+    try:
+        phases = _positive_int(str(phases))
+    except argparse.ArgumentTypeError as error:
+        parser.error(f"config traction.phases_per_period {error}")
+    return slips, phases
+
+
+def _text_report(
+    vehicle: Vehicle,
+    law_name: str,
+    params: Mapping[str, float],
+    notes: Sequence[str],
+    phases: int,
+    table: pd.DataFrame,
+) -> str:
+    spec = get_law(law_name)
+    units = {parameter.name: parameter.unit for parameter in spec.parameters}
+    parameter_text = ", ".join(
+        f"{name} = {value:g}" + ("" if units[name] == "-" else f" {units[name]}")
+        for name, value in params.items()
+    )
+    lines = [
+        f"{vehicle.name}: L = {vehicle.track_length:g} m, B = {vehicle.total_width:g} m, "
+        f"b = {vehicle.grouser_spacing:.4g} m (lambda = h/b = {vehicle.grouser_ratio:.3g}), "
+        f"{vehicle.grousers_in_contact:.2f} grousers on the ground, W = "
+        f"{vehicle.submerged_weight / 1000.0:.3f} kN",
+        f"{spec.label} ({spec.equation}): {parameter_text}",
+        *(f"  {note}" for note in notes),
+        f"Fs: eq. 3; Fd: eq. 4 over one grouser period ({phases} phases)",
+        "",
+        f"{'slip':>6}{'Fs kN':>10}{'Fd mean kN':>12}{'Fd min kN':>11}{'Fd max kN':>11}"
+        f"{'fluct. %':>10}{'Fd/Fs':>8}",
+    ]
+    for row in table.itertuples():
+        lines.append(
+            f"{row.slip:>6.3g}{row.static_n / 1e3:>10.3f}{row.mean_n / 1e3:>12.3f}"
+            f"{row.min_n / 1e3:>11.3f}{row.max_n / 1e3:>11.3f}"
+            f"{100.0 * row.fluctuation:>10.2f}{row.ratio:>8.4f}"
+        )
+    return "\n".join(lines)
+
+
+def _json_report(
+    vehicle: Vehicle,
+    law_name: str,
+    params: Mapping[str, float],
+    notes: Sequence[str],
+    phases: int,
+    table: pd.DataFrame,
+) -> str:
+    columns = [
+        "slip", "static_n", "mean_n", "min_n", "max_n", "q1_n", "median_n", "q3_n",
+        "fluctuation", "ratio",
+    ]
+    report = {
+        "vehicle": {
+            **vehicle.to_config(),
+            "submerged_weight_n": vehicle.submerged_weight,
+            "mean_ground_pressure_pa": vehicle.mean_ground_pressure,
+            "grouser_ratio": vehicle.grouser_ratio,
+            "grousers_in_contact": vehicle.grousers_in_contact,
+        },
+        "law": law_name,
+        "params": dict(params),
+        "notes": list(notes),
+        "phases_per_period": phases,
+        "rows": table[columns].to_dict(orient="records"),
+    }
+    return json.dumps(report, indent=2)
+
+
+def _traction_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    if args.law not in LAWS:
+        parser.error(f"--law: unknown shear law {args.law!r}; known laws: {', '.join(LAWS)}")
+    config = _read_config(args.config, parser)
+    try:
+        vehicle = Vehicle.from_config(config["vehicle"])
+    except ValueError as error:
+        parser.error(f"--config {str(args.config)!r}: {error}")
+    if args.grouser_ratio is not None:
+        vehicle = vehicle.with_grouser_ratio(args.grouser_ratio)
+    params, notes = _law_parameters(args, config, vehicle, parser)
+    slips, phases = _traction_settings(args, config, parser)
+
+    law = partial(LAWS[args.law].function, **params)
+    cases = grouser_ratio_study({args.law: (vehicle.grouser_ratio, law)}, vehicle, slips, phases)
+    table = traction_table(cases)
+    report = _json_report if args.json else _text_report
+    print(report(cases[0].vehicle, args.law, params, notes, phases, table))
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``dpnc`` command line; returns the exit status (argparse errors exit with 2)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    return args.handler(args, args.command_parser)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

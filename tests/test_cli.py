@@ -1,0 +1,152 @@
+"""Tests of the ``dpnc traction`` command line."""
+
+import json
+import math
+import re
+import subprocess
+import sys
+from functools import partial
+
+import pytest
+import yaml
+
+from dpnc import cli
+from dpnc.laws import janosi_hanamoto, magic_formula
+from dpnc.traction import dynamic_traction
+
+CONFIG = {
+    "soil": {"cohesion_kpa": 4.32, "friction_angle_deg": 3.76},
+    "vehicle": {
+        "name": "Kunlong 500",
+        "mass_t": 9.50,
+        "displaced_mass_t": 8.00,
+        "track_length_m": 2.75,
+        "track_width_m": 0.75,
+        "track_count": 2,
+        "grouser_height_m": 0.13,
+        "grouser_spacing_m": 0.21,
+    },
+    "traction": {"slips": [0.05, 0.2, 0.5], "phases_per_period": 64, "fluctuation_limit": 0.1},
+}
+MAGIC = ["--law", "magic_formula", "--param", "tau_max=4554", "--param", "C=1.5",
+         "--param", "D=200", "--param", "E=-0.5"]
+
+
+@pytest.fixture
+def config_path(tmp_path):
+    path = tmp_path / "config.yaml"
+    path.write_text(yaml.safe_dump(CONFIG))
+    return path
+
+
+def run_json(capsys, *arguments):
+    assert cli.main(["traction", *arguments, "--json"]) == 0
+    return json.loads(capsys.readouterr().out)
+
+
+def test_json_rows_match_the_library(capsys, config_path):
+    report = run_json(capsys, *MAGIC, "--slip", "0.1", "0.3", "--config", str(config_path))
+    assert [row["slip"] for row in report["rows"]] == [0.1, 0.3]
+    assert report["phases_per_period"] == 64
+    law = partial(magic_formula, tau_max=4554.0, C=1.5, D=200.0, E=-0.5)
+    expected = dynamic_traction(law, [0.1, 0.3], 2.75, 1.5, 0.21, phases=64)
+    for row, mean, static, ratio in zip(report["rows"], expected.mean, expected.static,
+                                        expected.ratio):
+        assert row["mean_n"] == pytest.approx(mean, rel=1e-9)
+        assert row["static_n"] == pytest.approx(static, rel=1e-9)
+        assert row["ratio"] == pytest.approx(ratio, rel=1e-9)
+    assert report["vehicle"]["submerged_weight_n"] == pytest.approx(14715.0)
+
+
+def test_slips_and_phases_default_to_the_config(capsys, config_path):
+    report = run_json(capsys, *MAGIC, "--config", str(config_path))
+    assert [row["slip"] for row in report["rows"]] == CONFIG["traction"]["slips"]
+    assert report["phases_per_period"] == 64
+
+
+def test_tau_max_defaults_to_the_coulomb_strength_at_ground_pressure(capsys, config_path):
+    report = run_json(capsys, "--law", "janosi_hanamoto", "--param", "K=0.02", "--slip", "0.2",
+                      "--config", str(config_path))
+    pressure = 14715.0 / 4.125
+    tau_max = 4320.0 + pressure * math.tan(math.radians(3.76))
+    assert report["params"]["tau_max"] == pytest.approx(tau_max)
+    assert report["params"]["tau_max"] == pytest.approx(4554.0, abs=1.0)
+    assert "c + p tan(phi)" in report["notes"][0]
+    law = partial(janosi_hanamoto, tau_max=tau_max, K=0.02)
+    expected = dynamic_traction(law, 0.2, 2.75, 1.5, 0.21, phases=64)
+    assert report["rows"][0]["mean_n"] == pytest.approx(expected.mean, rel=1e-9)
+
+
+def test_grouser_ratio_option_sets_the_spacing(capsys, config_path):
+    report = run_json(capsys, *MAGIC, "--slip", "0.2", "--grouser-ratio", "1.3",
+                      "--config", str(config_path))
+    assert report["vehicle"]["grouser_spacing_m"] == pytest.approx(0.13 / 1.3)
+    assert report["vehicle"]["grouser_ratio"] == pytest.approx(1.3)
+
+
+def test_text_table_has_one_row_per_slip(capsys, config_path):
+    assert cli.main(["traction", *MAGIC, "--slip", "0.1", "0.2", "--config",
+                     str(config_path)]) == 0
+    out = capsys.readouterr().out
+    assert "Fd/Fs" in out and "Fs kN" in out and "Magic Formula (eq. 8)" in out
+    table = out.split("Fd/Fs")[1].strip().splitlines()
+    assert [line.split()[0] for line in table] == ["0.1", "0.2"]
+    assert all(len(line.split()) == 7 for line in table)
+
+
+@pytest.mark.parametrize(
+    ("arguments", "message"),
+    [
+        (["--law", "bekker"], "--law: unknown shear law 'bekker'"),
+        (MAGIC + ["--param", "K=0.02"], "--param K: magic_formula has no parameter 'K'"),
+        (["--law", "magic_formula", "--param", "C=1.5", "--param", "D=200"], "needs E"),
+        (["--law", "magic_formula", "--param", "C=3", "--param", "D=200", "--param", "E=0"],
+         r"--param C: C .*\[1, 2\]"),
+        (["--law", "janosi_hanamoto", "--param", "K=-1"], r"--param K: K .*\(0, inf\)"),
+        (["--law", "janosi_hanamoto", "--param", "K=abc"], "--param K"),
+        (["--law", "janosi_hanamoto", "--param", "K0.02"], "expected NAME=VALUE"),
+        (["--law", "janosi_hanamoto", "--param", "K=1", "--param", "K=2"], "given twice"),
+        (MAGIC + ["--slip", "1.5"], r"slip must be in \[0, 1\]"),
+        (MAGIC + ["--phases", "0"], "--phases: .*integer >= 1"),
+        (MAGIC + ["--grouser-ratio", "-1"], "--grouser-ratio: must be a number > 0"),
+    ],
+)
+def test_bad_input_exits_2_naming_the_parameter(capsys, config_path, arguments, message):
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["traction", *arguments, "--config", str(config_path)])
+    assert exit_info.value.code == 2
+    assert re.search(message, capsys.readouterr().err)
+
+
+def test_bad_or_missing_config_exits_2(capsys, tmp_path):
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["traction", *MAGIC, "--config", str(tmp_path / "absent.yaml")])
+    assert exit_info.value.code == 2
+    assert "--config: cannot read" in capsys.readouterr().err
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(yaml.safe_dump({**CONFIG, "vehicle": {**CONFIG["vehicle"], "mass_t": 0}}))
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["traction", *MAGIC, "--config", str(bad)])
+    assert exit_info.value.code == 2
+    assert "vehicle.mass_t must be in (0, inf) t" in capsys.readouterr().err
+
+
+def test_missing_tau_max_without_soil_exits_2(capsys, tmp_path):
+    path = tmp_path / "no_soil.yaml"
+    path.write_text(yaml.safe_dump({"vehicle": CONFIG["vehicle"]}))
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["traction", "--law", "janosi_hanamoto", "--param", "K=0.02", "--slip", "0.1",
+                  "--config", str(path)])
+    assert exit_info.value.code == 2
+    assert "--param tau_max is missing" in capsys.readouterr().err
+
+
+def test_module_runs_as_a_program(config_path):
+    completed = subprocess.run(
+        [sys.executable, "-m", "dpnc.cli", "traction", *MAGIC, "--slip", "0.2", "--json",
+         "--config", str(config_path)],
+        capture_output=True, text=True, check=False,
+    )
+    assert completed.returncode == 0, completed.stderr
+    assert json.loads(completed.stdout)["rows"][0]["slip"] == 0.2
