@@ -15,16 +15,20 @@ exactly.
   once, with ``tau_max = c + sigma tan(phi)`` and shared shape parameters, and returns a
   :class:`JointFitResult`.
 
-Search bounds (``j_max`` = largest displacement, ``tau_peak`` = largest stress in the data):
+Search bounds, from the data: ``j_max`` is the largest displacement, ``tau_peak`` the largest
+stress, ``l_max = 10 j_max`` and ``l_min = max(step / 2, 1e-4 j_max)`` with ``step`` the median
+displacement step. A length below half a sampling step cannot be resolved by the data: the law
+would jump to its plateau before the first record, a flat ridge of equal cost that would trap
+the global search.
 
 ======================== =========================================== =========
 parameter                range searched                              scale
 ======================== =========================================== =========
 ``tau_max``              ``[0, 3 tau_peak]``                         linear
-``K``, ``Kw``            ``[1e-4 j_max, 10 j_max]``                  log
+``K``, ``Kw``            ``[l_min, l_max]``                          log
 ``Kr``                   ``[1e-3, 1]``                               linear
 ``C``                    ``[1, 2]``                                  linear
-``D``                    ``[0.1 / j_max, 1e4 / j_max]``              log
+``D``                    ``[1 / l_max, 1 / l_min]``                  log
 ``E``                    ``[-10, 0.999]``                            linear
 ``c_pa`` (joint)         ``[0, 3 tau_peak]``                         linear
 ``phi_deg`` (joint)      ``[0, atan(3 tau_peak / sigma_max)]``       linear
@@ -36,7 +40,8 @@ named in the result's ``at_bound``; a fit never returns NaN parameters. Input th
 fitted (too few points, non-finite or negative displacements, non-finite stresses, a flat
 curve, no positive stress) raises :class:`ValueError` saying why.
 
-Fit quality: ``r2 = 1 - SSR / SST``, ``rmse = sqrt(SSR / n)``, and for Gaussian errors of
+Fit quality: ``r2 = 1 - SSR / SST`` (negative when a law fits worse than the data's mean,
+possible since no law has a free offset), ``rmse = sqrt(SSR / n)``, and for Gaussian errors of
 unknown variance ``aic = n ln(SSR / n) + 2 k``, ``bic = n ln(SSR / n) + k ln(n)`` with ``k`` the
 number of fitted law parameters (the constant terms cancel when laws are compared on the same
 data). Parameter uncertainty is the asymptotic covariance ``s^2 (J^T J)^-1`` at the optimum,
@@ -79,8 +84,9 @@ CONFIDENCE_LEVEL = 0.95
 """Coverage of the reported parameter confidence intervals."""
 
 _TAU_MAX_SEARCH_FACTOR = 3.0
-_LENGTH_SEARCH_RANGE = (1e-4, 10.0)  # K and Kw, as multiples of the largest displacement
-_STIFFNESS_SEARCH_RANGE = (0.1, 1e4)  # D, as multiples of 1 / largest displacement
+_LONGEST_LENGTH_FACTOR = 10.0  # l_max / j_max
+_SHORTEST_LENGTH_STEPS = 0.5  # l_min in displacement steps ...
+_SHORTEST_LENGTH_FACTOR = 1e-4  # ... but at least this fraction of j_max
 _KR_SEARCH_RANGE = (1e-3, 1.0)
 _E_SEARCH_RANGE = (-10.0, 0.999)  # E < 1 keeps the Magic Formula single-peaked
 
@@ -297,7 +303,7 @@ def fit_law(name: str, j: ArrayLike, tau: ArrayLike, seed: int = 0) -> FitResult
     """
     spec = get_law(name)
     j, tau = _checked_curve(j, tau, spec.n_parameters, "curve")
-    search = _law_search_space(spec, j, tau)
+    search = _law_search_space(spec, float(j.max()), float(tau.max()), _median_step(j))
 
     def residuals_pa(values: np.ndarray) -> np.ndarray:
         return spec.function(j, *values) - tau
@@ -438,7 +444,9 @@ def fit_law_joint(
 
     tau_peak = float(all_tau.max())
     max_phi_deg = math.degrees(math.atan(_TAU_MAX_SEARCH_FACTOR * tau_peak / max(sigmas)))
-    shape_search = _law_search_space(spec, all_j, all_tau)[1:]  # all but tau_max
+    # Interleaved records of different curves must not shrink the step: take each curve's own.
+    median_step = float(np.median([_median_step(checked[sigma][0]) for sigma in sigmas]))
+    shape_search = _law_search_space(spec, float(all_j.max()), tau_peak, median_step)[1:]
     search = (
         _SearchParameter("c_pa", 0.0, _TAU_MAX_SEARCH_FACTOR * tau_peak, log_scale=False),
         _SearchParameter("phi_deg", 0.0, max_phi_deg, log_scale=False),
@@ -524,19 +532,24 @@ def _checked_curve(
     return j, tau
 
 
+def _median_step(j: np.ndarray) -> float:
+    """The median displacement step of a curve, m."""
+    return float(np.median(np.diff(np.unique(j))))
+
+
 def _law_search_space(
-    spec: LawSpec, j: np.ndarray, tau: np.ndarray
+    spec: LawSpec, j_max: float, tau_peak: float, median_step: float
 ) -> tuple[_SearchParameter, ...]:
     """Search ranges for the law's parameters, scaled to the data (see the module docstring)."""
-    j_max = float(j.max())
-    tau_peak = float(tau.max())
+    shortest_length = max(_SHORTEST_LENGTH_STEPS * median_step, _SHORTEST_LENGTH_FACTOR * j_max)
+    longest_length = _LONGEST_LENGTH_FACTOR * j_max
     ranges = {
         "tau_max": (0.0, _TAU_MAX_SEARCH_FACTOR * tau_peak, False),
-        "K": (_LENGTH_SEARCH_RANGE[0] * j_max, _LENGTH_SEARCH_RANGE[1] * j_max, True),
-        "Kw": (_LENGTH_SEARCH_RANGE[0] * j_max, _LENGTH_SEARCH_RANGE[1] * j_max, True),
+        "K": (shortest_length, longest_length, True),
+        "Kw": (shortest_length, longest_length, True),
         "Kr": (*_KR_SEARCH_RANGE, False),
         "C": (1.0, 2.0, False),
-        "D": (_STIFFNESS_SEARCH_RANGE[0] / j_max, _STIFFNESS_SEARCH_RANGE[1] / j_max, True),
+        "D": (1.0 / longest_length, 1.0 / shortest_length, True),
         "E": (*_E_SEARCH_RANGE, False),
     }
     return tuple(_SearchParameter(name, *ranges[name]) for name in spec.parameter_names)

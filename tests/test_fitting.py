@@ -142,6 +142,21 @@ def test_other_seeds_find_the_same_optimum():
             assert fit.params[name] == pytest.approx(value, rel=1e-5)
 
 
+def test_stick_slip_curve_does_not_trap_the_global_search_on_a_flat_ridge():
+    # DEM-like: a fast rise, stick-slip oscillation and noise, sampled every 0.05 mm. With
+    # lengths far below a sampling step allowed, some seeds ended at Kw << step, where the hump
+    # law is a constant (R^2 = 0) instead of the rise it can follow (R^2 ~ 0.2).
+    j = np.linspace(5e-5, 5e-3, 100)
+    rng = np.random.default_rng(3)
+    rise = LAWS["janosi_hanamoto"].evaluate(j, {"tau_max": 12e3, "K": 3e-4})
+    tau = rise + 3e3 * np.sin(2 * np.pi * j / 1.7e-3) + rng.normal(0.0, 1.5e3, j.size)
+    fits = [fit_law("wong_hump", j, tau, seed=seed) for seed in range(6)]
+    assert min(fit.r2 for fit in fits) > 0.1
+    for fit in fits[1:]:
+        assert fit.r2 == pytest.approx(fits[0].r2, abs=1e-9)
+    assert all(fit.params["Kw"] >= 0.5 * 5e-5 for fit in fits)
+
+
 def test_exact_data_gives_exact_parameters_and_finite_criteria():
     params = TRUE_PARAMS["wong_hump"]
     fit = fit_law("wong_hump", J_M, LAWS["wong_hump"].evaluate(J_M, params))
