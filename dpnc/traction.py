@@ -30,6 +30,7 @@ Polymetallic Nodule Collector. J. Mar. Sci. Eng. 11, 146.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -49,6 +50,7 @@ __all__ = [
     "dynamic_traction_at",
     "dynamic_traction",
     "CurveTraction",
+    "grouser_ratio_from_curve_name",
     "grouser_ratio_study",
     "traction_table",
     "traction_series",
@@ -491,6 +493,40 @@ class CurveTraction:
     curve: str
     vehicle: Vehicle
     traction: DynamicTraction
+
+
+_GROUSER_RATIO_IN_NAME = re.compile(r"lambda[_=-]?(\d+(?:\.\d*)?|\.\d+)", re.IGNORECASE)
+
+
+def grouser_ratio_from_curve_name(curve: str) -> float:
+    """The grouser ratio ``lambda`` written in a track-shear curve's name.
+
+    Curve names carry the ratio after ``lambda`` (optionally followed by ``_``, ``-`` or
+    ``=``), e.g. ``track_shear_lambda0.6`` or ``lambda_1.2``.
+
+    Parameters
+    ----------
+    curve : str
+        Curve name.
+
+    Returns
+    -------
+    float
+        The grouser ratio, dimensionless, > 0.
+
+    Raises
+    ------
+    ValueError
+        If the name holds no ``lambda<number>`` or the number is not positive.
+    """
+    match = _GROUSER_RATIO_IN_NAME.search(curve)
+    ratio = float(match.group(1)) if match else 0.0
+    if ratio <= 0.0:
+        raise ValueError(
+            f"curve {curve!r}: no grouser ratio in its name; expected 'lambda<value>' with "
+            f"value > 0, e.g. 'track_shear_lambda0.6'"
+        )
+    return ratio
 
 
 def grouser_ratio_study(
