@@ -1,0 +1,95 @@
+"""Snakemake script: static and dynamic traction over the grouser ratios (paper Fig. 11-13).
+
+Inputs: ``snakemake.input.fits``, the track-shear fits table (CSV,
+:func:`dpnc.fitting.fits_table`: one row per curve and law, columns ``curve``, ``law`` and the
+law parameters). A curve's grouser ratio is its ``grouser_ratio`` column when present, else the
+``lambda<value>`` in its name (:func:`dpnc.traction.grouser_ratio_from_curve_name`).
+
+Params: ``vehicle`` (the config's vehicle mapping), ``slips``, ``phases`` (per grouser period),
+``fluctuation_limit`` and ``law`` (the fitted law to use, default ``magic_formula``).
+
+Outputs: ``table`` (CSV, :func:`dpnc.traction.traction_table`), ``series`` (CSV,
+:func:`dpnc.traction.traction_series`), ``recommendation`` (JSON,
+:func:`dpnc.traction.recommend_grouser_ratio`) and the figures ``fig_static_dynamic``
+(Fig. 11, the curve nearest the vehicle's own grouser ratio), ``fig_periodicity`` (Fig. 12),
+``fig_fluctuation`` (Fig. 13) and ``fig_traction_slip``. Every file is written atomically.
+"""
+
+import logging
+from functools import partial
+
+import pandas as pd
+
+from dpnc.fitting import law_params_from_row
+from dpnc.io import atomic_output, configure_logging, write_json
+from dpnc.laws import get_law
+from dpnc.traction import (
+    grouser_ratio_from_curve_name,
+    grouser_ratio_study,
+    recommend_grouser_ratio,
+    traction_series,
+    traction_table,
+)
+from dpnc.traction_figures import (
+    plot_fluctuation_boxes,
+    plot_periodicity,
+    plot_static_and_dynamic,
+    plot_traction_slip,
+)
+from dpnc.vehicle import Vehicle
+
+
+def fitted_laws(fits: pd.DataFrame, law_name: str) -> dict:
+    """``{curve: (grouser ratio, tau(j))}`` for the rows of ``fits`` that fitted ``law_name``."""
+    rows = fits[fits["law"] == law_name]
+    if rows.empty:
+        raise ValueError(
+            f"the fits table has no {law_name!r} rows; laws: {sorted(fits['law'].unique())}"
+        )
+    curves = {}
+    for row in rows.to_dict(orient="records"):
+        name, params = law_params_from_row(row)
+        ratio = row.get("grouser_ratio")
+        if ratio is None or pd.isna(ratio):
+            ratio = grouser_ratio_from_curve_name(str(row["curve"]))
+        curves[str(row["curve"])] = (float(ratio), partial(get_law(name).function, **params))
+    return curves
+
+
+def main(snakemake):
+    configure_logging(snakemake.log[0] if snakemake.log else None)
+    params = snakemake.params
+    vehicle = Vehicle.from_config(params.vehicle)
+    law_name = params.get("law", "magic_formula") or "magic_formula"
+    curves = fitted_laws(pd.read_csv(snakemake.input.fits), law_name)
+    logging.info(
+        "traction of %s for %d curves (%s), slips %s",
+        vehicle.name, len(curves), law_name, list(params.slips),
+    )
+
+    cases = grouser_ratio_study(curves, vehicle, params.slips, int(params.phases))
+    table = traction_table(cases)
+    series = traction_series(cases)
+    recommendation = recommend_grouser_ratio(table, float(params.fluctuation_limit))
+    recommendation["law"] = law_name
+    recommendation["vehicle"] = vehicle.name
+
+    with atomic_output(snakemake.output.table) as temporary:
+        table.to_csv(temporary, index=False)
+    with atomic_output(snakemake.output.series) as temporary:
+        series.to_csv(temporary, index=False)
+    write_json(snakemake.output.recommendation, recommendation)
+    logging.info("recommended: %s", recommendation["recommended"])
+
+    own_ratio_curve = min(
+        cases, key=lambda case: abs(case.vehicle.grouser_ratio - vehicle.grouser_ratio)
+    ).curve
+    plot_static_and_dynamic(series, own_ratio_curve, snakemake.output.fig_static_dynamic)
+    plot_periodicity(series, table, snakemake.output.fig_periodicity)
+    plot_fluctuation_boxes(
+        table, snakemake.output.fig_fluctuation, fluctuation_limit=float(params.fluctuation_limit)
+    )
+    plot_traction_slip(table, snakemake.output.fig_traction_slip)
+
+
+main(snakemake)  # noqa: F821 (Snakemake injects the snakemake object)
