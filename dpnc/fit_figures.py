@@ -6,17 +6,14 @@ shear stress in kPa; the data and fits stay in SI until they are drawn.
 
 Figures are drawn on :class:`matplotlib.figure.Figure` objects with the Agg canvas, without
 pyplot, so no display and no global state is involved. Files are written atomically
-(:func:`atomic_output`): a reader never sees a half-written figure or table.
+(:func:`dpnc.io.atomic_output`): a reader never sees a half-written figure.
 """
 
 from __future__ import annotations
 
-import contextlib
 import math
 import os
-import tempfile
-from collections.abc import Iterator, Mapping, Sequence
-from pathlib import Path
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -24,11 +21,11 @@ from matplotlib.figure import Figure
 from numpy.typing import ArrayLike
 
 from dpnc.fitting import FitResult
+from dpnc.io import atomic_output
 from dpnc.laws import LAWS
 
 __all__ = [
     "CLASSICAL_LAWS",
-    "atomic_output",
     "plot_fits",
     "plot_classical_fits",
     "plot_magic_formula_fits",
@@ -48,32 +45,6 @@ _LAW_STYLES = {
     "wong_hump": {"color": "tab:orange", "linestyle": ":"},
     "magic_formula": {"color": "tab:red", "linestyle": "-"},
 }
-
-
-@contextlib.contextmanager
-def atomic_output(path: os.PathLike | str) -> Iterator[Path]:
-    """Yield a temporary path next to ``path``; on success move it onto ``path`` in one step.
-
-    The temporary file keeps ``path``'s suffix, so writers that pick the format from the name
-    (matplotlib, pandas) behave as for ``path``. On an exception it is removed and ``path`` is
-    left as it was.
-    """
-    destination = Path(path)
-    destination.parent.mkdir(parents=True, exist_ok=True)
-    handle, temporary_name = tempfile.mkstemp(
-        prefix=f".{destination.stem}.", suffix=destination.suffix, dir=destination.parent
-    )
-    os.close(handle)
-    temporary = Path(temporary_name)
-    try:
-        yield temporary
-        # mkstemp makes the file private (0600); give the result the usual umask permissions.
-        umask = os.umask(0)
-        os.umask(umask)
-        temporary.chmod(0o666 & ~umask)
-        os.replace(temporary, destination)
-    finally:
-        temporary.unlink(missing_ok=True)
 
 
 def plot_fits(

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from dpnc.fit_figures import atomic_output, plot_classical_fits, plot_fits, plot_magic_formula_fits
+from dpnc.fit_figures import plot_classical_fits, plot_fits, plot_magic_formula_fits
 from dpnc.fitting import (
     FitResult,
     best_fit,
@@ -294,17 +294,3 @@ def test_fit_figures_write_one_panel_per_curve(all_fits, tmp_path):
     assert sorted(path.name for path in tmp_path.iterdir()) == ["fig8.png", "fig9.png"]
     with pytest.raises(ValueError, match="no fit for"):
         plot_fits(curves, {}, ["wong_hump"], "test")
-
-
-def test_atomic_output_leaves_the_old_file_on_failure(tmp_path):
-    destination = tmp_path / "fits.csv"
-    destination.write_text("old")
-    with pytest.raises(RuntimeError), atomic_output(destination) as temporary:
-        temporary.write_text("half-writ")
-        raise RuntimeError("writer failed")
-    assert destination.read_text() == "old"
-    with atomic_output(destination) as temporary:
-        assert temporary.suffix == ".csv" and temporary.parent == tmp_path
-        temporary.write_text("new")
-    assert destination.read_text() == "new"
-    assert [path.name for path in tmp_path.iterdir()] == ["fits.csv"]

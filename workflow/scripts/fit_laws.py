@@ -6,17 +6,24 @@ Outputs: ``table`` (CSV, one row per curve and law, see :func:`dpnc.fitting.fits
 ``fig_classical`` (paper Fig. 8) and ``fig_magic`` (Fig. 9).
 """
 
+import logging
+
 from dpnc.curves import read_curve
-from dpnc.fit_figures import atomic_output, plot_classical_fits, plot_magic_formula_fits
-from dpnc.fitting import fit_curves, fits_table
+from dpnc.fit_figures import plot_classical_fits, plot_magic_formula_fits
+from dpnc.fitting import best_fit, fit_curves, fits_table
+from dpnc.io import atomic_output, configure_logging
 
 
 def main(snakemake):
+    configure_logging(snakemake.log[0] if snakemake.log else None)
     curves = {}
     for path in snakemake.input.curves:
         curve = read_curve(path)
         curves[curve.name] = (curve.shear_displacement, curve.shear_stress)
     fits = fit_curves(curves, seed=int(snakemake.params.seed))
+    for curve_name, curve_fits in fits.items():
+        summary = ", ".join(f"{law} R2={fit.r2:.3f}" for law, fit in curve_fits.items())
+        logging.info("%s: best by AIC %s (%s)", curve_name, best_fit(curve_fits).law, summary)
     with atomic_output(snakemake.output.table) as temporary:
         fits_table(fits).to_csv(temporary, index=False)
     plot_classical_fits(curves, fits, snakemake.output.fig_classical)
