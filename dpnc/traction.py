@@ -104,7 +104,10 @@ def _require_finite(values: np.ndarray, what: str, at: Callable[[int], str]) -> 
 
 
 def _positive_length(name: str, value: float) -> float:
-    number = float(value)
+    try:
+        number = float(value)
+    except (TypeError, ValueError):
+        number = math.nan
     if not (math.isfinite(number) and number > 0.0):
         raise ValueError(f"{name} must be in (0, inf) m, got {value!r}")
     return number
@@ -112,8 +115,10 @@ def _positive_length(name: str, value: float) -> float:
 
 def _slip_array(slip: ArrayLike) -> np.ndarray:
     slip = np.asarray(slip, dtype=float)
-    if not np.all((slip >= 0.0) & (slip <= 1.0)):
-        raise ValueError(f"slip must be in [0, 1] (dimensionless), got {slip!r}")
+    valid = (slip >= 0.0) & (slip <= 1.0)
+    if not np.all(valid):
+        first_bad = slip[~valid].ravel()[0]
+        raise ValueError(f"slip must be in [0, 1] (dimensionless), got {first_bad:g}")
     return slip
 
 
@@ -259,7 +264,7 @@ def dynamic_traction_at(
     spacing = _positive_length("spacing", spacing)
     phase = np.asarray(phase, dtype=float)
     if not np.all(np.isfinite(phase)):
-        raise ValueError(f"phase must be finite (m), got {phase!r}")
+        raise ValueError(f"phase must be finite (m), got {phase[~np.isfinite(phase)].ravel()[0]}")
     first_grouser = np.mod(phase, spacing)
     first_grouser = np.where(first_grouser >= spacing, 0.0, first_grouser)  # rounding of mod
 

@@ -373,6 +373,11 @@ def test_non_positive_geometry_is_rejected_by_name(name, bad):
         traction.dynamic_traction(JANOSI, 0.1, **geometry)
 
 
+def test_non_finite_phase_is_rejected():
+    with pytest.raises(ValueError, match="phase must be finite"):
+        traction.dynamic_traction_at(JANOSI, 0.1, [0.0, np.inf], LENGTH, WIDTH, SPACING)
+
+
 @pytest.mark.parametrize("phases", [0, -3, 2.5, True])
 def test_phase_count_must_be_a_positive_integer(phases):
     with pytest.raises(ValueError, match="phases must be an integer >= 1"):
