@@ -27,8 +27,10 @@ def moving_average(x: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
     if np.any(np.diff(x) <= 0):
         raise ValueError("x must be strictly increasing")
     cumulative = np.concatenate([[0.0], np.cumsum(y)])
-    low = np.searchsorted(x, x - 0.5 * window, side="left")
-    high = np.searchsorted(x, x + 0.5 * window, side="right")
+    # widened by a rounding margin so that a point exactly half a window away is always inside
+    half = 0.5 * window + 1e-9 * (x[-1] - x[0])
+    low = np.searchsorted(x, x - half, side="left")
+    high = np.searchsorted(x, x + half, side="right")
     return (cumulative[high] - cumulative[low]) / (high - low)
 
 

@@ -180,6 +180,7 @@ def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
         "shear_distance_m": preset.shear_distance,
         "record_interval_m": preset.record_interval,
         **dem_soil_parameters(config),
+        "record_and_monitor": True,
         "output_csv": "curve.csv",
         "output_summary": "summary.json",
     }

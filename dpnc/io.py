@@ -25,6 +25,10 @@ def atomic_output(path: os.PathLike | str) -> Iterator[Path]:
     )
     os.close(handle)
     temporary = Path(temporary_name)
+    # mkstemp creates the file for its owner only; a result file gets the usual permissions
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(temporary, 0o666 & ~umask)
     try:
         yield temporary
         os.replace(temporary, destination)

@@ -18,6 +18,8 @@ TEMPLATES_DIR = Path(__file__).resolve().parent.parent / "templates"
 
 def python_literal(value: Any) -> str:
     """A template value as Python source; refuses values that would not read back as given."""
+    if isinstance(value, jinja2.Undefined):
+        str(value)  # a StrictUndefined raises UndefinedError naming the missing parameter
     if isinstance(value, bool) or value is None or isinstance(value, (int, str)):
         return repr(value)
     if isinstance(value, float):

@@ -26,7 +26,7 @@ rule run_direct_shear:
 rule collect_direct_shear:
     input:
         curves=direct_shear_curves(),
-        package=package_sources("curves"),
+        package=package_sources("curves", "io"),
     output:
         table=f"{RESULTS}/dem/direct_shear_curves.csv",
     params:

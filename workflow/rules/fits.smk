@@ -4,7 +4,7 @@
 rule fit_direct_shear_laws:
     input:
         curves=direct_shear_curves(),
-        package=package_sources("laws", "fitting", "curves", "fit_figures"),
+        package=package_sources("laws", "fitting", "curves", "fit_figures", "io"),
     output:
         table=f"{RESULTS}/fits/direct_shear_fits.csv",
         fig_classical=f"{RESULTS}/figures/fig08_direct_shear_classical_laws.png",

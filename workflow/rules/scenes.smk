@@ -5,7 +5,7 @@ from dpnc.config import direct_shear_parameters
 rule render_direct_shear:
     input:
         templates=template_sources("direct_shear.py.j2"),
-        package=package_sources("config", "scenes"),
+        package=package_sources("config", "scenes", "io"),
     output:
         scene=f"{RESULTS}/scenes/direct_shear_{{sigma}}kpa.py",
     params:

@@ -1,0 +1,58 @@
+"""Peaks and the Mohr-Coulomb check."""
+import numpy as np
+import pytest
+
+from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb, moving_average, peak_shear_stress
+
+
+def test_moving_average_of_a_line_is_the_line_inside():
+    x = np.linspace(0, 1, 101)
+    smooth = moving_average(x, 3 * x + 1, 0.1)
+    assert np.allclose(smooth[10:-10], 3 * x[10:-10] + 1)
+
+
+def test_moving_average_zero_window_is_identity():
+    x = np.linspace(0, 1, 11)
+    y = np.sin(7 * x)
+    assert np.allclose(moving_average(x, y, 0.0), y)
+
+
+def test_peak_ignores_a_single_spike():
+    j = np.linspace(0, 10e-3, 201)
+    tau = 5e3 * (1 - np.exp(-j / 1e-3))
+    tau[50] = 50e3
+    raw_peak, _ = peak_shear_stress(j, tau, 0.0)
+    smooth_peak, _ = peak_shear_stress(j, tau, 0.6e-3)
+    assert raw_peak == pytest.approx(50e3)
+    assert smooth_peak < 10e3
+
+
+@pytest.mark.parametrize("x", [np.array([0.0, 0.0, 1.0]), np.array([])])
+def test_moving_average_refuses_bad_abscissa(x):
+    with pytest.raises(ValueError):
+        moving_average(x, np.ones_like(x), 0.1)
+
+
+def test_mohr_coulomb_recovers_a_line():
+    sigma = np.array([25e3, 50e3, 75e3, 100e3])
+    tau = 4.32e3 + sigma * np.tan(np.radians(3.76))
+    fit = fit_mohr_coulomb(sigma, tau)
+    assert fit.cohesion == pytest.approx(4.32e3)
+    assert fit.friction_angle_deg == pytest.approx(3.76)
+    assert fit.r2 == pytest.approx(1.0)
+
+
+def test_mohr_coulomb_needs_two_stresses():
+    with pytest.raises(ValueError, match="two or more"):
+        fit_mohr_coulomb([50e3, 50e3], [7e3, 8e3])
+
+
+@pytest.mark.parametrize("cohesion, friction, inside", [
+    (4.32e3, 3.76, True), (4.32e3 * 1.14, 3.76 + 0.9, True), (4.32e3 * 1.2, 3.76, False),
+    (4.32e3, 3.76 - 1.2, False)])
+def test_tolerances(cohesion, friction, inside):
+    sigma = np.array([25e3, 100e3])
+    fit = fit_mohr_coulomb(sigma, cohesion + sigma * np.tan(np.radians(friction)))
+    check = CalibrationCheck(fit, 4.32e3, 3.76, 0.15, 1.0)
+    assert check.within_tolerance is inside
+    assert check.as_dict()["within_tolerance"] is inside

@@ -1,0 +1,166 @@
+"""The schema refuses bad configs with a message naming the key and what it accepts."""
+import copy
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from dpnc.config import (ConfigError, FidelityPreset, config_problems, direct_shear_parameters,
+                         format_wildcard, validate_config)
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def test_study_config_is_valid(study_config):
+    validate_config(study_config)
+
+
+def _set(config, dotted, value):
+    *parents, last = dotted.split(".")
+    node = config
+    for key in parents:
+        node = node[key]
+    node[last] = value
+
+
+def _delete(config, dotted):
+    *parents, last = dotted.split(".")
+    node = config
+    for key in parents:
+        node = node[key]
+    del node[last]
+
+
+# (change, the key the message must name, a fragment of the accepted range it must state)
+BAD_VALUES = [
+    ("soil.cohesion_kpa", "four", "soil.cohesion_kpa", "number"),
+    ("soil.cohesion_kpa", -1.0, "soil.cohesion_kpa", ">= 0.0"),
+    ("soil.friction_angle_deg", 60, "soil.friction_angle_deg", "<= 45.0"),
+    ("direct_shear.normal_stresses_kpa", [50], "direct_shear.normal_stresses_kpa", "at least two"),
+    ("direct_shear.normal_stresses_kpa", [25, 0], "direct_shear.normal_stresses_kpa[1]", "> 0.0"),
+    ("direct_shear.packing_seed", 1.5, "direct_shear.packing_seed", "integer"),
+    ("grouser.lambdas", [0.4, 9.0], "grouser.lambdas[1]", "<= 5.0"),
+    ("grouser.lambdas", "0.4", "grouser.lambdas", "array"),
+    ("traction.slips", [0.1, 1.5], "traction.slips[1]", "<= 1.0"),
+    ("vehicle.track_count", 0, "vehicle.track_count", ">= 1"),
+    ("vehicle.mass_t", 0, "vehicle.mass_t", "> 0.0"),
+    ("dem_soil.local_damping", 1.0, "dem_soil.local_damping", "< 1.0"),
+    ("dem_soil.timestep_safety", 1.5, "dem_soil.timestep_safety", "<= 1.0"),
+    ("dem_run.threads", 0, "dem_run.threads", ">= 1"),
+    ("fidelity_presets.draft.radius_scale", 10, "fidelity_presets.draft.radius_scale", "<= 4.0"),
+    ("fidelity_presets.draft.shear_speed_m_s", 0, "fidelity_presets.draft.shear_speed_m_s", "> 0.0"),
+    ("fidelity", 3, "fidelity", "string"),
+    ("fidelity", "fast", "fidelity", "draft, paper, standard"),
+    ("direct_shear.radius_min_mm", 0.5, "direct_shear.radius_min_mm", "radius_max_mm"),
+    ("vehicle.displaced_mass_t", 9.5, "vehicle.displaced_mass_t", "mass_t"),
+]
+
+
+@pytest.mark.parametrize("key, value, named_key, accepted", BAD_VALUES)
+def test_bad_value_names_key_and_range(config, key, value, named_key, accepted):
+    _set(config, key, value)
+    with pytest.raises(ConfigError) as raised:
+        validate_config(config)
+    message = str(raised.value)
+    assert f"'{named_key}'" in message
+    assert accepted in message
+
+
+@pytest.mark.parametrize("section", ["", "soil", "fidelity_presets.draft", "dem_soil"])
+def test_unknown_key_is_named_with_the_accepted_keys(config, section):
+    target = config
+    for key in filter(None, section.split(".")):
+        target = target[key]
+    target["surprise_kpa"] = 1.0
+    with pytest.raises(ConfigError) as raised:
+        validate_config(config)
+    assert "unknown config key 'surprise_kpa'" in str(raised.value)
+    assert "accepted keys" in str(raised.value)
+
+
+@pytest.mark.parametrize("key", ["soil.cohesion_kpa", "vehicle", "fidelity", "dem_run.timeout_min"])
+def test_missing_key_is_named(config, key):
+    _delete(config, key)
+    with pytest.raises(ConfigError, match=f"missing config key '{key}'"):
+        validate_config(config)
+
+
+def test_every_problem_is_reported_at_once(config):
+    config["soil"]["cohesion_kpa"] = -1
+    config["vehicle"]["track_count"] = 0
+    assert len(config_problems(config)) == 2
+
+
+def test_user_preset_is_accepted(config):
+    config["fidelity_presets"]["quick"] = dict(config["fidelity_presets"]["draft"])
+    config["fidelity"] = "quick"
+    validate_config(config)
+    assert FidelityPreset.from_config(config).name == "quick"
+
+
+def test_scene_parameters_are_si(study_config):
+    parameters = direct_shear_parameters(study_config, 25, "draft")
+    preset = study_config["fidelity_presets"]["draft"]
+    assert parameters["normal_stress_pa"] == 25e3
+    assert parameters["radius_max_m"] == pytest.approx(
+        1e-3 * study_config["direct_shear"]["radius_max_mm"] * preset["radius_scale"])
+    assert parameters["shear_distance_m"] == pytest.approx(1e-3 * preset["shear_distance_mm"])
+    assert parameters["young_modulus_pa"] == pytest.approx(1e6 * study_config["dem_soil"]["young_modulus_mpa"])
+
+
+@pytest.mark.parametrize("value, text", [(25, "25"), (25.0, "25"), (12.5, "12.5"),
+                                         (0.1 + 0.2, "0.3"), (1.4, "1.4")])
+def test_wildcard_format(value, text):
+    assert format_wildcard(value) == text
+
+
+def _snakemake(tmp_path, *arguments):
+    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
+                           "-d", str(tmp_path), "-n", "-j1", *arguments],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_workflow_refuses_a_bad_config_before_any_job(tmp_path, study_config):
+    bad = copy.deepcopy(study_config)
+    bad["soil"]["friction_angle_deg"] = 90
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(bad))
+    result = _snakemake(tmp_path, "all")
+    assert result.returncode != 0
+    output = result.stdout + result.stderr
+    assert "soil.friction_angle_deg" in output and "<= 45.0" in output
+    assert "Job stats" not in output
+    assert not (tmp_path / "results").exists()
+
+
+def test_workflow_refuses_an_unknown_fidelity(tmp_path, study_config):
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(study_config))
+    result = _snakemake(tmp_path, "all", "--config", "fidelity=fastest")
+    assert result.returncode != 0
+    assert "'fastest' is not a preset" in result.stdout + result.stderr
+
+
+def _job_counts(output):
+    counts = {}
+    lines = output.splitlines()
+    start = next(index for index, line in enumerate(lines) if line.startswith("Job stats"))
+    for line in lines[start + 3:]:
+        parts = line.split()
+        if len(parts) != 2 or not parts[1].isdigit():
+            break
+        counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(study_config))
+    result = _snakemake(tmp_path, "all", "--config", "fidelity=draft")
+    assert result.returncode == 0, result.stderr
+    counts = _job_counts(result.stdout)
+    stresses = len(study_config["direct_shear"]["normal_stresses_kpa"])
+    assert counts["render_direct_shear"] == stresses
+    assert counts["run_direct_shear"] == stresses
+    assert counts["calibration_check"] == 1
+    assert counts["fit_direct_shear_laws"] == 1
+    assert "results/draft/dem/direct_shear_25kpa.csv" in result.stdout

@@ -1,0 +1,154 @@
+"""Real YADE runs of the direct-shear scene at draft fidelity (seconds to a minute each)."""
+from __future__ import annotations
+
+import json
+import os
+import socket
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from dpnc.config import direct_shear_parameters
+from dpnc.curves import read_curve
+from dpnc.runner import SceneFailed, run_scene
+from dpnc.scenes import render_scene
+
+pytestmark = pytest.mark.dem
+
+HEALTH_REASONS = {"nan", "escaped_particles", "normal_stress_drift", "runaway_kinetic_energy"}
+
+
+def listening_socket_inodes() -> set[str]:
+    """Inodes of every TCP/UDP socket of this machine in the LISTEN (or unconnected UDP) state."""
+    inodes = set()
+    for table, listen_state in (("tcp", "0A"), ("tcp6", "0A"), ("udp", "07"), ("udp6", "07")):
+        try:
+            lines = Path(f"/proc/net/{table}").read_text().splitlines()[1:]
+        except FileNotFoundError:
+            continue
+        for line in lines:
+            fields = line.split()
+            if fields[3] == listen_state:
+                inodes.add(fields[9])
+    return inodes
+
+
+def socket_inodes_of(pid: int) -> set[str]:
+    inodes = set()
+    try:
+        for fd in os.listdir(f"/proc/{pid}/fd"):
+            try:
+                target = os.readlink(f"/proc/{pid}/fd/{fd}")
+            except OSError:
+                continue
+            if target.startswith("socket:["):
+                inodes.add(target[len("socket:["):-1])
+    except FileNotFoundError:
+        pass
+    return inodes
+
+
+def listening_ports_of(pid: int) -> set[str]:
+    return socket_inodes_of(pid) & listening_socket_inodes()
+
+
+def pids_running(script: Path) -> list[int]:
+    pids = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                cmdline = Path(f"/proc/{entry}/cmdline").read_bytes().split(b"\0")
+            except OSError:
+                continue
+            if str(script).encode() in cmdline:
+                pids.append(int(entry))
+    return pids
+
+
+def test_the_port_probe_sees_a_listening_process():
+    """Control: the probe used below does find a process that listens."""
+    listener = subprocess.Popen([sys.executable, "-c",
+                                 "import socket, time; s = socket.socket(); s.bind(('0.0.0.0', 0)); "
+                                 "s.listen(); print('ready', flush=True); time.sleep(30)"],
+                                stdout=subprocess.PIPE, text=True)
+    try:
+        assert listener.stdout.readline().strip() == "ready"
+        assert listening_ports_of(listener.pid)
+    finally:
+        listener.kill()
+        listener.wait()
+
+
+def render(tmp_path: Path, parameters: dict, name: str = "scene.py") -> Path:
+    script = tmp_path / name
+    script.write_text(render_scene("direct_shear.py.j2", parameters))
+    return script
+
+
+@pytest.fixture(scope="module")
+def draft_run(tmp_path_factory, study_config):
+    """One draft direct-shear run at 50 kPa, watched for listening sockets while it runs."""
+    tmp_path = tmp_path_factory.mktemp("draft_direct_shear")
+    parameters = direct_shear_parameters(study_config, 50, "draft")
+    script = render(tmp_path, parameters)
+    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
+    failure = []
+
+    def run():
+        try:
+            run_scene(script, outputs, tmp_path / "scene.log", timeout_s=600, threads=1)
+        except Exception as error:  # reported by the tests
+            failure.append(error)
+
+    thread = threading.Thread(target=run)
+    thread.start()
+    probes, ports = 0, set()
+    while thread.is_alive():
+        for pid in pids_running(script):
+            ports |= listening_ports_of(pid)
+            probes += 1
+        time.sleep(0.5)
+    thread.join()
+    return {"parameters": parameters, "outputs": outputs, "failure": failure, "probes": probes,
+            "ports": ports, "log": (tmp_path / "scene.log").read_text()}
+
+
+def test_draft_run_succeeds(draft_run):
+    assert not draft_run["failure"], draft_run["failure"]
+
+
+def test_no_port_is_open_during_a_run(draft_run):
+    assert draft_run["probes"] >= 5, "the scene process was not observed while it ran"
+    assert draft_run["ports"] == set()
+
+
+def test_normal_stress_holds_and_the_peak_is_positive(draft_run):
+    curve = read_curve(draft_run["outputs"]["curve.csv"])
+    target = draft_run["parameters"]["normal_stress_pa"]
+    assert np.all(np.abs(curve.normal_stress - target) <= 0.05 * target)
+    assert curve.shear_stress.max() > 0
+    assert curve.shear_displacement[-1] == pytest.approx(draft_run["parameters"]["shear_distance_m"],
+                                                         rel=0.02)
+
+
+def test_the_run_reports_progress_and_a_summary(draft_run):
+    assert "100.0 % done" in draft_run["log"]
+    summary = json.loads(draft_run["outputs"]["summary.json"].read_text())
+    assert summary["bonds_installed"] > summary["particles"]  # a bonded, coordinated packing
+    assert summary["curve_rows"] == len(read_curve(draft_run["outputs"]["curve.csv"]).shear_stress)
+
+
+def test_a_time_step_far_above_critical_is_a_named_failure(tmp_path, study_config):
+    parameters = direct_shear_parameters(study_config, 50, "draft")
+    parameters["timestep_safety"] = 20.0  # 20 x the critical time step: the schema refuses it
+    script = render(tmp_path, parameters)
+    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(script, outputs, tmp_path / "scene.log", timeout_s=600)
+    assert raised.value.reason in HEALTH_REASONS
+    assert not any(path.exists() for path in outputs.values())

@@ -1,0 +1,97 @@
+"""The scene runner: named failures, a timeout, and no output that looks complete after a failure.
+
+These use tiny stand-in scripts (run by the same interpreter as the real scenes) so that each
+failure mode is exercised in milliseconds; tests/test_dem.py runs the real scenes.
+"""
+import textwrap
+
+import pytest
+
+from dpnc.runner import FAILURE_REASONS, SceneFailed, run_scene
+
+
+def _script(tmp_path, body):
+    path = tmp_path / "scene.py"
+    path.write_text(textwrap.dedent(body))
+    return path
+
+
+def _outputs(tmp_path):
+    return {"curve.csv": tmp_path / "out" / "curve.csv", "summary.json": tmp_path / "out" / "summary.json"}
+
+
+def test_success_moves_outputs_into_place(tmp_path):
+    script = _script(tmp_path, """
+        import os
+        open("curve.csv", "w").write("a\\n1\\n")
+        open("summary.json", "w").write("{}")
+        print("threads", os.environ["OMP_NUM_THREADS"])
+    """)
+    outputs = _outputs(tmp_path)
+    run_scene(script, outputs, tmp_path / "scene.log", timeout_s=60, threads=3)
+    assert outputs["curve.csv"].read_text() == "a\n1\n"
+    assert "threads 3" in (tmp_path / "scene.log").read_text()
+    assert not list((tmp_path / "out").glob(".scene-*")), "scratch folder left behind"
+
+
+@pytest.mark.parametrize("code, reason", sorted(FAILURE_REASONS.items()))
+def test_health_exit_codes_are_named_and_leave_nothing(tmp_path, code, reason):
+    script = _script(tmp_path, f"""
+        import sys
+        open("curve.csv", "w").write("half a curve")
+        print("DPNC-FAILURE {reason}: detail of the failure", file=sys.stderr)
+        sys.exit({code})
+    """)
+    outputs = _outputs(tmp_path)
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(script, outputs, tmp_path / "scene.log", timeout_s=60)
+    assert raised.value.reason == reason
+    assert "detail of the failure" in str(raised.value)
+    assert not any(path.exists() for path in outputs.values())
+
+
+def test_an_uncaught_exception_is_a_crash(tmp_path):
+    script = _script(tmp_path, "raise RuntimeError('boom')\n")
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60)
+    assert raised.value.reason == "crash"
+    assert "boom" in str(raised.value)
+
+
+def test_timeout_kills_the_scene_and_leaves_nothing(tmp_path):
+    script = _script(tmp_path, """
+        import time
+        open("curve.csv", "w").write("partial")
+        time.sleep(60)
+    """)
+    outputs = _outputs(tmp_path)
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(script, outputs, tmp_path / "scene.log", timeout_s=1.0)
+    assert raised.value.reason == "timeout"
+    assert not any(path.exists() for path in outputs.values())
+
+
+def test_a_stale_output_is_removed_before_the_run(tmp_path):
+    outputs = _outputs(tmp_path)
+    outputs["curve.csv"].parent.mkdir(parents=True)
+    outputs["curve.csv"].write_text("from an earlier run")
+    script = _script(tmp_path, "import sys; sys.exit(4)\n")
+    with pytest.raises(SceneFailed):
+        run_scene(script, outputs, tmp_path / "scene.log", timeout_s=60)
+    assert not outputs["curve.csv"].exists()
+
+
+def test_exit_zero_without_outputs_is_a_failure(tmp_path):
+    script = _script(tmp_path, "open('curve.csv', 'w').write('x')\n")
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60)
+    assert raised.value.reason == "missing_output"
+    assert not (tmp_path / "out" / "curve.csv").exists()
+
+
+def test_bad_arguments_are_refused_before_running(tmp_path):
+    script = _script(tmp_path, "raise SystemExit('must not run')\n")
+    with pytest.raises(ValueError, match="precision"):
+        run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60, precision="half")
+    with pytest.raises(ValueError, match="timeout_s"):
+        run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=0)
