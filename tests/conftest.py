@@ -12,11 +12,6 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="session")
-def repo() -> Path:
-    return REPO
-
-
-@pytest.fixture(scope="session")
 def study_config() -> dict:
     return load_config(REPO / "config.yaml")
 
