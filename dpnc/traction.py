@@ -69,8 +69,8 @@ _PANEL_RATIO = 2.0
 _GRADED_PANELS = 40
 _NODES_PER_PANEL = 6
 
-# Laws are evaluated in blocks of this many displacements, which keeps numpy's temporaries in
-# cache (about twice as fast as one large array for the Magic Formula).
+# Laws are evaluated in blocks of about this many displacements, which keeps numpy's
+# temporaries in cache (about twice as fast as one large array for the Magic Formula).
 _BLOCK = 1 << 13
 
 
@@ -264,39 +264,56 @@ def dynamic_traction_at(
     spacing = _positive_length("spacing", spacing)
     phase = np.asarray(phase, dtype=float)
     if not np.all(np.isfinite(phase)):
-        raise ValueError(f"phase must be finite (m), got {phase[~np.isfinite(phase)].ravel()[0]}")
+        first_bad = phase[~np.isfinite(phase)].ravel()[0]
+        raise ValueError(f"phase must be finite (m), got {first_bad}")
     first_grouser = np.mod(phase, spacing)
     first_grouser = np.where(first_grouser >= spacing, 0.0, first_grouser)  # rounding of mod
 
-    # Rows are (slip, phase) pairs; each row holds the grousers k = 1 ... most_in_contact,
-    # those at x_k >= L with a zero segment (their displacement is capped at i L, inside the
-    # law's range). Rows are processed in cache-sized blocks.
-    shape = np.broadcast_shapes(slip.shape, first_grouser.shape)
-    slip_rows, first_grouser_rows = (
-        np.ravel(array) for array in np.broadcast_arrays(slip, first_grouser)
-    )
+    # Grousers k = 1 ... most_in_contact at every phase; those at x_k >= L get a zero segment
+    # (and a displacement capped at i L, inside the law's range).
     most_in_contact = math.floor(length / spacing) + 1
-    grouser_offset = spacing * np.arange(most_in_contact)
-    force_per_width = np.empty(slip_rows.size)
-    rows = max(1, _BLOCK // most_in_contact)
-    for start in range(0, force_per_width.size, rows):
-        block = slice(start, start + rows)
-        position = first_grouser_rows[block, None] + grouser_offset
-        segment = np.clip(length - position, 0.0, spacing)
-        displacement = slip_rows[block, None] * np.minimum(position, length)
+    position = first_grouser[..., None] + spacing * np.arange(most_in_contact)
+    segment = np.clip(length - position, 0.0, spacing)
+    sheared_position = np.minimum(position, length)
+
+    shape = np.broadcast_shapes(slip.shape, first_grouser.shape)
+    slip = np.broadcast_to(slip, shape)[..., None]
+    segment = np.broadcast_to(segment, shape + segment.shape[-1:])
+    sheared_position = np.broadcast_to(sheared_position, segment.shape)
+    force_per_width = np.empty(shape)
+    for block in _leading_blocks(segment.shape):
+        displacement = slip[block] * sheared_position[block]
         if influence_length is None:
-            force_per_width[block] = np.einsum("ij,ij->i", segment, _stress(law, displacement))
+            stress = _stress(law, displacement)
+            force_per_width[block] = np.einsum("...k,...k->...", segment[block], stress)
         else:
-            force_per_width[block] = _decaying_segment_force(
-                law, influence_length, displacement, segment, spacing
-            ).sum(axis=-1)
+            segment_force = _decaying_segment_force(
+                law, influence_length, displacement, segment[block], spacing
+            )
+            force_per_width[block] = segment_force.sum(axis=-1)
+
     # A non-finite stress anywhere on the track makes the summed force non-finite.
     _require_finite(
         force_per_width,
         "stress",
-        lambda row: f"slip {slip_rows[row]:g}, phase {first_grouser_rows[row]:g} m",
+        lambda index: (
+            f"slip {slip.flat[index]:g}, "
+            f"phase {np.broadcast_to(first_grouser, shape).flat[index]:g} m"
+        ),
     )
-    return width * force_per_width.reshape(shape)
+    return width * force_per_width
+
+
+def _leading_blocks(shape: tuple[int, ...]) -> list[tuple[slice, ...] | tuple[()]]:
+    """Index blocks along the first axis of ``shape`` holding about ``_BLOCK`` elements.
+
+    The last axis (the grousers) is never split; a single block when ``shape`` is 1-D.
+    """
+    if len(shape) == 1:
+        return [()]
+    per_index = math.prod(shape[1:])
+    step = max(1, _BLOCK // max(per_index, 1))
+    return [(slice(start, start + step),) for start in range(0, shape[0], step)]
 
 
 def _decaying_segment_force(
