@@ -48,7 +48,7 @@ calibration:
 dem_soil:
   young_modulus_mpa: 5.0
   stiffness_ratio: 1.0
-  contact_friction: 0.015
+  contact_friction: 0.0
   bond_strength_kpa: 20.0
   rolling_stiffness: 0.0
   rolling_friction: 0.0
