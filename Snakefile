@@ -15,10 +15,13 @@ include: "workflow/rules/scenes.smk"
 include: "workflow/rules/dem.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/fits.smk"
+include: "workflow/rules/traction.smk"
 
 
 rule all:
     input:
         rules.calibration_check.output,
-        rules.fit_direct_shear_laws.output,
         rules.collect_direct_shear.output,
+        expand(rules.fit_laws.output, kind=CURVES_OF_KIND),
+        rules.grouser_trend.output,
+        rules.traction_study.output,

@@ -65,8 +65,15 @@ vehicle:
   grouser_height_m: 0.13
   grouser_spacing_m: 0.21
 
+# The grouser track-shear scene (model scale; see README "Grouser track shear").
 grouser:
   lambdas: [0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4]
+  model_height_mm: 8.0         # target grouser height in the DEM; each lambda's h is adjusted so
+                               # that whole pitches b = h / lambda fill the periodic bed
+  bed_length_mm: 80.0          # period of the bed along the shear direction
+  bed_depth_mm: 20.0
+  grouser_thickness_mm: 1.0
+  normal_stress_kpa: null      # null: the vehicle's mean ground pressure
 
 traction:
   slips: [0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8]

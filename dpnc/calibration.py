@@ -7,43 +7,10 @@ section 3.2.1 and Fig. 5; MODEL.md section 5.1).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 
 import numpy as np
 
-
-def moving_average(x: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
-    """Centred moving average of y(x) over a window of width ``window`` (units of x).
-
-    x must be increasing.  Near the ends the window is cut short.  Cumulative sums make it
-    O(n) for any window.
-    """
-    x = np.asarray(x, dtype=float)
-    y = np.asarray(y, dtype=float)
-    if x.shape != y.shape or x.ndim != 1 or x.size == 0:
-        raise ValueError("x and y must be 1-D arrays of the same, non-zero length")
-    if window < 0:
-        raise ValueError(f"window must be >= 0, got {window!r}")
-    if np.any(np.diff(x) <= 0):
-        raise ValueError("x must be strictly increasing")
-    cumulative = np.concatenate([[0.0], np.cumsum(y)])
-    # widened by a rounding margin so that a point exactly half a window away is always inside
-    half = 0.5 * window + 1e-9 * (x[-1] - x[0])
-    low = np.searchsorted(x, x - half, side="left")
-    high = np.searchsorted(x, x + half, side="right")
-    return (cumulative[high] - cumulative[low]) / (high - low)
-
-
-def peak_shear_stress(shear_displacement: np.ndarray, shear_stress: np.ndarray,
-                      window: float) -> tuple[float, float]:
-    """Peak of a curve: the maximum of its moving average over ``window`` (m).
-
-    Returns (peak shear stress in Pa, shear displacement at the peak in m).  The window keeps
-    single-record force spikes of a small DEM sample from being read as the soil's strength.
-    """
-    smooth = moving_average(shear_displacement, shear_stress, window)
-    index = int(np.argmax(smooth))
-    return float(smooth[index]), float(np.asarray(shear_displacement)[index])
 
 
 @dataclass(frozen=True)

@@ -92,6 +92,24 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
         problems.append(f"config key 'direct_shear.radius_min_mm': {shear['radius_min_mm']!r} "
                         f"is above radius_max_mm = {shear['radius_max_mm']!r} "
                         f"(accepted: 0 < radius_min_mm <= radius_max_mm)")
+    grouser = config["grouser"]
+    if grouser["bed_depth_mm"] <= grouser["model_height_mm"]:
+        problems.append(f"config key 'grouser.bed_depth_mm': {grouser['bed_depth_mm']!r} is not "
+                        f"deeper than model_height_mm = {grouser['model_height_mm']!r} (accepted: "
+                        f"bed_depth_mm > model_height_mm, so the grousers stay in the bed)")
+    for index, ratio in enumerate(grouser["lambdas"]):
+        spacing = grouser["model_height_mm"] / ratio
+        if grouser["bed_length_mm"] / spacing < 1.5:
+            problems.append(f"config key 'grouser.lambdas[{index}]': {ratio!r} gives a pitch of "
+                            f"{spacing:.3g} mm, too long for bed_length_mm = "
+                            f"{grouser['bed_length_mm']!r} (accepted: model_height_mm / lambda "
+                            f"<= bed_length_mm / 1.5, so the bed holds two pitches; lengthen the "
+                            f"bed or raise lambda)")
+        if spacing <= grouser["grouser_thickness_mm"]:
+            problems.append(f"config key 'grouser.lambdas[{index}]': {ratio!r} gives a pitch of "
+                            f"{spacing:.3g} mm, no wider than grouser_thickness_mm = "
+                            f"{grouser['grouser_thickness_mm']!r} (accepted: lambda < "
+                            f"model_height_mm / grouser_thickness_mm)")
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
         problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
@@ -170,17 +188,99 @@ def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
                        f"fidelity {preset.name}",
         "box_length_m": 1e-3 * float(shear["box_length_mm"]),
         "box_height_m": 1e-3 * float(shear["box_height_mm"]),
-        "radius_min_m": 1e-3 * float(shear["radius_min_mm"]) * preset.radius_scale,
-        "radius_max_m": 1e-3 * float(shear["radius_max_mm"]) * preset.radius_scale,
-        "particle_density_kg_m3": float(shear["particle_density_kg_m3"]),
         "packing_seed": int(shear["packing_seed"]),
         "normal_stress_pa": 1e3 * float(normal_stress_kpa),
         "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
         "shear_speed_m_s": preset.shear_speed,
         "shear_distance_m": preset.shear_distance,
         "record_interval_m": preset.record_interval,
-        **dem_soil_parameters(config),
+        **_particle_parameters(config, preset),
         "record_and_monitor": True,
+        "output_csv": "curve.csv",
+        "output_summary": "summary.json",
+    }
+
+
+@dataclass(frozen=True)
+class GrouserGeometry:
+    """Grousers of one lambda at model scale: whole pitches fill the periodic bed (SI)."""
+
+    ratio: float        # lambda = h / b
+    height: float       # m
+    spacing: float      # m
+    count: int          # pitches in the bed's period
+
+    @classmethod
+    def for_ratio(cls, ratio: float, target_height: float, bed_length: float) -> "GrouserGeometry":
+        """The pitch count nearest to bed_length * lambda / target_height (at least two: the
+        periodic cell takes no body longer than half its period); the height is then adjusted,
+        lambda kept exactly."""
+        count = max(2, int(round(bed_length * ratio / target_height)))
+        spacing = bed_length / count
+        return cls(ratio=float(ratio), height=ratio * spacing, spacing=spacing, count=count)
+
+
+def grouser_geometry(config: Mapping[str, Any], ratio: float) -> GrouserGeometry:
+    grouser = config["grouser"]
+    return GrouserGeometry.for_ratio(ratio, 1e-3 * grouser["model_height_mm"],
+                                     1e-3 * grouser["bed_length_mm"])
+
+
+def grouser_normal_stress(config: Mapping[str, Any]) -> float:
+    """Pa: the configured grouser normal stress, or the vehicle's mean ground pressure."""
+    configured = config["grouser"]["normal_stress_kpa"]
+    if configured is not None:
+        return 1e3 * float(configured)
+    from dpnc.vehicle import Vehicle
+
+    return Vehicle.from_config(config["vehicle"]).mean_ground_pressure
+
+
+def _particle_parameters(config: Mapping[str, Any], preset: FidelityPreset) -> dict[str, Any]:
+    shear = config["direct_shear"]
+    return {
+        "radius_min_m": 1e-3 * float(shear["radius_min_mm"]) * preset.radius_scale,
+        "radius_max_m": 1e-3 * float(shear["radius_max_mm"]) * preset.radius_scale,
+        "particle_density_kg_m3": float(shear["particle_density_kg_m3"]),
+        **dem_soil_parameters(config),
+    }
+
+
+def grouser_bed_parameters(config: Mapping[str, Any], fidelity: str | None = None) -> dict[str, Any]:
+    """Template parameters (SI) of the periodic soil bed shared by every lambda."""
+    preset = FidelityPreset.from_config(config, fidelity)
+    grouser = config["grouser"]
+    return {
+        "description": f"grouser bed, fidelity {preset.name}",
+        "bed_length_m": 1e-3 * float(grouser["bed_length_mm"]),
+        "bed_depth_m": 1e-3 * float(grouser["bed_depth_mm"]),
+        "packing_seed": int(config["direct_shear"]["packing_seed"]),
+        "normal_stress_pa": grouser_normal_stress(config),
+        **_particle_parameters(config, preset),
+        "output_state": "bed.yade.gz",
+        "output_summary": "summary.json",
+    }
+
+
+def grouser_shear_parameters(config: Mapping[str, Any], ratio: float, bed_state: str,
+                             fidelity: str | None = None) -> dict[str, Any]:
+    """Template parameters (SI) of the grouser track-shear scene at one lambda."""
+    preset = FidelityPreset.from_config(config, fidelity)
+    geometry = grouser_geometry(config, ratio)
+    return {
+        "description": f"grouser shear at lambda {format_wildcard(ratio)}, fidelity {preset.name}",
+        "bed_state": str(bed_state),
+        "grouser_ratio": geometry.ratio,
+        "grouser_height_m": geometry.height,
+        "grouser_spacing_m": geometry.spacing,
+        "grouser_count": geometry.count,
+        "grouser_thickness_m": 1e-3 * float(config["grouser"]["grouser_thickness_mm"]),
+        "normal_stress_pa": grouser_normal_stress(config),
+        "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
+        "shear_speed_m_s": preset.shear_speed,
+        "shear_distance_m": preset.shear_distance,
+        "record_interval_m": preset.record_interval,
+        **_particle_parameters(config, preset),
         "output_csv": "curve.csv",
         "output_summary": "summary.json",
     }

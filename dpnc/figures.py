@@ -11,7 +11,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from dpnc.calibration import CalibrationCheck, moving_average  # noqa: E402
+from dpnc.calibration import CalibrationCheck  # noqa: E402
+from dpnc.curves import moving_average  # noqa: E402
 from dpnc.curves import ShearCurve  # noqa: E402
 from dpnc.io import atomic_output  # noqa: E402
 
@@ -57,6 +58,46 @@ def plot_direct_shear_calibration(curves: Sequence[ShearCurve], normal_stresses_
     envelope_axes.set_ylim(bottom=0.0)
     envelope_axes.legend(fontsize=8)
     envelope_axes.grid(alpha=0.3)
+    figure.tight_layout()
+    with atomic_output(path) as temporary:
+        figure.savefig(temporary, dpi=120)
+    plt.close(figure)
+
+
+def plot_grouser_trend(curves: Sequence[ShearCurve], ratios: Sequence[float], features,
+                       peak_window: float, path: os.PathLike | str) -> None:
+    """Paper Fig. 7: track-shear curves per lambda, and tau_max, tau_res, K_omega against lambda.
+
+    ``features`` are :class:`dpnc.curves.CurveFeatures`, one per curve (model scale, SI).
+    """
+    figure, (curve_axes, stress_axes) = plt.subplots(1, 2, figsize=(11, 4.2))
+    colors = plt.cm.plasma(np.linspace(0.0, 0.85, len(curves)))
+    for curve, ratio, color in zip(curves, ratios, colors):
+        smooth = moving_average(curve.shear_displacement, curve.shear_stress, peak_window)
+        curve_axes.plot(1e3 * curve.shear_displacement, smooth / 1e3, color=color,
+                        label=f"lambda = {ratio:g}")
+    curve_axes.set_xlabel("plate displacement j (mm, model scale)")
+    curve_axes.set_ylabel("shear stress tau (kPa)")
+    curve_axes.set_title(f"Grouser track shear (moving average {1e3 * peak_window:g} mm)")
+    curve_axes.legend(fontsize=7, ncol=2)
+    curve_axes.grid(alpha=0.3)
+    order = np.argsort(ratios)
+    ratio_sorted = np.asarray(ratios)[order]
+    stress_axes.plot(ratio_sorted, [features[i].peak_shear_stress / 1e3 for i in order], "o-",
+                     label="tau_max")
+    stress_axes.plot(ratio_sorted, [features[i].residual_shear_stress / 1e3 for i in order], "s-",
+                     label="tau_res")
+    stress_axes.set_xlabel("grouser ratio lambda = h/b")
+    stress_axes.set_ylabel("shear stress (kPa)")
+    stress_axes.grid(alpha=0.3)
+    modulus_axes = stress_axes.twinx()
+    modulus_axes.plot(ratio_sorted, [1e3 * features[i].displacement_at_peak for i in order], "^--",
+                      color="tab:green", label="K_omega")
+    modulus_axes.set_ylabel("K_omega: displacement at the peak (mm, model scale)")
+    handles = stress_axes.get_legend_handles_labels()
+    more = modulus_axes.get_legend_handles_labels()
+    stress_axes.legend(handles[0] + more[0], handles[1] + more[1], fontsize=8)
+    stress_axes.set_title("Trend with lambda")
     figure.tight_layout()
     with atomic_output(path) as temporary:
         figure.savefig(temporary, dpi=120)

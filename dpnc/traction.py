@@ -55,6 +55,7 @@ __all__ = [
     "traction_table",
     "traction_series",
     "recommend_grouser_ratio",
+    "full_scale_law",
 ]
 
 ShearLaw = Callable[[np.ndarray], np.ndarray]
@@ -741,3 +742,27 @@ def recommend_grouser_ratio(table: pd.DataFrame, fluctuation_limit: float) -> di
         "recommended": recommended,
         "candidates": candidates,
     }
+
+
+def full_scale_law(law: ShearLaw, model_grouser_height: float, full_grouser_height: float) -> ShearLaw:
+    """A track-shear law measured at model scale, for the full-size track.
+
+    The DEM track-shear scene runs a model whose grousers have height ``model_grouser_height``
+    (m) with the track's lambda.  With the same soil and normal stress, stresses carry over as
+    they are and displacements scale with the grouser (geometric similarity):
+    tau_full(j) = tau_model(j h_model / h_full).
+
+    Parameters
+    ----------
+    law : callable tau(j), Pa of m, at model scale.
+    model_grouser_height, full_grouser_height : m, both > 0.
+    """
+    if not (model_grouser_height > 0 and full_grouser_height > 0):
+        raise ValueError(f"grouser heights must be > 0 m, got model {model_grouser_height!r}, "
+                         f"full size {full_grouser_height!r}")
+    ratio = model_grouser_height / full_grouser_height
+
+    def scaled(j):
+        return law(np.asarray(j, dtype=float) * ratio)
+
+    return scaled

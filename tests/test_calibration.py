@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 
-from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb, moving_average, peak_shear_stress
+from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
+from dpnc.curves import curve_features, moving_average, peak_shear_stress
 
 
 def test_moving_average_of_a_line_is_the_line_inside():
@@ -56,3 +57,18 @@ def test_tolerances(cohesion, friction, inside):
     check = CalibrationCheck(fit, 4.32e3, 3.76, 0.15, 1.0)
     assert check.within_tolerance is inside
     assert check.as_dict()["within_tolerance"] is inside
+
+
+def test_curve_features_of_a_hump():
+    j = np.linspace(0, 20e-3, 401)
+    tau = 8e3 * (j / 2e-3) * np.exp(1 - j / 2e-3) + 3e3 * (1 - np.exp(-j / 1e-3))
+    features = curve_features(j, tau, 0.2e-3, residual_fraction=0.2)
+    assert features.displacement_at_peak == pytest.approx(2.3e-3, abs=0.4e-3)
+    assert features.peak_shear_stress == pytest.approx(tau.max(), rel=0.01)
+    assert features.residual_shear_stress == pytest.approx(tau[j >= 16e-3].mean())
+    assert features.residual_shear_stress < features.peak_shear_stress
+
+
+def test_curve_features_refuse_a_bad_fraction():
+    with pytest.raises(ValueError, match="residual_fraction"):
+        curve_features(np.linspace(0, 1, 10), np.ones(10), 0.1, residual_fraction=0)

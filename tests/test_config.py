@@ -7,8 +7,10 @@ from pathlib import Path
 import pytest
 import yaml
 
-from dpnc.config import (ConfigError, FidelityPreset, config_problems, direct_shear_parameters,
-                         format_wildcard, validate_config)
+from dpnc.config import (ConfigError, FidelityPreset, GrouserGeometry, config_problems,
+                         direct_shear_parameters, format_wildcard, grouser_normal_stress,
+                         grouser_shear_parameters, validate_config)
+from dpnc.vehicle import Vehicle
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -55,6 +57,10 @@ BAD_VALUES = [
     ("fidelity", "fast", "fidelity", "draft, paper, standard"),
     ("direct_shear.radius_min_mm", 0.5, "direct_shear.radius_min_mm", "radius_max_mm"),
     ("vehicle.displaced_mass_t", 9.5, "vehicle.displaced_mass_t", "mass_t"),
+    ("grouser.bed_depth_mm", 5.0, "grouser.bed_depth_mm", "model_height_mm"),
+    ("grouser.lambdas", [0.4, 0.1], "grouser.lambdas[1]", "two pitches"),
+    ("grouser.grouser_thickness_mm", 6.0, "grouser.lambdas[10]", "grouser_thickness_mm"),
+    ("grouser.normal_stress_kpa", 0, "grouser.normal_stress_kpa", "> 0.0"),
 ]
 
 
@@ -162,5 +168,33 @@ def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
     assert counts["render_direct_shear"] == stresses
     assert counts["run_direct_shear"] == stresses
     assert counts["calibration_check"] == 1
-    assert counts["fit_direct_shear_laws"] == 1
+    assert counts["fit_laws"] == 2  # direct shear and grouser shear
+    ratios = len(study_config["grouser"]["lambdas"])
+    assert counts["render_grouser_shear"] == ratios
+    assert counts["run_grouser_shear"] == ratios
+    assert counts["run_grouser_bed"] == 1
+    assert counts["traction_study"] == 1
     assert "results/draft/dem/direct_shear_25kpa.csv" in result.stdout
+
+
+@pytest.mark.parametrize("ratio", [0.4, 0.62, 0.75, 1.0, 1.4, 2.0])
+def test_grouser_geometry_keeps_lambda_and_fills_the_period(ratio):
+    geometry = GrouserGeometry.for_ratio(ratio, target_height=8e-3, bed_length=80e-3)
+    assert geometry.height / geometry.spacing == pytest.approx(ratio)
+    assert geometry.count * geometry.spacing == pytest.approx(80e-3)
+    assert geometry.count >= 2
+    # the nearest whole pitch count: the height is within half a pitch of the target
+    assert abs(geometry.height - 8e-3) <= 0.5 * ratio * 80e-3 / geometry.count + 1e-12
+
+
+def test_grouser_normal_stress_defaults_to_the_ground_pressure(config):
+    config["grouser"]["normal_stress_kpa"] = None
+    assert grouser_normal_stress(config) == pytest.approx(Vehicle.from_config(config["vehicle"]).mean_ground_pressure)
+    config["grouser"]["normal_stress_kpa"] = 10.0
+    assert grouser_normal_stress(config) == pytest.approx(10e3)
+
+
+def test_grouser_scene_parameters(study_config):
+    parameters = grouser_shear_parameters(study_config, 0.4, "/some/bed.yade.gz", "draft")
+    assert parameters["grouser_height_m"] / parameters["grouser_spacing_m"] == pytest.approx(0.4)
+    assert parameters["bed_state"] == "/some/bed.yade.gz"

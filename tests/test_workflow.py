@@ -20,6 +20,7 @@ def tiny_study(tmp_path_factory, study_config):
     config = copy.deepcopy(study_config)
     config["fidelity"] = "draft"
     config["direct_shear"]["normal_stresses_kpa"] = [25, 75]
+    config["grouser"]["lambdas"] = [0.4, 1.4]
     (workdir / "config.yaml").write_text(yaml.safe_dump(config))
     result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
                              "-d", str(workdir), "-j2", "all"],
@@ -50,16 +51,79 @@ def test_every_run_has_a_log_and_a_benchmark(tiny_study):
         assert benchmark["s"].iloc[0] > 0
 
 
-def test_laws_are_fitted_to_every_curve(tiny_study):
+@pytest.mark.parametrize("kind, curves", [
+    ("direct_shear", {"direct_shear_25kpa", "direct_shear_75kpa"}),
+    ("grouser_shear", {"grouser_shear_lambda0.4", "grouser_shear_lambda1.4"})])
+def test_laws_are_fitted_to_every_curve(tiny_study, kind, curves):
     workdir, _, _ = tiny_study
-    fits = pd.read_csv(workdir / "results/draft/fits/direct_shear_fits.csv")
-    assert set(fits["curve"]) == {"direct_shear_25kpa", "direct_shear_75kpa"}
+    fits = pd.read_csv(workdir / f"results/draft/fits/{kind}_fits.csv")
+    assert set(fits["curve"]) == curves
     assert set(fits["law"]) == {"janosi_hanamoto", "wong_peak", "wong_hump", "magic_formula"}
+
+
+def test_grouser_trend_and_traction_per_lambda(tiny_study):
+    workdir, config, _ = tiny_study
+    trend = pd.read_csv(workdir / "results/draft/fits/grouser_trend.csv")
+    assert sorted(trend["grouser_ratio"]) == [0.4, 1.4]
+    assert (trend["tau_max_pa"] >= trend["tau_res_pa"]).all()
+    traction = pd.read_csv(workdir / "results/draft/traction/traction.csv")
+    assert len(traction) == 2 * len(config["traction"]["slips"])
+    assert (traction["static_n"] >= 0).all() and (traction["mean_n"] >= 0).all()
+    recommendation = json.loads((workdir / "results/draft/traction/recommendation.json").read_text())
+    assert recommendation["vehicle"] == config["vehicle"]["name"]
+
+
+def _dry_run(workdir, *arguments):
+    result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
+                             "-d", str(workdir), "-n", "all", *arguments],
+                            capture_output=True, text=True, timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    return result.stdout + result.stderr
 
 
 def test_a_second_run_has_nothing_to_do(tiny_study):
     workdir, _, _ = tiny_study
-    result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
-                             "-d", str(workdir), "-n", "all"], capture_output=True, text=True, timeout=300)
-    assert result.returncode == 0
-    assert "Nothing to be done" in result.stdout + result.stderr
+    assert "Nothing to be done" in _dry_run(workdir)
+
+
+def _planned_jobs(output):
+    lines = output.splitlines()
+    start = next(index for index, line in enumerate(lines) if line.startswith("Job stats"))
+    jobs = {}
+    for line in lines[start + 3:]:
+        parts = line.split()
+        if len(parts) != 2 or not parts[1].isdigit():
+            break
+        jobs[parts[0]] = int(parts[1])
+    return jobs
+
+
+def _with_lambdas(workdir, config, ratios):
+    """A config file like the tiny study's with other lambda values (the study's is kept)."""
+    edited = copy.deepcopy(config)
+    edited["grouser"]["lambdas"] = ratios
+    path = workdir / f"config_lambdas_{len(ratios)}.yaml"
+    path.write_text(yaml.safe_dump(edited))
+    return str(path)
+
+
+def test_adding_a_lambda_runs_only_the_new_case_and_the_aggregates(tiny_study):
+    workdir, config, _ = tiny_study
+    edited = _with_lambdas(workdir, config, [0.4, 0.8, 1.4])
+    jobs = _planned_jobs(_dry_run(workdir, "--configfile", edited))
+    assert jobs.pop("render_grouser_shear") == 1
+    assert jobs.pop("run_grouser_shear") == 1
+    assert jobs.pop("fit_laws") == 1  # the grouser-shear fits only
+    assert set(jobs) == {"grouser_trend", "traction_study", "all", "total"}
+
+
+def test_removing_a_lambda_drops_it_from_the_aggregates(tiny_study):
+    workdir, config, _ = tiny_study
+    output = _dry_run(workdir, "--configfile", _with_lambdas(workdir, config, [0.4]))
+    jobs = _planned_jobs(output)
+    assert "run_grouser_shear" not in jobs
+    assert {"fit_laws", "grouser_trend", "traction_study"} <= set(jobs)
+    aggregate_inputs = [line for line in output.splitlines() if line.strip().startswith("input:")
+                        and "grouser_shear_lambda0.4" in line]
+    assert aggregate_inputs, "no job reads the remaining lambda's curve"
+    assert not any("grouser_shear_lambda1.4" in line for line in aggregate_inputs)

@@ -11,6 +11,7 @@ rule run_direct_shear:
     params:
         timeout_s=60.0 * config["dem_run"]["timeout_min"],
         precision="double",
+        outputs={"curve.csv": "curve", "summary.json": "summary"},
     threads: config["dem_run"]["threads"]
     resources:
         runtime=int(config["dem_run"]["timeout_min"]) + 5,
@@ -19,6 +20,51 @@ rule run_direct_shear:
         f"{RESULTS}/logs/run_direct_shear_{{sigma}}kpa.log",
     benchmark:
         f"{RESULTS}/benchmarks/run_direct_shear_{{sigma}}kpa.tsv"
+    script:
+        "../scripts/run_scene.py"
+
+
+rule run_grouser_bed:
+    input:
+        scene=rules.render_grouser_bed.output.scene,
+    output:
+        state=GROUSER_BED_STATE,
+        summary=f"{RESULTS}/dem/grouser_bed.json",
+    params:
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        precision="double",
+        outputs={"bed.yade.gz": "state", "summary.json": "summary"},
+    threads: config["dem_run"]["threads"]
+    resources:
+        runtime=int(config["dem_run"]["timeout_min"]) + 5,
+        mem_mb=2000,
+    log:
+        f"{RESULTS}/logs/run_grouser_bed.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/run_grouser_bed.tsv"
+    script:
+        "../scripts/run_scene.py"
+
+
+rule run_grouser_shear:
+    input:
+        scene=rules.render_grouser_shear.output.scene,
+        bed=GROUSER_BED_STATE,
+    output:
+        curve=f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.csv",
+        summary=f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json",
+    params:
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        precision="double",
+        outputs={"curve.csv": "curve", "summary.json": "summary"},
+    threads: config["dem_run"]["threads"]
+    resources:
+        runtime=int(config["dem_run"]["timeout_min"]) + 5,
+        mem_mb=2000,
+    log:
+        f"{RESULTS}/logs/run_grouser_shear_lambda{{ratio}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/run_grouser_shear_lambda{{ratio}}.tsv"
     script:
         "../scripts/run_scene.py"
 

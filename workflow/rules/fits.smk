@@ -1,17 +1,41 @@
-# Fit the shear laws (Janosi-Hanamoto, Wong peak and hump, Magic Formula) to every DEM curve.
+# Fit the shear laws (Janosi-Hanamoto, Wong peak and hump, Magic Formula) to every DEM curve:
+# kind "direct_shear" (one curve per normal stress) or "grouser_shear" (one per lambda).
+
+CURVES_OF_KIND = {"direct_shear": direct_shear_curves, "grouser_shear": grouser_shear_curves}
 
 
-rule fit_direct_shear_laws:
+wildcard_constraints:
+    kind="|".join(CURVES_OF_KIND),
+
+
+rule fit_laws:
     input:
-        curves=direct_shear_curves(),
+        curves=lambda wildcards: CURVES_OF_KIND[wildcards.kind](),
         package=package_sources("laws", "fitting", "curves", "fit_figures", "io"),
     output:
-        table=f"{RESULTS}/fits/direct_shear_fits.csv",
-        fig_classical=f"{RESULTS}/figures/fig08_direct_shear_classical_laws.png",
-        fig_magic=f"{RESULTS}/figures/fig09_direct_shear_magic_formula.png",
+        table=f"{RESULTS}/fits/{{kind}}_fits.csv",
+        fig_classical=f"{RESULTS}/figures/fig08_{{kind}}_classical_laws.png",
+        fig_magic=f"{RESULTS}/figures/fig09_{{kind}}_magic_formula.png",
     params:
         seed=0,
     log:
-        f"{RESULTS}/logs/fit_direct_shear_laws.log",
+        f"{RESULTS}/logs/fit_laws_{{kind}}.log",
     script:
         "../scripts/fit_laws.py"
+
+
+rule grouser_trend:
+    input:
+        curves=grouser_shear_curves(),
+        summaries=expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json", ratio=GROUSER_RATIOS),
+        package=package_sources("curves", "figures", "io"),
+    output:
+        table=f"{RESULTS}/fits/grouser_trend.csv",
+        figure=f"{RESULTS}/figures/fig07_grouser_shear_trend.png",
+    params:
+        ratios=list(GROUSER_RATIOS.values()),
+        peak_window_mm=config["calibration"]["peak_window_mm"],
+    log:
+        f"{RESULTS}/logs/grouser_trend.log",
+    script:
+        "../scripts/grouser_trend.py"

@@ -1,5 +1,5 @@
 # Render the DEM scenes from templates/ into standalone YADE scripts.
-from dpnc.config import direct_shear_parameters
+from dpnc.config import direct_shear_parameters, grouser_bed_parameters, grouser_shear_parameters
 
 
 rule render_direct_shear:
@@ -13,5 +13,37 @@ rule render_direct_shear:
         parameters=lambda wildcards: direct_shear_parameters(config, NORMAL_STRESSES_KPA[wildcards.sigma]),
     log:
         f"{RESULTS}/logs/render_direct_shear_{{sigma}}kpa.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule render_grouser_bed:
+    input:
+        templates=template_sources("grouser_bed.py.j2"),
+        package=package_sources("config", "scenes", "io", "vehicle"),
+    output:
+        scene=f"{RESULTS}/scenes/grouser_bed.py",
+    params:
+        template="grouser_bed.py.j2",
+        parameters=grouser_bed_parameters(config),
+    log:
+        f"{RESULTS}/logs/render_grouser_bed.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule render_grouser_shear:
+    input:
+        templates=template_sources("grouser_shear.py.j2"),
+        package=package_sources("config", "scenes", "io", "vehicle"),
+    output:
+        scene=f"{RESULTS}/scenes/grouser_shear_lambda{{ratio}}.py",
+    params:
+        template="grouser_shear.py.j2",
+        # the scene loads the shared bed by its absolute path (a script runnable by hand)
+        parameters=lambda wildcards: grouser_shear_parameters(
+            config, GROUSER_RATIOS[wildcards.ratio], str(Path(GROUSER_BED_STATE).resolve())),
+    log:
+        f"{RESULTS}/logs/render_grouser_shear_lambda{{ratio}}.log",
     script:
         "../scripts/render_scene.py"

@@ -213,7 +213,8 @@ properties:
   grouser:
     type: object
     additionalProperties: false
-    required: [lambdas]
+    required: [lambdas, model_height_mm, bed_length_mm, bed_depth_mm, grouser_thickness_mm,
+               normal_stress_kpa]
     properties:
       lambdas:
         description: Grouser height-to-spacing ratios lambda = h/b of the track-shear sweep (dimensionless).
@@ -221,6 +222,31 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: number, minimum: 0.1, maximum: 5.0}
+      model_height_mm:
+        description: Target grouser height h in the DEM model, mm; each lambda's h is adjusted so that whole pitches fill the bed.
+        type: number
+        minimum: 1.0
+        maximum: 100.0
+      bed_length_mm:
+        description: Period of the soil bed along the shear direction, mm (at least one pitch of every lambda).
+        type: number
+        minimum: 5.0
+        maximum: 1000.0
+      bed_depth_mm:
+        description: Depth of the consolidated soil bed, mm (more than the grouser height).
+        type: number
+        minimum: 2.0
+        maximum: 500.0
+      grouser_thickness_mm:
+        description: Thickness of a grouser plate in the DEM model, mm.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 50.0
+      normal_stress_kpa:
+        description: Normal stress on the grouser plate, kPa; null takes the vehicle's mean ground pressure.
+        type: [number, "null"]
+        exclusiveMinimum: 0.0
+        maximum: 1000.0
   traction:
     type: object
     additionalProperties: false

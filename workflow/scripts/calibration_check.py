@@ -3,7 +3,8 @@ import logging
 
 import pandas as pd
 
-from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb, peak_shear_stress
+from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
+from dpnc.curves import peak_shear_stress
 from dpnc.curves import read_curve
 from dpnc.figures import plot_direct_shear_calibration
 from dpnc.io import atomic_output, configure_logging, write_json

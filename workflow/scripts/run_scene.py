@@ -3,7 +3,8 @@ import sys
 
 from dpnc.runner import SceneFailed, run_scene
 
-outputs = {"curve.csv": snakemake.output.curve, "summary.json": snakemake.output.summary}
+# params.outputs: file name the scene writes -> name of the rule's output it becomes
+outputs = {scene_file: snakemake.output[output] for scene_file, output in snakemake.params.outputs.items()}
 try:
     run_scene(snakemake.input.scene, outputs, snakemake.log[0], timeout_s=snakemake.params.timeout_s,
               threads=snakemake.threads, precision=snakemake.params.precision)

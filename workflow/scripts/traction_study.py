@@ -5,6 +5,10 @@ Inputs: ``snakemake.input.fits``, the track-shear fits table (CSV,
 law parameters). A curve's grouser ratio is its ``grouser_ratio`` column when present, else the
 ``lambda<value>`` in its name (:func:`dpnc.traction.grouser_ratio_from_curve_name`).
 
+``snakemake.input.summaries``: the track-shear DEM summaries (JSON, same stem as the curve),
+whose ``grouser_height_m`` scales each fitted law to the vehicle's grouser height
+(:func:`dpnc.traction.full_scale_law`).
+
 Params: ``vehicle`` (the config's vehicle mapping), ``slips``, ``phases`` (per grouser period),
 ``fluctuation_limit`` and ``law`` (the fitted law to use, default ``magic_formula``).
 
@@ -15,8 +19,10 @@ Outputs: ``table`` (CSV, :func:`dpnc.traction.traction_table`), ``series`` (CSV,
 ``fig_fluctuation`` (Fig. 13) and ``fig_traction_slip``. Every file is written atomically.
 """
 
+import json
 import logging
 from functools import partial
+from pathlib import Path
 
 import pandas as pd
 
@@ -24,6 +30,7 @@ from dpnc.fitting import law_params_from_row
 from dpnc.io import atomic_output, configure_logging, write_json
 from dpnc.laws import get_law
 from dpnc.traction import (
+    full_scale_law,
     grouser_ratio_from_curve_name,
     grouser_ratio_study,
     recommend_grouser_ratio,
@@ -39,8 +46,9 @@ from dpnc.traction_figures import (
 from dpnc.vehicle import Vehicle
 
 
-def fitted_laws(fits: pd.DataFrame, law_name: str) -> dict:
-    """``{curve: (grouser ratio, tau(j))}`` for the rows of ``fits`` that fitted ``law_name``."""
+def fitted_laws(fits: pd.DataFrame, law_name: str, model_heights: dict, full_height: float) -> dict:
+    """``{curve: (grouser ratio, tau(j))}`` for the rows of ``fits`` that fitted ``law_name``,
+    scaled from each curve's model grouser height to the vehicle's."""
     rows = fits[fits["law"] == law_name]
     if rows.empty:
         raise ValueError(
@@ -52,7 +60,9 @@ def fitted_laws(fits: pd.DataFrame, law_name: str) -> dict:
         ratio = row.get("grouser_ratio")
         if ratio is None or pd.isna(ratio):
             ratio = grouser_ratio_from_curve_name(str(row["curve"]))
-        curves[str(row["curve"])] = (float(ratio), partial(get_law(name).function, **params))
+        model_law = partial(get_law(name).function, **params)
+        curves[str(row["curve"])] = (float(ratio), full_scale_law(
+            model_law, model_heights[str(row["curve"])], full_height))
     return curves
 
 
@@ -61,7 +71,11 @@ def main(snakemake):
     params = snakemake.params
     vehicle = Vehicle.from_config(params.vehicle)
     law_name = params.get("law", "magic_formula") or "magic_formula"
-    curves = fitted_laws(pd.read_csv(snakemake.input.fits), law_name)
+    # each curve's DEM summary (same file stem) gives its model grouser height
+    model_heights = {Path(path).stem: json.loads(Path(path).read_text())["grouser_height_m"]
+                     for path in snakemake.input.summaries}
+    curves = fitted_laws(pd.read_csv(snakemake.input.fits), law_name, model_heights,
+                         vehicle.grouser_height)
     logging.info(
         "traction of %s for %d curves (%s), slips %s",
         vehicle.name, len(curves), law_name, list(params.slips),

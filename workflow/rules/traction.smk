@@ -1,0 +1,26 @@
+# Static and dynamic traction of the vehicle for every lambda's fitted law and every slip.
+
+
+rule traction_study:
+    input:
+        fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
+        summaries=expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json", ratio=GROUSER_RATIOS),
+        package=package_sources("laws", "fitting", "traction", "traction_figures", "vehicle", "io"),
+    output:
+        table=f"{RESULTS}/traction/traction.csv",
+        series=f"{RESULTS}/traction/dynamic_traction_series.csv",
+        recommendation=f"{RESULTS}/traction/recommendation.json",
+        fig_static_dynamic=f"{RESULTS}/figures/fig11_static_and_dynamic_traction.png",
+        fig_periodicity=f"{RESULTS}/figures/fig12_dynamic_traction_periods.png",
+        fig_fluctuation=f"{RESULTS}/figures/fig13_dynamic_traction_boxes.png",
+        fig_traction_slip=f"{RESULTS}/figures/traction_slip.png",
+    params:
+        vehicle=config["vehicle"],
+        slips=config["traction"]["slips"],
+        phases=config["traction"]["phases_per_period"],
+        fluctuation_limit=config["traction"]["fluctuation_limit"],
+        law="magic_formula",
+    log:
+        f"{RESULTS}/logs/traction_study.log",
+    script:
+        "../scripts/traction_study.py"
