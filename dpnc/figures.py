@@ -68,7 +68,8 @@ def plot_grouser_trend(curves: Sequence[ShearCurve], ratios: Sequence[float], fe
                        peak_window: float, path: os.PathLike | str) -> None:
     """Paper Fig. 7: track-shear curves per lambda, and tau_max, tau_res, K_omega against lambda.
 
-    ``features`` are :class:`dpnc.curves.CurveFeatures`, one per curve (model scale, SI).
+    ``features`` are :class:`dpnc.curves.CurveFeatures`, one per curve (model scale, SI), e.g.
+    from Wong's hump law fitted to each curve as in the paper.
     """
     figure, (curve_axes, stress_axes) = plt.subplots(1, 2, figsize=(11, 4.2))
     colors = plt.cm.plasma(np.linspace(0.0, 0.85, len(curves)))
@@ -93,7 +94,7 @@ def plot_grouser_trend(curves: Sequence[ShearCurve], ratios: Sequence[float], fe
     modulus_axes = stress_axes.twinx()
     modulus_axes.plot(ratio_sorted, [1e3 * features[i].displacement_at_peak for i in order], "^--",
                       color="tab:green", label="K_omega")
-    modulus_axes.set_ylabel("K_omega: displacement at the peak (mm, model scale)")
+    modulus_axes.set_ylabel("K_omega (mm, model scale)")
     handles = stress_axes.get_legend_handles_labels()
     more = modulus_axes.get_legend_handles_labels()
     stress_axes.legend(handles[0] + more[0], handles[1] + more[1], fontsize=8)

@@ -65,7 +65,8 @@ def test_grouser_trend_and_traction_per_lambda(tiny_study):
     workdir, config, _ = tiny_study
     trend = pd.read_csv(workdir / "results/draft/fits/grouser_trend.csv")
     assert sorted(trend["grouser_ratio"]) == [0.4, 1.4]
-    assert (trend["tau_max_pa"] >= trend["tau_res_pa"]).all()
+    assert (trend["tau_max_pa"] >= trend["tau_res_pa"]).all()  # Kr <= 1
+    assert (trend["k_omega_m"] > 0).all()
     traction = pd.read_csv(workdir / "results/draft/traction/traction.csv")
     assert len(traction) == 2 * len(config["traction"]["slips"])
     assert (traction["static_n"] >= 0).all() and (traction["mean_n"] >= 0).all()

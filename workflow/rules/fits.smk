@@ -27,8 +27,9 @@ rule fit_laws:
 rule grouser_trend:
     input:
         curves=grouser_shear_curves(),
+        fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
         summaries=expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json", ratio=GROUSER_RATIOS),
-        package=package_sources("curves", "figures", "io"),
+        package=package_sources("curves", "figures", "fitting", "io"),
     output:
         table=f"{RESULTS}/fits/grouser_trend.csv",
         figure=f"{RESULTS}/figures/fig07_grouser_shear_trend.png",

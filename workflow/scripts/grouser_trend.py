@@ -1,29 +1,45 @@
-"""tau_max, tau_res and K_omega of each lambda's track-shear curve, and Fig. 7 (Snakemake script)."""
+"""tau_max, tau_res and K_omega of each lambda's track-shear curve, and Fig. 7 (Snakemake script).
+
+As in the paper, the three come from Wong's hump law (eq. 7) fitted to the curve: tau_max,
+tau_res = Kr tau_max and K_omega = Kw.  The peak and residual read off the raw curve (moving
+average) stand beside them.
+"""
 import json
 import logging
+from pathlib import Path
 
 import pandas as pd
 
-from dpnc.curves import curve_features, read_curve
+from dpnc.curves import CurveFeatures, curve_features, read_curve
 from dpnc.figures import plot_grouser_trend
+from dpnc.fitting import law_params_from_row
 from dpnc.io import atomic_output, configure_logging
 
 configure_logging(snakemake.log[0])
 window = 1e-3 * snakemake.params.peak_window_mm
 curves = [read_curve(path) for path in snakemake.input.curves]
-summaries = [json.loads(open(path).read()) for path in snakemake.input.summaries]
-features = [curve_features(curve.shear_displacement, curve.shear_stress, window) for curve in curves]
-table = pd.DataFrame({
-    "curve": [curve.name for curve in curves],
-    "grouser_ratio": snakemake.params.ratios,
-    "model_grouser_height_m": [summary["grouser_height_m"] for summary in summaries],
-    "model_grouser_spacing_m": [summary["grouser_spacing_m"] for summary in summaries],
-    "grouser_count": [summary["grouser_count"] for summary in summaries],
-    "tau_max_pa": [f.peak_shear_stress for f in features],
-    "tau_res_pa": [f.residual_shear_stress for f in features],
-    "k_omega_m": [f.displacement_at_peak for f in features],
-})
+summaries = {Path(path).stem: json.loads(Path(path).read_text()) for path in snakemake.input.summaries}
+fits = pd.read_csv(snakemake.input.fits)
+hump = {row["curve"]: law_params_from_row(row)[1]
+        for row in fits[fits["law"] == "wong_hump"].to_dict(orient="records")}
+rows, fitted_features = [], []
+for curve, ratio in zip(curves, snakemake.params.ratios):
+    params = hump[curve.name]
+    fitted = CurveFeatures(peak_shear_stress=params["tau_max"],
+                           residual_shear_stress=params["Kr"] * params["tau_max"],
+                           displacement_at_peak=params["Kw"])
+    raw = curve_features(curve.shear_displacement, curve.shear_stress, window)
+    summary = summaries[curve.name]
+    fitted_features.append(fitted)
+    rows.append({"curve": curve.name, "grouser_ratio": ratio,
+                 "model_grouser_height_m": summary["grouser_height_m"],
+                 "model_grouser_spacing_m": summary["grouser_spacing_m"],
+                 "grouser_count": summary["grouser_count"],
+                 "tau_max_pa": fitted.peak_shear_stress, "tau_res_pa": fitted.residual_shear_stress,
+                 "k_omega_m": fitted.displacement_at_peak,
+                 "curve_peak_pa": raw.peak_shear_stress, "curve_residual_pa": raw.residual_shear_stress,
+                 "curve_displacement_at_peak_m": raw.displacement_at_peak})
 with atomic_output(snakemake.output.table) as temporary:
-    table.to_csv(temporary, index=False)
-plot_grouser_trend(curves, snakemake.params.ratios, features, window, snakemake.output.figure)
+    pd.DataFrame(rows).to_csv(temporary, index=False)
+plot_grouser_trend(curves, snakemake.params.ratios, fitted_features, window, snakemake.output.figure)
 logging.info("grouser trend of %d curves written to %s", len(curves), snakemake.output.table)
