@@ -11,6 +11,7 @@ from dpnc.config import (ConfigError, FidelityPreset, GrouserGeometry, config_pr
                          direct_shear_parameters, format_wildcard, grouser_normal_stress,
                          grouser_shear_parameters, validate_config)
 from dpnc.vehicle import Vehicle
+from snakemake_output import job_counts
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -147,23 +148,11 @@ def test_workflow_refuses_an_unknown_fidelity(tmp_path, study_config):
     assert "'fastest' is not a preset" in result.stdout + result.stderr
 
 
-def _job_counts(output):
-    counts = {}
-    lines = output.splitlines()
-    start = next(index for index, line in enumerate(lines) if line.startswith("Job stats"))
-    for line in lines[start + 3:]:
-        parts = line.split()
-        if len(parts) != 2 or not parts[1].isdigit():
-            break
-        counts[parts[0]] = int(parts[1])
-    return counts
-
-
 def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
     (tmp_path / "config.yaml").write_text(yaml.safe_dump(study_config))
     result = _snakemake(tmp_path, "all", "--config", "fidelity=draft")
     assert result.returncode == 0, result.stderr
-    counts = _job_counts(result.stdout)
+    counts = job_counts(result.stdout)
     stresses = len(study_config["direct_shear"]["normal_stresses_kpa"])
     assert counts["render_direct_shear"] == stresses
     assert counts["run_direct_shear"] == stresses

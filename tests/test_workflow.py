@@ -8,6 +8,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
+from snakemake_output import job_counts
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow]
 
@@ -87,18 +88,6 @@ def test_a_second_run_has_nothing_to_do(tiny_study):
     assert "Nothing to be done" in _dry_run(workdir)
 
 
-def _planned_jobs(output):
-    lines = output.splitlines()
-    start = next(index for index, line in enumerate(lines) if line.startswith("Job stats"))
-    jobs = {}
-    for line in lines[start + 3:]:
-        parts = line.split()
-        if len(parts) != 2 or not parts[1].isdigit():
-            break
-        jobs[parts[0]] = int(parts[1])
-    return jobs
-
-
 def _with_lambdas(workdir, config, ratios):
     """A config file like the tiny study's with other lambda values (the study's is kept)."""
     edited = copy.deepcopy(config)
@@ -111,7 +100,7 @@ def _with_lambdas(workdir, config, ratios):
 def test_adding_a_lambda_runs_only_the_new_case_and_the_aggregates(tiny_study):
     workdir, config, _ = tiny_study
     edited = _with_lambdas(workdir, config, [0.4, 0.8, 1.4])
-    jobs = _planned_jobs(_dry_run(workdir, "--configfile", edited))
+    jobs = job_counts(_dry_run(workdir, "--configfile", edited))
     assert jobs.pop("render_grouser_shear") == 1
     assert jobs.pop("run_grouser_shear") == 1
     assert jobs.pop("fit_laws") == 1  # the grouser-shear fits only
@@ -121,7 +110,7 @@ def test_adding_a_lambda_runs_only_the_new_case_and_the_aggregates(tiny_study):
 def test_removing_a_lambda_drops_it_from_the_aggregates(tiny_study):
     workdir, config, _ = tiny_study
     output = _dry_run(workdir, "--configfile", _with_lambdas(workdir, config, [0.4]))
-    jobs = _planned_jobs(output)
+    jobs = job_counts(output)
     assert "run_grouser_shear" not in jobs
     assert {"fit_laws", "grouser_trend", "traction_study"} <= set(jobs)
     aggregate_inputs = [line for line in output.splitlines() if line.strip().startswith("input:")
