@@ -16,6 +16,7 @@ include: "workflow/rules/dem.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/fits.smk"
 include: "workflow/rules/traction.smk"
+include: "workflow/rules/report.smk"
 
 
 rule all:
@@ -25,3 +26,4 @@ rule all:
         expand(rules.fit_laws.output, kind=CURVES_OF_KIND),
         rules.grouser_trend.output,
         rules.traction_study.output,
+        rules.study_report.output.html,

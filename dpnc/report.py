@@ -1,0 +1,508 @@
+"""The study report: one self-contained HTML page of the figures, the key tables, a side-by-side
+with the paper's numbers, the config and the software versions (the top layer).
+
+The functions take the records and tables the workflow writes (the calibration check's JSON, the
+fits, trend and traction tables of :mod:`dpnc.fitting` and :mod:`dpnc.traction`, the
+recommendation) and turn them into rows of formatted text; :func:`render_report` fills the
+Jinja2 template ``templates/report/report.html.j2`` (``StrictUndefined``: a value the template
+uses and the report lacks is an error, never an empty cell) and :func:`write_report` writes the
+page and copies the figures next to it, so the folder can be moved or served as it is.
+
+Units shown: kPa, mm, kN, per cent; the tables stay in SI until formatted here.
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import math
+import platform
+import shutil
+import subprocess
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import jinja2
+import numpy as np
+import pandas as pd
+import yaml
+
+from dpnc import __version__
+from dpnc.io import atomic_output
+from dpnc.traction import grouser_ratio_from_curve_name
+
+__all__ = [
+    "FIGURES",
+    "Comparison",
+    "ReportInputs",
+    "ReportFigure",
+    "Table",
+    "calibration_table",
+    "fits_tables",
+    "paper_comparison",
+    "recommendation_table",
+    "render_report",
+    "report_figures",
+    "software_versions",
+    "traction_tables",
+    "trend_table",
+    "write_report",
+]
+
+REPORT_TEMPLATES_DIR = Path(__file__).resolve().parent.parent / "templates" / "report"
+REPORT_TEMPLATE = "report.html.j2"
+
+LAW_TITLES = {
+    "janosi_hanamoto": "Janosi-Hanamoto (eq. 5)",
+    "wong_peak": "Wong, peak (eq. 6)",
+    "wong_hump": "Wong, hump (eq. 7)",
+    "magic_formula": "Magic Formula (eq. 8)",
+}
+
+# The figures the workflow makes, by file stem: (report section, title, caption with units).
+FIGURES = {
+    "fig05_direct_shear_envelope": (
+        "calibration", "Fig. 5: direct shear and the Mohr-Coulomb envelope",
+        "Left: shear stress (kPa) on the stationary half against shear displacement (mm) at each "
+        "normal stress, raw (thin) and moving average (thick) with the peak marked. Right: the "
+        "peak shear stresses (kPa) against normal stress (kPa), the fitted Mohr-Coulomb line and "
+        "the target line c = 4.32 kPa, phi = 3.76 deg."),
+    "fig07_grouser_shear_trend": (
+        "fits", "Fig. 7: grouser track shear against lambda",
+        "Left: track-shear curves, shear stress (kPa) against plate displacement (mm, model "
+        "scale), one per grouser ratio lambda = h / b. Right: tau_max and tau_res (kPa) and "
+        "K_omega (mm) of Wong's hump law (eq. 7) fitted to each curve, against lambda."),
+    "fig08_direct_shear_classical_laws": (
+        "fits", "Fig. 8: classical laws fitted to the direct-shear curves",
+        "DEM shear stress (kPa) against shear displacement (mm), points, one panel per normal "
+        "stress, with the Janosi-Hanamoto, Wong peak and Wong hump laws (eq. 5-7); R^2 in the "
+        "legend."),
+    "fig08_grouser_shear_classical_laws": (
+        "fits", "Fig. 8: classical laws fitted to the track-shear curves",
+        "DEM shear stress (kPa) against plate displacement (mm, model scale), one panel per "
+        "lambda, with the Janosi-Hanamoto, Wong peak and Wong hump laws (eq. 5-7); R^2 in the "
+        "legend."),
+    "fig09_direct_shear_magic_formula": (
+        "fits", "Fig. 9: Magic Formula fitted to the direct-shear curves",
+        "DEM shear stress (kPa) against shear displacement (mm), one panel per normal stress, "
+        "with the Magic Formula (eq. 8); R^2 in the legend."),
+    "fig09_grouser_shear_magic_formula": (
+        "fits", "Fig. 9: Magic Formula fitted to the track-shear curves",
+        "DEM shear stress (kPa) against plate displacement (mm, model scale), one panel per "
+        "lambda, with the Magic Formula (eq. 8); R^2 in the legend."),
+    "fig11_static_and_dynamic_traction": (
+        "traction", "Fig. 11: static and dynamic traction of the vehicle",
+        "Dynamic traction Fd (kN, eq. 4, solid) over three grouser periods t / T, and the static "
+        "traction Fs (kN, eq. 3, dashed), one colour per slip i, for the lambda nearest the "
+        "vehicle's own."),
+    "fig12_dynamic_traction_periods": (
+        "traction", "Fig. 12: periodicity of the dynamic traction",
+        "Left: Fd(t) / Fs (-) over three grouser periods at one slip, one line per lambda. "
+        "Right: period mean Fd / Fs (-) against lambda, one line per slip."),
+    "fig13_dynamic_traction_boxes": (
+        "traction", "Fig. 13: fluctuation of the dynamic traction",
+        "Box plot of Fd (kN) over one grouser period per lambda at one slip: quartiles, median, "
+        "mean, whiskers at the minimum and maximum; labels give the fluctuation "
+        "(max - min) / mean (%); hatched boxes exceed the design limit."),
+    "traction_slip": (
+        "traction", "Traction against slip",
+        "Static traction Fs (kN, dashed) and the period mean of Fd (kN, solid, band from its "
+        "minimum to its maximum) against slip i (-), one colour per lambda."),
+}
+
+SECTIONS = ("calibration", "fits", "traction")
+
+
+@dataclass(frozen=True)
+class ReportFigure:
+    """A figure of the report: its file name (next to the HTML), title and caption."""
+
+    file_name: str
+    section: str
+    title: str
+    caption: str
+
+
+@dataclass(frozen=True)
+class Table:
+    """A table of formatted text: column headings (with units), rows, caption."""
+
+    title: str
+    caption: str
+    columns: tuple[str, ...]
+    rows: tuple[tuple[str, ...], ...]
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One of the paper's numbers beside ours, whether they agree and how ours is computed."""
+
+    quantity: str
+    paper: str
+    ours: str
+    agrees: bool
+    note: str
+
+
+@dataclass(frozen=True)
+class _Range:
+    low: float
+    high: float
+
+    def text(self, scale: float = 100.0, unit: str = " %") -> str:
+        return f"{scale * self.low:.2f}-{scale * self.high:.2f}{unit}"
+
+
+def _number(value: Any, digits: int = 3) -> str:
+    """A number with ``digits`` significant digits; empty cells for missing values."""
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    return f"{float(value):.{digits}g}"
+
+
+def _fixed(value: Any, decimals: int = 2) -> str:
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return ""
+    return f"{float(value):.{decimals}f}"
+
+
+def _yes_no(value: bool) -> str:
+    return "yes" if value else "no"
+
+
+def report_figures(paths: Sequence[Path | str]) -> list[ReportFigure]:
+    """The report's figures for the image files ``paths``, in :data:`FIGURES` order.
+
+    Raises
+    ------
+    KeyError
+        For a file whose stem :data:`FIGURES` does not describe (every figure needs a caption).
+    """
+    stems = {Path(path).stem: Path(path).name for path in paths}
+    unknown = sorted(set(stems) - set(FIGURES))
+    if unknown:
+        raise KeyError(f"no caption for figure(s) {', '.join(unknown)}: add them to dpnc.report.FIGURES")
+    return [ReportFigure(stems[stem], *FIGURES[stem]) for stem in FIGURES if stem in stems]
+
+
+def calibration_table(check: Mapping[str, Any]) -> Table:
+    """The Mohr-Coulomb check (``calibration/mohr_coulomb.json``): c and phi against the target."""
+    cohesion_ok = abs(check["cohesion_error_relative"]) <= check["cohesion_tolerance_relative"]
+    friction_ok = abs(check["friction_angle_error_deg"]) <= check["friction_angle_tolerance_deg"]
+    rows = (
+        ("cohesion c (kPa)", _fixed(check["target_cohesion_kpa"]), _fixed(check["cohesion_kpa"]),
+         f"{100 * check['cohesion_error_relative']:+.1f} %",
+         f"± {100 * check['cohesion_tolerance_relative']:g} %", _yes_no(cohesion_ok)),
+        ("friction angle phi (deg)", _fixed(check["target_friction_angle_deg"]),
+         _fixed(check["friction_angle_deg"]), f"{check['friction_angle_error_deg']:+.2f} deg",
+         f"± {check['friction_angle_tolerance_deg']:g} deg", _yes_no(friction_ok)),
+    )
+    peaks = ", ".join(f"{tau:.2f} kPa at {sigma:g} kPa" for sigma, tau in
+                      zip(check["normal_stresses_kpa"], check["peak_stresses_kpa"]))
+    verdict = "within" if check["within_tolerance"] else "OUTSIDE"
+    return Table(
+        title="Calibration: Mohr-Coulomb line through the direct-shear peaks",
+        caption=(f"Peak shear stresses: {peaks}; line fit R^2 = {check['r2']:.3f}. "
+                 f"The calibration is {verdict} tolerance."),
+        columns=("quantity", "target", "DEM", "error", "tolerance", "within tolerance"),
+        rows=rows,
+    )
+
+
+def _fit_row(row: Mapping[str, Any], best: bool) -> tuple[str, ...]:
+    return (
+        str(row["curve"]), LAW_TITLES.get(str(row["law"]), str(row["law"])),
+        _number(row["tau_max_pa"] / 1e3), _number(1e3 * row["K_m"]), _number(1e3 * row["Kw_m"]),
+        _number(row["Kr"]), _number(row["C"]), _number(row["D_per_m"] / 1e3), _number(row["E"]),
+        _fixed(row["r2"], 3), _number(row["rmse_pa"] / 1e3), _fixed(row["aic"], 1),
+        _fixed(row["bic"], 1), "" if pd.isna(row["at_bound"]) else str(row["at_bound"]),
+        "best" if best else "",
+    )
+
+
+def fits_tables(fits: Mapping[str, pd.DataFrame]) -> list[Table]:
+    """One table per kind of curve (``direct_shear``, ``grouser_shear``): every law fitted to
+    every curve (:func:`dpnc.fitting.fits_table`), with its parameters and fit metrics."""
+    titles = {"direct_shear": "Law fits to the direct-shear curves (one per normal stress)",
+              "grouser_shear": "Law fits to the track-shear curves (one per lambda, model scale)"}
+    tables = []
+    for kind, frame in fits.items():
+        best_rows = set(frame.groupby("curve", sort=False)["aic"].idxmin())
+        rows = tuple(_fit_row(row, index in best_rows) for index, row in frame.iterrows())
+        tables.append(Table(
+            title=titles.get(kind, f"Law fits: {kind}"),
+            caption=("Parameters of each law (empty where the law has none), R^2, RMSE, AIC and "
+                     "BIC of the fit; 'best' marks the smallest AIC per curve; 'at bound' names "
+                     "parameters that ended on a search bound."),
+            columns=("curve", "law", "tau_max (kPa)", "K (mm)", "Kw (mm)", "Kr (-)", "C (-)",
+                     "D (1/mm)", "E (-)", "R^2 (-)", "RMSE (kPa)", "AIC", "BIC", "at bound",
+                     "best (AIC)"),
+            rows=rows,
+        ))
+    return tables
+
+
+def trend_table(trend: pd.DataFrame) -> Table:
+    """tau_max, tau_res and K_omega per lambda (``fits/grouser_trend.csv``, Fig. 7)."""
+    rows = tuple(
+        (_fixed(row.grouser_ratio), _fixed(1e3 * row.model_grouser_spacing_m), str(row.grouser_count),
+         _number(row.tau_max_pa / 1e3), _number(row.tau_res_pa / 1e3), _number(1e3 * row.k_omega_m),
+         _number(row.curve_peak_pa / 1e3), _number(row.curve_residual_pa / 1e3))
+        for row in trend.sort_values("grouser_ratio").itertuples()
+    )
+    return Table(
+        title="Track shear per lambda (Fig. 7)",
+        caption="Wong's hump law (eq. 7) fitted per lambda, at model scale; the raw curve's "
+                "peak and residual (moving average) beside them.",
+        columns=("lambda (-)", "spacing b (mm, model)", "grousers", "tau_max (kPa)",
+                 "tau_res (kPa)", "K_omega (mm)", "curve peak (kPa)", "curve residual (kPa)"),
+        rows=rows,
+    )
+
+
+def traction_tables(table: pd.DataFrame) -> list[Table]:
+    """Fs, the Fd statistics and Fd / Fs per slip, one table per lambda (``traction.csv``)."""
+    tables = []
+    for ratio, rows in table.sort_values(["grouser_ratio", "slip"]).groupby("grouser_ratio", sort=True):
+        spacing = float(rows["grouser_spacing_m"].iloc[0])
+        tables.append(Table(
+            title=f"Traction at lambda = {ratio:g} (grouser spacing b = {spacing:.3f} m)",
+            caption=("Static traction Fs (eq. 3) and the dynamic traction Fd (eq. 4) over one "
+                     "grouser period: mean, minimum, maximum; Fd / Fs of the period mean; the "
+                     "fluctuation (max - min) / mean."),
+            columns=("slip i (-)", "Fs (kN)", "Fd mean (kN)", "Fd min (kN)", "Fd max (kN)",
+                     "Fd / Fs (-)", "fluctuation (%)"),
+            rows=tuple(
+                (_number(row.slip, 2), _fixed(row.static_n / 1e3), _fixed(row.mean_n / 1e3),
+                 _fixed(row.min_n / 1e3), _fixed(row.max_n / 1e3), _fixed(row.ratio, 4),
+                 _fixed(100 * row.fluctuation, 1))
+                for row in rows.itertuples()
+            ),
+        ))
+    return tables
+
+
+def recommendation_table(recommendation: Mapping[str, Any]) -> Table:
+    """Every candidate lambda of ``recommendation.json`` and whether it meets the limit."""
+    chosen = recommendation["recommended"]
+    limit = 100 * recommendation["fluctuation_limit"]
+    verdict = (f"Recommended: lambda = {chosen['grouser_ratio']:g} (grouser spacing "
+               f"{chosen['grouser_spacing_m']:.3f} m)." if chosen else
+               f"No lambda qualifies: every candidate's fluctuation exceeds {limit:g} % at some slip.")
+    rows = tuple(
+        (_fixed(candidate["grouser_ratio"]), _fixed(candidate["grouser_spacing_m"], 3),
+         _fixed(candidate["mean_traction_n"] / 1e3), _fixed(100 * candidate["max_fluctuation"], 1),
+         _yes_no(candidate["meets_limit"]),
+         "recommended" if chosen and candidate["curve"] == chosen["curve"] else "")
+        for candidate in sorted(recommendation["candidates"], key=lambda item: item["grouser_ratio"])
+    )
+    return Table(
+        title=f"Recommended lambda for {recommendation['vehicle']} ({recommendation['law']})",
+        caption=f"Criterion: {recommendation['criterion']}; limit {limit:g} %. {verdict}",
+        columns=("lambda (-)", "spacing b (m)", "mean Fd over the slips (kN)",
+                 "largest fluctuation (%)", "meets the limit", ""),
+        rows=rows,
+    )
+
+
+def _relative_gap_over_period(series: pd.DataFrame, curve: str) -> _Range:
+    """min and max of |Fd(t) - Fs| / Fs over every phase and slip of one curve."""
+    one = series[series["curve"] == curve]
+    gap = np.abs(one["force_n"] - one["static_n"]) / one["static_n"]
+    return _Range(float(gap.min()), float(gap.max()))
+
+
+def _within(ours: _Range, paper: _Range, slack: float) -> bool:
+    return paper.low - slack <= ours.low and ours.high <= paper.high + slack
+
+
+def _nearest_curve(frame: pd.DataFrame, ratio: float, ratio_column: str = "grouser_ratio") -> tuple[str, float]:
+    pairs = frame.groupby("curve", sort=False)[ratio_column].first()
+    curve = min(pairs.index, key=lambda name: abs(pairs[name] - ratio))
+    return str(curve), float(pairs[curve])
+
+
+def _fit_r(fits: pd.DataFrame, curve: str, law: str) -> float:
+    r2 = float(fits[(fits["curve"] == curve) & (fits["law"] == law)]["r2"].iloc[0])
+    return math.sqrt(r2) if r2 >= 0 else float("nan")
+
+
+def paper_comparison(
+    table: pd.DataFrame,
+    series: pd.DataFrame,
+    grouser_fits: pd.DataFrame,
+    recommendation: Mapping[str, Any],
+    vehicle_grouser_ratio: float,
+) -> list[Comparison]:
+    """The paper's headline numbers (Song et al. 2023, section 4) beside ours.
+
+    * |Fd - Fs| / Fs over a period for Kunlong 500 (paper 0.11-5.25 %, Fig. 11): ours over
+      every phase and slip of the lambda nearest the vehicle's own (``series``).
+    * |Fd / Fs - 1| of the period mean over lambda = 1.4 ... 0.4 (paper 0.7-5.6 %, Fig. 12):
+      ours over every lambda and slip of ``table``.
+    * R of the Magic Formula (0.92 at lambda 1.2, 0.90 at 0.4) and of Wong's law, eq. 7 (0.52,
+      0.27), Fig. 9: ours is sqrt(R^2) of the fit to the track-shear curve nearest that lambda.
+    * The recommended lambda (paper 0.6-0.8, section 4.3).
+
+    Ranges agree when ours lies inside the paper's widened by 0.5 percentage points each side;
+    an R when it is within 0.05 of the paper's; the recommendation when it is in 0.6-0.8.
+    """
+    slack = 0.005
+    comparisons = []
+
+    own_curve, own_ratio = _nearest_curve(series, vehicle_grouser_ratio)
+    paper_gap, our_gap = _Range(0.0011, 0.0525), _relative_gap_over_period(series, own_curve)
+    agrees = _within(our_gap, paper_gap, slack)
+    comparisons.append(Comparison(
+        quantity="|Fd(t) - Fs| / Fs over a grouser period, Kunlong 500 (Fig. 11)",
+        paper=paper_gap.text(), ours=our_gap.text(), agrees=agrees,
+        note=(f"Ours: every phase and slip of lambda = {own_ratio:g} (the vehicle's own is "
+              f"{vehicle_grouser_ratio:.2f}), from the dynamic-traction series."
+              + ("" if agrees else f" Ours differs: {our_gap.text()} against the paper's "
+                 f"{paper_gap.text()}.")),
+    ))
+
+    mean_gap = (table["ratio"] - 1.0).abs()
+    our_mean_gap = _Range(float(mean_gap.min()), float(mean_gap.max()))
+    paper_mean_gap = _Range(0.007, 0.056)
+    ratios = sorted(table["grouser_ratio"].unique())
+    agrees = _within(our_mean_gap, paper_mean_gap, slack)
+    comparisons.append(Comparison(
+        quantity="|Fd / Fs - 1| of the period mean over lambda (Fig. 12)",
+        paper=f"{paper_mean_gap.text()} (lambda 1.4 to 0.4)", ours=our_mean_gap.text(),
+        agrees=agrees,
+        note=(f"Ours: every slip at lambda = {', '.join(f'{ratio:g}' for ratio in ratios)}, from "
+              "the traction table." + ("" if agrees else
+                                       f" Ours differs: {our_mean_gap.text()} against the "
+                                       f"paper's {paper_mean_gap.text()}."))))
+
+    paper_r = (("magic_formula", 1.2, 0.92), ("magic_formula", 0.4, 0.90),
+               ("wong_hump", 1.2, 0.52), ("wong_hump", 0.4, 0.27))
+    for law, paper_ratio, paper_value in paper_r:
+        curve, ratio = _nearest_curve(grouser_fits.assign(
+            grouser_ratio=grouser_fits["curve"].map(grouser_ratio_from_curve_name)), paper_ratio)
+        ours = _fit_r(grouser_fits, curve, law)
+        agrees = math.isfinite(ours) and abs(ours - paper_value) <= 0.05
+        where = "" if math.isclose(ratio, paper_ratio) else (
+            f" This run has no lambda = {paper_ratio:g}: the nearest, {ratio:g}, is used.")
+        if not math.isfinite(ours):
+            verdict = " Ours differs: R^2 < 0, the fit is worse than the curve's mean (R undefined)."
+        elif not agrees:
+            verdict = (f" Ours differs: {'higher' if ours > paper_value else 'lower'} than the "
+                       f"paper's by {abs(ours - paper_value):.2f}.")
+        else:
+            verdict = ""
+        comparisons.append(Comparison(
+            quantity=f"R of {LAW_TITLES[law]}, track shear at lambda = {paper_ratio:g} (Fig. 9)",
+            paper=f"{paper_value:.2f}", ours="n/a" if not math.isfinite(ours) else f"{ours:.2f}",
+            agrees=agrees,
+            note=f"Ours: sqrt(R^2) of the fit to {curve}.{where}{verdict}"))
+
+    chosen = recommendation["recommended"]
+    agrees = chosen is not None and 0.6 - 1e-9 <= chosen["grouser_ratio"] <= 0.8 + 1e-9
+    if chosen is None:
+        ours, verdict = "none", (
+            f" Ours differs: no lambda keeps the fluctuation within "
+            f"{100 * recommendation['fluctuation_limit']:g} % at every slip.")
+    else:
+        ours = f"{chosen['grouser_ratio']:g}"
+        verdict = "" if agrees else " Ours differs: outside the paper's 0.6-0.8."
+    comparisons.append(Comparison(
+        quantity="Recommended grouser ratio lambda = h / b (section 4.3)", paper="0.6-0.8",
+        ours=ours, agrees=agrees,
+        note=f"Ours: recommendation.json, among lambda = "
+             f"{', '.join(f'{ratio:g}' for ratio in ratios)}.{verdict}"))
+    return comparisons
+
+
+def _command_output(arguments: Sequence[str], cwd: Path | str | None = None) -> str | None:
+    try:
+        result = subprocess.run(list(arguments), capture_output=True, text=True, timeout=30, cwd=cwd)
+    except (OSError, subprocess.TimeoutExpired):
+        return None
+    return result.stdout.strip() if result.returncode == 0 else None
+
+
+def software_versions(repository: Path | str) -> dict[str, str]:
+    """yade (Debian package), snakemake, dpnc, Python and the libraries, and the git commit of
+    ``repository`` (with a note when its work tree has uncommitted changes)."""
+    versions = {"yade": _command_output(["dpkg-query", "-W", "-f=${Version}", "yade"])
+                or "not installed (dpkg-query -W yade found no package)"}
+    for package in ("snakemake", "numpy", "pandas", "scipy", "matplotlib", "Jinja2"):
+        try:
+            versions[package] = importlib.metadata.version(package)
+        except importlib.metadata.PackageNotFoundError:
+            versions[package] = "not installed"
+    versions["dpnc"] = __version__
+    versions["python"] = platform.python_version()
+    commit = _command_output(["git", "rev-parse", "HEAD"], cwd=repository)
+    if commit is None:
+        versions["git commit"] = f"unknown ({repository} is not a git work tree)"
+    else:
+        changes = _command_output(["git", "status", "--porcelain", "--untracked-files=no"], cwd=repository)
+        versions["git commit"] = commit + (" (with uncommitted changes)" if changes else "")
+    return versions
+
+
+@dataclass(frozen=True)
+class ReportInputs:
+    """Everything the report shows, read from the workflow's outputs."""
+
+    fidelity: str
+    calibration: Mapping[str, Any]
+    fits: Mapping[str, pd.DataFrame]
+    trend: pd.DataFrame
+    traction: pd.DataFrame
+    series: pd.DataFrame
+    recommendation: Mapping[str, Any]
+    vehicle_grouser_ratio: float
+    config: Mapping[str, Any]
+    versions: Mapping[str, str]
+    figure_paths: Sequence[Path | str] = field(default_factory=tuple)
+
+
+def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPLATES_DIR) -> str:
+    """The report page as HTML text; figures are referenced by file name (next to the page)."""
+    environment = jinja2.Environment(
+        loader=jinja2.FileSystemLoader(str(templates_dir)),
+        undefined=jinja2.StrictUndefined,
+        autoescape=True,
+        keep_trailing_newline=True,
+    )
+    figures = report_figures(inputs.figure_paths)
+    comparisons = paper_comparison(inputs.traction, inputs.series, inputs.fits["grouser_shear"],
+                                   inputs.recommendation, inputs.vehicle_grouser_ratio)
+    tables = {
+        "calibration": [calibration_table(inputs.calibration)],
+        "fits": [*fits_tables(inputs.fits), trend_table(inputs.trend)],
+        "traction": [*traction_tables(inputs.traction), recommendation_table(inputs.recommendation)],
+    }
+    return environment.get_template(REPORT_TEMPLATE).render(
+        fidelity=inputs.fidelity,
+        vehicle=inputs.recommendation["vehicle"],
+        sections=[{"key": key, "tables": tables[key],
+                   "figures": [figure for figure in figures if figure.section == key]}
+                  for key in SECTIONS],
+        comparisons=comparisons,
+        agreeing=sum(comparison.agrees for comparison in comparisons),
+        config_text=yaml.safe_dump(dict(inputs.config), sort_keys=False),
+        versions=inputs.versions,
+    )
+
+
+def write_report(inputs: ReportInputs, html_path: Path | str) -> list[Path]:
+    """Write the page to ``html_path`` and copy the figures next to it, each atomically.
+
+    Returns the paths of the copied figures.
+    """
+    html_path = Path(html_path)
+    html = render_report(inputs)
+    copies = []
+    for figure in inputs.figure_paths:
+        copy = html_path.parent / Path(figure).name
+        with atomic_output(copy) as temporary:
+            shutil.copyfile(figure, temporary)
+        copies.append(copy)
+    with atomic_output(html_path) as temporary:
+        temporary.write_text(html, encoding="utf-8")
+    return copies

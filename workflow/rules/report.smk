@@ -1,0 +1,39 @@
+# The study report: one self-contained HTML page (figures copied next to it) with the key
+# tables, our numbers beside the paper's, the config and the software versions.
+
+REPORT_FIGURES = [
+    rules.calibration_check.output.figure,
+    rules.grouser_trend.output.figure,
+    *expand(rules.fit_laws.output.fig_classical, kind=CURVES_OF_KIND),
+    *expand(rules.fit_laws.output.fig_magic, kind=CURVES_OF_KIND),
+    rules.traction_study.output.fig_static_dynamic,
+    rules.traction_study.output.fig_periodicity,
+    rules.traction_study.output.fig_fluctuation,
+    rules.traction_study.output.fig_traction_slip,
+]
+
+
+rule study_report:
+    input:
+        calibration=rules.calibration_check.output.check,
+        direct_shear_fits=f"{RESULTS}/fits/direct_shear_fits.csv",
+        grouser_shear_fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
+        trend=rules.grouser_trend.output.table,
+        traction=rules.traction_study.output.table,
+        series=rules.traction_study.output.series,
+        recommendation=rules.traction_study.output.recommendation,
+        figures=REPORT_FIGURES,
+        templates=[str(Path(workflow.basedir) / "templates/report/report.html.j2")],
+        package=package_sources("report", "io", "vehicle"),
+    output:
+        html=f"{RESULTS}/report/index.html",
+        figures=[f"{RESULTS}/report/{Path(figure).name}" for figure in REPORT_FIGURES],
+    params:
+        fidelity=FIDELITY,
+        config=config,
+        vehicle=config["vehicle"],
+        repository=workflow.basedir,
+    log:
+        f"{RESULTS}/logs/study_report.log",
+    script:
+        "../scripts/study_report.py"

@@ -1,0 +1,45 @@
+"""Snakemake script: the study report, results/<fidelity>/report/index.html (issue 9).
+
+Inputs: ``calibration`` (``mohr_coulomb.json``), ``direct_shear_fits`` and ``grouser_shear_fits``
+(:func:`dpnc.fitting.fits_table` CSVs), ``trend`` (``grouser_trend.csv``), ``traction`` and
+``series`` (:func:`dpnc.traction.traction_table` and :func:`dpnc.traction.traction_series`
+CSVs), ``recommendation`` (JSON) and ``figures`` (the workflow's PNGs).
+Params: ``fidelity``, ``config`` (shown at the end), ``vehicle`` (its grouser ratio picks the
+curve compared with the paper's Fig. 11) and ``repository`` (for the git commit).
+Outputs: ``html`` and ``figures`` (copies of the input figures next to it), written atomically
+by :func:`dpnc.report.write_report`.
+"""
+
+import json
+import logging
+from pathlib import Path
+
+import pandas as pd
+
+from dpnc.io import configure_logging
+from dpnc.report import ReportInputs, software_versions, write_report
+from dpnc.vehicle import Vehicle
+
+
+def main(snakemake):
+    configure_logging(snakemake.log[0] if snakemake.log else None)
+    source, params = snakemake.input, snakemake.params
+    inputs = ReportInputs(
+        fidelity=params.fidelity,
+        calibration=json.loads(Path(source.calibration).read_text()),
+        fits={"direct_shear": pd.read_csv(source.direct_shear_fits),
+              "grouser_shear": pd.read_csv(source.grouser_shear_fits)},
+        trend=pd.read_csv(source.trend),
+        traction=pd.read_csv(source.traction),
+        series=pd.read_csv(source.series),
+        recommendation=json.loads(Path(source.recommendation).read_text()),
+        vehicle_grouser_ratio=Vehicle.from_config(params.vehicle).grouser_ratio,
+        config=params.config,
+        versions=software_versions(params.repository),
+        figure_paths=list(source.figures),
+    )
+    copies = write_report(inputs, snakemake.output.html)
+    logging.info("report with %d figures written to %s", len(copies), snakemake.output.html)
+
+
+main(snakemake)  # noqa: F821 (Snakemake injects the snakemake object)
