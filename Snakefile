@@ -4,6 +4,7 @@
 from dpnc.config import validate_config
 
 configfile: "config.yaml"
+report: "workflow/report/workflow.rst"
 
 
 # Stops the run before any job starts, naming every bad key and what it accepts.
@@ -16,6 +17,7 @@ include: "workflow/rules/dem.smk"
 include: "workflow/rules/calibration.smk"
 include: "workflow/rules/fits.smk"
 include: "workflow/rules/traction.smk"
+include: "workflow/rules/influence.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -26,4 +28,6 @@ rule all:
         expand(rules.fit_laws.output, kind=CURVES_OF_KIND),
         rules.grouser_trend.output,
         rules.traction_study.output,
+        rules.influence_range.output,
+        rules.influence_traction.output,
         rules.study_report.output.html,

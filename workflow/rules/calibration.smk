@@ -8,7 +8,8 @@ rule calibration_check:
     output:
         peaks=f"{RESULTS}/calibration/peaks.csv",
         check=f"{RESULTS}/calibration/mohr_coulomb.json",
-        figure=f"{RESULTS}/figures/fig05_direct_shear_envelope.png",
+        figure=report(f"{RESULTS}/figures/fig05_direct_shear_envelope.png",
+                      caption="../report/fig05_direct_shear_envelope.rst", category="Calibration"),
     params:
         normal_stresses_kpa=list(NORMAL_STRESSES_KPA.values()),
         cohesion_kpa=config["soil"]["cohesion_kpa"],

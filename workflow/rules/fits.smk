@@ -14,8 +14,12 @@ rule fit_laws:
         package=package_sources("laws", "fitting", "curves", "fit_figures", "io"),
     output:
         table=f"{RESULTS}/fits/{{kind}}_fits.csv",
-        fig_classical=f"{RESULTS}/figures/fig08_{{kind}}_classical_laws.png",
-        fig_magic=f"{RESULTS}/figures/fig09_{{kind}}_magic_formula.png",
+        fig_classical=report(f"{RESULTS}/figures/fig08_{{kind}}_classical_laws.png",
+                             caption="../report/fig08_classical_laws.rst", category="Shear-law fits",
+                             subcategory="{kind}"),
+        fig_magic=report(f"{RESULTS}/figures/fig09_{{kind}}_magic_formula.png",
+                         caption="../report/fig09_magic_formula.rst", category="Shear-law fits",
+                         subcategory="{kind}"),
     params:
         seed=0,
     log:
@@ -32,7 +36,9 @@ rule grouser_trend:
         package=package_sources("curves", "figures", "fitting", "io"),
     output:
         table=f"{RESULTS}/fits/grouser_trend.csv",
-        figure=f"{RESULTS}/figures/fig07_grouser_shear_trend.png",
+        figure=report(f"{RESULTS}/figures/fig07_grouser_shear_trend.png",
+                      caption="../report/fig07_grouser_shear_trend.rst", category="Shear-law fits",
+                      subcategory="grouser_shear"),
     params:
         ratios=list(GROUSER_RATIOS.values()),
         peak_window_mm=config["calibration"]["peak_window_mm"],
