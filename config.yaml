@@ -75,6 +75,19 @@ grouser:
   grouser_thickness_mm: 1.0
   normal_stress_kpa: null      # null: the vehicle's mean ground pressure
 
+# The shear influence range (paper section 4.3, Fig. 14-16; MODEL.md section 5.3): the
+# direct-shear scene in a long box, displacement fields at the snapshot displacements, the
+# influence length l(j) and its effect on the dynamic traction.
+influence_range:
+  box_length_mm: 160.0
+  box_height_mm: 40.0
+  normal_stress_kpa: null      # null: the grouser scenes' normal stress (the vehicle's mean
+                               # ground pressure unless grouser.normal_stress_kpa is set)
+  snapshot_displacements_mm: [1, 5, 10, 15]   # those beyond the fidelity's shear_distance_mm
+                                              # are dropped (draft: 1 and 5 mm)
+  threshold: 0.1               # a disc moves with the wall if |displacement| >= threshold x j
+  bin_width_mm: 4.0            # width of the strips along x in which l(j) is measured
+
 traction:
   slips: [0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8]
   phases_per_period: 256

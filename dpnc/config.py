@@ -196,6 +196,7 @@ def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
         "record_interval_m": preset.record_interval,
         **_particle_parameters(config, preset),
         "record_and_monitor": True,
+        "snapshot_displacements_m": [],
         "output_csv": "curve.csv",
         "output_summary": "summary.json",
     }
@@ -284,3 +285,45 @@ def grouser_shear_parameters(config: Mapping[str, Any], ratio: float, bed_state:
         "output_csv": "curve.csv",
         "output_summary": "summary.json",
     }
+
+
+def influence_range_normal_stress(config: Mapping[str, Any]) -> float:
+    """Pa: ``influence_range.normal_stress_kpa``, or (null) the grouser scenes' normal stress
+    (:func:`grouser_normal_stress`: by default the vehicle's mean ground pressure), so that the
+    influence length and the track-shear laws it modifies share one stress."""
+    configured = config["influence_range"]["normal_stress_kpa"]
+    if configured is not None:
+        return 1e3 * float(configured)
+    return grouser_normal_stress(config)
+
+
+def influence_snapshot_displacements(config: Mapping[str, Any], fidelity: str | None = None) -> list[float]:
+    """m: ``influence_range.snapshot_displacements_mm`` that the fidelity's shear distance
+    reaches (the shear-influence scene shears as far as the direct-shear scenes), sorted."""
+    preset = FidelityPreset.from_config(config, fidelity)
+    snapshots = sorted(1e-3 * float(j) for j in config["influence_range"]["snapshot_displacements_mm"])
+    return [j for j in snapshots if j <= preset.shear_distance * (1 + 1e-9)]
+
+
+def influence_range_parameters(config: Mapping[str, Any], fidelity: str | None = None) -> dict[str, Any]:
+    """Template parameters (SI) of the shear-influence scene (MODEL.md section 5.3): the
+    direct-shear scene in the ``influence_range`` box, writing displacement fields at the
+    snapshot displacements the fidelity's shear distance reaches."""
+    influence = config["influence_range"]
+    parameters = direct_shear_parameters(config, 1e-3 * influence_range_normal_stress(config), fidelity)
+    snapshots = influence_snapshot_displacements(config, fidelity)
+    if not snapshots:
+        preset = FidelityPreset.from_config(config, fidelity)
+        raise ConfigError(f"config key 'influence_range.snapshot_displacements_mm': none of "
+                          f"{influence['snapshot_displacements_mm']!r} mm is reached by fidelity "
+                          f"{preset.name!r} (shear_distance_mm = {1e3 * preset.shear_distance:g})")
+    parameters.update({
+        "description": f"shear influence range, {influence['box_length_mm']:g} x "
+                       f"{influence['box_height_mm']:g} mm at "
+                       f"{1e-3 * parameters['normal_stress_pa']:.4g} kPa, fidelity "
+                       f"{FidelityPreset.from_config(config, fidelity).name}",
+        "box_length_m": 1e-3 * float(influence["box_length_mm"]),
+        "box_height_m": 1e-3 * float(influence["box_height_mm"]),
+        "snapshot_displacements_m": snapshots,
+    })
+    return parameters

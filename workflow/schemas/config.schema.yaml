@@ -5,7 +5,8 @@ description: >
   Units are in the key names; SI is used inside the code.
 type: object
 additionalProperties: false
-required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil, vehicle, grouser, traction, dem_run]
+required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil, vehicle, grouser, influence_range,
+           traction, dem_run]
 
 $defs:
   fidelity_preset:
@@ -247,6 +248,47 @@ properties:
         type: [number, "null"]
         exclusiveMinimum: 0.0
         maximum: 1000.0
+  influence_range:
+    description: >
+      The shear influence range (paper section 4.3, MODEL.md section 5.3): the direct-shear scene
+      in a long box writes the particles' displacement fields; the influence length l(j) measured
+      from them modifies the dynamic traction.
+    type: object
+    additionalProperties: false
+    required: [box_length_mm, box_height_mm, normal_stress_kpa, snapshot_displacements_mm, threshold,
+               bin_width_mm]
+    properties:
+      box_length_mm:
+        description: Length of the shear box along the shear direction, mm (the paper's 160 mm keeps the far wall out of the influence zone).
+        type: number
+        minimum: 10.0
+        maximum: 1000.0
+      box_height_mm:
+        description: Height of the sample, mm; the shear plane is at half height (the paper's 40 mm).
+        type: number
+        minimum: 5.0
+        maximum: 500.0
+      normal_stress_kpa:
+        description: Normal stress held on the top plate, kPa; null takes the grouser scenes' normal stress (the vehicle's mean ground pressure unless grouser.normal_stress_kpa is set).
+        type: [number, "null"]
+        exclusiveMinimum: 0.0
+        maximum: 1000.0
+      snapshot_displacements_mm:
+        description: Shear displacements j at which the displacement field is written, mm (the paper's 1, 5, 10, 15); those beyond the fidelity's shear_distance_mm are dropped, at least one must remain.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0.0, maximum: 30.0}
+      threshold:
+        description: A disc belongs to the influence zone when its displacement is at least this fraction of the wall's displacement j (dimensionless; "of the same order as the box's").
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 1.0
+      bin_width_mm:
+        description: Width of the strips along the shear direction in which the zone is measured, mm (a few disc diameters).
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 100.0
   traction:
     type: object
     additionalProperties: false
