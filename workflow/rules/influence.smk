@@ -1,0 +1,90 @@
+# The shear influence range (paper section 4.3, Fig. 14-16; MODEL.md section 5.3): the
+# direct-shear scene in the long influence_range box writes the particles' displacement fields;
+# l(j) is measured from them, fitted, and modifies the dynamic traction of every lambda.
+from dpnc.config import influence_range_parameters, influence_snapshot_displacements
+
+# the snapshots the fidelity's shear distance reaches, as the scene names them (mm)
+INFLUENCE_SNAPSHOTS_MM = [format_wildcard(1e3 * j) for j in influence_snapshot_displacements(config)]
+INFLUENCE_FIELDS = {f"field{index}": f"{RESULTS}/dem/influence_range/displacement_{j}mm.vtk"
+                    for index, j in enumerate(INFLUENCE_SNAPSHOTS_MM)}
+INFLUENCE_FIT = f"{RESULTS}/influence/influence_fit.json"
+
+
+rule render_influence_range:
+    input:
+        templates=template_sources("direct_shear.py.j2"),
+        package=package_sources("config", "scenes", "io", "vehicle"),
+    output:
+        scene=f"{RESULTS}/scenes/influence_range.py",
+    params:
+        template="direct_shear.py.j2",
+        parameters=influence_range_parameters(config),
+    log:
+        f"{RESULTS}/logs/render_influence_range.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule run_influence_range:
+    input:
+        scene=rules.render_influence_range.output.scene,
+    output:
+        curve=f"{RESULTS}/dem/influence_range.csv",
+        summary=f"{RESULTS}/dem/influence_range.json",
+        **INFLUENCE_FIELDS,
+    params:
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        precision="double",
+        outputs={"curve.csv": "curve", "summary.json": "summary",
+                 **{Path(path).name: name for name, path in INFLUENCE_FIELDS.items()}},
+    threads: config["dem_run"]["threads"]
+    resources:
+        runtime=int(config["dem_run"]["timeout_min"]) + 5,
+        mem_mb=2000,
+    log:
+        f"{RESULTS}/logs/run_influence_range.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/run_influence_range.tsv"
+    script:
+        "../scripts/run_scene.py"
+
+
+rule influence_range:
+    input:
+        summary=rules.run_influence_range.output.summary,
+        fields=list(INFLUENCE_FIELDS.values()),
+        package=package_sources("influence", "influence_figures", "io"),
+    output:
+        lengths=f"{RESULTS}/influence/influence_lengths.csv",
+        fit=INFLUENCE_FIT,
+        fig_fields=f"{RESULTS}/figures/fig15_displacement_fields.png",
+        fig_length=f"{RESULTS}/figures/fig16_influence_length.png",
+    params:
+        threshold=config["influence_range"]["threshold"],
+        bin_width_mm=config["influence_range"]["bin_width_mm"],
+    log:
+        f"{RESULTS}/logs/influence_range.log",
+    script:
+        "../scripts/influence_range.py"
+
+
+rule influence_traction:
+    input:
+        fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
+        summaries=expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json", ratio=GROUSER_RATIOS),
+        influence_fit=INFLUENCE_FIT,
+        package=package_sources("influence", "influence_figures", "fitting", "laws", "traction",
+                                "vehicle", "io"),
+    output:
+        table=f"{RESULTS}/influence/traction_influence.csv",
+        figure=f"{RESULTS}/figures/traction_influence_range.png",
+    params:
+        vehicle=config["vehicle"],
+        slips=config["traction"]["slips"],
+        phases=config["traction"]["phases_per_period"],
+        model_grouser_height_mm=config["grouser"]["model_height_mm"],
+        law="magic_formula",
+    log:
+        f"{RESULTS}/logs/influence_traction.log",
+    script:
+        "../scripts/influence_traction.py"
