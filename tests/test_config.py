@@ -163,6 +163,9 @@ def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
     assert counts["run_grouser_shear"] == ratios
     assert counts["run_grouser_bed"] == 1
     assert counts["traction_study"] == 1
+    for rule in ("render_influence_range", "run_influence_range", "influence_range",
+                 "influence_traction"):
+        assert counts[rule] == 1
     assert "results/draft/dem/direct_shear_25kpa.csv" in result.stdout
 
 

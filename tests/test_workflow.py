@@ -104,7 +104,7 @@ def test_adding_a_lambda_runs_only_the_new_case_and_the_aggregates(tiny_study):
     assert jobs.pop("render_grouser_shear") == 1
     assert jobs.pop("run_grouser_shear") == 1
     assert jobs.pop("fit_laws") == 1  # the grouser-shear fits only
-    assert set(jobs) == {"grouser_trend", "traction_study", "all", "total"}
+    assert set(jobs) == {"grouser_trend", "traction_study", "influence_traction", "all", "total"}
 
 
 def test_removing_a_lambda_drops_it_from_the_aggregates(tiny_study):
