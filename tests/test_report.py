@@ -1,0 +1,261 @@
+"""The study report, built from a small synthetic results folder made with the package's own
+functions (no DEM run): its tables, its comparison with the paper, a self-contained folder, and
+every image loading in headless Chromium."""
+from __future__ import annotations
+
+import html
+import json
+import re
+import shutil
+import subprocess
+from functools import partial
+from html.parser import HTMLParser
+from pathlib import Path
+
+import jinja2
+import numpy as np
+import pandas as pd
+import pytest
+
+from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
+from dpnc.curves import CurveFeatures, ShearCurve, peak_shear_stress
+from dpnc.figures import plot_direct_shear_calibration, plot_grouser_trend
+from dpnc.fit_figures import plot_classical_fits, plot_magic_formula_fits
+from dpnc.fitting import fit_curves, fits_table, law_params_from_row
+from dpnc.laws import get_law, magic_formula
+from dpnc.report import (
+    FIGURES,
+    ReportInputs,
+    paper_comparison,
+    render_report,
+    report_figures,
+    software_versions,
+    write_report,
+)
+from dpnc.traction import grouser_ratio_study, recommend_grouser_ratio, traction_series, traction_table
+from dpnc.traction_figures import (
+    plot_fluctuation_boxes,
+    plot_periodicity,
+    plot_static_and_dynamic,
+    plot_traction_slip,
+)
+from dpnc.vehicle import Vehicle
+
+REPO = Path(__file__).resolve().parent.parent
+CHROMIUM = shutil.which("chromium")
+CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
+                  "--hide-scrollbars"]
+PEAK_WINDOW_M = 0.3e-3
+
+
+def _synthetic_curve(name: str, tau_max: float, D: float, seed: int, normal_stress: float) -> ShearCurve:
+    j = np.linspace(0.0, 5e-3, 80)
+    noise = np.random.default_rng(seed).normal(0.0, 0.02 * tau_max, j.size)
+    tau = magic_formula(j, tau_max=tau_max, C=1.6, D=D, E=0.3) + noise
+    return ShearCurve(name, {"shear_displacement_m": j, "shear_stress_pa": tau,
+                             "normal_stress_pa": np.full(j.size, normal_stress)})
+
+
+def _fitted(curves):
+    data = {curve.name: (curve.shear_displacement, curve.shear_stress) for curve in curves}
+    return data, fit_curves(data, seed=0)
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory, study_config):
+    """results/draft of a tiny study: 2 normal stresses, 2 lambdas, 2 slips, every figure."""
+    root = tmp_path_factory.mktemp("report") / "results" / "draft"
+    figures = root / "figures"
+    sigmas = [25e3, 75e3]
+    direct = [_synthetic_curve(f"direct_shear_{sigma / 1e3:g}kpa", 4320 + sigma * np.tan(np.radians(3.76)),
+                               2000.0, seed, sigma) for seed, sigma in enumerate(sigmas)]
+    peaks = [peak_shear_stress(curve.shear_displacement, curve.shear_stress, PEAK_WINDOW_M)[0]
+             for curve in direct]
+    check = CalibrationCheck(fit_mohr_coulomb(sigmas, peaks), 4320.0, 3.76, 0.15, 1.0)
+    plot_direct_shear_calibration(direct, sigmas, check, PEAK_WINDOW_M,
+                                  figures / "fig05_direct_shear_envelope.png")
+
+    ratios = [0.4, 1.4]
+    grouser = [_synthetic_curve(f"grouser_shear_lambda{ratio:g}", 10e3, 4000.0 * ratio, 10 + index, 3.6e3)
+               for index, ratio in enumerate(ratios)]
+    fits = {}
+    for kind, curves in (("direct_shear", direct), ("grouser_shear", grouser)):
+        data, fitted = _fitted(curves)
+        fits[kind] = fits_table(fitted)
+        plot_classical_fits(data, fitted, figures / f"fig08_{kind}_classical_laws.png")
+        plot_magic_formula_fits(data, fitted, figures / f"fig09_{kind}_magic_formula.png")
+
+    hump = {row["curve"]: law_params_from_row(row)[1] for row in
+            fits["grouser_shear"][fits["grouser_shear"]["law"] == "wong_hump"].to_dict(orient="records")}
+    features = [CurveFeatures(hump[c.name]["tau_max"], hump[c.name]["Kr"] * hump[c.name]["tau_max"],
+                              hump[c.name]["Kw"]) for c in grouser]
+    plot_grouser_trend(grouser, ratios, features, PEAK_WINDOW_M, figures / "fig07_grouser_shear_trend.png")
+    trend = pd.DataFrame([{"curve": c.name, "grouser_ratio": ratio, "model_grouser_height_m": 0.008,
+                           "model_grouser_spacing_m": 0.008 / ratio, "grouser_count": 4,
+                           "tau_max_pa": f.peak_shear_stress, "tau_res_pa": f.residual_shear_stress,
+                           "k_omega_m": f.displacement_at_peak, "curve_peak_pa": f.peak_shear_stress,
+                           "curve_residual_pa": f.residual_shear_stress}
+                          for c, ratio, f in zip(grouser, ratios, features)])
+
+    vehicle = Vehicle.from_config(study_config["vehicle"])
+    magic = fits["grouser_shear"][fits["grouser_shear"]["law"] == "magic_formula"]
+    laws = {row["curve"]: (ratio, partial(get_law("magic_formula").function, **law_params_from_row(row)[1]))
+            for ratio, row in zip(ratios, magic.to_dict(orient="records"))}
+    cases = grouser_ratio_study(laws, vehicle, [0.1, 0.3], phases=64)
+    table, series = traction_table(cases), traction_series(cases)
+    recommendation = recommend_grouser_ratio(table, 0.5)
+    recommendation.update(law="magic_formula", vehicle=vehicle.name)
+    plot_static_and_dynamic(series, cases[0].curve, figures / "fig11_static_and_dynamic_traction.png")
+    plot_periodicity(series, table, figures / "fig12_dynamic_traction_periods.png")
+    plot_fluctuation_boxes(table, figures / "fig13_dynamic_traction_boxes.png", fluctuation_limit=0.5)
+    plot_traction_slip(table, figures / "traction_slip.png")
+
+    inputs = ReportInputs(
+        fidelity="draft", calibration=check.as_dict(), fits=fits, trend=trend, traction=table,
+        series=series, recommendation=recommendation, vehicle_grouser_ratio=vehicle.grouser_ratio,
+        config=study_config, versions=software_versions(REPO),
+        figure_paths=sorted(figures.glob("*.png")),
+    )
+    html_path = root / "report" / "index.html"
+    write_report(inputs, html_path)
+    return root, inputs, html_path
+
+
+class _References(HTMLParser):
+    """Every src/href and every id of a page."""
+
+    def __init__(self):
+        super().__init__()
+        self.references, self.ids, self.images = [], set(), []
+
+    def handle_starttag(self, tag, attributes):
+        attributes = dict(attributes)
+        if "id" in attributes:
+            self.ids.add(attributes["id"])
+        for name in ("src", "href"):
+            if name in attributes:
+                self.references.append(attributes[name])
+        if tag == "img":
+            self.images.append(attributes["src"])
+
+
+def _references(html_path: Path) -> _References:
+    parser = _References()
+    parser.feed(html_path.read_text())
+    return parser
+
+
+def test_every_figure_is_in_the_report_with_a_caption(results):
+    root, _, html_path = results
+    made = sorted(path.name for path in (root / "figures").glob("*.png"))
+    assert len(made) == 10
+    assert sorted(_references(html_path).images) == made
+    text = html_path.read_text()
+    for stem in (Path(name).stem for name in made):
+        assert html.escape(FIGURES[stem][1]) in text
+
+
+def test_the_report_folder_is_self_contained(results):
+    _, _, html_path = results
+    page = _references(html_path)
+    for reference in page.references:
+        assert "://" not in reference and not reference.startswith("/"), reference
+        if reference.startswith("#"):
+            assert reference[1:] in page.ids, f"anchor {reference} has no target"
+        else:
+            assert (html_path.parent / reference).is_file(), f"{reference} is not next to the page"
+
+
+def test_the_report_shows_the_tables_the_config_and_the_versions(results):
+    _, inputs, html_path = results
+    text = html.unescape(re.sub(r"<[^>]+>", " ", html_path.read_text()))
+    assert f"{inputs.calibration['cohesion_kpa']:.2f}" in text
+    assert "Magic Formula (eq. 8)" in text and "RMSE (kPa)" in text
+    for ratio in (0.4, 1.4):
+        assert f"Traction at lambda = {ratio:g}" in text
+    assert "Fd / Fs (-)" in text and "Fs (kN)" in text
+    assert "Recommended lambda for Kunlong 500" in text
+    assert "sqrt(R^2)" in text and "0.11-5.25 %" in text and "0.6-0.8" in text
+    assert f"fidelity: {inputs.config['fidelity']}" in text  # the config, as YAML
+    for name in ("yade", "snakemake", "dpnc", "git commit"):
+        assert name in inputs.versions and inputs.versions[name] in text
+
+
+def test_the_comparison_says_where_we_differ(results):
+    _, inputs, _ = results
+    rows = paper_comparison(inputs.traction, inputs.series, inputs.fits["grouser_shear"],
+                            inputs.recommendation, inputs.vehicle_grouser_ratio)
+    assert len(rows) == 7
+    for row in rows:
+        assert row.agrees or "differs" in row.note, row
+    recommended = rows[-1]
+    assert recommended.agrees is False  # the synthetic study offers lambda 0.4 and 1.4 only
+    assert "R^2" in rows[2].note and "nearest, 1.4" in rows[2].note
+
+
+def test_a_perfect_match_agrees(results):
+    _, inputs, _ = results
+    table = inputs.traction.assign(ratio=1.03)
+    series = inputs.series.assign(force_n=inputs.series["static_n"] * 1.02)
+    recommendation = {**inputs.recommendation, "recommended": {"grouser_ratio": 0.7}}
+    rows = paper_comparison(table, series, inputs.fits["grouser_shear"], recommendation, 0.62)
+    assert rows[0].agrees and rows[1].agrees and rows[-1].agrees
+
+
+def test_a_figure_without_a_caption_is_an_error():
+    with pytest.raises(KeyError, match="fig99_new"):
+        report_figures(["figures/fig05_direct_shear_envelope.png", "figures/fig99_new.png"])
+
+
+def test_a_value_the_template_lacks_is_an_error(results, tmp_path):
+    _, inputs, _ = results
+    (tmp_path / "report.html.j2").write_text("{{ fidelity }} {{ no_such_value }}")
+    with pytest.raises(jinja2.UndefinedError, match="no_such_value"):
+        render_report(inputs, templates_dir=tmp_path)
+
+
+_IMAGE_CHECK = """
+<script>
+window.addEventListener("load", () => {
+  const images = Array.from(document.images);
+  const broken = images.filter((image) => !(image.complete && image.naturalWidth > 0))
+                       .map((image) => image.getAttribute("src"));
+  const marker = document.createElement("pre");
+  marker.id = "image-check";
+  marker.textContent = JSON.stringify({images: images.length, broken: broken});
+  document.body.appendChild(marker);
+});
+</script>
+"""
+
+
+def _chromium(tmp_path, *arguments):
+    profile = tmp_path / f"chromium-profile-{len(list(tmp_path.glob('chromium-profile-*')))}"
+    return subprocess.run([CHROMIUM, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", *arguments],
+                          capture_output=True, text=True, timeout=180)
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (make bootstrap installs it: apt-get install chromium)")
+def test_every_image_loads_in_chromium(results, tmp_path):
+    root, inputs, html_path = results
+    # a copy of the page with a script that lists the images that did not load, in the same
+    # folder so the relative references resolve as they do for the page itself
+    checked = html_path.with_name("_image_check.html")
+    checked.write_text(html_path.read_text().replace("</body>", _IMAGE_CHECK + "</body>"))
+    try:
+        result = _chromium(tmp_path, "--virtual-time-budget=10000", "--dump-dom", checked.as_uri())
+    finally:
+        checked.unlink()
+    assert result.returncode == 0, result.stderr[-2000:]
+    marker = re.search(r'<pre id="image-check">(.*?)</pre>', result.stdout, re.DOTALL)
+    assert marker, f"the image check did not run; chromium said: {result.stderr[-2000:]}"
+    report = json.loads(html.unescape(marker.group(1)))
+    assert report["broken"] == []
+    assert report["images"] == len(inputs.figure_paths)
+
+    screenshot = root / "report_screenshot.png"
+    result = _chromium(tmp_path, "--window-size=1280,3000", f"--screenshot={screenshot}",
+                       html_path.as_uri())
+    assert result.returncode == 0, result.stderr[-2000:]
+    assert screenshot.stat().st_size > 10_000
