@@ -22,10 +22,14 @@ test: bootstrap
 bootstrap: yade $(INSTALLED)
 
 # Debian's yade package (the DEM engine); scenes run with Debian's python3 and its module path.
+# Debian's chromium: the report test opens the study report in it (headless).
 yade:
-	@if [ ! -d $(YADE_MODULE) ]; then \
-	  echo "installing Debian's yade package (about 260 MB to download)"; \
-	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq yade; \
+	@missing=""; \
+	[ -d $(YADE_MODULE) ] || missing="$$missing yade"; \
+	command -v chromium >/dev/null || missing="$$missing chromium"; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian's$$missing (yade: about 260 MB to download)"; \
+	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
 	fi
 
 # The venv with the pinned Python dependencies and dpnc itself (editable).
