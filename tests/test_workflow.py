@@ -73,6 +73,7 @@ def test_grouser_trend_and_traction_per_lambda(tiny_study):
     assert (traction["static_n"] >= 0).all() and (traction["mean_n"] >= 0).all()
     recommendation = json.loads((workdir / "results/draft/traction/recommendation.json").read_text())
     assert recommendation["vehicle"] == config["vehicle"]["name"]
+    assert (workdir / "results/draft/report/index.html").stat().st_size > 10_000
 
 
 def _dry_run(workdir, *arguments):
@@ -104,7 +105,8 @@ def test_adding_a_lambda_runs_only_the_new_case_and_the_aggregates(tiny_study):
     assert jobs.pop("render_grouser_shear") == 1
     assert jobs.pop("run_grouser_shear") == 1
     assert jobs.pop("fit_laws") == 1  # the grouser-shear fits only
-    assert set(jobs) == {"grouser_trend", "traction_study", "influence_traction", "all", "total"}
+    assert set(jobs) == {"grouser_trend", "traction_study", "influence_traction", "study_report",
+                         "all", "total"}
 
 
 def test_removing_a_lambda_drops_it_from_the_aggregates(tiny_study):
