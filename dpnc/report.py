@@ -108,9 +108,28 @@ FIGURES = {
         "traction", "Traction against slip",
         "Static traction Fs (kN, dashed) and the period mean of Fd (kN, solid, band from its "
         "minimum to its maximum) against slip i (-), one colour per lambda."),
+    "fig15_displacement_fields": (
+        "influence", "Fig. 15: displacement fields of the long direct-shear box",
+        "Discs coloured by their displacement magnitude (mm, clipped at j) at each shear "
+        "displacement j, positions in mm; the pushing wall, the shear plane (dotted) and the far "
+        "edge of the influence zone, wall + l(j), are marked."),
+    "fig16_influence_length": (
+        "influence", "Fig. 16: shear influence length",
+        "Influence length l (mm) measured from the DEM fields against shear displacement j (mm), "
+        "with the fit l_max (1 - exp(-j / j_l))."),
+    "traction_influence_range": (
+        "influence", "Dynamic traction with the shear influence range",
+        "Left: period mean of Fd (kN) against lambda without (solid) and with (dashed) the "
+        "influence range, one colour per slip. Right: the relative change."),
 }
 
-SECTIONS = ("calibration", "fits", "traction")
+# Report sections in page order; a section with neither tables nor figures is left out.
+SECTIONS = {
+    "calibration": "Calibration of the DEM soil",
+    "fits": "Shear laws fitted to the DEM curves",
+    "traction": "Static and dynamic traction",
+    "influence": "Shear influence range",
+}
 
 
 @dataclass(frozen=True)
@@ -477,12 +496,13 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
         "fits": [*fits_tables(inputs.fits), trend_table(inputs.trend)],
         "traction": [*traction_tables(inputs.traction), recommendation_table(inputs.recommendation)],
     }
+    sections = [{"key": key, "title": title, "tables": tables.get(key, []),
+                 "figures": [figure for figure in figures if figure.section == key]}
+                for key, title in SECTIONS.items()]
     return environment.get_template(REPORT_TEMPLATE).render(
         fidelity=inputs.fidelity,
         vehicle=inputs.recommendation["vehicle"],
-        sections=[{"key": key, "tables": tables[key],
-                   "figures": [figure for figure in figures if figure.section == key]}
-                  for key in SECTIONS],
+        sections=[section for section in sections if section["tables"] or section["figures"]],
         comparisons=comparisons,
         agreeing=sum(comparison.agrees for comparison in comparisons),
         config_text=yaml.safe_dump(dict(inputs.config), sort_keys=False),

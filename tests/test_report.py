@@ -259,3 +259,9 @@ def test_every_image_loads_in_chromium(results, tmp_path):
                        html_path.as_uri())
     assert result.returncode == 0, result.stderr[-2000:]
     assert screenshot.stat().st_size > 10_000
+
+
+def test_the_influence_range_figures_get_their_own_section():
+    figures = report_figures(["figures/traction_slip.png", "figures/fig16_influence_length.png"])
+    assert [(figure.file_name, figure.section) for figure in figures] == [
+        ("traction_slip.png", "traction"), ("fig16_influence_length.png", "influence")]

@@ -10,6 +10,9 @@ REPORT_FIGURES = [
     rules.traction_study.output.fig_periodicity,
     rules.traction_study.output.fig_fluctuation,
     rules.traction_study.output.fig_traction_slip,
+    rules.influence_range.output.fig_fields,
+    rules.influence_range.output.fig_length,
+    rules.influence_traction.output.figure,
 ]
 
 
