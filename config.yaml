@@ -35,7 +35,8 @@ direct_shear:
   radius_min_mm: 0.1
   radius_max_mm: 0.4
   particle_density_kg_m3: 2650
-  packing_seed: 1
+  packing_seeds: [1, 2]       # replicate packings: every normal stress runs once per seed and the
+                              # calibration check fits all the peaks; other scenes use the first
 
 # The calibration check: peak = maximum of a moving average of the curve over peak_window_mm;
 # a Mohr-Coulomb line through the peaks must meet the soil target within the tolerances.

@@ -179,8 +179,10 @@ def dem_soil_parameters(config: Mapping[str, Any]) -> dict[str, float]:
 
 
 def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
-                            fidelity: str | None = None) -> dict[str, Any]:
-    """Template parameters (SI) of the direct-shear scene at one normal stress."""
+                            fidelity: str | None = None,
+                            packing_seed: int | None = None) -> dict[str, Any]:
+    """Template parameters (SI) of the direct-shear scene at one normal stress and packing
+    seed (default: the first of ``direct_shear.packing_seeds``)."""
     preset = FidelityPreset.from_config(config, fidelity)
     shear = config["direct_shear"]
     return {
@@ -188,7 +190,7 @@ def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
                        f"fidelity {preset.name}",
         "box_length_m": 1e-3 * float(shear["box_length_mm"]),
         "box_height_m": 1e-3 * float(shear["box_height_mm"]),
-        "packing_seed": int(shear["packing_seed"]),
+        "packing_seed": int(shear["packing_seeds"][0] if packing_seed is None else packing_seed),
         "normal_stress_pa": 1e3 * float(normal_stress_kpa),
         "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
         "shear_speed_m_s": preset.shear_speed,
@@ -255,7 +257,7 @@ def grouser_bed_parameters(config: Mapping[str, Any], fidelity: str | None = Non
         "description": f"grouser bed, fidelity {preset.name}",
         "bed_length_m": 1e-3 * float(grouser["bed_length_mm"]),
         "bed_depth_m": 1e-3 * float(grouser["bed_depth_mm"]),
-        "packing_seed": int(config["direct_shear"]["packing_seed"]),
+        "packing_seed": int(config["direct_shear"]["packing_seeds"][0]),
         "normal_stress_pa": grouser_normal_stress(config),
         **_particle_parameters(config, preset),
         "output_state": "bed.yade.gz",

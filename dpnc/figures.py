@@ -23,21 +23,24 @@ def plot_direct_shear_calibration(curves: Sequence[ShearCurve], normal_stresses_
     """Paper Fig. 5: tau-j curves at each normal stress, and peaks against the envelope.
 
     Left: the recorded curves (thin) and their moving averages over ``peak_window`` (m, thick)
-    with the peak marked.  Right: the peaks, the fitted Mohr-Coulomb line and the target line.
+    with the peak marked; replicates of a normal stress share its colour.  Right: the peaks,
+    the fitted Mohr-Coulomb line and the target line.
     """
     figure, (curve_axes, envelope_axes) = plt.subplots(1, 2, figsize=(11, 4.2))
-    colors = plt.cm.viridis(np.linspace(0.0, 0.85, len(curves)))
-    for curve, sigma, color in zip(curves, normal_stresses_pa, colors):
+    stresses = sorted(set(normal_stresses_pa))
+    palette = dict(zip(stresses, plt.cm.viridis(np.linspace(0.0, 0.85, len(stresses)))))
+    for curve, sigma in zip(curves, normal_stresses_pa):
+        color = palette[sigma]
         j_mm = 1e3 * curve.shear_displacement
         smooth = moving_average(curve.shear_displacement, curve.shear_stress, peak_window)
         curve_axes.plot(j_mm, curve.shear_stress / 1e3, color=color, alpha=0.3, linewidth=0.7)
-        curve_axes.plot(j_mm, smooth / 1e3, color=color, label=f"{sigma / 1e3:g} kPa")
+        curve_axes.plot(j_mm, smooth / 1e3, color=color, label=f"{sigma / 1e3:g} kPa ({curve.name})")
         peak = int(np.argmax(smooth))
         curve_axes.plot(j_mm[peak], smooth[peak] / 1e3, "o", color=color)
     curve_axes.set_xlabel("shear displacement j (mm)")
     curve_axes.set_ylabel("shear stress tau (kPa)")
     curve_axes.set_title(f"Direct shear (stationary half; moving average {1e3 * peak_window:g} mm)")
-    curve_axes.legend(title="normal stress")
+    curve_axes.legend(title="normal stress", fontsize=7)
     curve_axes.grid(alpha=0.3)
 
     fit = check.fit

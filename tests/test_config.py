@@ -43,7 +43,8 @@ BAD_VALUES = [
     ("soil.friction_angle_deg", 60, "soil.friction_angle_deg", "<= 45.0"),
     ("direct_shear.normal_stresses_kpa", [50], "direct_shear.normal_stresses_kpa", "at least two"),
     ("direct_shear.normal_stresses_kpa", [25, 0], "direct_shear.normal_stresses_kpa[1]", "> 0.0"),
-    ("direct_shear.packing_seed", 1.5, "direct_shear.packing_seed", "integer"),
+    ("direct_shear.packing_seeds", [1, 1.5], "direct_shear.packing_seeds[1]", "integer"),
+    ("direct_shear.packing_seeds", [], "direct_shear.packing_seeds", "non-empty"),
     ("grouser.lambdas", [0.4, 9.0], "grouser.lambdas[1]", "<= 5.0"),
     ("grouser.lambdas", "0.4", "grouser.lambdas", "array"),
     ("traction.slips", [0.1, 1.5], "traction.slips[1]", "<= 1.0"),
@@ -153,7 +154,8 @@ def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
     result = _snakemake(tmp_path, "all", "--config", "fidelity=draft")
     assert result.returncode == 0, result.stderr
     counts = job_counts(result.stdout)
-    stresses = len(study_config["direct_shear"]["normal_stresses_kpa"])
+    stresses = (len(study_config["direct_shear"]["normal_stresses_kpa"])
+                * len(study_config["direct_shear"]["packing_seeds"]))
     assert counts["render_direct_shear"] == stresses
     assert counts["run_direct_shear"] == stresses
     assert counts["calibration_check"] == 1
@@ -166,7 +168,8 @@ def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
     for rule in ("render_influence_range", "run_influence_range", "influence_range",
                  "influence_traction"):
         assert counts[rule] == 1
-    assert "results/draft/dem/direct_shear_25kpa.csv" in result.stdout
+    first_seed = study_config["direct_shear"]["packing_seeds"][0]
+    assert f"results/draft/dem/direct_shear_25kpa_seed{first_seed}.csv" in result.stdout
 
 
 @pytest.mark.parametrize("ratio", [0.4, 0.62, 0.75, 1.0, 1.4, 2.0])

@@ -21,6 +21,7 @@ def tiny_study(tmp_path_factory, study_config):
     config = copy.deepcopy(study_config)
     config["fidelity"] = "draft"
     config["direct_shear"]["normal_stresses_kpa"] = [25, 75]
+    config["direct_shear"]["packing_seeds"] = [1]
     config["grouser"]["lambdas"] = [0.4, 1.4]
     (workdir / "config.yaml").write_text(yaml.safe_dump(config))
     result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
@@ -46,14 +47,14 @@ def test_calibration_check_is_written(tiny_study):
 def test_every_run_has_a_log_and_a_benchmark(tiny_study):
     workdir, _, _ = tiny_study
     for sigma in ("25", "75"):
-        log = (workdir / f"results/draft/logs/run_direct_shear_{sigma}kpa.log").read_text()
+        log = (workdir / f"results/draft/logs/run_direct_shear_{sigma}kpa_seed1.log").read_text()
         assert "100.0 % done" in log
-        benchmark = pd.read_csv(workdir / f"results/draft/benchmarks/run_direct_shear_{sigma}kpa.tsv", sep="\t")
+        benchmark = pd.read_csv(workdir / f"results/draft/benchmarks/run_direct_shear_{sigma}kpa_seed1.tsv", sep="\t")
         assert benchmark["s"].iloc[0] > 0
 
 
 @pytest.mark.parametrize("kind, curves", [
-    ("direct_shear", {"direct_shear_25kpa", "direct_shear_75kpa"}),
+    ("direct_shear", {"direct_shear_25kpa_seed1", "direct_shear_75kpa_seed1"}),
     ("grouser_shear", {"grouser_shear_lambda0.4", "grouser_shear_lambda1.4"})])
 def test_laws_are_fitted_to_every_curve(tiny_study, kind, curves):
     workdir, _, _ = tiny_study

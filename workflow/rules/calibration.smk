@@ -11,7 +11,7 @@ rule calibration_check:
         figure=report(f"{RESULTS}/figures/fig05_direct_shear_envelope.png",
                       caption="../report/fig05_direct_shear_envelope.rst", category="Calibration"),
     params:
-        normal_stresses_kpa=list(NORMAL_STRESSES_KPA.values()),
+        normal_stresses_kpa=direct_shear_run_stresses_kpa(),
         cohesion_kpa=config["soil"]["cohesion_kpa"],
         friction_angle_deg=config["soil"]["friction_angle_deg"],
         peak_window_mm=config["calibration"]["peak_window_mm"],

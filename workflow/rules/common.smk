@@ -20,10 +20,21 @@ def package_sources(*modules):
 wildcard_constraints:
     sigma=r"\d+(\.\d+)?",
     ratio=r"\d+(\.\d+)?",
+    seed=r"\d+",
+
+
+# Direct-shear runs: every normal stress once per packing seed (replicates), in one fixed order
+# that the curve list and the per-curve parameters share.
+DIRECT_SHEAR_RUNS = [(sigma, int(seed)) for sigma in NORMAL_STRESSES_KPA
+                     for seed in config["direct_shear"]["packing_seeds"]]
 
 
 def direct_shear_curves(wildcards=None):
-    return expand(f"{RESULTS}/dem/direct_shear_{{sigma}}kpa.csv", sigma=NORMAL_STRESSES_KPA)
+    return [f"{RESULTS}/dem/direct_shear_{sigma}kpa_seed{seed}.csv" for sigma, seed in DIRECT_SHEAR_RUNS]
+
+
+def direct_shear_run_stresses_kpa():
+    return [NORMAL_STRESSES_KPA[sigma] for sigma, _ in DIRECT_SHEAR_RUNS]
 
 
 def grouser_shear_curves(wildcards=None):

@@ -6,8 +6,8 @@ rule run_direct_shear:
     input:
         scene=rules.render_direct_shear.output.scene,
     output:
-        curve=f"{RESULTS}/dem/direct_shear_{{sigma}}kpa.csv",
-        summary=f"{RESULTS}/dem/direct_shear_{{sigma}}kpa.json",
+        curve=f"{RESULTS}/dem/direct_shear_{{sigma}}kpa_seed{{seed}}.csv",
+        summary=f"{RESULTS}/dem/direct_shear_{{sigma}}kpa_seed{{seed}}.json",
     params:
         timeout_s=60.0 * config["dem_run"]["timeout_min"],
         precision="double",
@@ -17,9 +17,9 @@ rule run_direct_shear:
         runtime=int(config["dem_run"]["timeout_min"]) + 5,
         mem_mb=2000,
     log:
-        f"{RESULTS}/logs/run_direct_shear_{{sigma}}kpa.log",
+        f"{RESULTS}/logs/run_direct_shear_{{sigma}}kpa_seed{{seed}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/run_direct_shear_{{sigma}}kpa.tsv"
+        f"{RESULTS}/benchmarks/run_direct_shear_{{sigma}}kpa_seed{{seed}}.tsv"
     script:
         "../scripts/run_scene.py"
 
@@ -76,7 +76,7 @@ rule collect_direct_shear:
     output:
         table=f"{RESULTS}/dem/direct_shear_curves.csv",
     params:
-        normal_stresses_kpa=list(NORMAL_STRESSES_KPA.values()),
+        normal_stresses_kpa=direct_shear_run_stresses_kpa(),
     log:
         f"{RESULTS}/logs/collect_direct_shear.log",
     script:

@@ -7,12 +7,13 @@ rule render_direct_shear:
         templates=template_sources("direct_shear.py.j2"),
         package=package_sources("config", "scenes", "io"),
     output:
-        scene=f"{RESULTS}/scenes/direct_shear_{{sigma}}kpa.py",
+        scene=f"{RESULTS}/scenes/direct_shear_{{sigma}}kpa_seed{{seed}}.py",
     params:
         template="direct_shear.py.j2",
-        parameters=lambda wildcards: direct_shear_parameters(config, NORMAL_STRESSES_KPA[wildcards.sigma]),
+        parameters=lambda wildcards: direct_shear_parameters(
+            config, NORMAL_STRESSES_KPA[wildcards.sigma], packing_seed=int(wildcards.seed)),
     log:
-        f"{RESULTS}/logs/render_direct_shear_{{sigma}}kpa.log",
+        f"{RESULTS}/logs/render_direct_shear_{{sigma}}kpa_seed{{seed}}.log",
     script:
         "../scripts/render_scene.py"
 

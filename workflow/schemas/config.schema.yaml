@@ -64,7 +64,7 @@ properties:
     type: object
     additionalProperties: false
     required: [normal_stresses_kpa, box_length_mm, box_height_mm, radius_min_mm, radius_max_mm,
-               particle_density_kg_m3, packing_seed]
+               particle_density_kg_m3, packing_seeds]
     properties:
       normal_stresses_kpa:
         description: Constant normal stresses of the direct-shear runs, kPa (at least two, for a Mohr-Coulomb line).
@@ -97,10 +97,12 @@ properties:
         type: number
         minimum: 500.0
         maximum: 10000.0
-      packing_seed:
-        description: Seed of the random particle cloud.
-        type: integer
-        minimum: 0
+      packing_seeds:
+        description: Seeds of the random particle clouds; each normal stress runs once per seed (replicates), the other scenes use the first.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
   calibration:
     description: How the calibration check reads the direct-shear curves and what it accepts.
     type: object

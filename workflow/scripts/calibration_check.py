@@ -21,7 +21,8 @@ check = CalibrationCheck(fit=fit_mohr_coulomb(sigmas, [peak for peak, _ in peaks
                          cohesion_tolerance=params.cohesion_tolerance,
                          friction_angle_tolerance_deg=params.friction_angle_tolerance_deg)
 with atomic_output(snakemake.output.peaks) as temporary:
-    pd.DataFrame({"normal_stress_kpa": params.normal_stresses_kpa,
+    pd.DataFrame({"curve": [curve.name for curve in curves],
+                  "normal_stress_kpa": params.normal_stresses_kpa,
                   "peak_shear_stress_kpa": [peak / 1e3 for peak, _ in peaks],
                   "shear_displacement_at_peak_mm": [1e3 * j for _, j in peaks],
                   "mean_normal_stress_kpa": [curve.normal_stress.mean() / 1e3 for curve in curves]}

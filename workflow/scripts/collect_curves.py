@@ -9,8 +9,10 @@ from dpnc.io import atomic_output, configure_logging
 configure_logging(snakemake.log[0])
 frames = []
 for path, sigma_kpa in zip(snakemake.input.curves, snakemake.params.normal_stresses_kpa):
-    frame = pd.DataFrame(read_curve(path).columns)
+    curve = read_curve(path)
+    frame = pd.DataFrame(curve.columns)
     frame.insert(0, "target_normal_stress_pa", 1e3 * sigma_kpa)
+    frame.insert(0, "curve", curve.name)
     frames.append(frame)
 with atomic_output(snakemake.output.table) as temporary:
     pd.concat(frames, ignore_index=True).to_csv(temporary, index=False)
