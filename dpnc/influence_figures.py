@@ -33,11 +33,15 @@ def plot_displacement_fields(fields: Sequence[DisplacementField], lengths: Seque
     One panel per field, stacked; the pushing (upper-left) wall's face, the shear plane and the
     far edge of the influence zone ``wall + l(j)`` are marked. Colours are clipped at ``j``.
     """
-    figure, axes = _new_figure(10.0, 2.2 * len(fields) + 0.6, rows=len(fields))
+    width_in = 10.0
+    figure, axes = _new_figure(width_in, 2.2 * len(fields) + 0.6, rows=len(fields))
+    span_mm = 1e3 * max(field.box_length + field.shear_displacement for field in fields)
+    points_per_mm = 0.8 * width_in * 72.0 / span_mm  # the axes take about 80 % of the width
     for panel, field, length in zip(axes[:, 0], fields, lengths):
         j_mm = 1e3 * field.shear_displacement
         dots = panel.scatter(1e3 * field.position[:, 0], 1e3 * field.position[:, 1],
-                             c=1e3 * field.magnitude, s=(1e3 * field.radius) ** 2 * 4.0,
+                             c=1e3 * field.magnitude,
+                             s=(2e3 * field.radius * points_per_mm) ** 2,  # discs to scale
                              cmap=colormaps["viridis"], vmin=0.0, vmax=j_mm, linewidths=0)
         panel.axhline(1e3 * field.shear_plane, color="0.4", linewidth=0.8, linestyle=":")
         panel.axvline(1e3 * field.wall_x, color="k", linewidth=1.0)
