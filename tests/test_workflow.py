@@ -23,6 +23,8 @@ def tiny_study(tmp_path_factory, study_config):
     config["direct_shear"]["normal_stresses_kpa"] = [25, 75]
     config["direct_shear"]["packing_seeds"] = [1]
     config["grouser"]["lambdas"] = [0.4, 1.4]
+    config["influence_range"]["box_length_mm"] = 80.0  # a quarter of the discs of the study's box
+    config["influence_range"]["box_height_mm"] = 20.0
     (workdir / "config.yaml").write_text(yaml.safe_dump(config))
     result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
                              "-d", str(workdir), "-j2", "all"],
