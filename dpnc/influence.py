@@ -32,7 +32,6 @@ import math
 import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -40,9 +39,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 from scipy.optimize import minimize_scalar
 
-from dpnc.fitting import law_params_from_row
-from dpnc.laws import get_law
-from dpnc.traction import ShearLaw, dynamic_traction, full_scale_law
+from dpnc.traction import ShearLaw, dynamic_traction
 from dpnc.vehicle import Vehicle
 
 __all__ = [
@@ -54,7 +51,6 @@ __all__ = [
     "saturation_length",
     "InfluenceFit",
     "fit_saturation",
-    "track_laws_from_fits",
     "influence_traction_table",
 ]
 
@@ -297,39 +293,6 @@ def fit_saturation(j: ArrayLike, length: ArrayLike) -> InfluenceFit:
                         saturated=bool(saturated))
 
 
-def track_laws_from_fits(fits: pd.DataFrame, law_name: str, model_heights: Mapping[str, float],
-                         full_height: float) -> dict[str, tuple[float, ShearLaw]]:
-    """``{curve: (grouser ratio, tau(j))}`` from a track-shear fits table, scaled to the vehicle.
-
-    Parameters
-    ----------
-    fits : pandas.DataFrame
-        :func:`dpnc.fitting.fits_table` of the grouser-shear curves (``grouser_ratio`` column or
-        ``lambda<value>`` in the curve name).
-    law_name : str
-        The fitted law to use (e.g. ``magic_formula``).
-    model_heights : mapping of str to float
-        Curve name to its model grouser height, m (the DEM summary's ``grouser_height_m``).
-    full_height : float
-        The vehicle's grouser height, m (:func:`dpnc.traction.full_scale_law`).
-    """
-    from dpnc.traction import grouser_ratio_from_curve_name
-
-    rows = fits[fits["law"] == law_name]
-    if rows.empty:
-        raise ValueError(f"the fits table has no {law_name!r} rows; laws: {sorted(fits['law'].unique())}")
-    laws = {}
-    for row in rows.to_dict(orient="records"):
-        name, params = law_params_from_row(row)
-        ratio = row.get("grouser_ratio")
-        if ratio is None or pd.isna(ratio):
-            ratio = grouser_ratio_from_curve_name(str(row["curve"]))
-        model_law = partial(get_law(name).function, **params)
-        curve = str(row["curve"])
-        laws[curve] = (float(ratio), full_scale_law(model_law, model_heights[curve], full_height))
-    return laws
-
-
 def influence_traction_table(laws: Mapping[str, tuple[float, ShearLaw]], vehicle: Vehicle,
                              slips: ArrayLike, phases: int,
                              influence: Callable[[np.ndarray], np.ndarray]) -> pd.DataFrame:
@@ -342,7 +305,7 @@ def influence_traction_table(laws: Mapping[str, tuple[float, ShearLaw]], vehicle
     Parameters
     ----------
     laws : mapping of str to (float, callable)
-        Curve to (grouser ratio, full-scale law), as :func:`track_laws_from_fits` returns.
+        Curve to (grouser ratio, full-scale law), as :func:`dpnc.traction.track_laws_from_fits` returns.
     vehicle : Vehicle
         The collector; its grouser spacing becomes ``h / lambda`` per curve.
     slips : array_like

@@ -19,9 +19,9 @@ from dpnc.influence import (
     influence_traction_table,
     read_displacement_fields,
     saturation_length,
-    track_laws_from_fits,
 )
 from dpnc.laws import janosi_hanamoto
+from dpnc.traction import track_laws_from_fits
 from dpnc.vehicle import Vehicle
 
 BOX_LENGTH = 0.16

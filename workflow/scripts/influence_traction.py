@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from dpnc.influence import InfluenceFit, influence_traction_table, track_laws_from_fits
+from dpnc.influence import InfluenceFit, influence_traction_table
+from dpnc.traction import track_laws_from_fits
 from dpnc.influence_figures import plot_influence_traction
 from dpnc.io import atomic_output, configure_logging
 from dpnc.vehicle import Vehicle

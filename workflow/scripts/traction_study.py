@@ -21,21 +21,17 @@ Outputs: ``table`` (CSV, :func:`dpnc.traction.traction_table`), ``series`` (CSV,
 
 import json
 import logging
-from functools import partial
 from pathlib import Path
 
 import pandas as pd
 
-from dpnc.fitting import law_params_from_row
 from dpnc.io import atomic_output, configure_logging, write_json
-from dpnc.laws import get_law
 from dpnc.traction import (
-    full_scale_law,
-    grouser_ratio_from_curve_name,
     grouser_ratio_study,
     recommend_grouser_ratio,
     traction_series,
     traction_table,
+    track_laws_from_fits,
 )
 from dpnc.traction_figures import (
     plot_fluctuation_boxes,
@@ -46,26 +42,6 @@ from dpnc.traction_figures import (
 from dpnc.vehicle import Vehicle
 
 
-def fitted_laws(fits: pd.DataFrame, law_name: str, model_heights: dict, full_height: float) -> dict:
-    """``{curve: (grouser ratio, tau(j))}`` for the rows of ``fits`` that fitted ``law_name``,
-    scaled from each curve's model grouser height to the vehicle's."""
-    rows = fits[fits["law"] == law_name]
-    if rows.empty:
-        raise ValueError(
-            f"the fits table has no {law_name!r} rows; laws: {sorted(fits['law'].unique())}"
-        )
-    curves = {}
-    for row in rows.to_dict(orient="records"):
-        name, params = law_params_from_row(row)
-        ratio = row.get("grouser_ratio")
-        if ratio is None or pd.isna(ratio):
-            ratio = grouser_ratio_from_curve_name(str(row["curve"]))
-        model_law = partial(get_law(name).function, **params)
-        curves[str(row["curve"])] = (float(ratio), full_scale_law(
-            model_law, model_heights[str(row["curve"])], full_height))
-    return curves
-
-
 def main(snakemake):
     configure_logging(snakemake.log[0] if snakemake.log else None)
     params = snakemake.params
@@ -74,8 +50,8 @@ def main(snakemake):
     # each curve's DEM summary (same file stem) gives its model grouser height
     model_heights = {Path(path).stem: json.loads(Path(path).read_text())["grouser_height_m"]
                      for path in snakemake.input.summaries}
-    curves = fitted_laws(pd.read_csv(snakemake.input.fits), law_name, model_heights,
-                         vehicle.grouser_height)
+    curves = track_laws_from_fits(pd.read_csv(snakemake.input.fits), law_name, model_heights,
+                                  vehicle.grouser_height)
     logging.info(
         "traction of %s for %d curves (%s), slips %s",
         vehicle.name, len(curves), law_name, list(params.slips),
