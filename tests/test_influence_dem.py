@@ -1,7 +1,6 @@
 """A real draft run of the shear-influence scene: its displacement fields and l(j)."""
 from __future__ import annotations
 
-import copy
 import json
 
 import meshio
@@ -18,13 +17,12 @@ pytestmark = pytest.mark.dem
 
 @pytest.fixture(scope="module")
 def influence_run(tmp_path_factory, study_config):
-    """The draft influence scene, run once on a box a quarter of the study's (80 x 20 mm: a
-    quarter of the discs, minutes instead of a quarter of an hour), snapshots at 1 and 5 mm."""
+    """The draft influence scene (160 x 40 mm, snapshots at 1 and 5 mm), run once.
+
+    The study's box, not a smaller one: in an 80 mm box the zone already spans the whole box
+    at j = 1 mm, so l(j) could not grow."""
     tmp_path = tmp_path_factory.mktemp("influence_range")
-    config = copy.deepcopy(study_config)
-    config["influence_range"]["box_length_mm"] = 80.0
-    config["influence_range"]["box_height_mm"] = 20.0
-    parameters = influence_range_parameters(config, "draft")
+    parameters = influence_range_parameters(study_config, "draft")
     script = tmp_path / "scene.py"
     script.write_text(render_scene("direct_shear.py.j2", parameters))
     fields = [f"displacement_{format_wildcard(1e3 * j)}mm.vtk"
