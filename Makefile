@@ -11,7 +11,7 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SNAKEMAKE_ARGS ?=
 PYTEST_ARGS ?=
 
-.PHONY: study test bootstrap yade
+.PHONY: study test bootstrap debian-packages
 
 study: bootstrap
 	$(VENV)/bin/snakemake -j2 all $(SNAKEMAKE_ARGS)
@@ -19,11 +19,11 @@ study: bootstrap
 test: bootstrap
 	$(VENV)/bin/pytest $(PYTEST_ARGS)
 
-bootstrap: yade $(INSTALLED)
+bootstrap: debian-packages $(INSTALLED)
 
 # Debian's yade package (the DEM engine); scenes run with Debian's python3 and its module path.
 # Debian's chromium: the report test opens the study report in it (headless).
-yade:
+debian-packages:
 	@missing=""; \
 	[ -d $(YADE_MODULE) ] || missing="$$missing yade"; \
 	command -v chromium >/dev/null || missing="$$missing chromium"; \
