@@ -18,6 +18,7 @@ include: "workflow/rules/calibration.smk"
 include: "workflow/rules/fits.smk"
 include: "workflow/rules/traction.smk"
 include: "workflow/rules/influence.smk"
+include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -30,4 +31,5 @@ rule all:
         rules.traction_study.output,
         rules.influence_range.output,
         rules.influence_traction.output,
+        rules.fidelity.output,
         rules.study_report.output.html,

@@ -98,3 +98,21 @@ dem_run:
   threads: 1
   timeout_min: 60
   normal_stress_tolerance: 0.05
+
+# The speed-accuracy study (snakemake -j2 fidelity, issue 8): the reference scenes over a ladder
+# of each knob (the others at base_preset's levels), seed replicates of the direct shear at every
+# particle size, and each preset as a whole. Ladders and presets go coarse to fine: the last
+# level is the reference that the others' errors are measured against.
+fidelity_study:
+  base_preset: draft
+  direct_shear_normal_stress_kpa: 50
+  grouser_lambda: 0.6
+  ladders:
+    radius_scale: [2.5, 2.0, 1.5, 1.0]
+    shear_speed_m_s: [0.4, 0.2, 0.1, 0.05]
+    local_damping: [0.4, 0.2, 0.1]
+    timestep_safety: [0.8, 0.5, 0.25]
+    precision: [double, longdouble]
+  packing_seeds: [1, 2, 3]
+  presets: [draft, standard, paper]
+  error_budget_relative: 0.10

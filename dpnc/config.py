@@ -47,6 +47,8 @@ def _accepted(schema: Mapping[str, Any]) -> str:
         bounds.append(f"<= {schema['maximum']}")
     if "exclusiveMaximum" in schema:
         bounds.append(f"< {schema['exclusiveMaximum']}")
+    if "minItems" in schema:
+        bounds.append(f"at least {schema['minItems']} item{'s' if schema['minItems'] != 1 else ''}")
     kind = schema.get("type", "value")
     text = f"{kind} {' and '.join(bounds)}" if bounds else str(kind)
     if "enum" in schema:
@@ -98,23 +100,38 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
                         f"deeper than model_height_mm = {grouser['model_height_mm']!r} (accepted: "
                         f"bed_depth_mm > model_height_mm, so the grousers stay in the bed)")
     for index, ratio in enumerate(grouser["lambdas"]):
-        spacing = grouser["model_height_mm"] / ratio
-        if grouser["bed_length_mm"] / spacing < 1.5:
-            problems.append(f"config key 'grouser.lambdas[{index}]': {ratio!r} gives a pitch of "
-                            f"{spacing:.3g} mm, too long for bed_length_mm = "
-                            f"{grouser['bed_length_mm']!r} (accepted: model_height_mm / lambda "
-                            f"<= bed_length_mm / 1.5, so the bed holds two pitches; lengthen the "
-                            f"bed or raise lambda)")
-        if spacing <= grouser["grouser_thickness_mm"]:
-            problems.append(f"config key 'grouser.lambdas[{index}]': {ratio!r} gives a pitch of "
-                            f"{spacing:.3g} mm, no wider than grouser_thickness_mm = "
-                            f"{grouser['grouser_thickness_mm']!r} (accepted: lambda < "
-                            f"model_height_mm / grouser_thickness_mm)")
+        problems += _grouser_ratio_problems(f"grouser.lambdas[{index}]", ratio, grouser)
+    study = config["fidelity_study"]
+    problems += _grouser_ratio_problems("fidelity_study.grouser_lambda", study["grouser_lambda"], grouser)
+    for key, name in [("base_preset", study["base_preset"]),
+                      *((f"presets[{index}]", name) for index, name in enumerate(study["presets"]))]:
+        if name not in presets:
+            problems.append(f"config key 'fidelity_study.{key}': {name!r} is not a preset "
+                            f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
         problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
                         f"is not below mass_t = {vehicle['mass_t']!r} (accepted: 0 <= "
                         f"displaced_mass_t < mass_t, so that the vehicle rests on the seabed)")
+    return problems
+
+
+def _grouser_ratio_problems(key: str, ratio: float, grouser: Mapping[str, Any]) -> list[str]:
+    """A lambda must give a pitch that the periodic bed holds twice and that is wider than a
+    grouser."""
+    problems = []
+    spacing = grouser["model_height_mm"] / ratio
+    if grouser["bed_length_mm"] / spacing < 1.5:
+        problems.append(f"config key '{key}': {ratio!r} gives a pitch of "
+                        f"{spacing:.3g} mm, too long for bed_length_mm = "
+                        f"{grouser['bed_length_mm']!r} (accepted: model_height_mm / lambda "
+                        f"<= bed_length_mm / 1.5, so the bed holds two pitches; lengthen the "
+                        f"bed or raise lambda)")
+    if spacing <= grouser["grouser_thickness_mm"]:
+        problems.append(f"config key '{key}': {ratio!r} gives a pitch of "
+                        f"{spacing:.3g} mm, no wider than grouser_thickness_mm = "
+                        f"{grouser['grouser_thickness_mm']!r} (accepted: lambda < "
+                        f"model_height_mm / grouser_thickness_mm)")
     return problems
 
 

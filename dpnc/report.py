@@ -38,6 +38,7 @@ __all__ = [
     "ReportFigure",
     "Table",
     "calibration_table",
+    "fidelity_tables",
     "fits_tables",
     "paper_comparison",
     "recommendation_table",
@@ -117,6 +118,12 @@ FIGURES = {
         "influence", "Fig. 16: shear influence length",
         "Influence length l (mm) measured from the DEM fields against shear displacement j (mm), "
         "with the fit l_max (1 - exp(-j / j_l))."),
+    "fidelity_pareto": (
+        "fidelity", "Speed against accuracy: the Pareto front",
+        "Relative error (-, the largest of tau_max, tau_res and K_omega) against CPU time (s) of "
+        "each run of the fidelity study, log axes: ladder levels against the finest level of "
+        "their knob, presets (stars) against the finest preset, the presets' Pareto front "
+        "(dashed) and the error budget (dotted). A reference run is drawn at 1e-4."),
     "traction_influence_range": (
         "influence", "Dynamic traction with the shear influence range",
         "Left: period mean of Fd (kN) against lambda without (solid) and with (dashed) the "
@@ -129,6 +136,7 @@ SECTIONS = {
     "fits": "Shear laws fitted to the DEM curves",
     "traction": "Static and dynamic traction",
     "influence": "Shear influence range",
+    "fidelity": "Speed against accuracy (fidelity study)",
 }
 
 
@@ -299,6 +307,64 @@ def traction_tables(table: pd.DataFrame) -> list[Table]:
             ),
         ))
     return tables
+
+
+def _percent(value: Any) -> str:
+    return "n/a" if value is None or not math.isfinite(float(value)) else f"{100 * float(value):.1f} %"
+
+
+def _status(row) -> str:
+    failure = getattr(row, "failure", "")
+    if isinstance(failure, str) and failure:
+        return f"failed: {failure}"
+    return "reference" if row.reference else ""
+
+
+def fidelity_tables(presets: pd.DataFrame, ladders: pd.DataFrame, seeds: pd.DataFrame,
+                    budget: Mapping[str, Any]) -> list[Table]:
+    """The fidelity study (``results/fidelity_study``): the presets' cost and error, the ladder
+    of each knob, the scatter over packing seeds, and the preset within the error budget."""
+    chosen = budget["preset"]
+    verdict = (f"Cheapest preset within the {_percent(budget['error_budget_relative'])} budget: "
+               f"{chosen}." if chosen else
+               f"No preset cheaper than the reference ({budget['reference_preset']}) is within the "
+               f"{_percent(budget['error_budget_relative'])} budget.")
+    preset_rows = tuple(
+        (row.scene, row.preset, str(row.particles), _number(row.cpu_time_s), _number(row.tau_max_pa / 1e3),
+         _number(row.tau_res_pa / 1e3), _number(1e3 * row.k_omega_m), _percent(row.error_tau_max),
+         _percent(row.error_tau_res), _percent(row.error_k_omega), _status(row))
+        for row in presets.itertuples())
+    ladder_rows = tuple(
+        (row.scene, row.knob, row.value, str(row.particles), _number(row.cpu_time_s),
+         _number(row.inertial_number), _number(row.tau_max_pa / 1e3), _number(row.tau_res_pa / 1e3),
+         _number(1e3 * row.k_omega_m), _percent(row.error_tau_max), _percent(row.error_tau_res),
+         _percent(row.error_k_omega), _status(row))
+        for row in ladders.itertuples())
+    seed_rows = tuple(
+        (_number(row.radius_scale), str(row.particles), str(row.seeds), _number(row.tau_max_pa_mean / 1e3),
+         _number(row.tau_max_pa_std / 1e3), _percent(row.tau_max_pa_scatter_relative),
+         _percent(row.tau_res_pa_scatter_relative), _percent(row.k_omega_m_scatter_relative))
+        for row in seeds.itertuples())
+    quantities = ("tau_max (kPa)", "tau_res (kPa)", "K_omega (mm)", "error tau_max", "error tau_res",
+                  "error K_omega")
+    return [
+        Table(title="Fidelity presets: cost and error",
+              caption=("Each preset runs the reference scenes whole; errors are against the last "
+                       "(finest) preset. CPU time in s; a grouser run includes its bed. " + verdict),
+              columns=("scene", "preset", "discs", "CPU (s)", *quantities, "status"), rows=preset_rows),
+        Table(title="Fidelity ladders: one knob at a time",
+              caption=("Each knob varied alone, the others at the base preset's levels; errors "
+                       "against the ladder's last (finest) level. On the direct-shear radius "
+                       "ladder the figures are means over the packing seeds. I: inertial number."),
+              columns=("scene", "knob", "level", "discs", "CPU (s)", "I (-)", *quantities, "status"),
+              rows=ladder_rows),
+        Table(title="Scatter over packing seeds (direct shear)",
+              caption="Mean and standard deviation of tau_max over the packing seeds at each "
+                      "particle size, and the relative scatter (std / mean) of the three figures.",
+              columns=("radius scale", "discs", "seeds", "tau_max mean (kPa)", "tau_max std (kPa)",
+                       "tau_max scatter", "tau_res scatter", "K_omega scatter"),
+              rows=seed_rows),
+    ]
 
 
 def recommendation_table(recommendation: Mapping[str, Any]) -> Table:
@@ -477,6 +543,10 @@ class ReportInputs:
     vehicle_grouser_ratio: float
     config: Mapping[str, Any]
     versions: Mapping[str, str]
+    fidelity_presets: pd.DataFrame
+    fidelity_ladders: pd.DataFrame
+    fidelity_seeds: pd.DataFrame
+    fidelity_budget: Mapping[str, Any]
     figure_paths: Sequence[Path | str] = field(default_factory=tuple)
 
 
@@ -495,6 +565,8 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
         "calibration": [calibration_table(inputs.calibration)],
         "fits": [*fits_tables(inputs.fits), trend_table(inputs.trend)],
         "traction": [*traction_tables(inputs.traction), recommendation_table(inputs.recommendation)],
+        "fidelity": fidelity_tables(inputs.fidelity_presets, inputs.fidelity_ladders,
+                                    inputs.fidelity_seeds, inputs.fidelity_budget),
     }
     sections = [{"key": key, "title": title, "tables": tables.get(key, []),
                  "figures": [figure for figure in figures if figure.section == key]}

@@ -9,6 +9,7 @@ complete.  A failure raises :class:`SceneFailed` with a named reason.
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import signal
@@ -16,7 +17,7 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
-from typing import Mapping
+from typing import Mapping, Sequence
 
 YADE_PYTHON = "/usr/bin/python3.11"
 YADE_MODULE_DIRS = {
@@ -143,3 +144,66 @@ def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: P
         return elapsed
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
+
+
+OUTCOME_FILE = "outcome.json"
+
+
+def _publish_directory(staging: Path, directory: Path) -> None:
+    if directory.exists():
+        shutil.rmtree(directory)
+    os.rename(staging, directory)
+
+
+def record_failed_run(directory: Path | str, reason: str, detail: str) -> dict:
+    """Write a run folder that holds only its outcome, a named failure (whole or not at all)."""
+    directory = Path(directory)
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
+    outcome = {"status": "failed", "reason": reason, "detail": detail}
+    try:
+        (staging / OUTCOME_FILE).write_text(json.dumps(outcome, indent=2) + "\n")
+        _publish_directory(staging, directory)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return outcome
+
+
+def run_scene_recording_failure(script: Path | str, directory: Path | str, file_names: Sequence[str],
+                                log_path: Path | str, timeout_s: float, threads: int = 1,
+                                precision: str = "double") -> dict:
+    """Run a scene whose failure is itself a result (a level of the fidelity study).
+
+    On success ``directory`` holds the scene's ``file_names`` and ``outcome.json``
+    (``{"status": "ok", "wall_time_s": ...}``); on a named failure (:class:`SceneFailed`) it
+    holds only ``outcome.json`` with ``"status": "failed"``, the reason and the detail, and no
+    file that could pass for a result.  The folder appears whole or not at all.  A missing yade
+    build is not a result: it raises.  Returns the outcome.
+    """
+    directory = Path(directory)
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
+    try:
+        try:
+            wall_time = run_scene(script, {name: staging / name for name in file_names}, log_path,
+                                  timeout_s, threads, precision)
+        except SceneFailed as failure:
+            if failure.reason == "yade_missing":
+                raise
+            for name in file_names:
+                (staging / name).unlink(missing_ok=True)
+            with open(log_path, "a") as log:
+                print(f"scene failed, reason {failure.reason}: {failure.detail}", file=log)
+            outcome = {"status": "failed", "reason": failure.reason, "detail": failure.detail}
+        else:
+            outcome = {"status": "ok", "wall_time_s": wall_time}
+        (staging / OUTCOME_FILE).write_text(json.dumps(outcome, indent=2) + "\n")
+        _publish_directory(staging, directory)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+    return outcome
+
+
+def read_outcome(directory: Path | str) -> dict:
+    """The outcome of a run folder written by :func:`run_scene_recording_failure`."""
+    return json.loads((Path(directory) / OUTCOME_FILE).read_text())

@@ -20,6 +20,9 @@ import pytest
 from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
 from dpnc.curves import CurveFeatures, ShearCurve, peak_shear_stress
 from dpnc.figures import plot_direct_shear_calibration, plot_grouser_trend
+from dpnc.fidelity import (FidelityStudy, RunRecord, ladder_table, preset_for_budget, preset_table,
+                           seed_scatter_table)
+from dpnc.fidelity_figures import plot_fidelity_pareto
 from dpnc.fit_figures import plot_classical_fits, plot_magic_formula_fits
 from dpnc.fitting import fit_curves, fits_table, law_params_from_row
 from dpnc.laws import get_law, magic_formula
@@ -111,10 +114,23 @@ def results(tmp_path_factory, study_config):
     plot_fluctuation_boxes(table, figures / "fig13_dynamic_traction_boxes.png", fluctuation_limit=0.5)
     plot_traction_slip(table, figures / "traction_slip.png")
 
+    study = FidelityStudy.from_config(study_config)
+    records = {(scene, name): RunRecord(scene, level, int(1000 / level.radius_scale ** 2),
+                                        30.0 / level.radius_scale ** 3, 30.0, 0.0,
+                                        5e3 * (1 + 0.1 * level.radius_scale), 3e3, 1e-3, 1e-3)
+               for scene in ("direct_shear", "grouser_shear")
+               for name, level in study.levels(scene).items()}
+    fidelity_presets, fidelity_ladders = preset_table(study, records), ladder_table(study, records)
+    plot_fidelity_pareto(fidelity_ladders, fidelity_presets, study.error_budget,
+                         figures / "fidelity_pareto.png")
+
     inputs = ReportInputs(
         fidelity="draft", calibration=check.as_dict(), fits=fits, trend=trend, traction=table,
         series=series, recommendation=recommendation, vehicle_grouser_ratio=vehicle.grouser_ratio,
         config=study_config, versions=software_versions(REPO),
+        fidelity_presets=fidelity_presets, fidelity_ladders=fidelity_ladders,
+        fidelity_seeds=seed_scatter_table(study, records),
+        fidelity_budget=preset_for_budget(fidelity_presets, study.error_budget),
         figure_paths=sorted(figures.glob("*.png")),
     )
     html_path = root / "report" / "index.html"
@@ -149,7 +165,7 @@ def _references(html_path: Path) -> _References:
 def test_every_figure_is_in_the_report_with_a_caption(results):
     root, _, html_path = results
     made = sorted(path.name for path in (root / "figures").glob("*.png"))
-    assert len(made) == 10
+    assert len(made) == 11
     assert sorted(_references(html_path).images) == made
     text = html_path.read_text()
     for stem in (Path(name).stem for name in made):
@@ -180,6 +196,18 @@ def test_the_report_shows_the_tables_the_config_and_the_versions(results):
     assert f"fidelity: {inputs.config['fidelity']}" in text  # the config, as YAML
     for name in ("yade", "snakemake", "dpnc", "git commit"):
         assert name in inputs.versions and inputs.versions[name] in text
+
+
+def test_the_report_shows_the_fidelity_study(results):
+    _, inputs, html_path = results
+    text = html.unescape(re.sub(r"<[^>]+>", " ", html_path.read_text()))
+    assert "Fidelity presets: cost and error" in text and "Fidelity ladders" in text
+    budget = inputs.fidelity_budget
+    chosen = budget["preset"]
+    assert (f"Cheapest preset within the" in text) == (chosen is not None)
+    for knob in inputs.fidelity_ladders["knob"].unique():
+        assert knob in text
+    assert "Scatter over packing seeds" in text
 
 
 def test_the_comparison_says_where_we_differ(results):

@@ -7,7 +7,8 @@ import textwrap
 
 import pytest
 
-from dpnc.runner import FAILURE_REASONS, SceneFailed, run_scene
+from dpnc.runner import (FAILURE_REASONS, SceneFailed, read_outcome, record_failed_run, run_scene,
+                         run_scene_recording_failure)
 
 
 def _script(tmp_path, body):
@@ -95,3 +96,39 @@ def test_bad_arguments_are_refused_before_running(tmp_path):
         run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60, precision="half")
     with pytest.raises(ValueError, match="timeout_s"):
         run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=0)
+
+
+def test_a_study_run_records_a_named_failure_and_no_result(tmp_path):
+    script = _script(tmp_path, """
+        import sys
+        open("curve.csv", "w").write("half a curve")
+        print("DPNC-FAILURE normal_stress_drift: off by 6 %", file=sys.stderr)
+        sys.exit(5)
+    """)
+    run = tmp_path / "runs" / "level"
+    outcome = run_scene_recording_failure(script, run, ["curve.csv", "summary.json"],
+                                          tmp_path / "scene.log", timeout_s=60)
+    assert outcome["status"] == "failed" and outcome["reason"] == "normal_stress_drift"
+    assert sorted(path.name for path in run.iterdir()) == ["outcome.json"]
+    assert read_outcome(run) == outcome
+    assert [path.name for path in (tmp_path / "runs").iterdir()] == ["level"]  # no staging left
+
+
+def test_a_study_run_that_succeeds_holds_its_files(tmp_path):
+    script = _script(tmp_path, """
+        open("curve.csv", "w").write("a\\n1\\n")
+        open("summary.json", "w").write("{}")
+    """)
+    run = tmp_path / "runs" / "level"
+    run.mkdir(parents=True)
+    (run / "stale.csv").write_text("from an older run")
+    outcome = run_scene_recording_failure(script, run, ["curve.csv", "summary.json"],
+                                          tmp_path / "scene.log", timeout_s=60)
+    assert outcome["status"] == "ok" and outcome["wall_time_s"] > 0
+    assert sorted(path.name for path in run.iterdir()) == ["curve.csv", "outcome.json", "summary.json"]
+
+
+def test_a_failed_bed_is_recorded_as_the_reason(tmp_path):
+    run = tmp_path / "runs" / "shear"
+    record_failed_run(run, "bed_failed", "its bed timed out")
+    assert read_outcome(run)["reason"] == "bed_failed"

@@ -25,6 +25,11 @@ def tiny_study(tmp_path_factory, study_config):
     config["grouser"]["lambdas"] = [0.4, 1.4]
     config["influence_range"]["box_length_mm"] = 80.0  # a quarter of the discs of the study's box
     config["influence_range"]["box_height_mm"] = 20.0
+    # the fidelity study on two knobs and two presets: a coarser preset under draft
+    config["fidelity_presets"]["coarse"] = {"radius_scale": 3.0, "shear_speed_m_s": 0.4,
+                                            "shear_distance_mm": 3.0, "record_interval_mm": 0.05}
+    config["fidelity_study"].update({"ladders": {"radius_scale": [3.0, 2.0], "timestep_safety": [0.8, 0.5]},
+                                     "packing_seeds": [1, 2], "presets": ["coarse", "draft"]})
     (workdir / "config.yaml").write_text(yaml.safe_dump(config))
     result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
                              "-d", str(workdir), "-j2", "all"],
@@ -77,6 +82,28 @@ def test_grouser_trend_and_traction_per_lambda(tiny_study):
     recommendation = json.loads((workdir / "results/draft/traction/recommendation.json").read_text())
     assert recommendation["vehicle"] == config["vehicle"]["name"]
     assert (workdir / "results/draft/report/index.html").stat().st_size > 10_000
+
+
+def test_the_fidelity_study_tabulates_cost_and_error(tiny_study):
+    workdir, config, _ = tiny_study
+    folder = workdir / "results/fidelity_study"
+    ladders = pd.read_csv(folder / "fidelity_ladders.csv")
+    assert set(ladders["knob"]) == {"radius_scale", "timestep_safety"}
+    assert set(ladders["scene"]) == {"direct_shear", "grouser_shear"}
+    references = ladders[ladders["reference"]]
+    assert (references["error"] == 0).all() and len(references) == 4
+    assert (ladders["cpu_time_s"] > 0).all() and (ladders["tau_max_pa"] > 0).all()
+    radius = ladders[(ladders["scene"] == "direct_shear") & (ladders["knob"] == "radius_scale")]
+    assert radius["particles"].is_monotonic_increasing  # finer levels have more discs
+    seeds = pd.read_csv(folder / "fidelity_seed_scatter.csv")
+    assert (seeds["seeds"] == 2).all() and (seeds["tau_max_pa_std"] > 0).all()
+    presets = pd.read_csv(folder / "fidelity_presets.csv")
+    assert list(presets["preset"].unique()) == ["coarse", "draft"]
+    budget = json.loads((folder / "fidelity_budget.json").read_text())
+    assert budget["reference_preset"] == "draft"
+    coarse_error = presets.loc[presets["preset"] == "coarse", "error"].max()
+    assert (budget["preset"] == "coarse") == (coarse_error <= config["fidelity_study"]["error_budget_relative"])
+    assert (workdir / "results/draft/report/fidelity_pareto.png").is_file()
 
 
 def _dry_run(workdir, *arguments):

@@ -13,6 +13,7 @@ REPORT_FIGURES = [
     rules.influence_range.output.fig_fields,
     rules.influence_range.output.fig_length,
     rules.influence_traction.output.figure,
+    rules.fidelity.output.figure,
 ]
 
 
@@ -25,6 +26,10 @@ rule study_report:
         traction=rules.traction_study.output.table,
         series=rules.traction_study.output.series,
         recommendation=rules.traction_study.output.recommendation,
+        fidelity_presets=rules.fidelity.output.presets,
+        fidelity_ladders=rules.fidelity.output.ladders,
+        fidelity_seeds=rules.fidelity.output.seeds,
+        fidelity_budget=rules.fidelity.output.budget,
         figures=REPORT_FIGURES,
         templates=[str(Path(workflow.basedir) / "templates/report/report.html.j2")],
         package=package_sources("report", "io", "vehicle"),

@@ -6,7 +6,7 @@ description: >
 type: object
 additionalProperties: false
 required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil, vehicle, grouser, influence_range,
-           traction, dem_run]
+           traction, dem_run, fidelity_study]
 
 $defs:
   fidelity_preset:
@@ -333,3 +333,78 @@ properties:
         type: number
         exclusiveMinimum: 0.0
         maximum: 0.5
+  fidelity_study:
+    description: >-
+      The speed-accuracy study (snakemake -j2 fidelity): the reference scenes run over a ladder of
+      each knob, the other knobs at the base preset's levels, and at each preset in presets.
+    type: object
+    additionalProperties: false
+    required: [base_preset, direct_shear_normal_stress_kpa, grouser_lambda, ladders, packing_seeds,
+               presets, error_budget_relative]
+    properties:
+      base_preset:
+        description: The preset (a key of fidelity_presets) whose levels the knobs not on a ladder keep.
+        type: string
+      direct_shear_normal_stress_kpa:
+        description: Normal stress of the reference direct-shear scene, kPa.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 1000.0
+      grouser_lambda:
+        description: lambda = h/b of the reference grouser scene (the bed must hold two pitches, as for grouser.lambdas).
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 10.0
+      ladders:
+        description: Levels of each knob, coarse to fine; the last level of a ladder is its reference.
+        type: object
+        additionalProperties: false
+        minProperties: 1
+        properties:
+          radius_scale:
+            description: Particle radius scales (fewer discs first).
+            type: array
+            minItems: 2
+            uniqueItems: true
+            items: {$ref: "#/$defs/fidelity_preset/properties/radius_scale"}
+          shear_speed_m_s:
+            description: Shear speeds, m/s (fastest first; the inertial number falls with the speed).
+            type: array
+            minItems: 2
+            uniqueItems: true
+            items: {$ref: "#/$defs/fidelity_preset/properties/shear_speed_m_s"}
+          local_damping:
+            description: Local damping coefficients (most damped first).
+            type: array
+            minItems: 2
+            uniqueItems: true
+            items: {$ref: "#/properties/dem_soil/properties/local_damping"}
+          timestep_safety:
+            description: Time steps as fractions of the critical one (largest first).
+            type: array
+            minItems: 2
+            uniqueItems: true
+            items: {$ref: "#/properties/dem_soil/properties/timestep_safety"}
+          precision:
+            description: Floating-point precision of the DEM engine (Debian's yade-double, yade-longdouble).
+            type: array
+            minItems: 2
+            uniqueItems: true
+            items: {type: string, enum: [double, longdouble]}
+      packing_seeds:
+        description: Packing seeds of the direct-shear replicates at every radius_scale level (the scatter of the peak over seeds).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0, maximum: 1000000}
+      presets:
+        description: Presets (keys of fidelity_presets) run as whole points, coarse to fine; the last is their reference.
+        type: array
+        minItems: 2
+        uniqueItems: true
+        items: {type: string}
+      error_budget_relative:
+        description: Largest accepted relative error of tau_max, tau_res and K_omega against the reference preset; the report names the cheapest preset within it.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 1.0

@@ -3,7 +3,8 @@
 Inputs: ``calibration`` (``mohr_coulomb.json``), ``direct_shear_fits`` and ``grouser_shear_fits``
 (:func:`dpnc.fitting.fits_table` CSVs), ``trend`` (``grouser_trend.csv``), ``traction`` and
 ``series`` (:func:`dpnc.traction.traction_table` and :func:`dpnc.traction.traction_series`
-CSVs), ``recommendation`` (JSON) and ``figures`` (the workflow's PNGs).
+CSVs), ``recommendation`` (JSON), the fidelity study's ``fidelity_presets``,
+``fidelity_ladders``, ``fidelity_seeds`` (CSVs) and ``fidelity_budget`` (JSON), and ``figures`` (the workflow's PNGs).
 Params: ``fidelity``, ``config`` (shown at the end), ``vehicle`` (its grouser ratio picks the
 curve compared with the paper's Fig. 11) and ``repository`` (for the git commit).
 Outputs: ``html`` and ``figures`` (copies of the input figures next to it), written atomically
@@ -36,6 +37,10 @@ def main(snakemake):
         vehicle_grouser_ratio=Vehicle.from_config(params.vehicle).grouser_ratio,
         config=params.config,
         versions=software_versions(params.repository),
+        fidelity_presets=pd.read_csv(source.fidelity_presets),
+        fidelity_ladders=pd.read_csv(source.fidelity_ladders),
+        fidelity_seeds=pd.read_csv(source.fidelity_seeds),
+        fidelity_budget=json.loads(Path(source.fidelity_budget).read_text()),
         figure_paths=list(source.figures),
     )
     copies = write_report(inputs, snakemake.output.html)

@@ -1,0 +1,344 @@
+"""The speed-accuracy trade of the DEM scenes: the fidelity study (issue 8).
+
+The reference scenes (direct shear at one normal stress, the grouser scene at one lambda) run
+over a ladder of each knob with the other knobs at the base preset's levels: particle size
+(``radius_scale``), shear speed (hence the inertial number), local damping, time-step safety
+factor and precision (Debian's yade-double against yade-longdouble).  Each ladder is ordered
+coarse to fine and its last level is the ladder's reference.  The direct-shear scene also runs
+every radius level on several packing seeds (the scatter of the peak over seeds at each particle
+count).  The presets themselves run as whole points too, ordered coarse to fine; the last is the
+reference of the others.
+
+For every run the table carries its CPU time, particle count, tau_max, tau_res and K_omega (from
+Wong's hump law fitted to the curve, as in the paper's Fig. 7) and their relative error against
+the reference of its ladder; ``error`` is the largest of the three.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from dataclasses import dataclass, replace
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from dpnc.config import (direct_shear_parameters, format_wildcard,
+                         grouser_bed_parameters, grouser_shear_parameters)
+
+KNOBS = ("radius_scale", "shear_speed_m_s", "local_damping", "timestep_safety", "precision")
+PRECISIONS = ("double", "longdouble")
+SCENES = ("direct_shear", "grouser_shear")
+QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m")
+ERROR_COLUMNS = {"tau_max_pa": "error_tau_max", "tau_res_pa": "error_tau_res", "k_omega_m": "error_k_omega"}
+
+
+@dataclass(frozen=True)
+class FidelityLevel:
+    """Every knob of one DEM run (units in the names, as in the config)."""
+
+    radius_scale: float
+    shear_speed_m_s: float
+    shear_distance_mm: float
+    record_interval_mm: float
+    local_damping: float
+    timestep_safety: float
+    precision: str
+    packing_seed: int
+
+    @property
+    def name(self) -> str:
+        """The level as it appears in file names, e.g. ``r2_v0.2_j5_rec0.05_d0.2_dt0.5_double_s1``."""
+        return (f"r{format_wildcard(self.radius_scale)}_v{format_wildcard(self.shear_speed_m_s)}"
+                f"_j{format_wildcard(self.shear_distance_mm)}_rec{format_wildcard(self.record_interval_mm)}"
+                f"_d{format_wildcard(self.local_damping)}_dt{format_wildcard(self.timestep_safety)}"
+                f"_{self.precision}_s{self.packing_seed}")
+
+    def knob_value(self, knob: str) -> Any:
+        return getattr(self, knob)
+
+    def scene_config(self, config: Mapping[str, Any]) -> dict:
+        """A copy of ``config`` whose fidelity preset and soil knobs are this level's."""
+        level_config = copy.deepcopy(dict(config))
+        level_config["fidelity_presets"] = {self.name: {
+            "radius_scale": self.radius_scale, "shear_speed_m_s": self.shear_speed_m_s,
+            "shear_distance_mm": self.shear_distance_mm, "record_interval_mm": self.record_interval_mm}}
+        level_config["fidelity"] = self.name
+        level_config["dem_soil"] = {**config["dem_soil"], "local_damping": self.local_damping,
+                                    "timestep_safety": self.timestep_safety}
+        level_config["direct_shear"] = {**config["direct_shear"], "packing_seeds": [self.packing_seed]}
+        return level_config
+
+
+def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
+    """The level of a fidelity preset, with the config's soil knobs, double precision and the
+    first packing seed."""
+    preset = config["fidelity_presets"][preset_name]
+    return FidelityLevel(
+        radius_scale=float(preset["radius_scale"]), shear_speed_m_s=float(preset["shear_speed_m_s"]),
+        shear_distance_mm=float(preset["shear_distance_mm"]),
+        record_interval_mm=float(preset["record_interval_mm"]),
+        local_damping=float(config["dem_soil"]["local_damping"]),
+        timestep_safety=float(config["dem_soil"]["timestep_safety"]),
+        precision="double", packing_seed=int(config["direct_shear"]["packing_seeds"][0]))
+
+
+@dataclass(frozen=True)
+class FidelityStudy:
+    """The runs of the fidelity study, built from the config's ``fidelity_study`` section."""
+
+    base: FidelityLevel
+    ladders: dict[str, list[FidelityLevel]]             # knob -> levels, coarse to fine
+    seed_replicates: dict[float, list[FidelityLevel]]   # radius scale -> one level per seed
+    presets: dict[str, FidelityLevel]                    # preset name -> level, coarse to fine
+    normal_stress_kpa: float
+    grouser_ratio: float
+    error_budget: float
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any]) -> "FidelityStudy":
+        """From a validated config (:func:`dpnc.config.validate_config` checks the preset names)."""
+        study = config["fidelity_study"]
+        base = preset_level(config, study["base_preset"])
+        ladders = {knob: [replace(base, **{knob: value}) for value in values]
+                   for knob, values in study["ladders"].items()}
+        seeds = [int(seed) for seed in study["packing_seeds"]]
+        replicates = {level.radius_scale: [replace(level, packing_seed=seed) for seed in seeds]
+                      for level in ladders.get("radius_scale", [base])}
+        presets = {name: preset_level(config, name) for name in study["presets"]}
+        return cls(base=base, ladders=ladders, seed_replicates=replicates, presets=presets,
+                   normal_stress_kpa=float(study["direct_shear_normal_stress_kpa"]),
+                   grouser_ratio=float(study["grouser_lambda"]),
+                   error_budget=float(study["error_budget_relative"]))
+
+    def levels(self, scene: str) -> dict[str, FidelityLevel]:
+        """Every level that ``scene`` runs at, keyed by name (a level shared by two ladders runs
+        once).  Seed replicates are direct-shear runs only."""
+        if scene not in SCENES:
+            raise ValueError(f"scene {scene!r} is not one of {', '.join(SCENES)}")
+        levels = [self.base, *(level for ladder in self.ladders.values() for level in ladder),
+                  *self.presets.values()]
+        if scene == "direct_shear":
+            levels += [level for replicates in self.seed_replicates.values() for level in replicates]
+        return {level.name: level for level in levels}
+
+    def bed_level(self, level: FidelityLevel) -> FidelityLevel:
+        """The level of the periodic bed a grouser run loads: the bed knows only the particles
+        (radius scale, seed) and the precision (saved states do not load across precisions);
+        it is consolidated at the base's damping and time step, and the shear knobs are the
+        base's, so runs that differ only in how they shear share one bed."""
+        return replace(self.base, radius_scale=level.radius_scale, precision=level.precision,
+                       packing_seed=level.packing_seed)
+
+    def beds(self) -> dict[str, FidelityLevel]:
+        return {self.bed_level(level).name: self.bed_level(level)
+                for level in self.levels("grouser_shear").values()}
+
+
+def fidelity_direct_shear_parameters(config: Mapping[str, Any], study: FidelityStudy,
+                                     level: FidelityLevel) -> dict[str, Any]:
+    return direct_shear_parameters(level.scene_config(config), study.normal_stress_kpa)
+
+
+def fidelity_grouser_bed_parameters(config: Mapping[str, Any], level: FidelityLevel) -> dict[str, Any]:
+    return grouser_bed_parameters(level.scene_config(config))
+
+
+def fidelity_grouser_shear_parameters(config: Mapping[str, Any], study: FidelityStudy,
+                                      level: FidelityLevel, bed_state: str) -> dict[str, Any]:
+    return grouser_shear_parameters(level.scene_config(config), study.grouser_ratio, bed_state)
+
+
+def inertial_number(shear_speed: float, mean_diameter: float, particle_density: float,
+                    normal_stress: float, shear_zone_height: float) -> float:
+    """I = gamma_dot d sqrt(rho / sigma) with gamma_dot = v / shear_zone_height (SI); below
+    about 1e-3 a granular flow is quasi-static."""
+    return shear_speed / shear_zone_height * mean_diameter * math.sqrt(particle_density / normal_stress)
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """What one run of the fidelity study measured."""
+
+    scene: str
+    level: FidelityLevel
+    particles: int
+    cpu_time_s: float          # the scene's CPU time (a grouser run: shear plus its bed's)
+    wall_time_s: float
+    bed_cpu_time_s: float      # 0 for direct shear
+    tau_max_pa: float
+    tau_res_pa: float
+    k_omega_m: float
+    inertial_number: float
+    failure: str = ""          # the named reason a failed run gave (its figures are NaN)
+
+
+def _relative_error(value: float, reference: float) -> float:
+    if not (math.isfinite(value) and math.isfinite(reference)) or reference == 0:
+        return math.nan
+    return abs(value - reference) / abs(reference)
+
+
+def _errors(record: RunRecord, reference: RunRecord) -> dict[str, float]:
+    """Relative errors of the three figures and the largest of them (NaN if any is unknown:
+    a failed run or a failed reference)."""
+    errors = {column: _relative_error(getattr(record, quantity), getattr(reference, quantity))
+              for quantity, column in ERROR_COLUMNS.items()}
+    values = list(errors.values())
+    errors["error"] = math.nan if any(math.isnan(value) for value in values) else max(values)
+    return errors
+
+
+def _record_row(record: RunRecord) -> dict[str, Any]:
+    return {"scene": record.scene, "level": record.level.name, "particles": record.particles,
+            "cpu_time_s": record.cpu_time_s, "wall_time_s": record.wall_time_s,
+            "bed_cpu_time_s": record.bed_cpu_time_s, "inertial_number": record.inertial_number,
+            "tau_max_pa": record.tau_max_pa, "tau_res_pa": record.tau_res_pa,
+            "k_omega_m": record.k_omega_m, "failure": record.failure}
+
+
+def _seed_mean(records: Sequence[RunRecord]) -> RunRecord:
+    """One record whose figures are the means over the packing seeds that ran (cost: the mean
+    run's); failed if every seed failed."""
+    ran = [record for record in records if not record.failure]
+    if not ran:
+        return replace(records[0], failure="; ".join(sorted({record.failure for record in records})))
+    mean = {name: float(np.mean([getattr(record, name) for record in ran]))
+            for name in (*QUANTITIES, "cpu_time_s", "wall_time_s")}
+    return replace(ran[0], particles=int(round(np.mean([r.particles for r in ran]))), **mean)
+
+
+def ladder_table(study: FidelityStudy, records: Mapping[tuple[str, str], RunRecord]) -> pd.DataFrame:
+    """One row per scene, knob and level: cost, figures and errors against the ladder's last
+    level.  On the direct-shear radius ladder the figures are means over the packing seeds."""
+    rows = []
+    for scene in SCENES:
+        for knob, ladder in study.ladders.items():
+            scene_records = []
+            for level in ladder:
+                if scene == "direct_shear" and knob == "radius_scale":
+                    replicates = study.seed_replicates[level.radius_scale]
+                    scene_records.append(_seed_mean([records[(scene, r.name)] for r in replicates]))
+                else:
+                    scene_records.append(records[(scene, level.name)])
+            reference = scene_records[-1]
+            for index, record in enumerate(scene_records):
+                rows.append({"scene": scene, "knob": knob, "value": str(record.level.knob_value(knob)),
+                             **_record_row(record), **_errors(record, reference),
+                             "seeds": len(study.seed_replicates[record.level.radius_scale])
+                             if scene == "direct_shear" and knob == "radius_scale" else 1,
+                             "reference": index == len(scene_records) - 1})
+    return pd.DataFrame(rows)
+
+
+def seed_scatter_table(study: FidelityStudy, records: Mapping[tuple[str, str], RunRecord]) -> pd.DataFrame:
+    """Direct shear: the scatter of tau_max (and tau_res, K_omega) over packing seeds at each
+    particle count."""
+    rows = []
+    for radius_scale, replicates in study.seed_replicates.items():
+        runs = [records[("direct_shear", level.name)] for level in replicates]
+        runs = [run for run in runs if not run.failure] or runs[:1]
+        row = {"radius_scale": radius_scale, "particles": int(np.mean([r.particles for r in runs])),
+               "seeds": sum(not run.failure for run in runs)}
+        for quantity in QUANTITIES:
+            values = np.array([getattr(run, quantity) for run in runs])
+            std = float(values.std(ddof=1)) if values.size > 1 else math.nan
+            row.update({f"{quantity}_mean": float(values.mean()), f"{quantity}_std": std,
+                        f"{quantity}_scatter_relative": std / abs(values.mean())})
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def preset_table(study: FidelityStudy, records: Mapping[tuple[str, str], RunRecord]) -> pd.DataFrame:
+    """One row per scene and preset: cost, figures, errors against the last (finest) preset."""
+    rows = []
+    for scene in SCENES:
+        runs = {name: records[(scene, level.name)] for name, level in study.presets.items()}
+        reference = list(runs.values())[-1]
+        for name, record in runs.items():
+            rows.append({"preset": name, **_record_row(record), **_errors(record, reference),
+                         "reference": record is reference})
+    return pd.DataFrame(rows)
+
+
+def preset_for_budget(presets: pd.DataFrame, budget: float) -> dict[str, Any]:
+    """The cheapest preset whose error (the largest over both scenes) is within ``budget``.
+
+    Returns a dict with the chosen preset (``None`` if only the reference meets it, since the
+    reference has no error measured against anything finer), the budget and each preset's
+    error and cost.
+    """
+    def largest(errors: pd.Series) -> float:  # NaN (a failed run) is not within any budget
+        return math.nan if errors.isna().any() else float(errors.max())
+
+    by_preset = presets.groupby("preset", sort=False).agg(error=("error", largest),
+                                                          cpu_time_s=("cpu_time_s", "sum"),
+                                                          reference=("reference", "any"))
+    candidates = by_preset[(~by_preset["reference"]) & (by_preset["error"] <= budget)]
+    chosen = None if candidates.empty else str(candidates["cpu_time_s"].idxmin())
+    return {"error_budget_relative": budget, "preset": chosen,
+            "reference_preset": str(by_preset.index[by_preset["reference"]][0]),
+            # JSON has no NaN: a preset with a failed run has no error (null)
+            "presets": {name: {"error": None if math.isnan(row.error) else float(row.error),
+                               "cpu_time_s": float(row.cpu_time_s)}
+                        for name, row in by_preset.iterrows()}}
+
+
+def pareto_front(cpu_time_s: Sequence[float], error: Sequence[float]) -> np.ndarray:
+    """Indices of the runs that no other run beats in both CPU time and error, by CPU time."""
+    cost = np.asarray(cpu_time_s, dtype=float)
+    err = np.asarray(error, dtype=float)
+    order = np.lexsort((err, cost))
+    front, best = [], math.inf
+    for index in order:
+        if math.isfinite(err[index]) and err[index] < best:
+            front.append(index)
+            best = err[index]
+    return np.array(front, dtype=int)
+
+
+def read_benchmark(path) -> tuple[float, float]:
+    """(CPU time, wall time) in s from a Snakemake ``benchmark:`` TSV; CPU time falls back to
+    the wall time where the benchmark measured none."""
+    table = pd.read_csv(path, sep="\t")
+    wall = float(table["s"].iloc[0])
+    cpu = float(table["cpu_time"].iloc[0]) if "cpu_time" in table else math.nan
+    return (cpu if math.isfinite(cpu) and cpu > 0 else wall), wall
+
+
+def failed_run(scene: str, level: FidelityLevel, reason: str, benchmark: tuple[float, float],
+               bed_benchmark: tuple[float, float] | None = None) -> RunRecord:
+    """The record of a run that ended in a named failure: its cost, NaN figures."""
+    bed_cpu = bed_benchmark[0] if bed_benchmark else 0.0
+    return RunRecord(scene=scene, level=level, particles=0, cpu_time_s=benchmark[0] + bed_cpu,
+                     wall_time_s=benchmark[1], bed_cpu_time_s=bed_cpu, tau_max_pa=math.nan,
+                     tau_res_pa=math.nan, k_omega_m=math.nan, inertial_number=math.nan,
+                     failure=reason)
+
+
+def measure_run(scene: str, level: FidelityLevel, curve, summary: Mapping[str, Any],
+                benchmark: tuple[float, float], config: Mapping[str, Any],
+                normal_stress: float, bed_benchmark: tuple[float, float] | None = None,
+                seed: int = 0) -> RunRecord:
+    """A run's record: tau_max, tau_res = Kr tau_max and K_omega = Kw of Wong's hump law fitted
+    to its ``curve`` (a :class:`dpnc.curves.ShearCurve`), its cost and inertial number.
+    ``normal_stress`` in Pa."""
+    from dpnc.fitting import fit_law
+
+    fit = fit_law("wong_hump", curve.shear_displacement, curve.shear_stress, seed=seed)
+    shear = config["direct_shear"]
+    mean_diameter = 1e-3 * (shear["radius_min_mm"] + shear["radius_max_mm"]) * level.radius_scale
+    if scene == "direct_shear":
+        zone_height = 1e-3 * shear["box_height_mm"]
+    else:
+        zone_height = float(summary["grouser_height_m"])
+    bed_cpu = bed_benchmark[0] if bed_benchmark else 0.0
+    return RunRecord(
+        scene=scene, level=level, particles=int(summary["particles"]),
+        cpu_time_s=benchmark[0] + bed_cpu, wall_time_s=benchmark[1], bed_cpu_time_s=bed_cpu,
+        tau_max_pa=fit.params["tau_max"], tau_res_pa=fit.params["Kr"] * fit.params["tau_max"],
+        k_omega_m=fit.params["Kw"],
+        inertial_number=inertial_number(level.shear_speed_m_s, mean_diameter,
+                                        float(shear["particle_density_kg_m3"]), normal_stress,
+                                        zone_height))

@@ -1,0 +1,174 @@
+# The speed-accuracy study (snakemake -j2 fidelity): the reference scenes over a ladder of each
+# knob and at each preset, their cost and error side by side, and the Pareto front.
+# Every run is named by all its knobs, so a level that two ladders share runs once.
+from dpnc.config import grouser_normal_stress
+from dpnc.fidelity import (FidelityStudy, fidelity_direct_shear_parameters,
+                           fidelity_grouser_bed_parameters, fidelity_grouser_shear_parameters)
+
+FIDELITY_STUDY = FidelityStudy.from_config(config)
+FIDELITY_RESULTS = "results/fidelity_study"
+FIDELITY_LEVELS = {scene: FIDELITY_STUDY.levels(scene) for scene in ("direct_shear", "grouser_shear")}
+FIDELITY_BEDS = FIDELITY_STUDY.beds()
+
+
+wildcard_constraints:
+    level=r"[a-z0-9._]+",
+
+
+def fidelity_bed_run(wildcards):
+    level = FIDELITY_LEVELS["grouser_shear"][wildcards.level]
+    return f"{FIDELITY_RESULTS}/runs/grouser_bed_{FIDELITY_STUDY.bed_level(level).name}"
+
+
+def fidelity_precision(scene):
+    def precision(wildcards):
+        levels = FIDELITY_BEDS if scene == "grouser_bed" else FIDELITY_LEVELS[scene]
+        return levels[wildcards.level].precision
+    return precision
+
+
+rule render_fidelity_direct_shear:
+    input:
+        templates=template_sources("direct_shear.py.j2"),
+        package=package_sources("config", "scenes", "io", "fidelity"),
+    output:
+        scene=f"{FIDELITY_RESULTS}/scenes/direct_shear_{{level}}.py",
+    params:
+        template="direct_shear.py.j2",
+        parameters=lambda wildcards: fidelity_direct_shear_parameters(
+            config, FIDELITY_STUDY, FIDELITY_LEVELS["direct_shear"][wildcards.level]),
+    log:
+        f"{FIDELITY_RESULTS}/logs/render_direct_shear_{{level}}.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule render_fidelity_grouser_bed:
+    input:
+        templates=template_sources("grouser_bed.py.j2"),
+        package=package_sources("config", "scenes", "io", "vehicle", "fidelity"),
+    output:
+        scene=f"{FIDELITY_RESULTS}/scenes/grouser_bed_{{level}}.py",
+    params:
+        template="grouser_bed.py.j2",
+        parameters=lambda wildcards: fidelity_grouser_bed_parameters(config, FIDELITY_BEDS[wildcards.level]),
+    log:
+        f"{FIDELITY_RESULTS}/logs/render_grouser_bed_{{level}}.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule render_fidelity_grouser_shear:
+    input:
+        templates=template_sources("grouser_shear.py.j2"),
+        package=package_sources("config", "scenes", "io", "vehicle", "fidelity"),
+    output:
+        scene=f"{FIDELITY_RESULTS}/scenes/grouser_shear_{{level}}.py",
+    params:
+        template="grouser_shear.py.j2",
+        parameters=lambda wildcards: fidelity_grouser_shear_parameters(
+            config, FIDELITY_STUDY, FIDELITY_LEVELS["grouser_shear"][wildcards.level],
+            str((Path(fidelity_bed_run(wildcards)) / "bed.yade.gz").resolve())),
+    log:
+        f"{FIDELITY_RESULTS}/logs/render_grouser_shear_{{level}}.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule run_fidelity_direct_shear:
+    input:
+        scene=rules.render_fidelity_direct_shear.output.scene,
+    output:
+        # the scene's files and outcome.json, or outcome.json alone naming why the run failed
+        run=directory(f"{FIDELITY_RESULTS}/runs/direct_shear_{{level}}"),
+    params:
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        precision=fidelity_precision("direct_shear"),
+        files=["curve.csv", "summary.json"],
+    threads: config["dem_run"]["threads"]
+    resources:
+        runtime=int(config["dem_run"]["timeout_min"]) + 5,
+        mem_mb=2000,
+    log:
+        f"{FIDELITY_RESULTS}/logs/run_direct_shear_{{level}}.log",
+    benchmark:
+        f"{FIDELITY_RESULTS}/benchmarks/run_direct_shear_{{level}}.tsv"
+    script:
+        "../scripts/run_fidelity_scene.py"
+
+
+rule run_fidelity_grouser_bed:
+    input:
+        scene=rules.render_fidelity_grouser_bed.output.scene,
+    output:
+        # the scene's files and outcome.json, or outcome.json alone naming why the run failed
+        run=directory(f"{FIDELITY_RESULTS}/runs/grouser_bed_{{level}}"),
+    params:
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        precision=fidelity_precision("grouser_bed"),
+        files=["bed.yade.gz", "summary.json"],
+    threads: config["dem_run"]["threads"]
+    resources:
+        runtime=int(config["dem_run"]["timeout_min"]) + 5,
+        mem_mb=2000,
+    log:
+        f"{FIDELITY_RESULTS}/logs/run_grouser_bed_{{level}}.log",
+    benchmark:
+        f"{FIDELITY_RESULTS}/benchmarks/run_grouser_bed_{{level}}.tsv"
+    script:
+        "../scripts/run_fidelity_scene.py"
+
+
+rule run_fidelity_grouser_shear:
+    input:
+        scene=rules.render_fidelity_grouser_shear.output.scene,
+        bed=fidelity_bed_run,
+    output:
+        # the scene's files and outcome.json, or outcome.json alone naming why the run failed
+        run=directory(f"{FIDELITY_RESULTS}/runs/grouser_shear_{{level}}"),
+    params:
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        precision=fidelity_precision("grouser_shear"),
+        files=["curve.csv", "summary.json"],
+    threads: config["dem_run"]["threads"]
+    resources:
+        runtime=int(config["dem_run"]["timeout_min"]) + 5,
+        mem_mb=2000,
+    log:
+        f"{FIDELITY_RESULTS}/logs/run_grouser_shear_{{level}}.log",
+    benchmark:
+        f"{FIDELITY_RESULTS}/benchmarks/run_grouser_shear_{{level}}.tsv"
+    script:
+        "../scripts/run_fidelity_scene.py"
+
+
+def fidelity_runs(kind, folder="runs", suffix=""):
+    names = FIDELITY_BEDS if kind == "grouser_bed" else FIDELITY_LEVELS[kind]
+    prefix = "run_" if folder == "benchmarks" else ""
+    return [f"{FIDELITY_RESULTS}/{folder}/{prefix}{kind}_{name}{suffix}" for name in names]
+
+
+rule fidelity:
+    input:
+        direct_shear_runs=fidelity_runs("direct_shear"),
+        direct_shear_benchmarks=fidelity_runs("direct_shear", "benchmarks", ".tsv"),
+        grouser_runs=fidelity_runs("grouser_shear"),
+        grouser_benchmarks=fidelity_runs("grouser_shear", "benchmarks", ".tsv"),
+        bed_benchmarks=fidelity_runs("grouser_bed", "benchmarks", ".tsv"),
+        package=package_sources("fidelity", "fitting", "curves", "config", "io", "runner", "fidelity_figures"),
+    output:
+        ladders=f"{FIDELITY_RESULTS}/fidelity_ladders.csv",
+        seeds=f"{FIDELITY_RESULTS}/fidelity_seed_scatter.csv",
+        presets=f"{FIDELITY_RESULTS}/fidelity_presets.csv",
+        budget=f"{FIDELITY_RESULTS}/fidelity_budget.json",
+        figure=report(f"{FIDELITY_RESULTS}/figures/fidelity_pareto.png",
+                      caption="../report/fidelity_pareto.rst", category="Fidelity"),
+    params:
+        # what the analysis reads (not the whole config: adding a lambda must not rerun it)
+        study_config={key: config[key] for key in ("fidelity_study", "fidelity_presets", "dem_soil",
+                                                   "direct_shear")},
+        grouser_normal_stress_pa=grouser_normal_stress(config),
+    log:
+        f"{FIDELITY_RESULTS}/logs/fidelity.log",
+    script:
+        "../scripts/fidelity_study.py"

@@ -1,0 +1,15 @@
+"""Run one scene of the fidelity study; a named failure is recorded as the level's result
+(Snakemake script).  A grouser run whose bed failed is recorded as failed without running."""
+from dpnc.runner import read_outcome, record_failed_run, run_scene_recording_failure
+
+bed = getattr(snakemake.input, "bed", None)
+bed_outcome = read_outcome(bed) if bed else {"status": "ok"}
+if bed_outcome["status"] != "ok":
+    record_failed_run(snakemake.output.run, "bed_failed",
+                      f"its bed {bed} failed ({bed_outcome['reason']}): {bed_outcome['detail']}")
+    with open(snakemake.log[0], "w") as log:
+        print(f"not run: the bed failed ({bed_outcome['reason']})", file=log)
+else:
+    run_scene_recording_failure(snakemake.input.scene, snakemake.output.run, snakemake.params.files,
+                                snakemake.log[0], timeout_s=snakemake.params.timeout_s,
+                                threads=snakemake.threads, precision=snakemake.params.precision)
