@@ -86,7 +86,9 @@ influence_range:
                                # ground pressure unless grouser.normal_stress_kpa is set)
   snapshot_displacements_mm: [1, 5, 10, 15]   # those beyond the fidelity's shear_distance_mm
                                               # are dropped (draft: 1 and 5 mm)
-  threshold: 0.1               # a disc moves with the wall if |displacement| >= threshold x j
+  threshold: 0.5               # a disc moves with the wall if |displacement| >= threshold x j;
+                               # below ~0.3 the zone takes in the far soil, which drifts as a
+                               # block at ~0.2 j, and l measures the box (README)
   bin_width_mm: 4.0            # width of the strips along x in which l(j) is measured
 
 traction:
