@@ -118,3 +118,21 @@ fidelity_study:
   packing_seeds: [1, 2, 3]
   presets: [draft, standard, paper]
   error_budget_relative: 0.10
+
+# Automatic calibration (snakemake -j2 calibrate, issue 7): scipy least squares on the c and phi
+# errors over the searched dem_soil keys, explored at explore_fidelity, the best candidates
+# confirmed (and refined) at the study's fidelity. The best set goes to
+# results/calibrate/calibrated_dem_soil.yaml, which the study then uses (use_calibrated).
+calibrate:
+  parameters:
+    bond_strength_kpa: [10.0, 35.0]
+    contact_friction: [0.0, 0.05]
+  explore_fidelity: draft
+  confirm_fidelity: null        # null: the study's fidelity
+  explore_trials: 12
+  confirm_candidates: 2
+  confirm_trials: 4
+  finite_difference_step: 0.1
+  cohesion_tolerance: 0.05
+  friction_angle_tolerance_deg: 0.5
+  use_calibrated: true

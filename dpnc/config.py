@@ -108,11 +108,40 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
         if name not in presets:
             problems.append(f"config key 'fidelity_study.{key}': {name!r} is not a preset "
                             f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
+    problems += _calibrate_problems(config)
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
         problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
                         f"is not below mass_t = {vehicle['mass_t']!r} (accepted: 0 <= "
                         f"displaced_mass_t < mass_t, so that the vehicle rests on the seabed)")
+    return problems
+
+
+def _calibrate_problems(config: Mapping[str, Any]) -> list[str]:
+    """The searched bounds are ordered and inside the dem_soil key's own range; the fidelities
+    are presets."""
+    problems = []
+    settings, presets = config["calibrate"], config["fidelity_presets"]
+    soil_schema = load_schema()["properties"]["dem_soil"]["properties"]
+    for name, (lower, upper) in settings["parameters"].items():
+        key = f"calibrate.parameters.{name}"
+        if not lower < upper:
+            problems.append(f"config key '{key}': [{lower!r}, {upper!r}] is not an interval "
+                            f"(accepted: [lower, upper] with lower < upper)")
+        validator = jsonschema.Draft202012Validator(soil_schema[name])
+        for bound in (lower, upper):
+            if not validator.is_valid(bound):
+                problems.append(f"config key '{key}': bound {bound!r} is outside dem_soil.{name}'s "
+                                f"range (accepted: {_accepted(soil_schema[name])})")
+    for key in ("explore_fidelity", "confirm_fidelity"):
+        name = settings[key]
+        if name is not None and name not in presets:
+            problems.append(f"config key 'calibrate.{key}': {name!r} is not a preset "
+                            f"(accepted: one of {', '.join(sorted(presets))}{', or null' if key == 'confirm_fidelity' else ''})")
+    if settings["confirm_candidates"] > settings["confirm_trials"]:
+        problems.append(f"config key 'calibrate.confirm_trials': {settings['confirm_trials']!r} is below "
+                        f"confirm_candidates = {settings['confirm_candidates']!r} (accepted: "
+                        f"confirm_trials >= confirm_candidates)")
     return problems
 
 

@@ -38,6 +38,7 @@ __all__ = [
     "ReportFigure",
     "Table",
     "calibration_table",
+    "calibration_trials_table",
     "fidelity_tables",
     "fits_tables",
     "paper_comparison",
@@ -68,6 +69,11 @@ FIGURES = {
         "normal stress, raw (thin) and moving average (thick) with the peak marked. Right: the "
         "peak shear stresses (kPa) against normal stress (kPa), the fitted Mohr-Coulomb line and "
         "the target line c = 4.32 kPa, phi = 3.76 deg."),
+    "calibration_history": (
+        "calibration", "Automatic calibration: the history of the search",
+        "Cohesion c (kPa, left) and friction angle phi (deg, right) of every trial against the "
+        "trial number, by stage (explore at the cheap fidelity; confirm and refine at the "
+        "study's), with the target (line) and the goal band (grey); failed trials marked x."),
     "fig07_grouser_shear_trend": (
         "fits", "Fig. 7: grouser track shear against lambda",
         "Left: track-shear curves, shear stress (kPa) against plate displacement (mm, model "
@@ -232,6 +238,36 @@ def calibration_table(check: Mapping[str, Any]) -> Table:
         caption=(f"Peak shear stresses: {peaks}; line fit R^2 = {check['r2']:.3f}. "
                  f"The calibration is {verdict} tolerance."),
         columns=("quantity", "target", "DEM", "error", "tolerance", "within tolerance"),
+        rows=rows,
+    )
+
+
+def calibration_trials_table(trials: pd.DataFrame, calibrated: Mapping[str, Any] | None) -> Table:
+    """Every trial of the automatic calibration (``results/calibrate/trials.csv``)."""
+    known = {"trial", "stage", "fidelity", "status", "failure", "cohesion_kpa", "friction_angle_deg",
+             "cohesion_error_relative", "friction_angle_error_deg", "objective", "within_goal",
+             "dem_runs", "cpu_time_s", "peak_stresses_kpa"}
+    parameters = [column for column in trials.columns if column not in known]
+    rows = tuple(
+        (str(row["trial"]), str(row["stage"]), str(row["fidelity"]),
+         *(_number(row[name]) for name in parameters),
+         (f"failed: {row['failure']}" if row["status"] != "ok" else
+          f"{_fixed(row['cohesion_kpa'])} ({100 * row['cohesion_error_relative']:+.1f} %)"),
+         "" if row["status"] != "ok" else f"{_fixed(row['friction_angle_deg'])} ({row['friction_angle_error_deg']:+.2f})",
+         _yes_no(bool(row["within_goal"])), str(row["dem_runs"]), _number(row["cpu_time_s"]))
+        for _, row in trials.iterrows())
+    used = ("The study uses trial {trial}'s set ({fidelity}), {verdict} the goal.".format(
+        trial=calibrated["trial"], fidelity=calibrated["fidelity"],
+        verdict="within" if calibrated["within_goal"] else "OUTSIDE") if calibrated else
+        "The study does not use a calibrated set.")
+    return Table(
+        title="Automatic calibration: every trial",
+        caption=(f"Each trial runs every normal stress on every packing seed; c and phi of the "
+                 f"Mohr-Coulomb line through its peaks, their errors, the DEM runs and CPU time "
+                 f"(s). In all: {int(trials['dem_runs'].sum())} DEM runs, "
+                 f"{trials['cpu_time_s'].sum():.0f} s of CPU. {used}"),
+        columns=("trial", "stage", "fidelity", *parameters, "c (kPa)", "phi (deg)", "within goal",
+                 "DEM runs", "CPU (s)"),
         rows=rows,
     )
 
@@ -548,6 +584,8 @@ class ReportInputs:
     fidelity_seeds: pd.DataFrame
     fidelity_budget: Mapping[str, Any]
     figure_paths: Sequence[Path | str] = field(default_factory=tuple)
+    calibration_trials: pd.DataFrame | None = None     # results/calibrate/trials.csv, if any
+    calibrated_set: Mapping[str, Any] | None = None    # the set the study uses, if calibrated
 
 
 def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPLATES_DIR) -> str:
@@ -562,7 +600,9 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
     comparisons = paper_comparison(inputs.traction, inputs.series, inputs.fits["grouser_shear"],
                                    inputs.recommendation, inputs.vehicle_grouser_ratio)
     tables = {
-        "calibration": [calibration_table(inputs.calibration)],
+        "calibration": [calibration_table(inputs.calibration),
+                        *([calibration_trials_table(inputs.calibration_trials, inputs.calibrated_set)]
+                          if inputs.calibration_trials is not None else [])],
         "fits": [*fits_tables(inputs.fits), trend_table(inputs.trend)],
         "traction": [*traction_tables(inputs.traction), recommendation_table(inputs.recommendation)],
         "fidelity": fidelity_tables(inputs.fidelity_presets, inputs.fidelity_ladders,

@@ -293,3 +293,32 @@ def test_the_influence_range_figures_get_their_own_section():
     figures = report_figures(["figures/traction_slip.png", "figures/fig16_influence_length.png"])
     assert [(figure.file_name, figure.section) for figure in figures] == [
         ("traction_slip.png", "traction"), ("fig16_influence_length.png", "influence")]
+
+
+def test_the_calibration_history_is_reported_once_a_calibration_ran(results, study_config, tmp_path):
+    from dataclasses import replace
+
+    from dpnc.autocalibration import Goal, SearchSpace, TrialLog, TrialResult
+    from dpnc.calibration_figures import plot_calibration_history
+
+    _, inputs, _ = results
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(study_config))
+    goal = Goal.from_config(study_config)
+    log.record("explore", "draft", {"bond_strength_kpa": 19.0, "contact_friction": 0.01},
+               TrialResult(3900.0, 4.1, (5e3, 8e3), 8, 160.0), goal)
+    log.record("explore", "draft", {"bond_strength_kpa": 21.0, "contact_friction": 0.01},
+               TrialResult(failure="normal_stress_drift", dem_runs=8, cpu_time_s=20.0), goal)
+    best = log.record("confirm", "standard", {"bond_strength_kpa": 20.0, "contact_friction": 0.012},
+                      TrialResult(4300.0, 3.8, (5e3, 8e3), 8, 900.0), goal)
+    figure = tmp_path / "calibration_history.png"
+    plot_calibration_history(log.table(), study_config, figure)
+    calibrated = replace(inputs, calibration_trials=log.table(),
+                         calibrated_set={**best, "within_goal": True},
+                         figure_paths=[*inputs.figure_paths, figure])
+    text = html.unescape(re.sub(r"<[^>]+>", " ", render_report(calibrated)))
+    assert "Automatic calibration: every trial" in text
+    assert "failed: normal_stress_drift" in text
+    assert "In all: 24 DEM runs, 1080 s of CPU" in text
+    assert f"The study uses trial {best['trial']}'s set (standard), within the goal" in text
+    assert "calibration_history.png" in render_report(calibrated)
+    assert "Automatic calibration" not in html.unescape(render_report(inputs))

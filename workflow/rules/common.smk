@@ -1,10 +1,20 @@
 # Targets and helpers shared by the rules: result folders, wildcard values, package sources.
 from pathlib import Path
 
+from snakemake.logging import logger
+
+from dpnc.autocalibration import apply_calibrated_set
 from dpnc.config import format_wildcard
 from dpnc.scenes import template_sources
 
 FIDELITY = config["fidelity"]
+# A calibrated set (snakemake -j2 calibrate) replaces the config's micro-parameters in the study.
+CALIBRATE_RESULTS = "results/calibrate"
+CALIBRATED_DEM_SOIL = f"{CALIBRATE_RESULTS}/calibrated_dem_soil.yaml"
+CONFIG_DEM_SOIL = dict(config["dem_soil"])
+CALIBRATED_SET = apply_calibrated_set(config, CALIBRATED_DEM_SOIL)
+if CALIBRATED_SET:
+    logger.info(f"dem_soil from {CALIBRATED_DEM_SOIL}: {CALIBRATED_SET['dem_soil']}")
 RESULTS = f"results/{FIDELITY}"
 NORMAL_STRESSES_KPA = {format_wildcard(s): float(s) for s in config["direct_shear"]["normal_stresses_kpa"]}
 GROUSER_RATIOS = {format_wildcard(ratio): float(ratio) for ratio in config["grouser"]["lambdas"]}

@@ -15,6 +15,10 @@ REPORT_FIGURES = [
     rules.influence_traction.output.figure,
     rules.fidelity.output.figure,
 ]
+# Once a calibration has run (and the study uses its set), its history joins the report. It is
+# read as params, not inputs, so that the report never asks for the calibration to rerun.
+CALIBRATION_HISTORY = {"trials": f"{CALIBRATE_RESULTS}/trials.csv",
+                       "figure": f"{CALIBRATE_RESULTS}/figures/calibration_history.png"} if CALIBRATED_SET else {}
 
 
 rule study_report:
@@ -35,9 +39,12 @@ rule study_report:
         package=package_sources("report", "io", "vehicle"),
     output:
         html=f"{RESULTS}/report/index.html",
-        figures=[f"{RESULTS}/report/{Path(figure).name}" for figure in REPORT_FIGURES],
+        figures=[f"{RESULTS}/report/{Path(figure).name}" for figure in
+                 REPORT_FIGURES + ([CALIBRATION_HISTORY["figure"]] if CALIBRATION_HISTORY else [])],
     params:
         fidelity=FIDELITY,
+        calibrated_set=CALIBRATED_SET,
+        calibration_history=CALIBRATION_HISTORY,
         config=config,
         vehicle=config["vehicle"],
         repository=workflow.basedir,

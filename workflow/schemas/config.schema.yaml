@@ -6,7 +6,7 @@ description: >
 type: object
 additionalProperties: false
 required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil, vehicle, grouser, influence_range,
-           traction, dem_run, fidelity_study]
+           traction, dem_run, fidelity_study, calibrate]
 
 $defs:
   fidelity_preset:
@@ -408,3 +408,63 @@ properties:
         type: number
         exclusiveMinimum: 0.0
         maximum: 1.0
+  calibrate:
+    description: >-
+      Automatic calibration of the DEM micro-parameters (snakemake -j2 calibrate): scipy least
+      squares on the c and phi errors, explored on a cheap fidelity and confirmed at the study's.
+    type: object
+    additionalProperties: false
+    required: [parameters, explore_fidelity, confirm_fidelity, explore_trials, confirm_candidates,
+               confirm_trials, finite_difference_step, cohesion_tolerance, friction_angle_tolerance_deg,
+               use_calibrated]
+    properties:
+      parameters:
+        description: The dem_soil keys searched, each with its [lower, upper] bounds in the key's unit.
+        type: object
+        minProperties: 1
+        propertyNames:
+          enum: [bond_strength_kpa, contact_friction, rolling_stiffness, rolling_friction, young_modulus_mpa]
+        additionalProperties:
+          type: array
+          minItems: 2
+          maxItems: 2
+          items: {type: number}
+      explore_fidelity:
+        description: Fidelity preset of the exploring trials (a key of fidelity_presets; cheap).
+        type: string
+      confirm_fidelity:
+        description: Fidelity preset of the confirming trials; null for the study's fidelity.
+        type: [string, "null"]
+      explore_trials:
+        description: Budget of parameter sets explored (each runs every normal stress on every packing seed).
+        type: integer
+        minimum: 1
+        maximum: 500
+      confirm_candidates:
+        description: How many of the best explored sets run at the confirm fidelity.
+        type: integer
+        minimum: 1
+        maximum: 20
+      confirm_trials:
+        description: Budget of parameter sets at the confirm fidelity, candidates included (the rest refine the best).
+        type: integer
+        minimum: 1
+        maximum: 100
+      finite_difference_step:
+        description: Step of the finite-difference Jacobian in the unit cube of the bounds (wide, to see through the packing scatter).
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 0.5
+      cohesion_tolerance:
+        description: Goal of the calibration, relative error of c.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 1.0
+      friction_angle_tolerance_deg:
+        description: Goal of the calibration, error of phi in degrees.
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 10.0
+      use_calibrated:
+        description: When results/calibrate/calibrated_dem_soil.yaml exists, the study uses its dem_soil values instead of the config's.
+        type: boolean

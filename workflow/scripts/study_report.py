@@ -25,6 +25,7 @@ from dpnc.vehicle import Vehicle
 def main(snakemake):
     configure_logging(snakemake.log[0] if snakemake.log else None)
     source, params = snakemake.input, snakemake.params
+    history = params.calibration_history  # the automatic calibration's outputs, once it has run
     inputs = ReportInputs(
         fidelity=params.fidelity,
         calibration=json.loads(Path(source.calibration).read_text()),
@@ -41,7 +42,9 @@ def main(snakemake):
         fidelity_ladders=pd.read_csv(source.fidelity_ladders),
         fidelity_seeds=pd.read_csv(source.fidelity_seeds),
         fidelity_budget=json.loads(Path(source.fidelity_budget).read_text()),
-        figure_paths=list(source.figures),
+        figure_paths=list(source.figures) + ([history["figure"]] if history else []),
+        calibration_trials=pd.read_csv(history["trials"]) if history else None,
+        calibrated_set=params.calibrated_set,
     )
     copies = write_report(inputs, snakemake.output.html)
     logging.info("report with %d figures written to %s", len(copies), snakemake.output.html)

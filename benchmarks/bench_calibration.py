@@ -1,0 +1,47 @@
+"""What the automatic calibration cost: DEM runs and CPU time per stage, and where it ended.
+
+A script, not a test: it prints figures and asserts nothing. It reads the trial table that
+``snakemake -j2 calibrate`` writes (every trial, with its DEM runs and CPU time), so it reports
+the search that really ran. Run from the repository root:
+
+    .venv/bin/python benchmarks/bench_calibration.py [results/calibrate/trials.csv]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("trials", nargs="?", default="results/calibrate/trials.csv",
+                        help="the calibration's trial table (default: %(default)s)")
+    arguments = parser.parse_args(argv)
+    path = Path(arguments.trials)
+    if not path.is_file():
+        print(f"{path}: no trial table; run `snakemake -j2 calibrate` first", file=sys.stderr)
+        return 2
+    trials = pd.read_csv(path)
+    print(f"{'stage':8} {'fidelity':10} {'trials':>6} {'failed':>6} {'DEM runs':>9} {'CPU (s)':>9} {'CPU/trial':>9}")
+    for (stage, fidelity), rows in trials.groupby(["stage", "fidelity"], sort=False):
+        print(f"{stage:8} {fidelity:10} {len(rows):6d} {int((rows['status'] != 'ok').sum()):6d} "
+              f"{int(rows['dem_runs'].sum()):9d} {rows['cpu_time_s'].sum():9.0f} {rows['cpu_time_s'].mean():9.0f}")
+    print(f"{'total':19} {len(trials):6d} {int((trials['status'] != 'ok').sum()):6d} "
+          f"{int(trials['dem_runs'].sum()):9d} {trials['cpu_time_s'].sum():9.0f}")
+    final = trials[trials["stage"].isin(["confirm", "refine"]) & (trials["status"] == "ok")]
+    if final.empty:
+        print("no confirmed trial ran cleanly")
+        return 0
+    best = final.loc[final["objective"].idxmin()]
+    print(f"best confirmed: trial {best['trial']} ({best['fidelity']}): c {best['cohesion_kpa']:.3f} kPa "
+          f"({100 * best['cohesion_error_relative']:+.1f} %), phi {best['friction_angle_deg']:.2f} deg "
+          f"({best['friction_angle_error_deg']:+.2f}); {'within' if best['within_goal'] else 'OUTSIDE'} the goal")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

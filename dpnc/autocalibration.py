@@ -1,0 +1,391 @@
+"""Automatic calibration of the DEM micro-parameters against the Mohr-Coulomb target (issue 7).
+
+One set of micro-parameters (bond strength, contact friction, rolling resistance: the names and
+bounds come from the config) must reproduce the soil's c and phi at every normal stress.  The
+search is scipy's trust-region least squares (:func:`scipy.optimize.least_squares`, method
+``trf``, bounds) on the residuals ``(c - c_target) / (tol_c c_target)`` and
+``(phi - phi_target) / tol_phi``, in the unit cube of the bounds, with finite-difference steps
+wide enough to see through the packing scatter.  It runs in two stages with a budget of trials
+each (a trial is one parameter set: every normal stress on every packing seed):
+
+1. explore on a cheap fidelity (draft), the Jacobian by finite differences;
+2. confirm: the best explored sets run at the study's fidelity, and the search goes on from the
+   best of them at that fidelity for the rest of its budget, with the sensitivities (an affine
+   fit to the explored trials) learnt while exploring, so each step costs one trial.
+
+Every trial is recorded in a table (parameters, c, phi, errors, DEM runs, CPU time, or the
+named reason it failed).  The search is deterministic, so an interrupted calibration replays its
+path from the table and runs only the trials it has not run; a failed trial counts as a large
+residual and the search carries on.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import resource
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+import yaml
+from scipy.optimize import least_squares
+
+from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
+from dpnc.config import direct_shear_parameters, validate_config
+from dpnc.io import atomic_output
+
+# residual of a trial that failed: far outside any tolerance, so the search turns away from it
+FAILED_RESIDUAL = 50.0
+TRIAL_COLUMNS = ("trial", "stage", "fidelity", "status", "failure", "cohesion_kpa",
+                 "friction_angle_deg", "cohesion_error_relative", "friction_angle_error_deg",
+                 "objective", "within_goal", "dem_runs", "cpu_time_s", "peak_stresses_kpa")
+
+
+@dataclass(frozen=True)
+class SearchSpace:
+    """The searched ``dem_soil`` keys and their bounds (config units, e.g. kPa)."""
+
+    names: tuple[str, ...]
+    lower: np.ndarray
+    upper: np.ndarray
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any]) -> "SearchSpace":
+        bounds = config["calibrate"]["parameters"]
+        names = tuple(bounds)
+        return cls(names=names, lower=np.array([float(bounds[n][0]) for n in names]),
+                   upper=np.array([float(bounds[n][1]) for n in names]))
+
+    def values(self, unit: Sequence[float]) -> dict[str, float]:
+        """Parameters at a point of the unit cube, rounded to 10 significant digits (so that a
+        replayed search finds its recorded trials)."""
+        point = self.lower + np.clip(np.asarray(unit, dtype=float), 0.0, 1.0) * (self.upper - self.lower)
+        return {name: float(f"{value:.10g}") for name, value in zip(self.names, point)}
+
+    def unit(self, values: Mapping[str, float]) -> np.ndarray:
+        return np.array([(float(values[n]) - lo) / (hi - lo)
+                         for n, lo, hi in zip(self.names, self.lower, self.upper)])
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """What one parameter set gave: c and phi of the Mohr-Coulomb line through its peaks, or the
+    named reason it failed."""
+
+    cohesion: float = math.nan              # Pa
+    friction_angle_deg: float = math.nan
+    peak_stresses: tuple = ()               # Pa, in the order of the runs
+    dem_runs: int = 0
+    cpu_time_s: float = 0.0
+    failure: str = ""
+
+
+@dataclass(frozen=True)
+class Goal:
+    """The Mohr-Coulomb target and the tolerances that scale the residuals (SI, degrees)."""
+
+    cohesion: float
+    friction_angle_deg: float
+    cohesion_tolerance: float       # relative
+    friction_angle_tolerance_deg: float
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any]) -> "Goal":
+        return cls(cohesion=1e3 * float(config["soil"]["cohesion_kpa"]),
+                   friction_angle_deg=float(config["soil"]["friction_angle_deg"]),
+                   cohesion_tolerance=float(config["calibrate"]["cohesion_tolerance"]),
+                   friction_angle_tolerance_deg=float(config["calibrate"]["friction_angle_tolerance_deg"]))
+
+    def residuals(self, result: TrialResult) -> np.ndarray:
+        if result.failure:
+            return np.array([FAILED_RESIDUAL, FAILED_RESIDUAL])
+        return np.array([(result.cohesion - self.cohesion) / (self.cohesion_tolerance * self.cohesion),
+                         (result.friction_angle_deg - self.friction_angle_deg) / self.friction_angle_tolerance_deg])
+
+
+class BudgetExhausted(Exception):
+    """The stage has run as many trials as its budget allows."""
+
+
+@dataclass
+class TrialLog:
+    """The table of every trial, kept on disk after each one (atomically)."""
+
+    path: Path
+    space: SearchSpace
+    rows: list[dict] = field(default_factory=list)
+
+    @classmethod
+    def open(cls, path: Path | str, space: SearchSpace) -> "TrialLog":
+        path = Path(path)
+        log = cls(path=path, space=space)
+        if path.is_file() and path.stat().st_size > 0:
+            table = pd.read_csv(path, keep_default_na=False, na_values=[""])
+            missing = [name for name in space.names if name not in table.columns]
+            if missing:
+                raise ValueError(f"{path}: the recorded trials lack the searched parameter(s) "
+                                 f"{', '.join(missing)}; move the file away to start a new calibration")
+            log.rows = table.to_dict(orient="records")
+        return log
+
+    def _key(self, fidelity: str, values: Mapping[str, float]) -> tuple:
+        return (fidelity, *(float(f"{float(values[name]):.10g}") for name in self.space.names))
+
+    def find(self, fidelity: str, values: Mapping[str, float]) -> dict | None:
+        """The recorded trial of this set at this fidelity (whatever stage ran it), if any."""
+        key = self._key(fidelity, values)
+        for row in self.rows:
+            if self._key(row["fidelity"], row) == key:
+                return row
+        return None
+
+    def record(self, stage: str, fidelity: str, values: Mapping[str, float], result: TrialResult,
+               goal: Goal) -> dict:
+        residuals = goal.residuals(result)
+        row = {"trial": len(self.rows) + 1, "stage": stage, "fidelity": fidelity, **values,
+               "status": "failed" if result.failure else "ok", "failure": result.failure,
+               "cohesion_kpa": result.cohesion / 1e3, "friction_angle_deg": result.friction_angle_deg,
+               "cohesion_error_relative": (result.cohesion - goal.cohesion) / goal.cohesion,
+               "friction_angle_error_deg": result.friction_angle_deg - goal.friction_angle_deg,
+               "objective": float(np.sum(residuals ** 2)),
+               "within_goal": bool(not result.failure and np.all(np.abs(residuals) <= 1.0)),
+               "dem_runs": result.dem_runs, "cpu_time_s": result.cpu_time_s,
+               "peak_stresses_kpa": ";".join(f"{tau / 1e3:.4f}" for tau in result.peak_stresses)}
+        self.rows.append(row)
+        self.write(self.path)
+        return row
+
+    def table(self) -> pd.DataFrame:
+        columns = ["trial", "stage", "fidelity", *self.space.names, *TRIAL_COLUMNS[3:]]
+        return pd.DataFrame(self.rows, columns=columns)
+
+    def write(self, path: Path | str) -> None:
+        with atomic_output(path) as temporary:
+            self.table().to_csv(temporary, index=False)
+
+
+def _row_result(row: Mapping[str, Any]) -> TrialResult:
+    failure = row["failure"] if isinstance(row["failure"], str) else ""
+    peaks = tuple(1e3 * float(p) for p in str(row["peak_stresses_kpa"]).split(";") if p not in ("", "nan"))
+    return TrialResult(cohesion=1e3 * float(row["cohesion_kpa"]),
+                       friction_angle_deg=float(row["friction_angle_deg"]), peak_stresses=peaks,
+                       dem_runs=int(row["dem_runs"]), cpu_time_s=float(row["cpu_time_s"]), failure=failure)
+
+
+Evaluate = Callable[[str, Mapping[str, float]], TrialResult]
+
+
+@dataclass(frozen=True)
+class CalibrationPlan:
+    explore_fidelity: str
+    confirm_fidelity: str
+    explore_trials: int
+    confirm_candidates: int
+    confirm_trials: int          # trials at the confirm fidelity, candidates included
+    finite_difference_step: float  # in the unit cube of the bounds
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any]) -> "CalibrationPlan":
+        settings = config["calibrate"]
+        return cls(explore_fidelity=settings["explore_fidelity"],
+                   confirm_fidelity=settings["confirm_fidelity"] or config["fidelity"],
+                   explore_trials=int(settings["explore_trials"]),
+                   confirm_candidates=int(settings["confirm_candidates"]),
+                   confirm_trials=int(settings["confirm_trials"]),
+                   finite_difference_step=float(settings["finite_difference_step"]))
+
+
+def _search(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, stage: str,
+            fidelity: str, start: np.ndarray, budget: int, step: float, progress,
+            jacobian: np.ndarray | None = None) -> None:
+    """Least squares from ``start`` until it converges or ``budget`` new trials of ``stage`` ran
+    (recorded trials are read back, not rerun, and count against the budget).  Without
+    ``jacobian`` it is estimated by finite differences (n trials per iteration); with one (the
+    explore stage's, in the unit cube) each iteration costs one trial."""
+    counted = {"trials": sum(row["stage"] == stage for row in log.rows if row["fidelity"] == fidelity)}
+
+    def residuals(unit: np.ndarray) -> np.ndarray:
+        values = space.values(unit)
+        row = log.find(fidelity, values)
+        if row is None:
+            if counted["trials"] >= budget:
+                raise BudgetExhausted
+            result = evaluate(fidelity, values)
+            row = log.record(stage, fidelity, values, result, goal)
+            counted["trials"] += 1
+            progress(row)
+        else:
+            result = _row_result(row)
+        return goal.residuals(result)
+
+    if budget <= 0:
+        return
+    try:
+        least_squares(residuals, np.clip(start, 0.0, 1.0),
+                      jac="2-point" if jacobian is None else (lambda unit: jacobian),
+                      bounds=(0.0, 1.0), method="trf", diff_step=step, x_scale=1.0,
+                      max_nfev=10 * budget)
+    except BudgetExhausted:
+        pass
+
+
+def affine_jacobian(log: TrialLog, space: SearchSpace, goal: Goal, stage: str) -> np.ndarray | None:
+    """d(residuals)/d(unit parameters) of an affine model fitted to the clean trials of
+    ``stage`` (the explore stage's finite differences, and its steps); ``None`` with too few."""
+    rows = [row for row in log.rows if row["stage"] == stage and row["status"] == "ok"]
+    if len(rows) < len(space.names) + 1:
+        return None
+    units = np.array([space.unit(row) for row in rows])
+    residuals = np.array([goal.residuals(_row_result(row)) for row in rows])
+    design = np.hstack([np.ones((len(rows), 1)), units])
+    coefficients, *_ = np.linalg.lstsq(design, residuals, rcond=None)
+    return coefficients[1:].T
+
+
+def best_trials(log: TrialLog, stage: str, count: int) -> list[dict]:
+    ok = [row for row in log.rows if row["stage"] == stage and row["status"] == "ok"]
+    return sorted(ok, key=lambda row: row["objective"])[:count]
+
+
+def run_calibration(config: Mapping[str, Any], evaluate: Evaluate, log: TrialLog,
+                    progress=lambda row: None) -> dict:
+    """Explore, confirm and refine (see the module docstring); return the best confirmed trial's
+    row (``None`` if no confirm trial ran cleanly)."""
+    space, goal, plan = SearchSpace.from_config(config), Goal.from_config(config), CalibrationPlan.from_config(config)
+    start = space.unit({name: config["dem_soil"][name] for name in space.names})
+    _search(space, goal, log, evaluate, "explore", plan.explore_fidelity, start, plan.explore_trials,
+            plan.finite_difference_step, progress)
+    candidates = best_trials(log, "explore", plan.confirm_candidates)
+    if not candidates:
+        candidates = [{name: config["dem_soil"][name] for name in space.names}]
+    for candidate in candidates:
+        values = {name: float(candidate[name]) for name in space.names}
+        if log.find(plan.confirm_fidelity, values) is None:
+            progress(log.record("confirm", plan.confirm_fidelity, values,
+                                evaluate(plan.confirm_fidelity, values), goal))
+    confirmed = best_trials(log, "confirm", 1)
+    if confirmed and plan.confirm_trials > len(candidates):
+        # the fidelities differ mostly by an offset: refine at the confirm fidelity with the
+        # sensitivities learnt while exploring, one trial per step
+        _search(space, goal, log, evaluate, "refine", plan.confirm_fidelity,
+                space.unit(confirmed[0]), plan.confirm_trials - len(candidates),
+                plan.finite_difference_step, progress,
+                jacobian=affine_jacobian(log, space, goal, "explore"))
+    final = [row for row in log.rows if row["stage"] in ("confirm", "refine")
+             and row["fidelity"] == plan.confirm_fidelity and row["status"] == "ok"]
+    return min(final, key=lambda row: row["objective"]) if final else None
+
+
+def calibrated_config(config: Mapping[str, Any], values: Mapping[str, float]) -> dict:
+    """A copy of ``config`` with ``dem_soil`` updated by ``values``; validated, so a set outside
+    the schema's ranges is refused by name."""
+    updated = copy.deepcopy(dict(config))
+    updated["dem_soil"] = {**config["dem_soil"], **{name: float(value) for name, value in values.items()}}
+    validate_config(updated)
+    return updated
+
+
+class DirectShearTrials:
+    """Evaluate a parameter set with real DEM runs: the direct-shear scene at every normal stress
+    on every packing seed, ``workers`` runs at a time, peaks fitted with a Mohr-Coulomb line."""
+
+    def __init__(self, config: Mapping[str, Any], workdir: Path | str, workers: int = 1,
+                 timeout_s: float = 3600.0, progress=lambda message: None):
+        self.config = config
+        self.workdir = Path(workdir)
+        self.workers = max(1, int(workers))
+        self.timeout_s = timeout_s
+        self.progress = progress
+        self.count = 0
+
+    def __call__(self, fidelity: str, values: Mapping[str, float]) -> TrialResult:
+        from dpnc.curves import peak_shear_stress, read_curve
+        from dpnc.runner import SceneFailed, run_scene
+        from dpnc.scenes import render_scene
+
+        self.count += 1
+        trial_config = calibrated_config(self.config, values)
+        shear = self.config["direct_shear"]
+        runs = [(float(sigma), int(seed)) for sigma in shear["normal_stresses_kpa"]
+                for seed in shear["packing_seeds"]]
+        folder = self.workdir / f"trial_{fidelity}_{'_'.join(f'{v:.6g}' for v in values.values())}"
+        folder.mkdir(parents=True, exist_ok=True)
+        window = 1e-3 * float(self.config["calibration"]["peak_window_mm"])
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+
+        def run(case):
+            sigma, seed = case
+            name = f"direct_shear_{sigma:g}kpa_seed{seed}"
+            scene = folder / f"{name}.py"
+            scene.write_text(render_scene("direct_shear.py.j2", direct_shear_parameters(
+                trial_config, sigma, fidelity=fidelity, packing_seed=seed)))
+            curve = folder / f"{name}.csv"
+            run_scene(scene, {"curve.csv": curve, "summary.json": folder / f"{name}.json"},
+                      folder / f"{name}.log", timeout_s=self.timeout_s)
+            data = read_curve(curve)
+            return peak_shear_stress(data.shear_displacement, data.shear_stress, window)[0]
+
+        try:
+            with ThreadPoolExecutor(max_workers=self.workers) as pool:
+                peaks = list(pool.map(run, runs))
+        except SceneFailed as failure:
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            return TrialResult(dem_runs=len(runs), failure=failure.reason,
+                               cpu_time_s=(after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime))
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        fit = fit_mohr_coulomb([1e3 * sigma for sigma, _ in runs], peaks)
+        return TrialResult(cohesion=fit.cohesion, friction_angle_deg=fit.friction_angle_deg,
+                           peak_stresses=tuple(peaks), dem_runs=len(runs),
+                           cpu_time_s=(after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime))
+
+
+def write_calibrated_set(path: Path | str, config: Mapping[str, Any], best: Mapping[str, Any] | None,
+                         space: SearchSpace) -> dict:
+    """The file the study reads (``dem_soil`` values of the best confirmed trial) with where they
+    came from; ``dem_soil`` is empty when no confirmed trial ran cleanly."""
+    document = {
+        "dem_soil": {} if best is None else {name: float(best[name]) for name in space.names},
+        "fidelity": None if best is None else best["fidelity"],
+        "trial": None if best is None else int(best["trial"]),
+        "cohesion_kpa": None if best is None else float(best["cohesion_kpa"]),
+        "friction_angle_deg": None if best is None else float(best["friction_angle_deg"]),
+        "within_goal": bool(best is not None and best["within_goal"]),
+        "goal": {"cohesion_tolerance": config["calibrate"]["cohesion_tolerance"],
+                 "friction_angle_tolerance_deg": config["calibrate"]["friction_angle_tolerance_deg"]},
+    }
+    with atomic_output(path) as temporary:
+        temporary.write_text(yaml.safe_dump(document, sort_keys=False))
+    return document
+
+
+def read_calibrated_set(path: Path | str) -> dict:
+    with open(path) as stream:
+        return yaml.safe_load(stream)
+
+
+def check_of_trial(row: Mapping[str, Any], config: Mapping[str, Any]) -> CalibrationCheck:
+    """The Mohr-Coulomb check of a recorded trial (for the report's final fit)."""
+    shear = config["direct_shear"]
+    sigmas = [1e3 * float(sigma) for sigma in shear["normal_stresses_kpa"] for _ in shear["packing_seeds"]]
+    peaks = [1e3 * float(p) for p in str(row["peak_stresses_kpa"]).split(";")]
+    goal = Goal.from_config(config)
+    return CalibrationCheck(fit_mohr_coulomb(sigmas, peaks), goal.cohesion, goal.friction_angle_deg,
+                            goal.cohesion_tolerance, goal.friction_angle_tolerance_deg)
+
+
+def apply_calibrated_set(config: dict, path: Path | str) -> dict | None:
+    """Update ``config["dem_soil"]`` in place from a calibrated set at ``path`` when
+    ``calibrate.use_calibrated`` is on and the file exists with values; return the set applied
+    (``None`` if none).  The result is validated: a set outside the schema's ranges is refused."""
+    path = Path(path)
+    if not (config["calibrate"]["use_calibrated"] and path.is_file()):
+        return None
+    document = read_calibrated_set(path)
+    if not document or not document.get("dem_soil"):
+        return None
+    config["dem_soil"] = calibrated_config(config, document["dem_soil"])["dem_soil"]
+    return {**document, "path": str(path)}

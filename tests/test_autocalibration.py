@@ -1,0 +1,137 @@
+"""The automatic calibration's search, with a synthetic soil in place of the DEM runs: it finds
+a set within the goal within its budget, records every trial, resumes without redoing finished
+trials, and carries on past a failed one."""
+import math
+
+import numpy as np
+import pytest
+
+from dpnc.autocalibration import (FAILED_RESIDUAL, SearchSpace, TrialLog, TrialResult,
+                                  calibrated_config, read_calibrated_set, run_calibration,
+                                  write_calibrated_set)
+from dpnc.config import ConfigError, validate_config
+
+
+def synthetic_soil(fidelity, values, scatter_pa=0.0):
+    """c grows with the bond strength, phi with the contact friction; the draft soil is a little
+    weaker than the standard one (as the real DEM is), with a packing scatter from the values."""
+    weaker = 0.85 if fidelity == "draft" else 1.0
+    cohesion = weaker * 330.0 * (values["bond_strength_kpa"] - 7.0)
+    friction = 3.0 + 40.0 * values["contact_friction"] + 0.01 * values["bond_strength_kpa"]
+    noise = np.random.default_rng(int(1e6 * sum(values.values())) % 2**32).normal(0.0, scatter_pa)
+    return TrialResult(cohesion=cohesion + noise, friction_angle_deg=friction,
+                       peak_stresses=(1.0, 2.0), dem_runs=8, cpu_time_s=1.0)
+
+
+class Counting:
+    def __init__(self, soil=synthetic_soil, fail_at=(), stop_after=None):
+        self.calls, self.soil, self.fail_at, self.stop_after = [], soil, set(fail_at), stop_after
+
+    def __call__(self, fidelity, values):
+        if self.stop_after is not None and len(self.calls) >= self.stop_after:
+            raise KeyboardInterrupt("the calibration was interrupted")
+        self.calls.append((fidelity, dict(values)))
+        if len(self.calls) in self.fail_at:
+            return TrialResult(dem_runs=8, cpu_time_s=0.5, failure="normal_stress_drift")
+        return self.soil(fidelity, values)
+
+
+@pytest.fixture
+def calibrate_config(config):
+    config["fidelity"] = "standard"
+    config["calibrate"].update(explore_trials=12, confirm_candidates=2, confirm_trials=5)
+    return config
+
+
+def test_the_search_meets_the_goal_within_its_budget(tmp_path, calibrate_config):
+    evaluate = Counting()
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    best = run_calibration(calibrate_config, evaluate, log)
+    stages = [row["stage"] for row in log.rows]
+    assert stages.count("explore") <= 12
+    assert stages.count("confirm") == 2
+    assert stages.count("confirm") + stages.count("refine") <= 5
+    assert {fidelity for fidelity, _ in evaluate.calls} == {"draft", "standard"}
+    assert best is not None and best["fidelity"] == "standard" and best["within_goal"]
+    assert abs(best["cohesion_error_relative"]) <= 0.05
+    assert abs(best["friction_angle_error_deg"]) <= 0.5
+    assert len(evaluate.calls) == len(log.rows)  # every DEM trial is in the table
+
+
+def test_the_search_sees_through_the_packing_scatter(tmp_path, calibrate_config):
+    # c scatters by 200 Pa (about 5 % of the target) from one set to the next
+    noisy = Counting(lambda fidelity, values: synthetic_soil(fidelity, values, scatter_pa=200.0))
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    best = run_calibration(calibrate_config, noisy, log)
+    assert best["within_goal"], log.table().to_string()
+
+
+def test_every_trial_is_recorded_with_its_figures(tmp_path, calibrate_config):
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    run_calibration(calibrate_config, Counting(), log)
+    table = TrialLog.open(tmp_path / "trials.csv", log.space).table()
+    for column in ("bond_strength_kpa", "contact_friction", "cohesion_kpa", "friction_angle_deg",
+                   "cohesion_error_relative", "friction_angle_error_deg", "cpu_time_s", "dem_runs"):
+        assert table[column].notna().all(), column
+    bounds = calibrate_config["calibrate"]["parameters"]
+    assert table["bond_strength_kpa"].between(*bounds["bond_strength_kpa"]).all()
+    assert table["contact_friction"].between(*bounds["contact_friction"]).all()
+
+
+def test_an_interrupted_calibration_resumes_without_redoing_trials(tmp_path, calibrate_config):
+    space = SearchSpace.from_config(calibrate_config)
+    whole = Counting()
+    expected = run_calibration(calibrate_config, whole, TrialLog.open(tmp_path / "whole.csv", space))
+    interrupted = Counting(stop_after=7)
+    with pytest.raises(KeyboardInterrupt):
+        run_calibration(calibrate_config, interrupted, TrialLog.open(tmp_path / "resumed.csv", space))
+    resumed = Counting()
+    best = run_calibration(calibrate_config, resumed, TrialLog.open(tmp_path / "resumed.csv", space))
+    assert len(interrupted.calls) == 7
+    assert len(resumed.calls) == len(whole.calls) - 7  # the 7 finished trials are not rerun
+    assert resumed.calls == whole.calls[7:]
+    assert best["trial"] == expected["trial"] and best["objective"] == pytest.approx(expected["objective"])
+
+
+def test_a_failed_trial_is_recorded_and_the_search_goes_on(tmp_path, calibrate_config):
+    evaluate = Counting(fail_at={2})
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    best = run_calibration(calibrate_config, evaluate, log)
+    failed = [row for row in log.rows if row["status"] == "failed"]
+    assert [row["failure"] for row in failed] == ["normal_stress_drift"]
+    assert failed[0]["objective"] == pytest.approx(2 * FAILED_RESIDUAL ** 2)
+    assert len(log.rows) > 2 and best is not None
+
+
+def test_a_search_that_cannot_meet_the_goal_says_so(tmp_path, calibrate_config):
+    def too_weak(fidelity, values):  # c never reaches the target
+        return TrialResult(cohesion=100.0 * values["bond_strength_kpa"], friction_angle_deg=3.8,
+                           peak_stresses=(1.0,), dem_runs=8, cpu_time_s=1.0)
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    best = run_calibration(calibrate_config, Counting(too_weak), log)
+    assert not best["within_goal"]
+    # it pushed the bond strength to its upper bound, the strongest soil the bounds allow
+    assert best["bond_strength_kpa"] == pytest.approx(calibrate_config["calibrate"]["parameters"]["bond_strength_kpa"][1])
+    document = write_calibrated_set(tmp_path / "calibrated.yaml", calibrate_config, best, log.space)
+    assert read_calibrated_set(tmp_path / "calibrated.yaml") == document
+    assert document["within_goal"] is False
+
+
+def test_the_calibrated_set_is_validated(config):
+    with pytest.raises(ConfigError, match="dem_soil.contact_friction"):
+        calibrated_config(config, {"contact_friction": 2.0})
+    assert calibrated_config(config, {"bond_strength_kpa": 21.0})["dem_soil"]["bond_strength_kpa"] == 21.0
+
+
+@pytest.mark.parametrize("change, fragment", [
+    ({"parameters": {"bond_strength_kpa": [30.0, 10.0]}}, "calibrate.parameters.bond_strength_kpa"),
+    ({"parameters": {"contact_friction": [0.0, 3.0]}}, "outside dem_soil.contact_friction's range"),
+    ({"parameters": {"poisson": [0.1, 0.3]}}, "calibrate.parameters"),
+    ({"explore_fidelity": "quick"}, "calibrate.explore_fidelity"),
+    ({"confirm_candidates": 5, "confirm_trials": 3}, "calibrate.confirm_trials"),
+])
+def test_bad_calibrate_keys_are_named(config, change, fragment):
+    config["calibrate"].update(change)
+    with pytest.raises(ConfigError) as raised:
+        validate_config(config)
+    assert fragment in str(raised.value)

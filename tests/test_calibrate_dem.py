@@ -1,0 +1,77 @@
+"""`snakemake calibrate` for real on a tiny budget: DEM trials at two fidelities, every trial in
+the table, the calibrated set written, and the study using it afterwards."""
+import copy
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+pytestmark = [pytest.mark.dem, pytest.mark.workflow]
+
+REPO = Path(__file__).resolve().parent.parent
+
+
+def _snakemake(workdir, *arguments, timeout=1800):
+    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "-d",
+                           str(workdir), *arguments], capture_output=True, text=True, timeout=timeout)
+
+
+@pytest.fixture(scope="module")
+def calibration(tmp_path_factory, study_config):
+    workdir = tmp_path_factory.mktemp("calibrate")
+    config = copy.deepcopy(study_config)
+    config["fidelity"] = "draft"
+    config["fidelity_presets"]["coarse"] = {"radius_scale": 3.0, "shear_speed_m_s": 0.2,
+                                            "shear_distance_mm": 3.0, "record_interval_mm": 0.05}
+    config["direct_shear"]["normal_stresses_kpa"] = [25, 75]
+    config["direct_shear"]["packing_seeds"] = [1]
+    config["calibrate"].update(explore_fidelity="coarse", confirm_fidelity=None, explore_trials=3,
+                               confirm_candidates=1, confirm_trials=1)
+    (workdir / "config.yaml").write_text(yaml.safe_dump(config))
+    result = _snakemake(workdir, "-j2", "calibrate")
+    return workdir, config, result
+
+
+def test_the_calibration_runs(calibration):
+    _, _, result = calibration
+    assert result.returncode == 0, result.stderr[-3000:]
+
+
+def test_every_trial_is_in_the_table_with_its_cost(calibration):
+    workdir, config, _ = calibration
+    trials = pd.read_csv(workdir / "results/calibrate/trials.csv")
+    assert list(trials["stage"]) == ["explore"] * 3 + ["confirm"]
+    assert list(trials["fidelity"]) == ["coarse"] * 3 + ["draft"]
+    assert (trials["dem_runs"] == 2).all() and (trials["cpu_time_s"] > 0).all()
+    ok = trials[trials["status"] == "ok"]
+    assert (ok["cohesion_kpa"].notna()).all() and ok["friction_angle_deg"].between(-45, 45).all()
+    low, high = config["calibrate"]["parameters"]["bond_strength_kpa"]
+    assert trials["bond_strength_kpa"].between(low, high).all()
+    log = (workdir / "results/calibrate/logs/calibrate.log").read_text()
+    assert "trial 4 (confirm, draft)" in log
+
+
+def test_the_study_uses_the_calibrated_set(calibration):
+    workdir, _, _ = calibration
+    calibrated = yaml.safe_load((workdir / "results/calibrate/calibrated_dem_soil.yaml").read_text())
+    assert calibrated["trial"] == 4 and calibrated["fidelity"] == "draft"
+    result = _snakemake(workdir, "-n", "calibration_check", timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "dem_soil from results/calibrate/calibrated_dem_soil.yaml" in result.stdout + result.stderr
+
+
+def test_a_second_calibration_has_nothing_to_do(calibration):
+    workdir, _, _ = calibration
+    result = _snakemake(workdir, "-n", "calibrate", timeout=300)
+    assert "Nothing to be done" in result.stdout + result.stderr
+
+
+def test_the_benchmark_prints_the_cost(calibration):
+    workdir, _, _ = calibration
+    result = subprocess.run([sys.executable, str(REPO / "benchmarks/bench_calibration.py"),
+                             str(workdir / "results/calibrate/trials.csv")], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert "explore  coarse" in result.stdout and "total" in result.stdout

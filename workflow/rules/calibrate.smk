@@ -1,0 +1,32 @@
+# Automatic calibration of the DEM micro-parameters (snakemake -j2 calibrate): trials explored
+# at a cheap fidelity, confirmed and refined at the study's; the best set is written where the
+# study reads it (common.smk). The trial table under work/ survives an interruption: a rerun
+# replays the search from it and runs only the trials it lacks.
+
+
+rule calibrate:
+    input:
+        templates=template_sources("direct_shear.py.j2"),
+        package=package_sources("autocalibration", "calibration", "config", "scenes", "runner",
+                                "curves", "io", "calibration_figures"),
+    output:
+        calibrated=CALIBRATED_DEM_SOIL,
+        trials=f"{CALIBRATE_RESULTS}/trials.csv",
+        figure=report(f"{CALIBRATE_RESULTS}/figures/calibration_history.png",
+                      caption="../report/calibration_history.rst", category="Calibration"),
+    params:
+        # the config's own micro-parameters (the search starts there), not a calibrated set
+        config={**config, "dem_soil": CONFIG_DEM_SOIL},
+        trial_log=f"{CALIBRATE_RESULTS}/work/trials.csv",
+        workdir=f"{CALIBRATE_RESULTS}/work",
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+    threads: workflow.cores
+    resources:
+        runtime=24 * 60,
+        mem_mb=4000,
+    log:
+        f"{CALIBRATE_RESULTS}/logs/calibrate.log",
+    benchmark:
+        f"{CALIBRATE_RESULTS}/benchmarks/calibrate.tsv"
+    script:
+        "../scripts/calibrate.py"
