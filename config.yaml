@@ -50,7 +50,7 @@ dem_soil:
   young_modulus_mpa: 5.0
   stiffness_ratio: 1.0
   contact_friction: 0.01
-  bond_strength_kpa: 19.0
+  bond_strength_kpa: 20.0
   rolling_stiffness: 0.0
   rolling_friction: 0.0
   local_damping: 0.2
