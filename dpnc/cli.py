@@ -35,34 +35,23 @@ __all__ = ["main", "build_parser"]
 _DEFAULT_PHASES = 256
 
 
-def _slip(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"slip must be a number in [0, 1], got {text!r}")
-    if not 0.0 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"slip must be in [0, 1], got {text!r}")
-    return value
+def _number_type(convert, accepts, description: str):
+    """An argparse type: ``convert`` the text, then refuse it unless ``accepts(value)``; the
+    message names what is accepted (``description``)."""
+    def parse(text: str):
+        try:
+            value = convert(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be {description}, got {text!r}")
+        if not accepts(value):
+            raise argparse.ArgumentTypeError(f"must be {description}, got {text!r}")
+        return value
+    return parse
 
 
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be an integer >= 1, got {text!r}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
-    if not (math.isfinite(value) and value > 0.0):
-        raise argparse.ArgumentTypeError(f"must be a number > 0, got {text!r}")
-    return value
+_slip = _number_type(float, lambda value: 0.0 <= value <= 1.0, "a slip, a number in [0, 1]")
+_positive_int = _number_type(int, lambda value: value >= 1, "an integer >= 1")
+_positive_float = _number_type(float, lambda value: math.isfinite(value) and value > 0.0, "a number > 0")
 
 
 def _parameter(text: str) -> tuple[str, str]:

@@ -6,26 +6,21 @@ import re
 import subprocess
 import sys
 from functools import partial
+from pathlib import Path
 
 import pytest
 import yaml
 
 from dpnc import cli
+from dpnc.config import load_config
 from dpnc.laws import janosi_hanamoto, magic_formula
 from dpnc.traction import dynamic_traction
 
+# the study's soil and vehicle (Kunlong 500, Table 2), a short slip list
+STUDY = load_config(Path(__file__).resolve().parent.parent / "config.yaml")
 CONFIG = {
-    "soil": {"cohesion_kpa": 4.32, "friction_angle_deg": 3.76},
-    "vehicle": {
-        "name": "Kunlong 500",
-        "mass_t": 9.50,
-        "displaced_mass_t": 8.00,
-        "track_length_m": 2.75,
-        "track_width_m": 0.75,
-        "track_count": 2,
-        "grouser_height_m": 0.13,
-        "grouser_spacing_m": 0.21,
-    },
+    "soil": {key: STUDY["soil"][key] for key in ("cohesion_kpa", "friction_angle_deg")},
+    "vehicle": STUDY["vehicle"],
     "traction": {"slips": [0.05, 0.2, 0.5], "phases_per_period": 64, "fluctuation_limit": 0.1},
 }
 MAGIC = ["--law", "magic_formula", "--param", "tau_max=4554", "--param", "C=1.5",
@@ -106,7 +101,7 @@ def test_text_table_has_one_row_per_slip(capsys, config_path):
         (["--law", "janosi_hanamoto", "--param", "K=abc"], "--param K"),
         (["--law", "janosi_hanamoto", "--param", "K0.02"], "expected NAME=VALUE"),
         (["--law", "janosi_hanamoto", "--param", "K=1", "--param", "K=2"], "given twice"),
-        (MAGIC + ["--slip", "1.5"], r"slip must be in \[0, 1\]"),
+        (MAGIC + ["--slip", "1.5"], r"must be a slip, a number in \[0, 1\]"),
         (MAGIC + ["--phases", "0"], "--phases: .*integer >= 1"),
         (MAGIC + ["--grouser-ratio", "-1"], "--grouser-ratio: must be a number > 0"),
     ],
