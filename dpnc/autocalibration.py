@@ -226,11 +226,26 @@ def _search(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, s
         return
     try:
         least_squares(residuals, np.clip(start, 0.0, 1.0),
-                      jac="2-point" if jacobian is None else (lambda unit: jacobian),
-                      bounds=(0.0, 1.0), method="trf", diff_step=step, x_scale=1.0,
-                      max_nfev=10 * budget)
+                      jac=(lambda unit: jacobian) if jacobian is not None else
+                      (lambda unit: forward_differences(residuals, unit, step)),
+                      bounds=(0.0, 1.0), method="trf", x_scale=1.0, max_nfev=10 * budget)
     except BudgetExhausted:
         pass
+
+
+def forward_differences(residuals, unit: np.ndarray, step: float) -> np.ndarray:
+    """Jacobian by forward differences with an absolute ``step`` in the unit cube, taken
+    backward where a forward step would leave it.  (scipy's own steps are relative to the
+    point, so near a zero bound they shrink below the packing scatter.)"""
+    unit = np.asarray(unit, dtype=float)
+    base = residuals(unit)
+    columns = []
+    for index in range(unit.size):
+        shift = step if unit[index] + step <= 1.0 else -step
+        moved = unit.copy()
+        moved[index] += shift
+        columns.append((residuals(moved) - base) / shift)
+    return np.column_stack(columns)
 
 
 def affine_jacobian(log: TrialLog, space: SearchSpace, goal: Goal, stage: str) -> np.ndarray | None:

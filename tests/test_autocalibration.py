@@ -135,3 +135,20 @@ def test_bad_calibrate_keys_are_named(config, change, fragment):
     with pytest.raises(ConfigError) as raised:
         validate_config(config)
     assert fragment in str(raised.value)
+
+
+def test_finite_difference_steps_are_a_fixed_share_of_each_bound(tmp_path, calibrate_config):
+    # scipy's own steps shrink with the distance to a zero bound (0.2 % of the friction range
+    # here), far below the packing scatter; the search steps a fixed share of each width
+    evaluate = Counting()
+    run_calibration(calibrate_config, evaluate, TrialLog.open(tmp_path / "t.csv",
+                                                              SearchSpace.from_config(calibrate_config)))
+    (_, start), (_, first), (_, second) = evaluate.calls[:3]
+    step = calibrate_config["calibrate"]["finite_difference_step"]
+    bounds = calibrate_config["calibrate"]["parameters"]
+    width = {name: high - low for name, (low, high) in bounds.items()}
+    moved = [{name: abs(point[name] - start[name]) for name in bounds} for point in (first, second)]
+    assert moved[0]["bond_strength_kpa"] == pytest.approx(step * width["bond_strength_kpa"])
+    assert moved[0]["contact_friction"] == 0.0
+    assert moved[1]["contact_friction"] == pytest.approx(step * width["contact_friction"])
+    assert moved[1]["bond_strength_kpa"] == 0.0
