@@ -17,6 +17,8 @@ rule calibration_check:
         peak_window_mm=config["calibration"]["peak_window_mm"],
         cohesion_tolerance=config["calibration"]["cohesion_tolerance"],
         friction_angle_tolerance_deg=config["calibration"]["friction_angle_tolerance_deg"],
+    resources:
+        **ANALYSIS_RESOURCES,
     log:
         f"{RESULTS}/logs/calibration_check.log",
     script:

@@ -17,6 +17,13 @@ def package_sources(*modules):
     return [str(PACKAGE / f"{module}.py") for module in modules]
 
 
+# What a job that runs no DEM asks of a cluster (profiles/slurm; a local run ignores runtime and
+# mem_mb): it reads curves and tables and draws figures, in at most 12 s and 190 MB each on the
+# tiny draft study (measured), so the study's larger tables fit with room. runtime in minutes,
+# mem_mb in MB.
+ANALYSIS_RESOURCES = {"runtime": 15, "mem_mb": 1000}
+
+
 wildcard_constraints:
     sigma=r"\d+(\.\d+)?",
     ratio=r"\d+(\.\d+)?",

@@ -77,6 +77,8 @@ rule collect_direct_shear:
         table=f"{RESULTS}/dem/direct_shear_curves.csv",
     params:
         normal_stresses_kpa=direct_shear_run_stresses_kpa(),
+    resources:
+        **ANALYSIS_RESOURCES,
     log:
         f"{RESULTS}/logs/collect_direct_shear.log",
     script:

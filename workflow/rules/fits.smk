@@ -22,6 +22,8 @@ rule fit_laws:
                          subcategory="{kind}"),
     params:
         seed=0,
+    resources:
+        **ANALYSIS_RESOURCES,
     log:
         f"{RESULTS}/logs/fit_laws_{{kind}}.log",
     script:
@@ -42,6 +44,8 @@ rule grouser_trend:
     params:
         ratios=list(GROUSER_RATIOS.values()),
         peak_window_mm=config["calibration"]["peak_window_mm"],
+    resources:
+        **ANALYSIS_RESOURCES,
     log:
         f"{RESULTS}/logs/grouser_trend.log",
     script:

@@ -9,6 +9,9 @@ INFLUENCE_FIELDS = {f"field{index}": f"{RESULTS}/dem/influence_range/displacemen
                     for index, j in enumerate(INFLUENCE_SNAPSHOTS_MM)}
 INFLUENCE_FIT = f"{RESULTS}/influence/influence_fit.json"
 
+# a rendering, like those of scenes.smk: no cluster job
+localrules: render_influence_range
+
 
 rule render_influence_range:
     input:
@@ -62,6 +65,8 @@ rule influence_range:
     params:
         threshold=config["influence_range"]["threshold"],
         bin_width_mm=config["influence_range"]["bin_width_mm"],
+    resources:
+        **ANALYSIS_RESOURCES,
     log:
         f"{RESULTS}/logs/influence_range.log",
     script:
@@ -84,6 +89,8 @@ rule influence_traction:
         phases=config["traction"]["phases_per_period"],
         model_grouser_height_mm=config["grouser"]["model_height_mm"],
         law="magic_formula",
+    resources:
+        **ANALYSIS_RESOURCES,
     log:
         f"{RESULTS}/logs/influence_traction.log",
     script:

@@ -36,6 +36,8 @@ rule study_report:
         config=config,
         vehicle=config["vehicle"],
         repository=workflow.basedir,
+    resources:
+        **ANALYSIS_RESOURCES,
     log:
         f"{RESULTS}/logs/study_report.log",
     script:

@@ -24,6 +24,8 @@ rule traction_study:
         phases=config["traction"]["phases_per_period"],
         fluctuation_limit=config["traction"]["fluctuation_limit"],
         law="magic_formula",
+    resources:
+        **ANALYSIS_RESOURCES,
     log:
         f"{RESULTS}/logs/traction_study.log",
     script:
