@@ -1,36 +1,48 @@
 # Two commands for a fresh Debian 12 machine (both idempotent, quick once installed):
 #   make study   installs what is missing, then runs the whole study (snakemake -j2 all)
-#   make test    installs what is missing, then runs the tests
+#   make test    installs what is missing (and what only the tests use), then runs the tests
 # Extra arguments: make study SNAKEMAKE_ARGS="--config fidelity=draft"; make test PYTEST_ARGS="-m 'not dem'"
 SHELL := /bin/bash
 VENV := .venv
 BASE_PYTHON ?= python3
 INSTALLED := $(VENV)/.dpnc-installed
 YADE_MODULE := /usr/lib/x86_64-linux-gnu/yade-double/py/yade
+# Debian packages installed where missing, each as package:a-path-it-installs.
+# yade: the DEM engine (scenes run with Debian's python3 and its module path; about 260 MB to
+# download). chromium: the report test opens the study report in it (headless).
+DEBIAN_PACKAGES := yade:$(YADE_MODULE) chromium:/usr/bin/chromium
+# For the tests only: the cluster test starts a one-node SLURM on localhost with its own
+# config, key and ports (the system's SLURM and munge services, if any, are left alone).
+TEST_DEBIAN_PACKAGES := slurm-wlm:/usr/sbin/slurmctld munge:/usr/sbin/munged
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SNAKEMAKE_ARGS ?=
 PYTEST_ARGS ?=
 
-.PHONY: study test bootstrap debian-packages
+.PHONY: study test bootstrap debian-packages test-debian-packages
 
 study: bootstrap
 	$(VENV)/bin/snakemake -j2 all $(SNAKEMAKE_ARGS)
 
-test: bootstrap
+test: bootstrap test-debian-packages
 	$(VENV)/bin/pytest $(PYTEST_ARGS)
 
 bootstrap: debian-packages $(INSTALLED)
 
-# Debian's yade package (the DEM engine); scenes run with Debian's python3 and its module path.
-# Debian's chromium: the report test opens the study report in it (headless).
-debian-packages:
+# $(call install_missing,package:path ...): apt-get install the packages whose path is missing.
+define install_missing
 	@missing=""; \
-	[ -d $(YADE_MODULE) ] || missing="$$missing yade"; \
-	command -v chromium >/dev/null || missing="$$missing chromium"; \
+	for entry in $(1); do [ -e "$${entry#*:}" ] || missing="$$missing $${entry%%:*}"; done; \
 	if [ -n "$$missing" ]; then \
-	  echo "installing Debian's$$missing (yade: about 260 MB to download)"; \
+	  echo "installing Debian's$$missing"; \
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; \
 	fi
+endef
+
+debian-packages:
+	$(call install_missing,$(DEBIAN_PACKAGES))
+
+test-debian-packages:
+	$(call install_missing,$(TEST_DEBIAN_PACKAGES))
 
 # The venv with the pinned Python dependencies and dpnc itself (editable).
 $(INSTALLED): requirements.txt pyproject.toml
