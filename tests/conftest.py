@@ -1,4 +1,4 @@
-"""Shared fixtures: the repository's config, and a place for scene runs."""
+"""Shared fixtures: the repository's config and the tiny draft config of the workflow tests."""
 from __future__ import annotations
 
 import copy
@@ -20,3 +20,17 @@ def study_config() -> dict:
 def config(study_config) -> dict:
     """A fresh, mutable copy of the study config."""
     return copy.deepcopy(study_config)
+
+
+@pytest.fixture(scope="session")
+def tiny_config(study_config) -> dict:
+    """The study at draft fidelity on a tiny scale: two stresses, one seed, two lambdas, an
+    80 x 20 mm influence box (a quarter of the discs of the study's). Copy before editing."""
+    config = copy.deepcopy(study_config)
+    config["fidelity"] = "draft"
+    config["direct_shear"]["normal_stresses_kpa"] = [25, 75]
+    config["direct_shear"]["packing_seeds"] = [1]
+    config["grouser"]["lambdas"] = [0.4, 1.4]
+    config["influence_range"]["box_length_mm"] = 80.0
+    config["influence_range"]["box_height_mm"] = 20.0
+    return config

@@ -1,4 +1,7 @@
-"""Reading what a Snakemake dry run prints (shared by the workflow tests)."""
+"""Reading what a Snakemake run prints and leaves behind (shared by the workflow tests)."""
+from pathlib import Path
+
+import pandas as pd
 
 
 def job_counts(output: str) -> dict[str, int]:
@@ -12,3 +15,12 @@ def job_counts(output: str) -> dict[str, int]:
             break
         counts[parts[0]] = int(parts[1])
     return counts
+
+
+def assert_dem_runs_recorded(results: Path, runs: list[str]) -> None:
+    """Each DEM run (``run_direct_shear_25kpa_seed1``, ...) under ``results`` has a log that
+    reached 100 % and a benchmark with a wall time."""
+    for run in runs:
+        assert "100.0 % done" in (results / "logs" / f"{run}.log").read_text(), run
+        benchmark = pd.read_csv(results / "benchmarks" / f"{run}.tsv", sep="\t")
+        assert benchmark["s"].iloc[0] > 0, run

@@ -8,7 +8,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
-from snakemake_output import job_counts
+from snakemake_output import assert_dem_runs_recorded, job_counts
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow]
 
@@ -16,20 +16,13 @@ REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
-def tiny_study(tmp_path_factory, study_config):
+def tiny_study(tmp_path_factory, tiny_config):
     workdir = tmp_path_factory.mktemp("tiny_study")
-    config = copy.deepcopy(study_config)
-    config["fidelity"] = "draft"
-    config["direct_shear"]["normal_stresses_kpa"] = [25, 75]
-    config["direct_shear"]["packing_seeds"] = [1]
-    config["grouser"]["lambdas"] = [0.4, 1.4]
-    config["influence_range"]["box_length_mm"] = 80.0  # a quarter of the discs of the study's box
-    config["influence_range"]["box_height_mm"] = 20.0
-    (workdir / "config.yaml").write_text(yaml.safe_dump(config))
+    (workdir / "config.yaml").write_text(yaml.safe_dump(tiny_config))
     result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
                              "-d", str(workdir), "-j2", "all"],
                             capture_output=True, text=True, timeout=1800)
-    return workdir, config, result
+    return workdir, tiny_config, result
 
 
 def test_the_tiny_study_runs(tiny_study):
@@ -48,11 +41,8 @@ def test_calibration_check_is_written(tiny_study):
 
 def test_every_run_has_a_log_and_a_benchmark(tiny_study):
     workdir, _, _ = tiny_study
-    for sigma in ("25", "75"):
-        log = (workdir / f"results/draft/logs/run_direct_shear_{sigma}kpa_seed1.log").read_text()
-        assert "100.0 % done" in log
-        benchmark = pd.read_csv(workdir / f"results/draft/benchmarks/run_direct_shear_{sigma}kpa_seed1.tsv", sep="\t")
-        assert benchmark["s"].iloc[0] > 0
+    assert_dem_runs_recorded(workdir / "results/draft",
+                             ["run_direct_shear_25kpa_seed1", "run_direct_shear_75kpa_seed1"])
 
 
 @pytest.mark.parametrize("kind, curves", [
