@@ -121,7 +121,9 @@ class LocalSlurm:
         self.conf.write_text(slurm_conf(self.root, self.partition, self.cpus, _memory_mb(),
                                         *_free_ports(2)))
         self._write_srun_shim()
-        self._spawn("munged", ["munged", "--foreground", f"--key-file={key}",
+        # --force: munged refuses a socket in a folder that not every user may enter (pytest's
+        # temporary folders are 0700); only root's daemons and clients use this one
+        self._spawn("munged", ["munged", "--foreground", "--force", f"--key-file={key}",
                                f"--socket={self.root / 'munge.socket'}",
                                f"--pid-file={self.root / 'munge' / 'munged.pid'}",
                                f"--seed-file={self.root / 'munge' / 'munged.seed'}"])
