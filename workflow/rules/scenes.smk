@@ -1,7 +1,7 @@
 # Render the DEM scenes from templates/ into standalone YADE scripts.
 from dpnc.config import direct_shear_parameters, grouser_bed_parameters, grouser_shear_parameters
 
-# A rendering fills a template in under a second: it runs where Snakemake runs, never as a
+# A rendering fills a template in about a second: it runs where Snakemake runs, never as a
 # cluster job that would wait in the queue for it.
 localrules: render_direct_shear, render_grouser_bed, render_grouser_shear
 
