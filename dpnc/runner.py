@@ -33,6 +33,9 @@ FAILURE_REASONS = {
     7: "consolidation_not_converged",
 }
 FAILURE_MARKER = "DPNC-FAILURE"
+# Signals that stop a scene from outside (a cancelled job, Ctrl-C): reason "killed", not a
+# result of the scene.  Other signals (a segmentation fault) are a "crash".
+KILL_SIGNALS = {signal.SIGTERM, signal.SIGKILL, signal.SIGINT, signal.SIGHUP}
 
 
 class SceneFailed(RuntimeError):
@@ -106,7 +109,8 @@ def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: P
     SceneFailed
         With reason ``nan``, ``escaped_particles``, ``normal_stress_drift``,
         ``runaway_kinetic_energy``, ``consolidation_not_converged``, ``timeout``,
-        ``missing_output`` or ``crash`` (any other non-zero exit).
+        ``missing_output``, ``killed`` (stopped by SIGTERM, SIGKILL, SIGINT or SIGHUP from
+        outside) or ``crash`` (any other non-zero exit).
     """
     if timeout_s <= 0:
         raise ValueError(f"timeout_s must be > 0, got {timeout_s!r}")
@@ -131,6 +135,9 @@ def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: P
                 _stop(process)
                 raise
         elapsed = time.monotonic() - start
+        if returncode < 0 and -returncode in KILL_SIGNALS:
+            raise SceneFailed("killed", f"{script} was stopped by signal "
+                                        f"{signal.Signals(-returncode).name}")
         if returncode != 0:
             reason = FAILURE_REASONS.get(returncode, "crash")
             detail = _failure_line(log_path) or f"exit code {returncode}; log tail:\n{_log_tail(log_path)}"
@@ -178,7 +185,8 @@ def run_scene_recording_failure(script: Path | str, directory: Path | str, file_
     (``{"status": "ok", "wall_time_s": ...}``); on a named failure (:class:`SceneFailed`) it
     holds only ``outcome.json`` with ``"status": "failed"``, the reason and the detail, and no
     file that could pass for a result.  The folder appears whole or not at all.  A missing yade
-    build is not a result: it raises.  Returns the outcome.
+    build and a run killed from outside are not results of the level: they raise, and no folder
+    appears.  Returns the outcome.
     """
     directory = Path(directory)
     directory.parent.mkdir(parents=True, exist_ok=True)
@@ -188,8 +196,8 @@ def run_scene_recording_failure(script: Path | str, directory: Path | str, file_
             wall_time = run_scene(script, {name: staging / name for name in file_names}, log_path,
                                   timeout_s, threads, precision)
         except SceneFailed as failure:
-            if failure.reason == "yade_missing":
-                raise
+            if failure.reason in ("yade_missing", "killed"):
+                raise  # not a result of the level: no outcome is written
             for name in file_names:
                 (staging / name).unlink(missing_ok=True)
             with open(log_path, "a") as log:

@@ -132,3 +132,28 @@ def test_a_failed_bed_is_recorded_as_the_reason(tmp_path):
     run = tmp_path / "runs" / "shear"
     record_failed_run(run, "bed_failed", "its bed timed out")
     assert read_outcome(run)["reason"] == "bed_failed"
+
+
+def test_a_scene_killed_from_outside_is_not_a_result(tmp_path):
+    script = _script(tmp_path, """
+        import os, signal
+        open("curve.csv", "w").write("half a curve")
+        os.kill(os.getpid(), signal.SIGTERM)
+    """)
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60)
+    assert raised.value.reason == "killed" and "SIGTERM" in str(raised.value)
+    run = tmp_path / "runs" / "level"
+    with pytest.raises(SceneFailed):
+        run_scene_recording_failure(script, run, ["curve.csv"], tmp_path / "scene2.log", timeout_s=60)
+    assert not run.exists() and not list((tmp_path / "runs").iterdir())
+
+
+def test_a_segmentation_fault_is_a_crash(tmp_path):
+    script = _script(tmp_path, """
+        import os, signal
+        os.kill(os.getpid(), signal.SIGSEGV)
+    """)
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60)
+    assert raised.value.reason == "crash"
