@@ -38,7 +38,10 @@ Data without a peak (a monotone rise) is fitted like any other curve: a peaked l
 its peak at or beyond the end of the data, and every parameter that ends on a search bound is
 named in the result's ``at_bound``; a fit never returns NaN parameters. Input that cannot be
 fitted (too few points, non-finite or negative displacements, non-finite stresses, a flat
-curve, no positive stress) raises :class:`ValueError` saying why.
+curve, no positive stress, a largest ``|tau|`` outside ``[1e-100, 1e100]`` Pa) raises
+:class:`ValueError` saying why. Sums of squares are taken in units of the largest ``|tau|``, so
+R^2, AIC and the covariance are finite and the fit is the same (``tau_max`` scaled) at any
+stress level in that range.
 
 Fit quality: ``r2 = 1 - SSR / SST`` (negative when a law fits worse than the data's mean,
 possible since no law has a free offset), ``rmse = sqrt(SSR / n)``, and for Gaussian errors of
@@ -89,6 +92,9 @@ _SHORTEST_LENGTH_STEPS = 0.5  # l_min in displacement steps ...
 _SHORTEST_LENGTH_FACTOR = 1e-4  # ... but at least this fraction of j_max
 _KR_SEARCH_RANGE = (1e-3, 1.0)
 _E_SEARCH_RANGE = (-10.0, 0.999)  # E < 1 keeps the Magic Formula single-peaked
+# Largest |tau| of a curve that can be fitted: far beyond any soil, inside what double precision
+# handles (the search range 3 tau_peak, a hump law's terms and the covariance in Pa^2 stay finite).
+_STRESS_SCALE_RANGE_PA = (1e-100, 1e100)
 
 
 @dataclass(frozen=True)
@@ -116,11 +122,14 @@ class _SearchParameter:
 
 @dataclass(frozen=True)
 class _Optimum:
-    """What the optimiser found, in physical units."""
+    """What the optimiser found: parameters in physical units, residuals in units of the data's
+    stress scale (so that no square or sum of them overflows or underflows at any stress level).
+    """
 
     values: np.ndarray
-    residuals_pa: np.ndarray
-    jacobian_pa: np.ndarray  # d residual / d physical parameter at the optimum
+    stress_scale_pa: float
+    residuals: np.ndarray  # residual / stress scale
+    jacobian: np.ndarray  # d (residual / stress scale) / d physical parameter at the optimum
 
 
 @dataclass(frozen=True)
@@ -299,7 +308,8 @@ def fit_law(name: str, j: ArrayLike, tau: ArrayLike, seed: int = 0) -> FitResult
     ------
     ValueError
         Unknown law; fewer than (number of parameters + 2) points; non-finite values; negative
-        displacements; no spread in ``j`` or ``tau``; no positive stress.
+        displacements; no spread in ``j`` or ``tau``; no positive stress; a largest ``|tau|``
+        outside ``[1e-100, 1e100]`` Pa.
     """
     spec = get_law(name)
     j, tau = _checked_curve(j, tau, spec.n_parameters, "curve")
@@ -473,8 +483,8 @@ def fit_law_joint(
     start = 0
     for sigma in sigmas:
         tau = checked[sigma][1]
-        curve_residuals = optimum.residuals_pa[start : start + tau.size]
-        r2_by_sigma[sigma] = _r2(curve_residuals, tau)
+        curve_residuals = optimum.residuals[start : start + tau.size]
+        r2_by_sigma[sigma] = _r2(curve_residuals, tau / optimum.stress_scale_pa)
         start += tau.size
 
     return JointFitResult(
@@ -528,6 +538,12 @@ def _checked_curve(
     if tau.max() <= 0.0:
         raise ValueError(
             f"{label}: no positive shear stress (max {tau.max():g} Pa); the laws need tau_max > 0"
+        )
+    low, high = _STRESS_SCALE_RANGE_PA
+    if not low <= _stress_scale(tau) <= high:
+        raise ValueError(
+            f"{label}: the largest |shear stress| is {_stress_scale(tau):g} Pa, outside "
+            f"[{low:g}, {high:g}] Pa, the range fitted in double precision (is tau in Pa?)"
         )
     return j, tau
 
@@ -600,8 +616,9 @@ def _least_squares_fit(
     )
     return _Optimum(
         values=values,
-        residuals_pa=residuals_pa(values),
-        jacobian_pa=polished.jac * stress_scale_pa * search_per_physical,
+        stress_scale_pa=stress_scale_pa,
+        residuals=residuals_pa(values) / stress_scale_pa,
+        jacobian=polished.jac * search_per_physical,
     )
 
 
@@ -609,21 +626,28 @@ def _standard_errors(params: Mapping[str, float], covariance: np.ndarray) -> dic
     return dict(zip(params, np.sqrt(np.diag(covariance)).tolist()))
 
 
-def _r2(residuals_pa: np.ndarray, tau: np.ndarray) -> float:
+def _r2(residuals: np.ndarray, tau: np.ndarray) -> float:
+    """``1 - SSR / SST``; ``residuals`` and ``tau`` in the same unit (any)."""
     total = float(np.sum((tau - tau.mean()) ** 2))
-    return 1.0 - float(residuals_pa @ residuals_pa) / total
+    return 1.0 - float(residuals @ residuals) / total
 
 
 def _quality(optimum: _Optimum, search: Sequence[_SearchParameter], tau: np.ndarray) -> _Quality:
     n_samples = tau.size
     n_parameters = len(search)
-    sum_squares = float(optimum.residuals_pa @ optimum.residuals_pa)
+    scale = optimum.stress_scale_pa
+    # Sums of squares in units of scale^2: SSR in Pa^2 overflows for stresses above ~1e150 Pa
+    # and underflows below ~1e-150 Pa (R^2 and AIC were NaN or log(0) there).
+    sum_squares = float(optimum.residuals @ optimum.residuals)
     # An exact fit (synthetic data) would give log(0); floor SSR at round-off of the stresses.
-    sum_squares_floor = n_samples * (np.finfo(float).eps * _stress_scale(tau)) ** 2
-    log_likelihood_term = n_samples * math.log(max(sum_squares, sum_squares_floor) / n_samples)
+    sum_squares_floor = n_samples * np.finfo(float).eps ** 2
+    log_likelihood_term = n_samples * (
+        math.log(max(sum_squares, sum_squares_floor) / n_samples) + 2.0 * math.log(scale)
+    )
 
+    # s^2 (J^T J)^-1 is the same in scaled units as in Pa: the scale cancels.
     residual_variance = sum_squares / (n_samples - n_parameters)
-    covariance = _covariance(optimum.jacobian_pa, residual_variance)
+    covariance = _covariance(optimum.jacobian, residual_variance)
     half_width_factor = stats.t.ppf(0.5 + CONFIDENCE_LEVEL / 2.0, n_samples - n_parameters)
     half_widths = half_width_factor * np.sqrt(np.diag(covariance))
     confidence_intervals = {
@@ -636,8 +660,8 @@ def _quality(optimum: _Optimum, search: Sequence[_SearchParameter], tau: np.ndar
         if _on_bound(parameter.to_search(value), *parameter.search_bounds())
     )
     return _Quality(
-        r2=_r2(optimum.residuals_pa, tau),
-        rmse=math.sqrt(sum_squares / n_samples),
+        r2=_r2(optimum.residuals, tau / scale),
+        rmse=scale * math.sqrt(sum_squares / n_samples),
         aic=log_likelihood_term + 2.0 * n_parameters,
         bic=log_likelihood_term + n_parameters * math.log(n_samples),
         covariance=covariance,
@@ -653,11 +677,20 @@ def _on_bound(value: float, low: float, high: float) -> bool:
 
 
 def _covariance(jacobian: np.ndarray, residual_variance: float) -> np.ndarray:
-    """``s^2 (J^T J)^-1`` by SVD; all ``inf`` if the data does not determine every parameter."""
-    _, singular_values, right_vectors = np.linalg.svd(jacobian, full_matrices=False)
+    """``s^2 (J^T J)^-1`` by SVD; all ``inf`` if the data does not determine every parameter.
+
+    The columns are scaled to unit norm first, so that the rank test does not depend on the
+    parameters' units (tau_max in Pa beside a dimensionless C: at stresses of 1e100 Pa the
+    unscaled tau_max column looked like round-off next to the others).
+    """
+    unknown = np.full((jacobian.shape[1], jacobian.shape[1]), np.inf)
+    column_norms = np.linalg.norm(jacobian, axis=0)
+    if not np.all(np.isfinite(column_norms) & (column_norms > 0.0)):
+        return unknown  # a parameter that does not move the residuals
+    _, singular_values, right_vectors = np.linalg.svd(jacobian / column_norms, full_matrices=False)
     threshold = np.finfo(float).eps * max(jacobian.shape) * singular_values[0]
-    if singular_values[0] == 0.0 or np.any(singular_values <= threshold):
+    if np.any(singular_values <= threshold):
         # As scipy's curve_fit: a rank-deficient Jacobian leaves the uncertainty unknown.
-        return np.full((jacobian.shape[1], jacobian.shape[1]), np.inf)
+        return unknown
     inverse = (right_vectors.T / singular_values**2) @ right_vectors
-    return residual_variance * inverse
+    return residual_variance * inverse / np.outer(column_norms, column_norms)
