@@ -78,6 +78,17 @@ _NODES_PER_PANEL = 6
 # temporaries in cache (about twice as fast as one large array for the Magic Formula).
 _BLOCK = 1 << 13
 
+# Most grousers on the track that dynamic_traction_at takes (L / b); beyond it Fd = Fs to within
+# 1e-6 and one period would take minutes. Grousers are handled in chunks of about
+# _GROUSER_CHUNK (phase, grouser) pairs, so a million of them need no gigabytes.
+_MOST_GROUSERS = 1e6
+_GROUSER_CHUNK = 1 << 16
+# Fewest sampled phases with a grouser in contact (they are all of them when b <= L): the
+# schema's least phases_per_period. With n such phases the sampled period mean errs by about
+# 5 / n^2 (Janosi-Hanamoto, K = 0.02 m, slip 0.2: 7 % at n = 8, 0.5 % at n = 32); a pitch much
+# longer than the track with no phase in contact gave a mean of exactly 0.
+_LEAST_PHASES_IN_CONTACT = 8
+
 
 def _graded_gauss_legendre() -> tuple[np.ndarray, np.ndarray]:
     """Nodes and weights of the composite Gauss-Legendre rule on [0, 1] (see above)."""
@@ -260,8 +271,10 @@ def dynamic_traction_at(
     Raises
     ------
     ValueError
-        If a slip is outside [0, 1], a length is not positive, a phase is not finite, or the
-        law or the influence length returns non-finite (or negative) values.
+        If a slip is outside [0, 1], a length is not positive, a phase is not finite, the
+        spacing puts more than 1e6 grousers on the track (``L / b``; Fd is Fs to within about
+        ``b / L`` there), or the law or the influence length returns non-finite (or negative)
+        values.
     """
     slip = _slip_array(slip)
     length = _positive_length("length", length)
@@ -275,27 +288,30 @@ def dynamic_traction_at(
     first_grouser = np.where(first_grouser >= spacing, 0.0, first_grouser)  # rounding of mod
 
     # Grousers k = 1 ... most_in_contact at every phase; those at x_k >= L get a zero segment
-    # (and a displacement capped at i L, inside the law's range).
-    most_in_contact = math.floor(length / spacing) + 1
-    position = first_grouser[..., None] + spacing * np.arange(most_in_contact)
-    segment = np.clip(length - position, 0.0, spacing)
-    sheared_position = np.minimum(position, length)
-
+    # (and a displacement capped at i L, inside the law's range). The grousers are taken in
+    # chunks that keep the arrays of positions small however many the track carries (one chunk
+    # for any real track), and each chunk in blocks along the leading axis.
+    most_in_contact = _grousers_on_track(length, spacing)
+    grousers_per_chunk = max(1, _GROUSER_CHUNK // max(first_grouser.size, 1))
     shape = np.broadcast_shapes(slip.shape, first_grouser.shape)
     slip = np.broadcast_to(slip, shape)[..., None]
-    segment = np.broadcast_to(segment, shape + segment.shape[-1:])
-    sheared_position = np.broadcast_to(sheared_position, segment.shape)
-    force_per_width = np.empty(shape)
-    for block in _leading_blocks(segment.shape):
-        displacement = slip[block] * sheared_position[block]
-        if influence_length is None:
-            stress = _stress(law, displacement)
-            force_per_width[block] = np.einsum("...k,...k->...", segment[block], stress)
-        else:
-            segment_force = _decaying_segment_force(
-                law, influence_length, displacement, segment[block], spacing
-            )
-            force_per_width[block] = segment_force.sum(axis=-1)
+    force_per_width = np.zeros(shape)
+    for first in range(0, most_in_contact, grousers_per_chunk):
+        grouser = np.arange(first, min(first + grousers_per_chunk, most_in_contact))
+        position = first_grouser[..., None] + spacing * grouser
+        segment = np.broadcast_to(np.clip(length - position, 0.0, spacing),
+                                  shape + grouser.shape)
+        sheared_position = np.broadcast_to(np.minimum(position, length), segment.shape)
+        for block in _leading_blocks(segment.shape):
+            displacement = slip[block] * sheared_position[block]
+            if influence_length is None:
+                stress = _stress(law, displacement)
+                force_per_width[block] += np.einsum("...k,...k->...", segment[block], stress)
+            else:
+                segment_force = _decaying_segment_force(
+                    law, influence_length, displacement, segment[block], spacing
+                )
+                force_per_width[block] += segment_force.sum(axis=-1)
 
     # A non-finite stress anywhere on the track makes the summed force non-finite.
     _require_finite(
@@ -319,6 +335,20 @@ def _leading_blocks(shape: tuple[int, ...]) -> list[tuple[slice, ...] | tuple[()
     per_index = math.prod(shape[1:])
     step = max(1, _BLOCK // max(per_index, 1))
     return [(slice(start, start + step),) for start in range(0, shape[0], step)]
+
+
+def _grousers_on_track(length: float, spacing: float) -> int:
+    """The most grousers in contact at any phase, ``floor(L / b) + 1``; ValueError past
+    :data:`_MOST_GROUSERS` (there Fd is Fs to within about b / L, at a cost that grows as L / b).
+    """
+    count = length / spacing
+    if not count < _MOST_GROUSERS:
+        raise ValueError(
+            f"spacing b = {spacing:g} m puts {count:.3g} grousers on a track of length "
+            f"L = {length:g} m, more than {_MOST_GROUSERS:.0e}; Fd equals Fs to within about "
+            f"b / L there: use static_traction"
+        )
+    return math.floor(count) + 1
 
 
 def _decaying_segment_force(
@@ -384,7 +414,9 @@ class DynamicTraction:
     -----
     At zero slip both forces vanish; ``fluctuation`` and ``ratio`` are then their limits as
     the slip tends to 0, which for a law with a non-zero initial stiffness are those of a
-    linear law ``tau = k j``. A zero mean (or zero ``Fs``) at positive slip gives 0.
+    linear law ``tau = k j``. So are they at slips so small that ``i L`` is below the smallest
+    normal float (about 2e-308 m), where the forces are round-off. A zero mean (or zero
+    ``Fs``) at positive slip gives 0.
     """
 
     slip: np.ndarray
@@ -454,13 +486,25 @@ def dynamic_traction(
     Raises
     ------
     ValueError
-        If ``phases`` is not an integer >= 1, or as :func:`dynamic_traction_at`.
+        If ``phases`` is not an integer >= 1; if a spacing longer than the track leaves fewer
+        than 8 of the phases (or fewer than all, when ``phases`` < 8) with a grouser in
+        contact, since the period statistics would then miss the contact (the message says
+        how many phases suffice); or as :func:`dynamic_traction_at`.
     """
     if isinstance(phases, bool) or not isinstance(phases, (int, np.integer)) or phases < 1:
         raise ValueError(f"phases must be an integer >= 1, got {phases!r}")
     slip = _slip_array(slip)
+    length = _positive_length("length", length)
     spacing = _positive_length("spacing", spacing)
     phase = spacing * np.arange(phases) / phases
+    in_contact = int(np.count_nonzero(phase < length))
+    if in_contact < min(phases, _LEAST_PHASES_IN_CONTACT):
+        raise ValueError(
+            f"spacing b = {spacing:g} m is {spacing / length:.3g} times the track length "
+            f"L = {length:g} m: only {in_contact} of {phases} phases per period have a grouser "
+            f"in contact, at least {_LEAST_PHASES_IN_CONTACT} are needed; use phases >= "
+            f"{math.ceil(_LEAST_PHASES_IN_CONTACT * spacing / length)}"
+        )
     force = dynamic_traction_at(
         law, slip[..., None], phase, length, width, spacing, influence_length
     )
@@ -471,7 +515,10 @@ def dynamic_traction(
     fluctuation = _safe_ratio(highest - lowest, mean)
     ratio = _safe_ratio(mean, static)
 
-    at_rest = slip == 0.0
+    # Below the smallest normal float the displacements i x lose their relative precision, and
+    # so would Fd / Fs (a slip of 5e-324 gave 0.85 against a limit of 0.93): there, as at zero
+    # slip, ratio and fluctuation are their small-slip limits.
+    at_rest = slip * length < np.finfo(float).tiny
     if np.any(at_rest):
         if influence_length is None:
             initial_influence = None

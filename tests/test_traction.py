@@ -6,6 +6,8 @@ from functools import partial
 import numpy as np
 import pandas as pd
 import pytest
+from hypothesis import example, given, settings
+from hypothesis import strategies as st
 from scipy import integrate
 
 from dpnc import traction
@@ -54,15 +56,16 @@ def reference_dynamic_traction(law, slip, phase, length, width, spacing):
 
 
 def period_mean_closed_form(law, slip, length, width, spacing):
-    """Period mean of eq. 4: every x carries weight min(b, L - x) / b (for b <= L)."""
-    whole, _ = integrate.quad(lambda x: float(law(np.array(slip * x))), 0.0, length, limit=200)
-    rear, _ = integrate.quad(
-        lambda x: (x - (length - spacing)) * float(law(np.array(slip * x))),
-        length - spacing,
-        length,
-        limit=200,
-    )
-    return width * (whole - rear / spacing)
+    """Period mean of eq. 4: every x carries weight min(b, L - x) / b (any b; for b >= L a
+    single grouser, in contact for the part L / b of the period)."""
+
+    def weighted_stress(x):
+        return min(spacing, length - x) * float(law(np.array(slip * x)))
+
+    knee = [length - spacing] if spacing < length else None
+    value, _ = integrate.quad(weighted_stress, 0.0, length, points=knee, limit=200,
+                              epsabs=0.0, epsrel=1e-11)
+    return width * value / spacing
 
 
 # --- static traction, eq. 3 ------------------------------------------------------------
@@ -274,6 +277,117 @@ def test_zero_force_law_gives_zero_statistics():
     assert result.mean == 0.0
     assert result.fluctuation == 0.0
     assert result.ratio == 0.0
+
+
+# --- the analytic edges: b >= L, b -> 0, slip -> 0, non-integer grouser counts -----------
+
+STATISTICS = ("mean", "min", "max", "q1", "median", "q3", "fluctuation", "ratio")
+
+
+def assert_statistics_close(result, other):
+    """Equal to a millionth: forces of A tau_max, ratios of 1 (a step of a grouser's force or
+    of a whole segment would be a thousand times more)."""
+    for name in STATISTICS:
+        scale = 1.0 if name in ("fluctuation", "ratio") else AREA * TAU_MAX
+        np.testing.assert_allclose(getattr(result, name), getattr(other, name), rtol=1e-6,
+                                   atol=1e-6 * scale, err_msg=name)
+
+
+@pytest.mark.parametrize("pitches_per_track", [1.0, 0.75, 0.5, 0.1])
+def test_a_pitch_at_or_beyond_the_track_length_gives_one_grouser_and_its_period_mean(
+        pitches_per_track):
+    spacing, phases = LENGTH / pitches_per_track, 2048
+    result = traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, spacing, phases=phases)
+    expected = period_mean_closed_form(JANOSI, 0.2, LENGTH, WIDTH, spacing)
+    # a sampled period mean errs by about 5 / n^2 with n phases in contact
+    in_contact = phases * pitches_per_track
+    assert result.mean == pytest.approx(expected, rel=10.0 / in_contact**2)
+    assert result.min == 0.0  # a phase whose one grouser shears nothing (at x = 0, or gone)
+    assert 0.0 < result.max <= AREA * TAU_MAX
+    assert 0.0 < result.ratio < 1.0
+
+
+def test_traction_is_continuous_as_the_pitch_crosses_the_track_length():
+    below, above = (traction.dynamic_traction(JANOSI, SLIPS, LENGTH, WIDTH, LENGTH * factor)
+                    for factor in (1.0 - 1e-9, 1.0 + 1e-9))
+    assert_statistics_close(below, above)
+
+
+def test_a_pitch_that_leaves_too_few_phases_in_contact_is_refused_by_name():
+    spacing = 100 * LENGTH
+    with pytest.raises(ValueError, match=r"only 1 of 64 phases .* use phases >= 800"):
+        traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, spacing, phases=64)
+    enough = traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, spacing, phases=800)
+    expected = period_mean_closed_form(JANOSI, 0.2, LENGTH, WIDTH, spacing)
+    assert enough.mean == pytest.approx(expected, rel=0.1)  # 8 phases in contact: about 5 / 8^2
+
+
+def test_many_grousers_converge_to_static_traction_at_the_rate_b_over_l():
+    spacings = LENGTH / np.array([1e2, 1e3, 1e4, 1e5])
+    gaps = np.array([1.0 - traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, spacing,
+                                                     phases=64).ratio
+                     for spacing in spacings])
+    assert np.all(gaps > 0.0)
+    rate = gaps / (spacings / LENGTH)  # 1 - Fd / Fs = rate * b / L, rate settling as b -> 0
+    assert rate[-1] == pytest.approx(rate[-2], rel=0.01)
+    assert 0.1 < rate[-1] < 1.0
+
+
+def test_many_grousers_keep_memory_bounded():
+    import tracemalloc
+
+    spacing = LENGTH / 2e5  # 2e5 grousers x 256 phases: 400 MB per array if built at once
+    tracemalloc.start()
+    try:
+        result = traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, spacing)
+        _, peak_bytes = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak_bytes < 50e6
+    assert result.ratio == pytest.approx(1.0, abs=1e-5)
+
+
+@pytest.mark.parametrize("spacing", [LENGTH / 2e6, 1e-300])
+def test_more_grousers_than_a_million_are_refused_naming_static_traction(spacing):
+    with pytest.raises(ValueError, match="more than 1e[+]06.*use static_traction"):
+        traction.dynamic_traction_at(JANOSI, 0.2, 0.0, LENGTH, WIDTH, spacing)
+
+
+@settings(max_examples=40, deadline=None)
+@given(slip=st.floats(min_value=0.0, max_value=1e-6, allow_subnormal=True))
+@example(slip=5e-324)  # the smallest float: i x rounds to a few multiples of it
+@example(slip=1e-310)
+def test_small_slips_tend_to_zero_force_and_the_zero_slip_limits(slip):
+    limit = traction.dynamic_traction(JANOSI, 0.0, LENGTH, WIDTH, SPACING, phases=64)
+    with np.errstate(divide="raise", invalid="raise", over="raise"):
+        result = traction.dynamic_traction(JANOSI, slip, LENGTH, WIDTH, SPACING, phases=64)
+    for name in STATISTICS + ("static",):
+        assert np.isfinite(getattr(result, name)), name
+    assert 0.0 <= result.mean <= result.static
+    # Fs ~ A tau_max i L / (2 K) as i -> 0 (MODEL.md section 3), Fd follows it
+    assert result.static <= AREA * TAU_MAX * slip * LENGTH / (2 * 0.02) * (1 + 1e-9) + 1e-300
+    assert result.ratio == pytest.approx(limit.ratio, rel=1e-3)
+    assert result.fluctuation == pytest.approx(limit.fluctuation, rel=1e-2)
+
+
+@settings(max_examples=30, deadline=None)
+@given(pitches_per_track=st.floats(min_value=0.4, max_value=40.0),
+       name=st.sampled_from(sorted(LAWS)))
+def test_any_grouser_count_gives_the_period_mean_of_its_weights(pitches_per_track, name):
+    spacing = LENGTH / pitches_per_track  # L / b not a whole number, in general
+    result = traction.dynamic_traction(LAWS[name], 0.1, LENGTH, WIDTH, spacing, phases=1024)
+    expected = period_mean_closed_form(LAWS[name], 0.1, LENGTH, WIDTH, spacing)
+    assert result.mean == pytest.approx(expected, rel=1e-3)
+    assert 0.0 <= result.min <= result.mean <= result.max
+
+
+@pytest.mark.parametrize("name", sorted(LAWS))
+@pytest.mark.parametrize("pitches_per_track", [1, 2, 3, 13, 14])
+def test_statistics_do_not_jump_where_the_grouser_count_changes(name, pitches_per_track):
+    spacing = LENGTH / pitches_per_track  # one more grouser fits just below this spacing
+    below, above = (traction.dynamic_traction(LAWS[name], SLIPS, LENGTH, WIDTH, spacing * factor)
+                    for factor in (1.0 - 1e-9, 1.0 + 1e-9))
+    assert_statistics_close(below, above)
 
 
 # --- shear influence range, section 4.3 ------------------------------------------------
