@@ -1,12 +1,15 @@
-"""Shared fixtures: the repository's config and the tiny draft config of the workflow tests."""
+"""Shared fixtures: the repository's config, the tiny draft config of the workflow tests and
+the draft grouser bed of the DEM tests."""
 from __future__ import annotations
 
 import copy
+import json
 from pathlib import Path
 
 import pytest
 
-from dpnc.config import load_config
+from dpnc.config import grouser_bed_parameters, load_config
+from draft_scenes import run_in
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -40,3 +43,11 @@ def tiny_config(study_config) -> dict:
     config["fidelity_study"].update({"ladders": {"radius_scale": [3.0, 2.0], "timestep_safety": [0.8, 0.5]},
                                      "packing_seeds": [1, 2], "presets": ["coarse", "draft"]})
     return config
+
+
+@pytest.fixture(scope="session")
+def grouser_bed(tmp_path_factory, study_config):
+    """The draft periodic bed, prepared once for every grouser case: (state path, summary)."""
+    outputs = run_in(tmp_path_factory.mktemp("grouser_bed"), "grouser_bed.py.j2",
+                     grouser_bed_parameters(study_config, "draft"))
+    return outputs["bed.yade.gz"], json.loads(outputs["summary.json"].read_text())

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from dpnc.config import direct_shear_parameters, grouser_bed_parameters, grouser_shear_parameters
+from dpnc.config import direct_shear_parameters
 from dpnc.curves import read_curve
 from dpnc.runner import SceneFailed, run_scene
 from dpnc.scenes import render_scene
@@ -154,37 +154,7 @@ def test_a_time_step_far_above_critical_is_a_named_failure(tmp_path, study_confi
     assert not any(path.exists() for path in outputs.values())
 
 
-@pytest.fixture(scope="module")
-def grouser_bed(tmp_path_factory, study_config):
-    """The draft periodic bed, prepared once for the grouser cases below."""
-    tmp_path = tmp_path_factory.mktemp("grouser_bed")
-    script = tmp_path / "bed.py"
-    script.write_text(render_scene("grouser_bed.py.j2", grouser_bed_parameters(study_config, "draft")))
-    outputs = {"bed.yade.gz": tmp_path / "bed.yade.gz", "summary.json": tmp_path / "bed.json"}
-    run_scene(script, outputs, tmp_path / "bed.log", timeout_s=1200)
-    return outputs["bed.yade.gz"], json.loads(outputs["summary.json"].read_text())
-
-
 def test_the_bed_is_consolidated_with_a_fixed_base(grouser_bed):
     _, summary = grouser_bed
     assert summary["fixed_base_particles"] > 0
     assert 0 < summary["surface_m"] < 2 * summary["bed_length_m"]
-
-
-@pytest.mark.parametrize("ratio", [0.4, 1.4])  # the extremes of the paper's sweep
-def test_grouser_shear_at_the_extremes_is_stable(tmp_path, study_config, grouser_bed, ratio):
-    bed_state, _ = grouser_bed
-    parameters = grouser_shear_parameters(study_config, ratio, str(bed_state), "draft")
-    parameters["shear_distance_m"] = 2e-3  # the stability of the scene shows within 2 mm
-    script = tmp_path / "grouser.py"
-    script.write_text(render_scene("grouser_shear.py.j2", parameters))
-    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
-    run_scene(script, outputs, tmp_path / "grouser.log", timeout_s=1200)
-    curve = read_curve(outputs["curve.csv"])
-    target = parameters["normal_stress_pa"]
-    assert np.all(np.abs(curve.normal_stress - target) <= parameters["normal_stress_tolerance"] * target)
-    assert curve.shear_stress.max() > 0
-    assert curve.shear_displacement[-1] == pytest.approx(2e-3, rel=0.02)
-    summary = json.loads(outputs["summary.json"].read_text())
-    assert summary["grouser_height_m"] / summary["grouser_spacing_m"] == pytest.approx(ratio)
-    assert summary["bonds_installed"] > 0
