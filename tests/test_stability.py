@@ -44,21 +44,21 @@ NORMAL_STRESSES_KPA = (5.0, 200.0)
 SLIPS = (0.0, 1e-4, 1.0)
 REFERENCE_STRESS_KPA = 50.0           # the direct-shear case the time step and precision vary
 NEAR_CRITICAL_SAFETY = 0.9            # of GlobalStiffnessTimeStepper's critical time step
-# The draft direct-shear scene runs at 2.0 x the stepper's estimate (a Gershgorin bound,
-# sqrt(2 m / K), so the true limit lies above it) and blows up from 2.4 on: 2.5 is beyond.
+# The draft direct-shear scene (bonds of 19 kPa) ran at 2.0 x the stepper's estimate (a
+# Gershgorin bound, sqrt(2 m / K), so the true limit lies above it) and blew up from 2.4 on.
 BEYOND_LIMIT_SAFETY = 2.5
 GROUSER_SHEAR_DISTANCE_M = 2e-3       # the stability of the grouser scene shows within 2 mm
 TRACTION_LAW = "magic_formula"        # the study's law (paper eq. 8)
 
 # Plausibility. Draft peaks (moving average over calibration.peak_window_mm) measured between
-# 0.78 (5 kPa) and 1.13 (200 kPa) of the target's c + sigma tan(phi), and every record of every
-# case at most 1.3 x strength_limit_pa (the grouser curves' first record, the plate's start-up
-# impact, reached 1.03 at lambda 1.4): the floor and the factor leave room for a recalibration
-# but not for a dead sample (no bonds) or a blow-up.
+# 0.78 and 1.14 of the target's c + sigma tan(phi) (bonds of 19 and of 20 kPa), and every record
+# of every case at most 1.3 x strength_limit_pa (the grouser curves' first record, the plate's
+# start-up impact, reached 1.03 at lambda 1.4): the floor and the factor leave room for a
+# recalibration but not for a dead sample (no bonds) or a blow-up.
 PEAK_FLOOR = 0.5
 STRENGTH_FACTOR = 2.0
-# Replicates of the reference case (packing seeds 1-4, double): peaks 7.28-7.84 kPa (sd 0.25 kPa),
-# bonds installed 2,482-2,506, consolidated heights 19.16-19.22 mm. A change of time step or of
+# Replicates of the reference case (packing seeds 1-4, double, bonds of 19 kPa): peaks
+# 7.28-7.84 kPa (sd 0.25 kPa), bonds installed 2,482-2,506, consolidated heights 19.16-19.22 mm. A change of time step or of
 # precision must not move a result by more than a change of packing does: the peak within 3 sd of
 # the difference of two replicates (15 %), bonds within 2 %, the height within 0.5 %.
 PEAK_REPLICATE_TOLERANCE = 0.15
