@@ -136,3 +136,4 @@ calibrate:
   cohesion_tolerance: 0.05
   friction_angle_tolerance_deg: 0.5
   use_calibrated: true
+  parallel_runs: 2              # DEM runs of a trial at once (the job's threads)

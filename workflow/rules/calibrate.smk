@@ -20,7 +20,7 @@ rule calibrate:
         trial_log=f"{CALIBRATE_RESULTS}/work/trials.csv",
         workdir=f"{CALIBRATE_RESULTS}/work",
         timeout_s=60.0 * config["dem_run"]["timeout_min"],
-    threads: workflow.cores
+    threads: config["calibrate"]["parallel_runs"]  # a trial's DEM runs at once (capped by --cores)
     resources:
         runtime=24 * 60,
         mem_mb=4000,

@@ -416,7 +416,7 @@ properties:
     additionalProperties: false
     required: [parameters, explore_fidelity, confirm_fidelity, explore_trials, confirm_candidates,
                confirm_trials, finite_difference_step, cohesion_tolerance, friction_angle_tolerance_deg,
-               use_calibrated]
+               use_calibrated, parallel_runs]
     properties:
       parameters:
         description: The dem_soil keys searched, each with its [lower, upper] bounds in the key's unit.
@@ -465,6 +465,11 @@ properties:
         type: number
         exclusiveMinimum: 0.0
         maximum: 10.0
+      parallel_runs:
+        description: DEM runs of a trial at once, the calibrate job's threads (locally capped by --cores; on a cluster the CPUs it asks for).
+        type: integer
+        minimum: 1
+        maximum: 256
       use_calibrated:
         description: When results/calibrate/calibrated_dem_soil.yaml exists, the study uses its dem_soil values instead of the config's.
         type: boolean
