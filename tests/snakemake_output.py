@@ -1,7 +1,19 @@
-"""Reading what a Snakemake run prints and leaves behind (shared by the workflow tests)."""
+"""Running the study's Snakefile, and reading what a run prints and leaves behind (shared by
+the workflow tests)."""
+import subprocess
+import sys
 from pathlib import Path
 
 import pandas as pd
+
+SNAKEFILE = Path(__file__).resolve().parent.parent / "Snakefile"
+
+
+def run_snakemake(workdir: Path, *arguments: str, timeout: float = 1800,
+                  env: dict | None = None) -> subprocess.CompletedProcess:
+    """Snakemake on the repository's Snakefile in ``workdir`` (output captured)."""
+    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "-d", str(workdir),
+                           *arguments], capture_output=True, text=True, timeout=timeout, env=env)
 
 
 def job_counts(output: str) -> dict[str, int]:

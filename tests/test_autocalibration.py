@@ -1,7 +1,6 @@
 """The automatic calibration's search, with a synthetic soil in place of the DEM runs: it finds
 a set within the goal within its budget, records every trial, resumes without redoing finished
 trials, and carries on past a failed one."""
-import math
 
 import numpy as np
 import pytest

@@ -8,15 +8,11 @@ from pathlib import Path
 import pandas as pd
 import pytest
 import yaml
+from snakemake_output import run_snakemake
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow]
 
 REPO = Path(__file__).resolve().parent.parent
-
-
-def _snakemake(workdir, *arguments, timeout=1800):
-    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "-d",
-                           str(workdir), *arguments], capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +27,7 @@ def calibration(tmp_path_factory, study_config):
     config["calibrate"].update(explore_fidelity="coarse", confirm_fidelity=None, explore_trials=3,
                                confirm_candidates=1, confirm_trials=1)
     (workdir / "config.yaml").write_text(yaml.safe_dump(config))
-    result = _snakemake(workdir, "-j2", "calibrate")
+    result = run_snakemake(workdir, "-j2", "calibrate")
     return workdir, config, result
 
 
@@ -58,14 +54,14 @@ def test_the_study_uses_the_calibrated_set(calibration):
     workdir, _, _ = calibration
     calibrated = yaml.safe_load((workdir / "results/calibrate/calibrated_dem_soil.yaml").read_text())
     assert calibrated["trial"] == 4 and calibrated["fidelity"] == "draft"
-    result = _snakemake(workdir, "-n", "calibration_check", timeout=300)
+    result = run_snakemake(workdir, "-n", "calibration_check", timeout=300)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "dem_soil from results/calibrate/calibrated_dem_soil.yaml" in result.stdout + result.stderr
 
 
 def test_a_second_calibration_has_nothing_to_do(calibration):
     workdir, _, _ = calibration
-    result = _snakemake(workdir, "-n", "calibrate", timeout=300)
+    result = run_snakemake(workdir, "-n", "calibrate", timeout=300)
     assert "Nothing to be done" in result.stdout + result.stderr
 
 

@@ -14,14 +14,13 @@ import importlib.util
 import json
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
 from slurm_cluster import LocalSlurm, missing_commands
-from snakemake_output import assert_dem_runs_recorded
+from snakemake_output import assert_dem_runs_recorded, run_snakemake
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.cluster]
 
@@ -66,9 +65,7 @@ def _tiny_study(workdir: Path, tiny_config: dict) -> Path:
 
 
 def _snakemake(workdir: Path, *arguments: str, env: dict | None = None) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
-                           "-d", str(workdir), *arguments], capture_output=True, text=True,
-                          timeout=RUN_TIMEOUT_S, env=env)
+    return run_snakemake(workdir, *arguments, timeout=RUN_TIMEOUT_S, env=env)
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,5 @@
 """The schema refuses bad configs with a message naming the key and what it accepts."""
 import copy
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 import yaml
@@ -11,9 +8,8 @@ from dpnc.config import (ConfigError, FidelityPreset, GrouserGeometry, config_pr
                          direct_shear_parameters, format_wildcard, grouser_normal_stress,
                          grouser_shear_parameters, validate_config)
 from dpnc.vehicle import Vehicle
-from snakemake_output import job_counts
+from snakemake_output import job_counts, run_snakemake
 
-REPO = Path(__file__).resolve().parent.parent
 
 
 def test_study_config_is_valid(study_config):
@@ -125,9 +121,7 @@ def test_wildcard_format(value, text):
 
 
 def _snakemake(tmp_path, *arguments):
-    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
-                           "-d", str(tmp_path), "-n", "-j1", *arguments],
-                          capture_output=True, text=True, timeout=300)
+    return run_snakemake(tmp_path, "-n", "-j1", *arguments, timeout=300)
 
 
 def test_workflow_refuses_a_bad_config_before_any_job(tmp_path, study_config):

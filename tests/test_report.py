@@ -204,7 +204,7 @@ def test_the_report_shows_the_fidelity_study(results):
     assert "Fidelity presets: cost and error" in text and "Fidelity ladders" in text
     budget = inputs.fidelity_budget
     chosen = budget["preset"]
-    assert (f"Cheapest preset within the" in text) == (chosen is not None)
+    assert ("Cheapest preset within the" in text) == (chosen is not None)
     for knob in inputs.fidelity_ladders["knob"].unique():
         assert knob in text
     assert "Scatter over packing seeds" in text

@@ -1,27 +1,21 @@
 """The whole workflow on a tiny config: real draft DEM runs through to the calibration check."""
 import copy
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
-from snakemake_output import assert_dem_runs_recorded, job_counts
+from snakemake_output import assert_dem_runs_recorded, job_counts, run_snakemake
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow]
 
-REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
 def tiny_study(tmp_path_factory, tiny_config):
     workdir = tmp_path_factory.mktemp("tiny_study")
     (workdir / "config.yaml").write_text(yaml.safe_dump(tiny_config))
-    result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
-                             "-d", str(workdir), "-j2", "all"],
-                            capture_output=True, text=True, timeout=1800)
+    result = run_snakemake(workdir, "-j2", "all")
     return workdir, tiny_config, result
 
 
@@ -92,9 +86,7 @@ def test_the_fidelity_study_tabulates_cost_and_error(tiny_study):
 
 
 def _dry_run(workdir, *arguments):
-    result = subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"),
-                             "-d", str(workdir), "-n", "all", *arguments],
-                            capture_output=True, text=True, timeout=300)
+    result = run_snakemake(workdir, "-n", "all", *arguments, timeout=300)
     assert result.returncode == 0, result.stderr[-3000:]
     return result.stdout + result.stderr
 
