@@ -9,6 +9,7 @@ complete.  A failure raises :class:`SceneFailed` with a named reason.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
@@ -17,7 +18,7 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Iterator, Mapping, Sequence
 
 YADE_PYTHON = "/usr/bin/python3.11"
 YADE_MODULE_DIRS = {
@@ -156,24 +157,31 @@ def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: P
 OUTCOME_FILE = "outcome.json"
 
 
-def _publish_directory(staging: Path, directory: Path) -> None:
-    if directory.exists():
-        shutil.rmtree(directory)
-    os.rename(staging, directory)
+@contextlib.contextmanager
+def _run_folder(directory: Path | str) -> Iterator[Path]:
+    """Yield a staging folder next to ``directory``; on success it replaces ``directory`` in one
+    rename, on an exception it is removed and ``directory`` is left as it was."""
+    directory = Path(directory)
+    directory.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
+    try:
+        yield staging
+        if directory.exists():
+            shutil.rmtree(directory)
+        os.rename(staging, directory)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _write_outcome(folder: Path, outcome: dict) -> dict:
+    (folder / OUTCOME_FILE).write_text(json.dumps(outcome, indent=2) + "\n")
+    return outcome
 
 
 def record_failed_run(directory: Path | str, reason: str, detail: str) -> dict:
     """Write a run folder that holds only its outcome, a named failure (whole or not at all)."""
-    directory = Path(directory)
-    directory.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
-    outcome = {"status": "failed", "reason": reason, "detail": detail}
-    try:
-        (staging / OUTCOME_FILE).write_text(json.dumps(outcome, indent=2) + "\n")
-        _publish_directory(staging, directory)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-    return outcome
+    with _run_folder(directory) as staging:
+        return _write_outcome(staging, {"status": "failed", "reason": reason, "detail": detail})
 
 
 def run_scene_recording_failure(script: Path | str, directory: Path | str, file_names: Sequence[str],
@@ -184,32 +192,22 @@ def run_scene_recording_failure(script: Path | str, directory: Path | str, file_
     On success ``directory`` holds the scene's ``file_names`` and ``outcome.json``
     (``{"status": "ok", "wall_time_s": ...}``); on a named failure (:class:`SceneFailed`) it
     holds only ``outcome.json`` with ``"status": "failed"``, the reason and the detail, and no
-    file that could pass for a result.  The folder appears whole or not at all.  A missing yade
-    build and a run killed from outside are not results of the level: they raise, and no folder
-    appears.  Returns the outcome.
+    file that could pass for a result (:func:`run_scene` moves none on a failure).  The folder
+    appears whole or not at all.  A missing yade build and a run killed from outside are not
+    results of the level: they raise, and no folder appears.  Returns the outcome.
     """
-    directory = Path(directory)
-    directory.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
-    try:
+    with _run_folder(directory) as staging:
         try:
             wall_time = run_scene(script, {name: staging / name for name in file_names}, log_path,
                                   timeout_s, threads, precision)
         except SceneFailed as failure:
             if failure.reason in ("yade_missing", "killed"):
                 raise  # not a result of the level: no outcome is written
-            for name in file_names:
-                (staging / name).unlink(missing_ok=True)
             with open(log_path, "a") as log:
                 print(f"scene failed, reason {failure.reason}: {failure.detail}", file=log)
-            outcome = {"status": "failed", "reason": failure.reason, "detail": failure.detail}
-        else:
-            outcome = {"status": "ok", "wall_time_s": wall_time}
-        (staging / OUTCOME_FILE).write_text(json.dumps(outcome, indent=2) + "\n")
-        _publish_directory(staging, directory)
-    finally:
-        shutil.rmtree(staging, ignore_errors=True)
-    return outcome
+            return _write_outcome(staging, {"status": "failed", "reason": failure.reason,
+                                            "detail": failure.detail})
+        return _write_outcome(staging, {"status": "ok", "wall_time_s": wall_time})
 
 
 def read_outcome(directory: Path | str) -> dict:
