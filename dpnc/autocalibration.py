@@ -34,7 +34,7 @@ import pandas as pd
 import yaml
 from scipy.optimize import least_squares
 
-from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
+from dpnc.calibration import fit_mohr_coulomb
 from dpnc.config import direct_shear_parameters, validate_config
 from dpnc.io import atomic_output
 
@@ -43,6 +43,11 @@ FAILED_RESIDUAL = 50.0
 TRIAL_COLUMNS = ("trial", "stage", "fidelity", "status", "failure", "cohesion_kpa",
                  "friction_angle_deg", "cohesion_error_relative", "friction_angle_error_deg",
                  "objective", "within_goal", "dem_runs", "cpu_time_s", "peak_stresses_kpa")
+
+
+def _rounded(value: float) -> float:
+    """A parameter value to 10 significant digits: what the trial table keeps and matches."""
+    return float(f"{float(value):.10g}")
 
 
 @dataclass(frozen=True)
@@ -61,10 +66,10 @@ class SearchSpace:
                    upper=np.array([float(bounds[n][1]) for n in names]))
 
     def values(self, unit: Sequence[float]) -> dict[str, float]:
-        """Parameters at a point of the unit cube, rounded to 10 significant digits (so that a
+        """Parameters at a point of the unit cube, rounded as :func:`_rounded` (so that a
         replayed search finds its recorded trials)."""
         point = self.lower + np.clip(np.asarray(unit, dtype=float), 0.0, 1.0) * (self.upper - self.lower)
-        return {name: float(f"{value:.10g}") for name, value in zip(self.names, point)}
+        return {name: _rounded(value) for name, value in zip(self.names, point)}
 
     def unit(self, values: Mapping[str, float]) -> np.ndarray:
         return np.array([(float(values[n]) - lo) / (hi - lo)
@@ -133,7 +138,7 @@ class TrialLog:
         return log
 
     def _key(self, fidelity: str, values: Mapping[str, float]) -> tuple:
-        return (fidelity, *(float(f"{float(values[name]):.10g}") for name in self.space.names))
+        return (fidelity, *(_rounded(values[name]) for name in self.space.names))
 
     def find(self, fidelity: str, values: Mapping[str, float]) -> dict | None:
         """The recorded trial of this set at this fidelity (whatever stage ran it), if any."""
@@ -248,10 +253,14 @@ def forward_differences(residuals, unit: np.ndarray, step: float) -> np.ndarray:
     return np.column_stack(columns)
 
 
+def _clean_trials(log: TrialLog, stage: str) -> list[dict]:
+    return [row for row in log.rows if row["stage"] == stage and row["status"] == "ok"]
+
+
 def affine_jacobian(log: TrialLog, space: SearchSpace, goal: Goal, stage: str) -> np.ndarray | None:
     """d(residuals)/d(unit parameters) of an affine model fitted to the clean trials of
     ``stage`` (the explore stage's finite differences, and its steps); ``None`` with too few."""
-    rows = [row for row in log.rows if row["stage"] == stage and row["status"] == "ok"]
+    rows = _clean_trials(log, stage)
     if len(rows) < len(space.names) + 1:
         return None
     units = np.array([space.unit(row) for row in rows])
@@ -262,8 +271,7 @@ def affine_jacobian(log: TrialLog, space: SearchSpace, goal: Goal, stage: str) -
 
 
 def best_trials(log: TrialLog, stage: str, count: int) -> list[dict]:
-    ok = [row for row in log.rows if row["stage"] == stage and row["status"] == "ok"]
-    return sorted(ok, key=lambda row: row["objective"])[:count]
+    return sorted(_clean_trials(log, stage), key=lambda row: row["objective"])[:count]
 
 
 def run_calibration(config: Mapping[str, Any], evaluate: Evaluate, log: TrialLog,
@@ -304,25 +312,28 @@ def calibrated_config(config: Mapping[str, Any], values: Mapping[str, float]) ->
     return updated
 
 
+def _children_cpu_time() -> float:
+    """s of CPU used so far by this process's finished child processes (the DEM scenes)."""
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 class DirectShearTrials:
     """Evaluate a parameter set with real DEM runs: the direct-shear scene at every normal stress
     on every packing seed, ``workers`` runs at a time, peaks fitted with a Mohr-Coulomb line."""
 
     def __init__(self, config: Mapping[str, Any], workdir: Path | str, workers: int = 1,
-                 timeout_s: float = 3600.0, progress=lambda message: None):
+                 timeout_s: float = 3600.0):
         self.config = config
         self.workdir = Path(workdir)
         self.workers = max(1, int(workers))
         self.timeout_s = timeout_s
-        self.progress = progress
-        self.count = 0
 
     def __call__(self, fidelity: str, values: Mapping[str, float]) -> TrialResult:
         from dpnc.curves import peak_shear_stress, read_curve
         from dpnc.runner import SceneFailed, run_scene
         from dpnc.scenes import render_scene
 
-        self.count += 1
         trial_config = calibrated_config(self.config, values)
         shear = self.config["direct_shear"]
         runs = [(float(sigma), int(seed)) for sigma in shear["normal_stresses_kpa"]
@@ -330,7 +341,7 @@ class DirectShearTrials:
         folder = self.workdir / f"trial_{fidelity}_{'_'.join(f'{v:.6g}' for v in values.values())}"
         folder.mkdir(parents=True, exist_ok=True)
         window = 1e-3 * float(self.config["calibration"]["peak_window_mm"])
-        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu_at_start = _children_cpu_time()
 
         def run(case):
             sigma, seed = case
@@ -348,14 +359,12 @@ class DirectShearTrials:
             with ThreadPoolExecutor(max_workers=self.workers) as pool:
                 peaks = list(pool.map(run, runs))
         except SceneFailed as failure:
-            after = resource.getrusage(resource.RUSAGE_CHILDREN)
             return TrialResult(dem_runs=len(runs), failure=failure.reason,
-                               cpu_time_s=(after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime))
-        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+                               cpu_time_s=_children_cpu_time() - cpu_at_start)
         fit = fit_mohr_coulomb([1e3 * sigma for sigma, _ in runs], peaks)
         return TrialResult(cohesion=fit.cohesion, friction_angle_deg=fit.friction_angle_deg,
                            peak_stresses=tuple(peaks), dem_runs=len(runs),
-                           cpu_time_s=(after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime))
+                           cpu_time_s=_children_cpu_time() - cpu_at_start)
 
 
 def write_calibrated_set(path: Path | str, config: Mapping[str, Any], best: Mapping[str, Any] | None,
@@ -380,16 +389,6 @@ def write_calibrated_set(path: Path | str, config: Mapping[str, Any], best: Mapp
 def read_calibrated_set(path: Path | str) -> dict:
     with open(path) as stream:
         return yaml.safe_load(stream)
-
-
-def check_of_trial(row: Mapping[str, Any], config: Mapping[str, Any]) -> CalibrationCheck:
-    """The Mohr-Coulomb check of a recorded trial (for the report's final fit)."""
-    shear = config["direct_shear"]
-    sigmas = [1e3 * float(sigma) for sigma in shear["normal_stresses_kpa"] for _ in shear["packing_seeds"]]
-    peaks = [1e3 * float(p) for p in str(row["peak_stresses_kpa"]).split(";")]
-    goal = Goal.from_config(config)
-    return CalibrationCheck(fit_mohr_coulomb(sigmas, peaks), goal.cohesion, goal.friction_angle_deg,
-                            goal.cohesion_tolerance, goal.friction_angle_tolerance_deg)
 
 
 def apply_calibrated_set(config: dict, path: Path | str) -> dict | None:

@@ -108,7 +108,7 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
         if name not in presets:
             problems.append(f"config key 'fidelity_study.{key}': {name!r} is not a preset "
                             f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
-    problems += _calibrate_problems(config)
+    problems += _calibrate_problems(config, schema)
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
         problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
@@ -117,12 +117,12 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
     return problems
 
 
-def _calibrate_problems(config: Mapping[str, Any]) -> list[str]:
+def _calibrate_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) -> list[str]:
     """The searched bounds are ordered and inside the dem_soil key's own range; the fidelities
     are presets."""
     problems = []
     settings, presets = config["calibrate"], config["fidelity_presets"]
-    soil_schema = load_schema()["properties"]["dem_soil"]["properties"]
+    soil_schema = schema["properties"]["dem_soil"]["properties"]
     for name, (lower, upper) in settings["parameters"].items():
         key = f"calibrate.parameters.{name}"
         if not lower < upper:

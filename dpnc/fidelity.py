@@ -28,7 +28,6 @@ from dpnc.config import (direct_shear_parameters, format_wildcard,
                          grouser_bed_parameters, grouser_shear_parameters)
 
 KNOBS = ("radius_scale", "shear_speed_m_s", "local_damping", "timestep_safety", "precision")
-PRECISIONS = ("double", "longdouble")
 SCENES = ("direct_shear", "grouser_shear")
 QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m")
 ERROR_COLUMNS = {"tau_max_pa": "error_tau_max", "tau_res_pa": "error_tau_res", "k_omega_m": "error_k_omega"}

@@ -6,7 +6,7 @@ import pandas as pd
 import pytest
 
 from dpnc.config import ConfigError, direct_shear_parameters, validate_config
-from dpnc.fidelity import (FidelityStudy, RunRecord, failed_run, fidelity_direct_shear_parameters,
+from dpnc.fidelity import (KNOBS, FidelityStudy, RunRecord, failed_run, fidelity_direct_shear_parameters,
                            fidelity_grouser_bed_parameters, inertial_number, ladder_table,
                            pareto_front, preset_for_budget, preset_table, seed_scatter_table)
 
@@ -19,7 +19,7 @@ def study(study_config):
 def test_ladder_levels_differ_from_the_base_in_their_knob_only(study):
     for knob, ladder in study.ladders.items():
         for level in ladder:
-            for other in ("radius_scale", "shear_speed_m_s", "local_damping", "timestep_safety", "precision"):
+            for other in KNOBS:
                 if other != knob:
                     assert getattr(level, other) == getattr(study.base, other)
 
