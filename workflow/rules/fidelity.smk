@@ -2,12 +2,12 @@
 # knob and at each preset, their cost and error side by side, and the Pareto front.
 # Every run is named by all its knobs, so a level that two ladders share runs once.
 from dpnc.config import grouser_normal_stress
-from dpnc.fidelity import (FidelityStudy, fidelity_direct_shear_parameters,
+from dpnc.fidelity import (SCENES, FidelityStudy, fidelity_direct_shear_parameters,
                            fidelity_grouser_bed_parameters, fidelity_grouser_shear_parameters)
 
 FIDELITY_STUDY = FidelityStudy.from_config(config)
 FIDELITY_RESULTS = "results/fidelity_study"
-FIDELITY_LEVELS = {scene: FIDELITY_STUDY.levels(scene) for scene in ("direct_shear", "grouser_shear")}
+FIDELITY_LEVELS = {scene: FIDELITY_STUDY.levels(scene) for scene in SCENES}
 FIDELITY_BEDS = FIDELITY_STUDY.beds()
 
 

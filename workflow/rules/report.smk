@@ -17,8 +17,8 @@ REPORT_FIGURES = [
 ]
 # Once a calibration has run (and the study uses its set), its history joins the report. It is
 # read as params, not inputs, so that the report never asks for the calibration to rerun.
-CALIBRATION_HISTORY = {"trials": f"{CALIBRATE_RESULTS}/trials.csv",
-                       "figure": f"{CALIBRATE_RESULTS}/figures/calibration_history.png"} if CALIBRATED_SET else {}
+CALIBRATION_HISTORY = ({"trials": str(rules.calibrate.output.trials),
+                        "figure": str(rules.calibrate.output.figure)} if CALIBRATED_SET else {})
 
 
 rule study_report:
