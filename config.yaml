@@ -68,7 +68,7 @@ vehicle:
 
 # The grouser track-shear scene (model scale; see README "Grouser track shear").
 grouser:
-  lambdas: [0.4, 0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4]
+  lambdas: [0.4, 0.5, 0.6, 0.62, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4]   # 0.62: Kunlong 500
   model_height_mm: 8.0         # target grouser height in the DEM; each lambda's h is adjusted so
                                # that whole pitches b = h / lambda fill the periodic bed
   bed_length_mm: 80.0          # period of the bed along the shear direction
@@ -95,6 +95,19 @@ traction:
   slips: [0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8]
   phases_per_period: 256
   fluctuation_limit: 0.10
+
+# The DEM check of the dynamic traction model (paper eq. 4, issue 11; README "Track check"): a
+# track segment of pitches_in_contact shoes slides over a bed at the slip speed; every period the
+# rear shoe leaves and a new one enters at the front. Its traction series is set beside eq. 4
+# from the same lambda's fitted law at the model's contact (L = pitches_in_contact x b).
+track_check:
+  lambdas: [0.4, 0.62, 1.4]    # each one of grouser.lambdas: the extremes and Kunlong 500's
+  slips: [0.1, 0.3]
+  pitches_in_contact: 4
+  steady_periods: 3            # periods recorded after the start-up (the first
+                               # pitches_in_contact periods, while the initial shoes leave)
+  margin_pitches: 1            # free bed behind the track's start and ahead of its end
+  records_per_period: 32
 
 dem_run:
   threads: 1

@@ -7,6 +7,7 @@ the functions here convert to SI for the scenes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
@@ -109,6 +110,11 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
             problems.append(f"config key 'fidelity_study.{key}': {name!r} is not a preset "
                             f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
     problems += _calibrate_problems(config, schema)
+    for index, ratio in enumerate(config["track_check"]["lambdas"]):
+        if not any(math.isclose(ratio, swept, rel_tol=0, abs_tol=1e-9) for swept in grouser["lambdas"]):
+            problems.append(f"config key 'track_check.lambdas[{index}]': {ratio!r} is not one of "
+                            f"grouser.lambdas (accepted: a lambda of the grouser sweep, whose fitted "
+                            f"law the check compares; add {ratio!r} to grouser.lambdas)")
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
         problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
@@ -331,6 +337,57 @@ def grouser_shear_parameters(config: Mapping[str, Any], ratio: float, bed_state:
         "record_interval_m": preset.record_interval,
         **_particle_parameters(config, preset),
         "output_csv": "curve.csv",
+        "output_summary": "summary.json",
+    }
+
+
+def track_check_bed_length(config: Mapping[str, Any], ratio: float) -> float:
+    """m: the periodic bed of the track check at one lambda: the contact, a margin of free bed
+    at each end, and the (1 - i) b the track advances per entering grouser at the least slip."""
+    check = config["track_check"]
+    spacing = grouser_geometry(config, ratio).spacing
+    periods = int(check["pitches_in_contact"]) + int(check["steady_periods"])
+    least_slip = min(float(slip) for slip in check["slips"])
+    return spacing * (2 * int(check["margin_pitches"]) + int(check["pitches_in_contact"])
+                      + (periods - 1) * (1.0 - least_slip))
+
+
+def track_check_bed_parameters(config: Mapping[str, Any], ratio: float,
+                               fidelity: str | None = None) -> dict[str, Any]:
+    """Template parameters (SI) of the track check's bed at one lambda (the grouser-bed scene
+    in a longer cell, shared by every slip)."""
+    parameters = grouser_bed_parameters(config, fidelity)
+    parameters["description"] = (f"track-check bed at lambda {format_wildcard(ratio)}, "
+                                 f"fidelity {FidelityPreset.from_config(config, fidelity).name}")
+    parameters["bed_length_m"] = track_check_bed_length(config, ratio)
+    return parameters
+
+
+def track_check_parameters(config: Mapping[str, Any], ratio: float, slip: float, bed_state: str,
+                           fidelity: str | None = None) -> dict[str, Any]:
+    """Template parameters (SI) of the track check at one lambda and slip: the grousers of the
+    grouser sweep's case at that lambda, sliding at the fidelity's shear speed."""
+    preset = FidelityPreset.from_config(config, fidelity)
+    geometry = grouser_geometry(config, ratio)
+    check = config["track_check"]
+    return {
+        "description": f"track check at lambda {format_wildcard(ratio)}, slip "
+                       f"{format_wildcard(slip)}, fidelity {preset.name}",
+        "bed_state": str(bed_state),
+        "grouser_ratio": geometry.ratio,
+        "grouser_height_m": geometry.height,
+        "grouser_spacing_m": geometry.spacing,
+        "grouser_thickness_m": 1e-3 * float(config["grouser"]["grouser_thickness_mm"]),
+        "pitches_in_contact": int(check["pitches_in_contact"]),
+        "steady_periods": int(check["steady_periods"]),
+        "margin_pitches": int(check["margin_pitches"]),
+        "slip": float(slip),
+        "slip_speed_m_s": preset.shear_speed,
+        "records_per_period": int(check["records_per_period"]),
+        "normal_stress_pa": grouser_normal_stress(config),
+        "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
+        **_particle_parameters(config, preset),
+        "output_csv": "series.csv",
         "output_summary": "summary.json",
     }
 

@@ -6,7 +6,7 @@ description: >
 type: object
 additionalProperties: false
 required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil, vehicle, grouser, influence_range,
-           traction, dem_run, fidelity_study, calibrate]
+           traction, track_check, dem_run, fidelity_study, calibrate]
 
 $defs:
   fidelity_preset:
@@ -312,6 +312,47 @@ properties:
         type: number
         exclusiveMinimum: 0.0
         maximum: 10.0
+  track_check:
+    description: >
+      The DEM check of the dynamic traction model (paper eq. 4; issue 11): a track segment whose
+      grousers enter the soil one pitch apart, for each lambda and slip, against eq. 4 from the
+      same lambda's fitted track-shear law at the model's contact.
+    type: object
+    additionalProperties: false
+    required: [lambdas, slips, pitches_in_contact, steady_periods, margin_pitches, records_per_period]
+    properties:
+      lambdas:
+        description: Grouser ratios lambda = h / b checked; each must be one of grouser.lambdas (its fitted law is the model's).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0.0, maximum: 10.0}
+      slips:
+        description: Slips i checked (dimensionless); the shoes slide at the fidelity's shear speed, so the track speed is that over i.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: number, minimum: 0.01, maximum: 1.0}
+      pitches_in_contact:
+        description: Shoes on the ground, n; the model's contact length is L = n b.
+        type: integer
+        minimum: 2
+        maximum: 20
+      steady_periods:
+        description: Grouser periods recorded after the start-up (the first n periods, while the initial shoes leave); at least two to see a period.
+        type: integer
+        minimum: 2
+        maximum: 20
+      margin_pitches:
+        description: Free bed behind the track's start and ahead of its end, in pitches.
+        type: integer
+        minimum: 1
+        maximum: 5
+      records_per_period:
+        description: Rows of the traction series per grouser period.
+        type: integer
+        minimum: 8
+        maximum: 256
   dem_run:
     description: How a DEM scene is run (not what it models).
     type: object

@@ -1,0 +1,209 @@
+"""DEM check of the dynamic traction model (paper eq. 4 against a track of entering grousers).
+
+The track-check scene (templates/track_check.py.j2) slides a segment of ``n`` shoes over a
+bonded-soil bed at slip speed ``i v_T``; every grouser period ``T = b / v_T`` the rear shoe
+leaves and a new one enters at the front with ``j = 0``. Its series is the horizontal force of
+the soil on the shoes, the traction, against the grouser phase ``u = v_T t``. This module reads
+that series, takes its steady part (the periods after every initial shoe has left), and sets it
+beside eq. 4 (:func:`dpnc.traction.dynamic_traction`) computed from the same lambda's fitted
+track-shear law at the model's contact: length ``L = n b``, width the disc thickness.
+
+Per case it reports period, mean, ``(max - min) / mean`` and ``Fd / Fs`` for the DEM and for the
+model (with and without the shear influence range), and the Coulomb limit ``A c + W tan(phi)``
+of the contact. SI units throughout: m, s, N, Pa.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
+import pandas as pd
+from scipy.signal import find_peaks
+
+from dpnc.fitting import law_params_from_row
+from dpnc.laws import get_law
+from dpnc.traction import (ShearLaw, coulomb_shear_strength, dynamic_traction, dynamic_traction_at,
+                           grouser_ratio_from_curve_name)
+
+__all__ = [
+    "TrackSeries",
+    "read_track_series",
+    "peak_intervals",
+    "dem_statistics",
+    "model_statistics",
+    "law_for_ratio",
+    "compare_case",
+    "track_check_table",
+    "model_series",
+]
+
+# A maximum of the traction counts as a cycle's peak when it stands out of the series by at
+# least this fraction of the series' range (find_peaks' prominence): smaller bumps are the
+# discs' noise, not the entry of a grouser.
+PEAK_PROMINENCE = 0.25
+
+
+@dataclass(frozen=True)
+class TrackSeries:
+    """One track-check run: its traction series and the geometry it ran with (SI)."""
+
+    name: str
+    ratio: float               # lambda = h / b
+    slip: float                # i
+    spacing: float             # b, m
+    pitches_in_contact: int    # n; L = n b
+    width: float               # m, the disc thickness (plane strain)
+    normal_stress: float       # Pa on L x width
+    track_speed: float         # v_T, m/s
+    grouser_height: float      # h, m
+    frame: pd.DataFrame        # the scene's rows; column "unrolled_phase_m" added
+
+    @property
+    def contact_length(self) -> float:
+        return self.pitches_in_contact * self.spacing
+
+    @property
+    def steady(self) -> pd.DataFrame:
+        """The rows after every initial shoe has left the contact."""
+        return self.frame[self.frame["steady"] > 0.5]
+
+
+def read_track_series(curve_path: os.PathLike | str, summary_path: os.PathLike | str) -> TrackSeries:
+    """A track-check series and its summary (the scene's series.csv and summary.json)."""
+    frame = pd.read_csv(curve_path)
+    summary = json.loads(open(summary_path).read())
+    spacing = float(summary["grouser_spacing_m"])
+    frame["unrolled_phase_m"] = frame["period"] * spacing + frame["phase_m"]
+    if frame["steady"].sum() < 2:
+        raise ValueError(f"{curve_path} has fewer than two steady rows: run more steady_periods")
+    return TrackSeries(name=os.path.splitext(os.path.basename(str(curve_path)))[0],
+                       ratio=float(summary["grouser_ratio"]), slip=float(summary["slip"]),
+                       spacing=spacing, pitches_in_contact=int(summary["pitches_in_contact"]),
+                       width=float(summary["width_m"]),
+                       normal_stress=float(summary["normal_stress_pa"]),
+                       track_speed=float(summary["track_speed_m_s"]),
+                       grouser_height=float(summary["grouser_height_m"]), frame=frame)
+
+
+def peak_intervals(phase: np.ndarray, force: np.ndarray, spacing: float) -> np.ndarray:
+    """Phase intervals (m) between the successive cycle peaks of ``force``.
+
+    A peak is a local maximum at least ``spacing / 2`` of phase from the next one and standing
+    out by :data:`PEAK_PROMINENCE` of the range of ``force``; a series with fewer than two such
+    peaks gives no interval (it is not periodic on the scale of a pitch).
+    """
+    phase, force = np.asarray(phase, dtype=float), np.asarray(force, dtype=float)
+    if phase.size < 3 or not np.all(np.isfinite(force)):
+        return np.array([])
+    sample = float(np.median(np.diff(phase)))
+    if not sample > 0:
+        raise ValueError("phases must increase")
+    force_range = float(force.max() - force.min())
+    if force_range == 0:
+        return np.array([])
+    peaks, _ = find_peaks(force, distance=max(1, int(0.5 * spacing / sample)),
+                          prominence=PEAK_PROMINENCE * force_range)
+    return np.diff(phase[peaks])
+
+
+def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) -> dict[str, float]:
+    """Steady-cycle statistics of the DEM traction (N), its period and the Coulomb limit.
+
+    ``period_m`` is the mean phase interval between cycle peaks (:func:`peak_intervals`; NaN
+    with fewer than two peaks), ``period_scatter_m`` their standard deviation, never less than
+    the phase between two rows (the resolution). ``coulomb_limit_n`` is ``A c + W tan(phi)``
+    of the model's contact ``A = L x width`` under the scene's normal stress.
+    """
+    steady = series.steady
+    phase = steady["unrolled_phase_m"].to_numpy()
+    force = steady["traction_n"].to_numpy()
+    intervals = peak_intervals(phase, force, series.spacing)
+    resolution = float(np.median(np.diff(phase))) if phase.size > 1 else math.nan
+    mean = float(force.mean())
+    per_period = steady.groupby("period")["traction_n"].mean()
+    area = series.contact_length * series.width
+    limit = area * coulomb_shear_strength(cohesion, friction_angle, series.normal_stress)
+    return {
+        "dem_mean_n": mean,
+        "dem_min_n": float(force.min()),
+        "dem_max_n": float(force.max()),
+        "dem_fluctuation": float((force.max() - force.min()) / mean) if mean else math.nan,
+        "dem_period_mean_scatter_n": float(per_period.std(ddof=1)) if len(per_period) > 1 else 0.0,
+        "dem_period_m": float(intervals.mean()) if intervals.size else math.nan,
+        "dem_period_scatter_m": max(float(intervals.std()) if intervals.size else 0.0, resolution),
+        "dem_peaks": int(intervals.size + 1) if intervals.size else 0,
+        "dem_whole_max_n": float(series.frame["traction_n"].max()),
+        "coulomb_limit_n": limit,
+    }
+
+
+def model_statistics(law: ShearLaw, series: TrackSeries, phases: int = 256,
+                     influence_length: Callable[[np.ndarray], np.ndarray] | None = None) -> dict[str, float]:
+    """Eq. 4 at the model's contact (``L = n b``, width the disc thickness) and slip, N."""
+    result = dynamic_traction(law, series.slip, series.contact_length, series.width,
+                              series.spacing, phases, influence_length)
+    return {
+        "model_mean_n": float(result.mean),
+        "model_min_n": float(result.min),
+        "model_max_n": float(result.max),
+        "model_fluctuation": float(result.fluctuation),
+        "static_n": float(result.static),
+        "model_ratio": float(result.ratio),
+    }
+
+
+def law_for_ratio(fits: pd.DataFrame, law_name: str, ratio: float) -> ShearLaw:
+    """The fitted track-shear law (model scale) of the grouser-sweep curve at ``ratio``."""
+    ratios = fits["curve"].map(lambda curve: grouser_ratio_from_curve_name(str(curve)))
+    rows = fits[(fits["law"] == law_name) & np.isclose(ratios, ratio, rtol=0, atol=1e-9)]
+    if rows.empty:
+        raise ValueError(f"the fits table has no {law_name!r} fit at lambda {ratio:g}: the "
+                         f"track check's lambdas must be among grouser.lambdas")
+    name, params = law_params_from_row(rows.iloc[0].to_dict())
+    return partial(get_law(name).function, **params)
+
+
+def compare_case(series: TrackSeries, law: ShearLaw, cohesion: float, friction_angle: float,
+                 phases: int = 256,
+                 influence_length: Callable[[np.ndarray], np.ndarray] | None = None) -> dict[str, float | str]:
+    """One row of the comparison: the DEM's steady cycle beside eq. 4 with and without l(j).
+
+    ``dem_ratio`` is the DEM mean over the model's ``Fs`` (the static traction of the same law
+    at the same contact); ``dem_over_model`` is ``DEM mean / eq. 4 mean - 1``.
+    """
+    dem = dem_statistics(series, cohesion, friction_angle)
+    model = model_statistics(law, series, phases)
+    row: dict[str, float | str] = {
+        "case": series.name, "grouser_ratio": series.ratio, "slip": series.slip,
+        "spacing_m": series.spacing, "contact_length_m": series.contact_length,
+        "period_s": series.spacing / series.track_speed,
+        **dem, **model,
+        "dem_ratio": dem["dem_mean_n"] / model["static_n"] if model["static_n"] else math.nan,
+        "dem_over_model": dem["dem_mean_n"] / model["model_mean_n"] - 1 if model["model_mean_n"] else math.nan,
+    }
+    if influence_length is not None:
+        influenced = model_statistics(law, series, phases, influence_length)
+        row.update({"model_influence_mean_n": influenced["model_mean_n"],
+                    "model_influence_fluctuation": influenced["model_fluctuation"],
+                    "model_influence_ratio": influenced["model_ratio"],
+                    "dem_over_model_influence": dem["dem_mean_n"] / influenced["model_mean_n"] - 1
+                    if influenced["model_mean_n"] else math.nan})
+    return row
+
+
+def track_check_table(rows: Sequence[Mapping[str, float | str]]) -> pd.DataFrame:
+    """The comparison rows, sorted by lambda then slip."""
+    return pd.DataFrame(list(rows)).sort_values(["grouser_ratio", "slip"]).reset_index(drop=True)
+
+
+def model_series(law: ShearLaw, series: TrackSeries, unrolled_phase: np.ndarray,
+                 influence_length: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
+    """Eq. 4's ``Fd`` (N) at the DEM's unrolled phases (period ``b``), for the figure."""
+    return dynamic_traction_at(law, series.slip, np.asarray(unrolled_phase, dtype=float),
+                               series.contact_length, series.width, series.spacing, influence_length)

@@ -1,0 +1,122 @@
+# The DEM check of the dynamic traction model (paper eq. 4, issue 11): for each lambda of
+# track_check a bed (the grouser-bed scene in a cell long enough for the run), and on it a track
+# segment sliding at each slip, whose grousers enter one pitch apart; the series are set beside
+# eq. 4 from the same lambda's fitted track-shear law at the model's contact.
+from dpnc.config import track_check_bed_parameters, track_check_parameters
+
+TRACK_RATIOS = {format_wildcard(ratio): float(ratio) for ratio in config["track_check"]["lambdas"]}
+TRACK_SLIPS = {format_wildcard(slip): float(slip) for slip in config["track_check"]["slips"]}
+TRACK_BED = f"{RESULTS}/dem/track_check/bed_lambda{{ratio}}.yade.gz"
+TRACK_CASES = expand(f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}", ratio=TRACK_RATIOS,
+                     slip=TRACK_SLIPS)
+
+
+wildcard_constraints:
+    slip=r"\d+(\.\d+)?",
+
+
+# renderings, like those of scenes.smk: no cluster job
+localrules: render_track_bed, render_track_check
+
+
+rule render_track_bed:
+    input:
+        templates=template_sources("grouser_bed.py.j2"),
+        package=package_sources("config", "scenes", "io", "vehicle"),
+    output:
+        scene=f"{RESULTS}/scenes/track_check/bed_lambda{{ratio}}.py",
+    params:
+        template="grouser_bed.py.j2",
+        parameters=lambda wildcards: track_check_bed_parameters(config, TRACK_RATIOS[wildcards.ratio]),
+    log:
+        f"{RESULTS}/logs/render_track_bed_lambda{{ratio}}.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule run_track_bed:
+    input:
+        scene=rules.render_track_bed.output.scene,
+    output:
+        state=TRACK_BED,
+        summary=f"{RESULTS}/dem/track_check/bed_lambda{{ratio}}.json",
+    params:
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        precision="double",
+        outputs={"bed.yade.gz": "state", "summary.json": "summary"},
+    threads: config["dem_run"]["threads"]
+    resources:
+        runtime=int(config["dem_run"]["timeout_min"]) + 5,
+        mem_mb=2000,
+    log:
+        f"{RESULTS}/logs/run_track_bed_lambda{{ratio}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/run_track_bed_lambda{{ratio}}.tsv"
+    script:
+        "../scripts/run_scene.py"
+
+
+rule render_track_check:
+    input:
+        templates=template_sources("track_check.py.j2"),
+        package=package_sources("config", "scenes", "io", "vehicle"),
+    output:
+        scene=f"{RESULTS}/scenes/track_check/lambda{{ratio}}_slip{{slip}}.py",
+    params:
+        template="track_check.py.j2",
+        # the scene loads its bed by absolute path (a script runnable by hand)
+        parameters=lambda wildcards: track_check_parameters(
+            config, TRACK_RATIOS[wildcards.ratio], TRACK_SLIPS[wildcards.slip],
+            str(Path(TRACK_BED.format(ratio=wildcards.ratio)).resolve())),
+    log:
+        f"{RESULTS}/logs/render_track_check_lambda{{ratio}}_slip{{slip}}.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule run_track_check:
+    input:
+        scene=rules.render_track_check.output.scene,
+        bed=TRACK_BED,
+    output:
+        series=f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}.csv",
+        summary=f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}.json",
+    params:
+        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        precision="double",
+        outputs={"series.csv": "series", "summary.json": "summary"},
+    threads: config["dem_run"]["threads"]
+    resources:
+        runtime=int(config["dem_run"]["timeout_min"]) + 5,
+        mem_mb=2000,
+    log:
+        f"{RESULTS}/logs/run_track_check_lambda{{ratio}}_slip{{slip}}.log",
+    benchmark:
+        f"{RESULTS}/benchmarks/run_track_check_lambda{{ratio}}_slip{{slip}}.tsv"
+    script:
+        "../scripts/run_scene.py"
+
+
+rule track_check:
+    input:
+        series=[f"{case}.csv" for case in TRACK_CASES],
+        summaries=[f"{case}.json" for case in TRACK_CASES],
+        fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
+        influence_fit=INFLUENCE_FIT,
+        package=package_sources("track_check", "track_check_figures", "traction", "fitting", "laws",
+                                "influence", "io"),
+    output:
+        table=f"{RESULTS}/track_check/track_check.csv",
+        figure=report(f"{RESULTS}/figures/fig12_track_check_dem_and_model.png",
+                      caption="../report/fig12_track_check.rst", category="Traction"),
+    params:
+        cohesion_kpa=config["soil"]["cohesion_kpa"],
+        friction_angle_deg=config["soil"]["friction_angle_deg"],
+        phases=config["traction"]["phases_per_period"],
+        law="magic_formula",
+    resources:
+        **ANALYSIS_RESOURCES,
+    log:
+        f"{RESULTS}/logs/track_check.log",
+    script:
+        "../scripts/track_check.py"
