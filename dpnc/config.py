@@ -312,6 +312,9 @@ def grouser_bed_parameters(config: Mapping[str, Any], fidelity: str | None = Non
         "packing_seed": int(config["direct_shear"]["packing_seeds"][0]),
         "normal_stress_pa": grouser_normal_stress(config),
         **_particle_parameters(config, preset),
+        "blade_positions_m": [],
+        "blade_height_m": 0.0,
+        "blade_thickness_m": 0.0,
         "output_state": "bed.yade.gz",
         "output_summary": "summary.json",
     }
@@ -341,25 +344,48 @@ def grouser_shear_parameters(config: Mapping[str, Any], ratio: float, bed_state:
     }
 
 
-def track_check_bed_length(config: Mapping[str, Any], ratio: float) -> float:
-    """m: the periodic bed of the track check at one lambda: the contact, a margin of free bed
-    at each end, and the (1 - i) b the track advances per entering grouser at the least slip."""
+def _track_periods(config: Mapping[str, Any]) -> int:
+    check = config["track_check"]
+    return int(check["pitches_in_contact"]) + int(check["steady_periods"])
+
+
+def track_check_bed_length(config: Mapping[str, Any], ratio: float, slip: float) -> float:
+    """m: the periodic bed of the track check at one lambda and slip: the contact, a margin of
+    free bed at each end, and the (1 - i) b the track advances per entering grouser."""
     check = config["track_check"]
     spacing = grouser_geometry(config, ratio).spacing
-    periods = int(check["pitches_in_contact"]) + int(check["steady_periods"])
-    least_slip = min(float(slip) for slip in check["slips"])
     return spacing * (2 * int(check["margin_pitches"]) + int(check["pitches_in_contact"])
-                      + (periods - 1) * (1.0 - least_slip))
+                      + (_track_periods(config) - 1) * (1.0 - float(slip)))
 
 
-def track_check_bed_parameters(config: Mapping[str, Any], ratio: float,
+def track_blade_positions(config: Mapping[str, Any], ratio: float, slip: float) -> list[float]:
+    """m: x of every grouser of a track-check run, in the order they enter: the initial shoes
+    front first (the rear one's plate starts margin_pitches pitches into the cell), then one
+    per later period, (1 - i) b ahead of the one before (in the soil's frame the front advances
+    b - i b per period)."""
+    check = config["track_check"]
+    spacing = grouser_geometry(config, ratio).spacing
+    pitches = int(check["pitches_in_contact"])
+    front = (int(check["margin_pitches"]) + pitches) * spacing
+    initial = [front - slot * spacing for slot in range(pitches)]
+    later = [front + period * (1.0 - float(slip)) * spacing for period in range(1, _track_periods(config))]
+    return initial + later
+
+
+def track_check_bed_parameters(config: Mapping[str, Any], ratio: float, slip: float,
                                fidelity: str | None = None) -> dict[str, Any]:
-    """Template parameters (SI) of the track check's bed at one lambda (the grouser-bed scene
-    in a longer cell, shared by every slip)."""
+    """Template parameters (SI) of the track check's bed at one lambda and slip: the grouser-bed
+    scene in a longer cell, consolidated with the run's grousers in place."""
+    geometry = grouser_geometry(config, ratio)
     parameters = grouser_bed_parameters(config, fidelity)
-    parameters["description"] = (f"track-check bed at lambda {format_wildcard(ratio)}, "
-                                 f"fidelity {FidelityPreset.from_config(config, fidelity).name}")
-    parameters["bed_length_m"] = track_check_bed_length(config, ratio)
+    parameters.update({
+        "description": f"track-check bed at lambda {format_wildcard(ratio)}, slip "
+                       f"{format_wildcard(slip)}, fidelity {FidelityPreset.from_config(config, fidelity).name}",
+        "bed_length_m": track_check_bed_length(config, ratio, slip),
+        "blade_positions_m": track_blade_positions(config, ratio, slip),
+        "blade_height_m": geometry.height,
+        "blade_thickness_m": 1e-3 * float(config["grouser"]["grouser_thickness_mm"]),
+    })
     return parameters
 
 
@@ -382,6 +408,7 @@ def track_check_parameters(config: Mapping[str, Any], ratio: float, slip: float,
         "steady_periods": int(check["steady_periods"]),
         "margin_pitches": int(check["margin_pitches"]),
         "slip": float(slip),
+        "blade_positions_m": track_blade_positions(config, ratio, slip),
         "slip_speed_m_s": preset.shear_speed,
         "records_per_period": int(check["records_per_period"]),
         "normal_stress_pa": grouser_normal_stress(config),
