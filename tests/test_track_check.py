@@ -1,0 +1,88 @@
+"""The track check's analysis (dpnc.track_check) on synthetic series: periods, statistics, eq. 4."""
+import json
+import math
+from functools import partial
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from dpnc.laws import janosi_hanamoto
+from dpnc.track_check import (compare_case, dem_statistics, law_for_ratio, peak_intervals,
+                              read_track_series)
+
+SPACING = 0.01
+RECORDS = 32
+
+
+def _write_series(folder, force_of_phase, pitches=3, steady=3, slip=0.2):
+    """A series.csv / summary.json pair as the scene writes them."""
+    rows = []
+    for period in range(pitches + steady):
+        for record in range(RECORDS):
+            phase = (record + 1) * SPACING / RECORDS
+            rows.append({"period": period, "steady": float(period >= pitches), "phase_m": phase,
+                         "time_s": (period * SPACING + phase) / 1.0,
+                         "traction_n": force_of_phase(period * SPACING + phase)})
+    curve, summary = folder / "lambda0.8_slip0.2.csv", folder / "lambda0.8_slip0.2.json"
+    pd.DataFrame(rows).to_csv(curve, index=False)
+    summary.write_text(json.dumps({"grouser_ratio": 0.8, "slip": slip, "grouser_spacing_m": SPACING,
+                                   "pitches_in_contact": pitches, "width_m": 1e-3,
+                                   "normal_stress_pa": 3567.0, "track_speed_m_s": 1.0,
+                                   "grouser_height_m": 0.008}))
+    return read_track_series(curve, summary)
+
+
+def _sawtooth(unrolled_phase):
+    return 0.05 + 0.02 * np.mod(unrolled_phase, SPACING) / SPACING
+
+
+def test_the_peaks_of_a_sawtooth_are_one_pitch_apart():
+    phase = np.arange(1, 4 * RECORDS + 1) * SPACING / RECORDS
+    intervals = peak_intervals(phase, _sawtooth(phase - 1e-9), SPACING)
+    assert intervals.size == 2  # four periods: three peaks inside, the last one is the series' end
+    assert intervals == pytest.approx(SPACING, abs=SPACING / RECORDS)
+
+
+def test_noise_has_no_pitch_period():
+    generator = np.random.default_rng(1)
+    phase = np.arange(1, 4 * RECORDS + 1) * SPACING / RECORDS
+    noise = 0.05 + 1e-3 * generator.standard_normal(phase.size)
+    intervals = peak_intervals(phase, noise, SPACING)
+    # peaks of noise stand out by a quarter of the range only by chance, and not a pitch apart
+    assert intervals.size == 0 or not np.allclose(intervals, SPACING, atol=SPACING / RECORDS)
+
+
+def test_statistics_of_the_steady_cycle_and_the_coulomb_limit(tmp_path):
+    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9))
+    stats = dem_statistics(series, 4320.0, math.radians(3.76))
+    assert stats["dem_period_m"] == pytest.approx(SPACING, abs=stats["dem_period_scatter_m"])
+    assert stats["dem_min_n"] == pytest.approx(0.05, abs=1e-3)
+    assert stats["dem_max_n"] == pytest.approx(0.07, abs=1e-3)
+    area = 3 * SPACING * 1e-3
+    assert stats["coulomb_limit_n"] == pytest.approx(area * (4320.0 + 3567.0 * math.tan(math.radians(3.76))))
+
+
+def test_the_start_up_is_left_out(tmp_path):
+    # a start-up far above the steady cycle must not move the steady statistics
+    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9) + (1.0 if u < 3 * SPACING else 0.0))
+    stats = dem_statistics(series, 4320.0, math.radians(3.76))
+    assert stats["dem_max_n"] == pytest.approx(0.07, abs=1e-3)
+    assert stats["dem_whole_max_n"] > 1.0
+
+
+def test_a_dem_series_equal_to_eq_4_compares_at_zero(tmp_path):
+    law = partial(janosi_hanamoto, tau_max=5000.0, K=0.002)
+    from dpnc.track_check import model_series
+
+    probe = _write_series(tmp_path, lambda u: 0.0 * u)
+    series = _write_series(tmp_path, lambda u: float(model_series(law, probe, np.array([u]))[0]))
+    row = compare_case(series, law, 4320.0, math.radians(3.76), phases=RECORDS)
+    assert row["dem_over_model"] == pytest.approx(0.0, abs=0.02)
+    assert row["dem_ratio"] == pytest.approx(row["model_ratio"], rel=0.02)
+
+
+def test_a_lambda_without_a_fit_is_refused_by_name():
+    fits = pd.DataFrame([{"curve": "grouser_shear_lambda0.6", "law": "magic_formula"}])
+    with pytest.raises(ValueError, match="lambda 0.62.*grouser.lambdas"):
+        law_for_ratio(fits, "magic_formula", 0.62)
