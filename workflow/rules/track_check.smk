@@ -1,12 +1,12 @@
-# The DEM check of the dynamic traction model (paper eq. 4, issue 11): for each lambda of
-# track_check a bed (the grouser-bed scene in a cell long enough for the run), and on it a track
-# segment sliding at each slip, whose grousers enter one pitch apart; the series are set beside
+# The DEM check of the dynamic traction model (paper eq. 4, issue 11): for each lambda and slip
+# of track_check a bed (the grouser-bed scene in a cell long enough for the run, consolidated
+# with the run's grousers in place), and on it a track segment sliding at that slip, whose grousers enter one pitch apart; the series are set beside
 # eq. 4 from the same lambda's fitted track-shear law at the model's contact.
 from dpnc.config import track_check_bed_parameters, track_check_parameters
 
 TRACK_RATIOS = {format_wildcard(ratio): float(ratio) for ratio in config["track_check"]["lambdas"]}
 TRACK_SLIPS = {format_wildcard(slip): float(slip) for slip in config["track_check"]["slips"]}
-TRACK_BED = f"{RESULTS}/dem/track_check/bed_lambda{{ratio}}.yade.gz"
+TRACK_BED = f"{RESULTS}/dem/track_check/bed_lambda{{ratio}}_slip{{slip}}.yade.gz"
 TRACK_CASES = expand(f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}", ratio=TRACK_RATIOS,
                      slip=TRACK_SLIPS)
 
@@ -24,12 +24,13 @@ rule render_track_bed:
         templates=template_sources("grouser_bed.py.j2"),
         package=package_sources("config", "scenes", "io", "vehicle"),
     output:
-        scene=f"{RESULTS}/scenes/track_check/bed_lambda{{ratio}}.py",
+        scene=f"{RESULTS}/scenes/track_check/bed_lambda{{ratio}}_slip{{slip}}.py",
     params:
         template="grouser_bed.py.j2",
-        parameters=lambda wildcards: track_check_bed_parameters(config, TRACK_RATIOS[wildcards.ratio]),
+        parameters=lambda wildcards: track_check_bed_parameters(config, TRACK_RATIOS[wildcards.ratio],
+                                                                TRACK_SLIPS[wildcards.slip]),
     log:
-        f"{RESULTS}/logs/render_track_bed_lambda{{ratio}}.log",
+        f"{RESULTS}/logs/render_track_bed_lambda{{ratio}}_slip{{slip}}.log",
     script:
         "../scripts/render_scene.py"
 
@@ -39,7 +40,7 @@ rule run_track_bed:
         scene=rules.render_track_bed.output.scene,
     output:
         state=TRACK_BED,
-        summary=f"{RESULTS}/dem/track_check/bed_lambda{{ratio}}.json",
+        summary=f"{RESULTS}/dem/track_check/bed_lambda{{ratio}}_slip{{slip}}.json",
     params:
         timeout_s=60.0 * config["dem_run"]["timeout_min"],
         precision="double",
@@ -49,9 +50,9 @@ rule run_track_bed:
         runtime=int(config["dem_run"]["timeout_min"]) + 5,
         mem_mb=2000,
     log:
-        f"{RESULTS}/logs/run_track_bed_lambda{{ratio}}.log",
+        f"{RESULTS}/logs/run_track_bed_lambda{{ratio}}_slip{{slip}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/run_track_bed_lambda{{ratio}}.tsv"
+        f"{RESULTS}/benchmarks/run_track_bed_lambda{{ratio}}_slip{{slip}}.tsv"
     script:
         "../scripts/run_scene.py"
 
@@ -67,7 +68,7 @@ rule render_track_check:
         # the scene loads its bed by absolute path (a script runnable by hand)
         parameters=lambda wildcards: track_check_parameters(
             config, TRACK_RATIOS[wildcards.ratio], TRACK_SLIPS[wildcards.slip],
-            str(Path(TRACK_BED.format(ratio=wildcards.ratio)).resolve())),
+            str(Path(TRACK_BED.format(ratio=wildcards.ratio, slip=wildcards.slip)).resolve())),
     log:
         f"{RESULTS}/logs/render_track_check_lambda{{ratio}}_slip{{slip}}.log",
     script:
