@@ -57,7 +57,7 @@ BAD_VALUES = [
     ("vehicle.displaced_mass_t", 9.5, "vehicle.displaced_mass_t", "mass_t"),
     ("grouser.bed_depth_mm", 5.0, "grouser.bed_depth_mm", "model_height_mm"),
     ("grouser.lambdas", [0.4, 0.1], "grouser.lambdas[1]", "two pitches"),
-    ("grouser.grouser_thickness_mm", 6.0, "grouser.lambdas[10]", "grouser_thickness_mm"),
+    ("grouser.grouser_thickness_mm", 6.0, "grouser.lambdas[11]", "grouser_thickness_mm"),
     ("grouser.normal_stress_kpa", 0, "grouser.normal_stress_kpa", "> 0.0"),
 ]
 
