@@ -210,23 +210,25 @@ def _seed_mean(records: Sequence[RunRecord]) -> RunRecord:
 
 def ladder_table(study: FidelityStudy, records: Mapping[tuple[str, str], RunRecord]) -> pd.DataFrame:
     """One row per scene, knob and level: cost, figures and errors against the ladder's last
-    level.  On the direct-shear radius ladder the figures are means over the packing seeds."""
+    level.  On the direct-shear radius ladder the figures are means over the packing seeds that
+    ran; "seeds" counts them (a failed seed is not in the mean)."""
     rows = []
     for scene in SCENES:
         for knob, ladder in study.ladders.items():
-            scene_records = []
+            scene_records, seeds_ran = [], []
             for level in ladder:
                 if scene == "direct_shear" and knob == "radius_scale":
-                    replicates = study.seed_replicates[level.radius_scale]
-                    scene_records.append(_seed_mean([records[(scene, r.name)] for r in replicates]))
+                    replicates = [records[(scene, r.name)] for r in study.seed_replicates[level.radius_scale]]
+                    scene_records.append(_seed_mean(replicates))
+                    seeds_ran.append(sum(not record.failure for record in replicates))
                 else:
-                    scene_records.append(records[(scene, level.name)])
+                    record = records[(scene, level.name)]
+                    scene_records.append(record)
+                    seeds_ran.append(0 if record.failure else 1)
             reference = scene_records[-1]
-            for index, record in enumerate(scene_records):
+            for index, (record, seeds) in enumerate(zip(scene_records, seeds_ran)):
                 rows.append({"scene": scene, "knob": knob, "value": str(record.level.knob_value(knob)),
-                             **_record_row(record), **_errors(record, reference),
-                             "seeds": len(study.seed_replicates[record.level.radius_scale])
-                             if scene == "direct_shear" and knob == "radius_scale" else 1,
+                             **_record_row(record), **_errors(record, reference), "seeds": seeds,
                              "reference": index == len(scene_records) - 1})
     return pd.DataFrame(rows)
 

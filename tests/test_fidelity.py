@@ -174,3 +174,7 @@ def test_a_failed_seed_is_left_out_of_the_seed_mean(study):
     row = scatter[scatter["radius_scale"] == study.base.radius_scale].iloc[0]
     assert row["seeds"] == len(others)
     assert row["tau_max_pa_mean"] == pytest.approx(np.mean([5000.0 + 100.0 * l.packing_seed for l in others]))
+    table = ladder_table(study, records)
+    ladder_row = table[(table["scene"] == "direct_shear") & (table["knob"] == "radius_scale")
+                       & (table["value"] == str(study.base.radius_scale))].iloc[0]
+    assert ladder_row["seeds"] == len(others)  # the failed seed is neither in the mean nor counted
