@@ -6,11 +6,18 @@
 # Override on the command line: snakemake -j2 all --config fidelity=draft
 fidelity: standard
 
+# Each preset is on the front that the fidelity study measured (README, "The fidelity study"):
+# none is both costlier and further from the paper preset on every figure than another.
 fidelity_presets:
   draft:
     radius_scale: 2.0          # particle radii x this (fewer, larger discs)
     shear_speed_m_s: 0.2
     shear_distance_mm: 5.0
+    record_interval_mm: 0.05
+  slow_draft:                  # draft's discs at the paper's shear speed: tau_max within 5 % of
+    radius_scale: 2.0          # the paper preset at 1/25 of its CPU time (README)
+    shear_speed_m_s: 0.05
+    shear_distance_mm: 10.0
     record_interval_mm: 0.05
   standard:
     radius_scale: 1.5
@@ -116,7 +123,7 @@ fidelity_study:
     timestep_safety: [0.8, 0.5, 0.25]
     precision: [double, longdouble]
   packing_seeds: [1, 2, 3]
-  presets: [draft, standard, paper]
+  presets: [draft, slow_draft, standard, paper]
   error_budget_relative: 0.10
 
 # Automatic calibration (snakemake -j2 calibrate, issue 7): scipy least squares on the c and phi

@@ -52,7 +52,7 @@ BAD_VALUES = [
     ("fidelity_presets.draft.radius_scale", 10, "fidelity_presets.draft.radius_scale", "<= 4.0"),
     ("fidelity_presets.draft.shear_speed_m_s", 0, "fidelity_presets.draft.shear_speed_m_s", "> 0.0"),
     ("fidelity", 3, "fidelity", "string"),
-    ("fidelity", "fast", "fidelity", "draft, paper, standard"),
+    ("fidelity", "fast", "fidelity", "draft, paper, slow_draft, standard"),
     ("direct_shear.radius_min_mm", 0.5, "direct_shear.radius_min_mm", "radius_max_mm"),
     ("vehicle.displaced_mass_t", 9.5, "vehicle.displaced_mass_t", "mass_t"),
     ("grouser.bed_depth_mm", 5.0, "grouser.bed_depth_mm", "model_height_mm"),
