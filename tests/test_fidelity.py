@@ -126,8 +126,14 @@ def test_seed_scatter_is_the_spread_over_seeds(study):
     assert scatter["tau_max_pa_std"].tolist() == pytest.approx([expected] * len(scatter))
 
 
+def _preset_errors(study, **named):
+    """Every preset but the reference 30 % off, save those named."""
+    reference = list(study.presets)[-1]
+    return {name: named.get(name, 0.0 if name == reference else 0.3) for name in study.presets}
+
+
 def test_budget_picks_the_cheapest_preset_within_it(study):
-    errors = {"draft": 0.3, "standard": 0.05}
+    errors = _preset_errors(study, standard=0.05)
     names = {level.name: name for name, level in study.presets.items()}
     records = _records(study, lambda level: 5000.0 * (1 + errors.get(names.get(level.name), 0.0)))
     presets = preset_table(study, records)
@@ -153,7 +159,8 @@ def test_inertial_number_falls_with_the_speed():
 
 def test_a_failed_run_is_a_row_with_its_reason_and_no_error(study):
     names = {level.name: name for name, level in study.presets.items()}
-    records = _records(study, lambda level: 5000.0 * (1.02 if names.get(level.name) == "standard" else 1.0))
+    errors = _preset_errors(study, draft=0.0, standard=0.02)
+    records = _records(study, lambda level: 5000.0 * (1 + errors.get(names.get(level.name), 0.0)))
     draft = study.presets["draft"]
     records[("grouser_shear", draft.name)] = failed_run("grouser_shear", draft, "normal_stress_drift",
                                                         (12.0, 12.0))
@@ -161,7 +168,7 @@ def test_a_failed_run_is_a_row_with_its_reason_and_no_error(study):
     row = presets[(presets["preset"] == "draft") & (presets["scene"] == "grouser_shear")].iloc[0]
     assert row["failure"] == "normal_stress_drift" and math.isnan(row["error"])
     # draft's direct shear is exact here, yet a failed grouser run keeps draft out of any budget
-    assert preset_for_budget(presets, 0.5)["preset"] == "standard"
+    assert preset_for_budget(presets, 0.1)["preset"] == "standard"
     table = ladder_table(study, records)
     assert table.loc[table["level"] == draft.name, "failure"].eq("normal_stress_drift").any()
 
