@@ -105,7 +105,8 @@ traction:
 
 dem_run:
   threads: 1
-  timeout_min: 60
+  timeout_min: 240             # wall clock per DEM job: the slowest, a grouser shear at paper
+                               # fidelity, took 57 CPU-min (69 min with a second job on 2 cores)
   normal_stress_tolerance: 0.05
 
 # The speed-accuracy study (snakemake -j2 fidelity, issue 8): the reference scenes over a ladder
