@@ -20,6 +20,7 @@ include: "workflow/rules/fits.smk"
 include: "workflow/rules/traction.smk"
 include: "workflow/rules/influence.smk"
 include: "workflow/rules/fidelity.smk"
+include: "workflow/rules/track_check.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -33,4 +34,5 @@ rule all:
         rules.influence_range.output,
         rules.influence_traction.output,
         rules.fidelity.output,
+        rules.track_check.output,
         rules.study_report.output.html,

@@ -47,6 +47,7 @@ __all__ = [
     "report_figures",
     "software_versions",
     "traction_tables",
+    "track_check_report_table",
     "trend_table",
     "write_report",
 ]
@@ -130,6 +131,12 @@ FIGURES = {
         "each run of the fidelity study, log axes: ladder levels against the finest level of "
         "their knob, presets (stars) against the finest preset, the presets' Pareto front "
         "(dashed) and the error budget (dotted). A reference run is drawn at 1e-4."),
+    "fig12_track_check_dem_and_model": (
+        "track_check", "DEM check of eq. 4: a track whose grousers enter one after another",
+        "Traction (N per disc layer, model scale) of the DEM track segment against time (ms), "
+        "start-up periods shaded, with eq. 4's Fd from the same lambda's fitted track-shear law "
+        "at the model's contact (with and without the shear influence range), the static "
+        "traction Fs and the Coulomb limit A c + W tan(phi), one panel per lambda and slip."),
     "traction_influence_range": (
         "influence", "Dynamic traction with the shear influence range",
         "Left: period mean of Fd (kN) against lambda without (solid) and with (dashed) the "
@@ -142,6 +149,7 @@ SECTIONS = {
     "fits": "Shear laws fitted to the DEM curves",
     "traction": "Static and dynamic traction",
     "influence": "Shear influence range",
+    "track_check": "DEM check of the dynamic traction model",
     "fidelity": "Speed against accuracy (fidelity study)",
 }
 
@@ -343,6 +351,38 @@ def traction_tables(table: pd.DataFrame) -> list[Table]:
             ),
         ))
     return tables
+
+
+def track_check_report_table(table: pd.DataFrame) -> Table:
+    """The DEM track against eq. 4 per lambda and slip (``track_check.csv``)."""
+    return Table(
+        title="DEM track segment against eq. 4 (model scale, per disc layer)",
+        caption=("Steady cycle of the DEM track (the periods after every initial shoe has left): "
+                 "period between traction peaks (mm of track travel, +- its scatter) against the "
+                 "grouser spacing b; mean traction; fluctuation (max - min) / mean; mean over Fs "
+                 "of the same law. Eq. 4 from the lambda's fitted Magic Formula at the same "
+                 "contact L = n b, without and with the influence range l(j). The DEM differs "
+                 "from eq. 4 where its assumptions fail: the rigid track shares the load among "
+                 "the shoes by the soil's stiffness, not evenly (the front shoe's share of the "
+                 "mean, 1 if even, is the last column); soil ahead of a grouser slumps "
+                 "into the gap it leaves behind, so a new grouser does not start on intact soil; "
+                 "and the law comes from a single plate of whole pitches dragged from rest."),
+        columns=("lambda (-)", "slip i (-)", "b (mm)", "DEM period (mm)", "DEM mean (N)",
+                 "eq. 4 mean (N)", "eq. 4 with l(j) (N)", "DEM / eq. 4 (-)", "DEM fluct. (%)",
+                 "eq. 4 fluct. (%)", "DEM Fd/Fs (-)", "eq. 4 Fd/Fs (-)", "DEM max (N)",
+                 "A c + W tan(phi) (N)", "front shoe's load share (-)"),
+        rows=tuple(
+            (_number(row.grouser_ratio, 3), _number(row.slip, 2), _fixed(1e3 * row.spacing_m),
+             f"{_fixed(1e3 * row.dem_period_m)} +- {_fixed(1e3 * row.dem_period_scatter_m)}",
+             _number(row.dem_mean_n), _number(row.model_mean_n),
+             _number(getattr(row, "model_influence_mean_n", math.nan)),
+             _fixed(1 + row.dem_over_model, 3), _fixed(100 * row.dem_fluctuation, 1),
+             _fixed(100 * row.model_fluctuation, 1), _fixed(row.dem_ratio, 3),
+             _fixed(row.model_ratio, 3), _number(row.dem_max_n), _number(row.coulomb_limit_n),
+             _fixed(row.dem_front_load_share))
+            for row in table.sort_values(["grouser_ratio", "slip"]).itertuples()
+        ),
+    )
 
 
 def _percent(value: Any) -> str:
@@ -586,6 +626,7 @@ class ReportInputs:
     figure_paths: Sequence[Path | str] = field(default_factory=tuple)
     calibration_trials: pd.DataFrame | None = None     # results/calibrate/trials.csv, if any
     calibrated_set: Mapping[str, Any] | None = None    # the set the study uses, if calibrated
+    track_check: pd.DataFrame | None = None            # results/<fidelity>/track_check/track_check.csv
 
 
 def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPLATES_DIR) -> str:
@@ -605,6 +646,7 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
                           if inputs.calibration_trials is not None else [])],
         "fits": [*fits_tables(inputs.fits), trend_table(inputs.trend)],
         "traction": [*traction_tables(inputs.traction), recommendation_table(inputs.recommendation)],
+        "track_check": [track_check_report_table(inputs.track_check)] if inputs.track_check is not None else [],
         "fidelity": fidelity_tables(inputs.fidelity_presets, inputs.fidelity_ladders,
                                     inputs.fidelity_seeds, inputs.fidelity_budget),
     }

@@ -119,6 +119,8 @@ def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) 
     with fewer than two peaks), ``period_scatter_m`` their standard deviation, never less than
     the phase between two rows (the resolution). ``coulomb_limit_n`` is ``A c + W tan(phi)``
     of the model's contact ``A = L x width`` under the scene's normal stress.
+    ``dem_front_load_share`` is the front shoe's mean normal force over the mean of all the
+    shoes' (1: the even share eq. 4 assumes; NaN for a series without normal forces).
     """
     steady = series.steady
     phase = steady["unrolled_phase_m"].to_numpy()
@@ -128,6 +130,11 @@ def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) 
     mean = float(force.mean())
     per_period = steady.groupby("period")["traction_n"].mean()
     area = series.contact_length * series.width
+    normal_columns = [f"grouser_{slot + 1}_normal_n" for slot in range(series.pitches_in_contact)]
+    front_share = math.nan
+    if all(column in steady for column in normal_columns):
+        shoe_mean = float(steady[normal_columns].to_numpy().mean())
+        front_share = float(steady[normal_columns[0]].mean()) / shoe_mean if shoe_mean else math.nan
     limit = area * coulomb_shear_strength(cohesion, friction_angle, series.normal_stress)
     return {
         "dem_mean_n": mean,
@@ -140,6 +147,7 @@ def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) 
         "dem_peaks": int(intervals.size + 1) if intervals.size else 0,
         "dem_whole_max_n": float(series.frame["traction_n"].max()),
         "coulomb_limit_n": limit,
+        "dem_front_load_share": front_share,
     }
 
 

@@ -14,6 +14,7 @@ REPORT_FIGURES = [
     rules.influence_range.output.fig_length,
     rules.influence_traction.output.figure,
     rules.fidelity.output.figure,
+    rules.track_check.output.figure,
 ]
 # Once a calibration has run (and the study uses its set), its history joins the report. It is
 # read as params, not inputs, so that the report never asks for the calibration to rerun.
@@ -34,6 +35,7 @@ rule study_report:
         fidelity_ladders=rules.fidelity.output.ladders,
         fidelity_seeds=rules.fidelity.output.seeds,
         fidelity_budget=rules.fidelity.output.budget,
+        track_check=rules.track_check.output.table,
         figures=REPORT_FIGURES,
         templates=[str(Path(workflow.basedir) / "templates/report/report.html.j2")],
         package=package_sources("report", "io", "vehicle"),

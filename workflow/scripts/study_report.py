@@ -4,7 +4,8 @@ Inputs: ``calibration`` (``mohr_coulomb.json``), ``direct_shear_fits`` and ``gro
 (:func:`dpnc.fitting.fits_table` CSVs), ``trend`` (``grouser_trend.csv``), ``traction`` and
 ``series`` (:func:`dpnc.traction.traction_table` and :func:`dpnc.traction.traction_series`
 CSVs), ``recommendation`` (JSON), the fidelity study's ``fidelity_presets``,
-``fidelity_ladders``, ``fidelity_seeds`` (CSVs) and ``fidelity_budget`` (JSON), and ``figures`` (the workflow's PNGs).
+``fidelity_ladders``, ``fidelity_seeds`` (CSVs) and ``fidelity_budget`` (JSON), the track check's
+``track_check`` (CSV) and ``figures`` (the workflow's PNGs).
 Params: ``fidelity``, ``config`` (shown at the end), ``vehicle`` (its grouser ratio picks the
 curve compared with the paper's Fig. 11) and ``repository`` (for the git commit).
 Outputs: ``html`` and ``figures`` (copies of the input figures next to it), written atomically
@@ -45,6 +46,7 @@ def main(snakemake):
         figure_paths=list(source.figures) + ([history["figure"]] if history else []),
         calibration_trials=pd.read_csv(history["trials"]) if history else None,
         calibrated_set=params.calibrated_set,
+        track_check=pd.read_csv(source.track_check),
     )
     copies = write_report(inputs, snakemake.output.html)
     logging.info("report with %d figures written to %s", len(copies), snakemake.output.html)
