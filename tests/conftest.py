@@ -29,7 +29,8 @@ def config(study_config) -> dict:
 def tiny_config(study_config) -> dict:
     """The study at draft fidelity on a tiny scale: two stresses, one seed, two lambdas, an
     80 x 20 mm influence box (a quarter of the discs of the study's), a fidelity study of two
-    knobs and two presets. Copy before editing."""
+    knobs and two presets, a track check of one case (lambda 1.4, the smallest bed). Copy
+    before editing."""
     config = copy.deepcopy(study_config)
     config["fidelity"] = "draft"
     config["direct_shear"]["normal_stresses_kpa"] = [25, 75]
@@ -42,6 +43,7 @@ def tiny_config(study_config) -> dict:
                                             "shear_distance_mm": 3.0, "record_interval_mm": 0.05}
     config["fidelity_study"].update({"ladders": {"radius_scale": [3.0, 2.0], "timestep_safety": [0.8, 0.5]},
                                      "packing_seeds": [1, 2], "presets": ["coarse", "draft"]})
+    config["track_check"].update({"lambdas": [1.4], "slips": [0.2], "pitches_in_contact": 3})
     return config
 
 

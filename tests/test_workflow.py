@@ -63,6 +63,21 @@ def test_grouser_trend_and_traction_per_lambda(tiny_study):
     assert (workdir / "results/draft/report/index.html").stat().st_size > 10_000
 
 
+def test_the_track_check_is_periodic_and_below_the_coulomb_limit(tiny_study):
+    """Issue 11, point 4: the DEM track's traction repeats with the grouser period (within the
+    scatter of its peak intervals) and stays below A c + W tan(phi) of its contact."""
+    workdir, config, _ = tiny_study
+    table = pd.read_csv(workdir / "results/draft/track_check/track_check.csv")
+    assert len(table) == len(config["track_check"]["lambdas"]) * len(config["track_check"]["slips"])
+    for row in table.itertuples():
+        assert row.dem_peaks >= 2, row
+        assert abs(row.dem_period_m - row.spacing_m) <= row.dem_period_scatter_m, row
+        assert 0 < row.dem_max_n < row.coulomb_limit_n, row
+        assert row.model_mean_n > 0 and row.static_n > 0
+    assert (workdir / "results/draft/figures/fig12_track_check_dem_and_model.png").stat().st_size > 10_000
+    assert "DEM check of the dynamic traction model" in (workdir / "results/draft/report/index.html").read_text()
+
+
 def test_the_fidelity_study_tabulates_cost_and_error(tiny_study):
     workdir, config, _ = tiny_study
     folder = workdir / "results/fidelity_study"
@@ -112,17 +127,18 @@ def test_adding_a_lambda_runs_only_the_new_case_and_the_aggregates(tiny_study):
     assert jobs.pop("render_grouser_shear") == 1
     assert jobs.pop("run_grouser_shear") == 1
     assert jobs.pop("fit_laws") == 1  # the grouser-shear fits only
-    assert set(jobs) == {"grouser_trend", "traction_study", "influence_traction", "study_report",
-                         "all", "total"}
+    assert set(jobs) == {"grouser_trend", "traction_study", "influence_traction", "track_check",
+                         "study_report", "all", "total"}
 
 
 def test_removing_a_lambda_drops_it_from_the_aggregates(tiny_study):
     workdir, config, _ = tiny_study
-    output = _dry_run(workdir, "--configfile", _with_lambdas(workdir, config, [0.4]))
+    # 1.4 stays: the track check's lambda must be one of the sweep's
+    output = _dry_run(workdir, "--configfile", _with_lambdas(workdir, config, [1.4]))
     jobs = job_counts(output)
     assert "run_grouser_shear" not in jobs
     assert {"fit_laws", "grouser_trend", "traction_study"} <= set(jobs)
     aggregate_inputs = [line for line in output.splitlines() if line.strip().startswith("input:")
-                        and "grouser_shear_lambda0.4" in line]
+                        and "grouser_shear_lambda1.4" in line]
     assert aggregate_inputs, "no job reads the remaining lambda's curve"
-    assert not any("grouser_shear_lambda1.4" in line for line in aggregate_inputs)
+    assert not any("grouser_shear_lambda0.4" in line for line in aggregate_inputs)
