@@ -104,15 +104,16 @@ traction:
   fluctuation_limit: 0.10
 
 # The DEM check of the dynamic traction model (paper eq. 4, issue 11; README "Track check"): a
-# track segment of pitches_in_contact shoes slides over a bed at the slip speed; every period the
-# rear shoe leaves and a new one enters at the front. Its traction series is set beside eq. 4
-# from the same lambda's fitted law at the model's contact (L = pitches_in_contact x b).
+# track segment of n shoes (n b nearest contact_length_mm) slides over a bed at the slip speed;
+# every period the rear shoe leaves and a new one enters at the front. Its traction series is set
+# beside eq. 4 from the same lambda's fitted law at the model's contact (L = n b).
 track_check:
   lambdas: [0.4, 0.62, 1.4]    # each one of grouser.lambdas: the extremes and Kunlong 500's
   slips: [0.1, 0.3]
-  pitches_in_contact: 4
-  steady_periods: 3            # periods recorded after the start-up (the first
-                               # pitches_in_contact periods, while the initial shoes leave)
+  contact_length_mm: 60.0      # model scale; as long as the grouser scene's plate, so that a
+                               # small pitch has as many discs under the track as a large one
+  steady_periods: 3            # periods recorded after the start-up (the first n periods,
+                               # while the initial shoes leave)
   margin_pitches: 1            # free bed behind the track's start and ahead of its end
   records_per_period: 32
 

@@ -115,6 +115,8 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
             problems.append(f"config key 'track_check.lambdas[{index}]': {ratio!r} is not one of "
                             f"grouser.lambdas (accepted: a lambda of the grouser sweep, whose fitted "
                             f"law the check compares; add {ratio!r} to grouser.lambdas)")
+        elif (problem := _track_pitches(config, ratio)[1]) is not None:
+            problems.append(problem)
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
         problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
@@ -344,9 +346,34 @@ def grouser_shear_parameters(config: Mapping[str, Any], ratio: float, bed_state:
     }
 
 
-def _track_periods(config: Mapping[str, Any]) -> int:
-    check = config["track_check"]
-    return int(check["pitches_in_contact"]) + int(check["steady_periods"])
+TRACK_CHECK_PITCHES = (2, 40)  # fewest and most shoes in contact of a track-check case
+
+
+def _track_pitches(config: Mapping[str, Any], ratio: float) -> tuple[int, str | None]:
+    """n for the track check at one lambda (see track_pitches_in_contact) and the problem with
+    it, None if it is within TRACK_CHECK_PITCHES."""
+    spacing = grouser_geometry(config, ratio).spacing
+    length = 1e-3 * float(config["track_check"]["contact_length_mm"])
+    pitches = max(1, round(length / spacing))
+    low, high = TRACK_CHECK_PITCHES
+    if low <= pitches <= high:
+        return pitches, None
+    return pitches, (f"config key 'track_check.contact_length_mm': {length * 1e3:g} mm is {pitches} "
+                     f"pitch(es) of {spacing * 1e3:.3g} mm at lambda {ratio:g} (accepted: a length "
+                     f"of {low} to {high} pitches at every lambda of track_check.lambdas)")
+
+
+def track_pitches_in_contact(config: Mapping[str, Any], ratio: float) -> int:
+    """n, the shoes in contact of the track check at one lambda: the whole number of pitches
+    whose length n b is nearest track_check.contact_length_mm (the model's contact L = n b)."""
+    pitches, problem = _track_pitches(config, ratio)
+    if problem:
+        raise ConfigError(problem)
+    return pitches
+
+
+def _track_periods(config: Mapping[str, Any], ratio: float) -> int:
+    return track_pitches_in_contact(config, ratio) + int(config["track_check"]["steady_periods"])
 
 
 def track_check_bed_length(config: Mapping[str, Any], ratio: float, slip: float) -> float:
@@ -354,8 +381,8 @@ def track_check_bed_length(config: Mapping[str, Any], ratio: float, slip: float)
     free bed at each end, and the (1 - i) b the track advances per entering grouser."""
     check = config["track_check"]
     spacing = grouser_geometry(config, ratio).spacing
-    return spacing * (2 * int(check["margin_pitches"]) + int(check["pitches_in_contact"])
-                      + (_track_periods(config) - 1) * (1.0 - float(slip)))
+    return spacing * (2 * int(check["margin_pitches"]) + track_pitches_in_contact(config, ratio)
+                      + (_track_periods(config, ratio) - 1) * (1.0 - float(slip)))
 
 
 def track_blade_positions(config: Mapping[str, Any], ratio: float, slip: float) -> list[float]:
@@ -365,10 +392,10 @@ def track_blade_positions(config: Mapping[str, Any], ratio: float, slip: float) 
     b - i b per period)."""
     check = config["track_check"]
     spacing = grouser_geometry(config, ratio).spacing
-    pitches = int(check["pitches_in_contact"])
+    pitches = track_pitches_in_contact(config, ratio)
     front = (int(check["margin_pitches"]) + pitches) * spacing
     initial = [front - slot * spacing for slot in range(pitches)]
-    later = [front + period * (1.0 - float(slip)) * spacing for period in range(1, _track_periods(config))]
+    later = [front + period * (1.0 - float(slip)) * spacing for period in range(1, _track_periods(config, ratio))]
     return initial + later
 
 
@@ -404,7 +431,7 @@ def track_check_parameters(config: Mapping[str, Any], ratio: float, slip: float,
         "grouser_height_m": geometry.height,
         "grouser_spacing_m": geometry.spacing,
         "grouser_thickness_m": 1e-3 * float(config["grouser"]["grouser_thickness_mm"]),
-        "pitches_in_contact": int(check["pitches_in_contact"]),
+        "pitches_in_contact": track_pitches_in_contact(config, ratio),
         "steady_periods": int(check["steady_periods"]),
         "margin_pitches": int(check["margin_pitches"]),
         "slip": float(slip),

@@ -86,3 +86,20 @@ def test_a_lambda_without_a_fit_is_refused_by_name():
     fits = pd.DataFrame([{"curve": "grouser_shear_lambda0.6", "law": "magic_formula"}])
     with pytest.raises(ValueError, match="lambda 0.62.*grouser.lambdas"):
         law_for_ratio(fits, "magic_formula", 0.62)
+
+
+def test_each_lambda_gets_the_pitches_nearest_the_contact_length(study_config):
+    import copy
+
+    from dpnc.config import ConfigError, grouser_geometry, track_pitches_in_contact, validate_config
+
+    config = copy.deepcopy(study_config)
+    length = 1e-3 * config["track_check"]["contact_length_mm"]
+    for ratio in config["track_check"]["lambdas"]:
+        pitches = track_pitches_in_contact(config, ratio)
+        spacing = grouser_geometry(config, ratio).spacing
+        assert abs(pitches * spacing - length) <= 0.5 * spacing + 1e-12
+    assert track_pitches_in_contact(config, 1.4) > track_pitches_in_contact(config, 0.4)
+    config["track_check"]["contact_length_mm"] = 10.0  # half a pitch at lambda 0.4
+    with pytest.raises(ConfigError, match=r"track_check.contact_length_mm.*lambda 0.4.*2 to 40 pitches"):
+        validate_config(config)

@@ -319,7 +319,7 @@ properties:
       same lambda's fitted track-shear law at the model's contact.
     type: object
     additionalProperties: false
-    required: [lambdas, slips, pitches_in_contact, steady_periods, margin_pitches, records_per_period]
+    required: [lambdas, slips, contact_length_mm, steady_periods, margin_pitches, records_per_period]
     properties:
       lambdas:
         description: Grouser ratios lambda = h / b checked; each must be one of grouser.lambdas (its fitted law is the model's).
@@ -333,11 +333,11 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: number, minimum: 0.01, maximum: 1.0}
-      pitches_in_contact:
-        description: Shoes on the ground, n; the model's contact length is L = n b.
-        type: integer
-        minimum: 2
-        maximum: 20
+      contact_length_mm:
+        description: Track contact length at model scale, mm; each lambda runs the whole number of shoes n (at least 2, at most 40) whose n b is nearest it, and the model's contact is L = n b.
+        type: number
+        minimum: 5.0
+        maximum: 500.0
       steady_periods:
         description: Grouser periods recorded after the start-up (the first n periods, while the initial shoes leave); at least two to see a period.
         type: integer
