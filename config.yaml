@@ -106,7 +106,8 @@ traction:
 dem_run:
   threads: 1
   timeout_min: 240             # wall clock per DEM job: the slowest, a grouser shear at paper
-                               # fidelity, took 57 CPU-min (69 min with a second job on 2 cores)
+                               # fidelity, takes 57-75 CPU-min (up to 2 h 6 min of wall time
+                               # while sharing the 2 cores)
   normal_stress_tolerance: 0.05
 
 # The speed-accuracy study (snakemake -j2 fidelity, issue 8): the reference scenes over a ladder
