@@ -25,32 +25,25 @@ import pandas as pd
 import yaml
 
 from dpnc.config import format_wildcard, grouser_normal_stress
-
-FAILURE_MARK = "DPNC-FAILURE"
-
-
-def _cpu_seconds(benchmark: Path) -> float:
-    """CPU time (user + system, s) of a Snakemake benchmark file; NaN without one."""
-    if not benchmark.is_file():
-        return float("nan")
-    return float(pd.read_csv(benchmark, sep="\t")["cpu_time"].iloc[-1])
+from dpnc.fidelity import read_benchmark
+from dpnc.runner import FAILURE_MARKER, failure_line
 
 
 def _missing(log: Path) -> str:
     """Why a run has no curve: its named failure, or that it has not run (or not finished)."""
     if not log.is_file():
         return "not run"
-    for line in reversed(log.read_text(errors="replace").splitlines()):
-        if FAILURE_MARK in line:
-            return "failed: " + line.split(FAILURE_MARK, 1)[1].strip(" :")
+    line = failure_line(log)
+    if line:
+        return "failed: " + line.split(FAILURE_MARKER, 1)[1].strip(" :")
     return f"no curve yet: running, killed or stopped (see {log})"
 
 
 def _row(results: Path, ratio: str, target: float, tolerance: float) -> str:
     curve = results / "dem" / f"grouser_shear_lambda{ratio}.csv"
-    cpu = _cpu_seconds(results / "benchmarks" / f"run_grouser_shear_lambda{ratio}.tsv")
     if not curve.is_file():
         return f"{ratio:>6} {_missing(results / 'logs' / f'run_grouser_shear_lambda{ratio}.log')}"
+    cpu, _ = read_benchmark(results / "benchmarks" / f"run_grouser_shear_lambda{ratio}.tsv")
     frame = pd.read_csv(curve)
     summary = json.loads(curve.with_suffix(".json").read_text())
     peak = frame["shear_stress_pa"].idxmax()

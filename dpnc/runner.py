@@ -81,7 +81,8 @@ def _stop(process: subprocess.Popen) -> None:
     process.wait()
 
 
-def _failure_line(log_path: Path) -> str | None:
+def failure_line(log_path: Path | str) -> str | None:
+    """The last "DPNC-FAILURE <reason>: <detail>" line of a scene's log, None without one."""
     with open(log_path, errors="replace") as stream:
         lines = [line.strip() for line in stream if FAILURE_MARKER in line]
     return lines[-1] if lines else None
@@ -141,7 +142,7 @@ def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: P
                                         f"{signal.Signals(-returncode).name}")
         if returncode != 0:
             reason = FAILURE_REASONS.get(returncode, "crash")
-            detail = _failure_line(log_path) or f"exit code {returncode}; log tail:\n{_log_tail(log_path)}"
+            detail = failure_line(log_path) or f"exit code {returncode}; log tail:\n{_log_tail(log_path)}"
             raise SceneFailed(reason, f"{script}: {detail}")
         missing = [name for name in destinations if not (workdir / name).is_file()]
         if missing:

@@ -126,17 +126,17 @@ def test_seed_scatter_is_the_spread_over_seeds(study):
     assert scatter["tau_max_pa_std"].tolist() == pytest.approx([expected] * len(scatter))
 
 
-def _preset_errors(study, **named):
-    """Every preset but the reference 30 % off, save those named."""
+def _preset_records(study, **named):
+    """Records in which every preset but the reference is 30 % off, save those named; other
+    levels are exact."""
     reference = list(study.presets)[-1]
-    return {name: named.get(name, 0.0 if name == reference else 0.3) for name in study.presets}
+    errors = {name: named.get(name, 0.0 if name == reference else 0.3) for name in study.presets}
+    names = {level.name: name for name, level in study.presets.items()}
+    return _records(study, lambda level: 5000.0 * (1 + errors.get(names.get(level.name), 0.0)))
 
 
 def test_budget_picks_the_cheapest_preset_within_it(study):
-    errors = _preset_errors(study, standard=0.05)
-    names = {level.name: name for name, level in study.presets.items()}
-    records = _records(study, lambda level: 5000.0 * (1 + errors.get(names.get(level.name), 0.0)))
-    presets = preset_table(study, records)
+    presets = preset_table(study, _preset_records(study, standard=0.05))
     assert presets.loc[presets["preset"] == "paper", "error"].tolist() == [0.0, 0.0]
     assert preset_for_budget(presets, 0.10)["preset"] == "standard"
     assert preset_for_budget(presets, 0.5)["preset"] == "draft"
@@ -158,9 +158,7 @@ def test_inertial_number_falls_with_the_speed():
 
 
 def test_a_failed_run_is_a_row_with_its_reason_and_no_error(study):
-    names = {level.name: name for name, level in study.presets.items()}
-    errors = _preset_errors(study, draft=0.0, standard=0.02)
-    records = _records(study, lambda level: 5000.0 * (1 + errors.get(names.get(level.name), 0.0)))
+    records = _preset_records(study, draft=0.0, standard=0.02)
     draft = study.presets["draft"]
     records[("grouser_shear", draft.name)] = failed_run("grouser_shear", draft, "normal_stress_drift",
                                                         (12.0, 12.0))
