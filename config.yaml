@@ -146,3 +146,4 @@ calibrate:
   friction_angle_tolerance_deg: 0.5
   use_calibrated: true
   parallel_runs: 2              # DEM runs of a trial at once (the job's threads)
+  packing_seeds: null           # a trial's packings at every normal stress; null: direct_shear's

@@ -14,12 +14,17 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+import yaml
+
+from dpnc.autocalibration import Goal, trial_result
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("trials", nargs="?", default="results/calibrate/trials.csv",
                         help="the calibration's trial table (default: %(default)s)")
+    parser.add_argument("--config", default="config.yaml",
+                        help="the config whose goal the trials are judged by (default: %(default)s)")
     arguments = parser.parse_args(argv)
     path = Path(arguments.trials)
     if not path.is_file():
@@ -32,6 +37,18 @@ def main(argv=None) -> int:
               f"{int(rows['dem_runs'].sum()):9d} {rows['cpu_time_s'].sum():9.0f} {rows['cpu_time_s'].mean():9.0f}")
     print(f"{'total':19} {len(trials):6d} {int((trials['status'] != 'ok').sum()):6d} "
           f"{int(trials['dem_runs'].sum()):9d} {trials['cpu_time_s'].sum():9.0f}")
+    goal = Goal.from_config(yaml.safe_load(Path(arguments.config).read_text()))
+    print()
+    print("resolution: c and phi +- the standard errors of a trial's fit (its packing scatter), and the")
+    print("DEM runs a trial would need for them to be half the goal's tolerances "
+          f"({100 * goal.cohesion_tolerance:g} %, {goal.friction_angle_tolerance_deg:g} deg)")
+    print(f"{'trial':>5} {'fidelity':10} {'runs':>4} {'c (kPa)':>15} {'phi (deg)':>13} {'runs to resolve':>15}")
+    for _, row in trials[trials["status"] == "ok"].iterrows():
+        result = trial_result(row.to_dict())
+        print(f"{row['trial']:5d} {row['fidelity']:10} {int(row['dem_runs']):4d} "
+              f"{result.cohesion / 1e3:6.2f} +- {result.cohesion_standard_error / 1e3:5.2f} "
+              f"{result.friction_angle_deg:5.2f} +- {result.friction_angle_standard_error_deg:4.2f} "
+              f"{goal.runs_to_resolve(result):15.0f}")
     final = trials[trials["stage"].isin(["confirm", "refine"]) & (trials["status"] == "ok")]
     if final.empty:
         print("no confirmed trial ran cleanly")

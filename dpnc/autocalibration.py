@@ -42,7 +42,7 @@ from dpnc.io import atomic_output
 FAILED_RESIDUAL = 50.0
 TRIAL_COLUMNS = ("trial", "stage", "fidelity", "status", "failure", "cohesion_kpa",
                  "friction_angle_deg", "cohesion_error_relative", "friction_angle_error_deg",
-                 "objective", "within_goal", "dem_runs", "cpu_time_s", "peak_stresses_kpa")
+                 "cohesion_standard_error_kpa", "friction_angle_standard_error_deg", "objective", "within_goal", "dem_runs", "cpu_time_s", "peak_stresses_kpa")
 
 
 def _rounded(value: float) -> float:
@@ -87,6 +87,8 @@ class TrialResult:
     dem_runs: int = 0
     cpu_time_s: float = 0.0
     failure: str = ""
+    cohesion_standard_error: float = math.nan          # Pa, of the fit (its peaks' scatter)
+    friction_angle_standard_error_deg: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -104,6 +106,17 @@ class Goal:
                    friction_angle_deg=float(config["soil"]["friction_angle_deg"]),
                    cohesion_tolerance=float(config["calibrate"]["cohesion_tolerance"]),
                    friction_angle_tolerance_deg=float(config["calibrate"]["friction_angle_tolerance_deg"]))
+
+    def runs_to_resolve(self, result: TrialResult) -> float:
+        """DEM runs a trial would need for its standard errors to be half the tolerances (so
+        that its verdict, within the goal or not, stands at two standard errors), from this
+        trial's runs and standard errors (they fall as one over the square root of the runs);
+        nan for a failed trial or one without standard errors."""
+        if result.failure or not result.dem_runs:
+            return math.nan
+        ratio = max(result.cohesion_standard_error / (0.5 * self.cohesion_tolerance * self.cohesion),
+                    result.friction_angle_standard_error_deg / (0.5 * self.friction_angle_tolerance_deg))
+        return result.dem_runs * ratio ** 2
 
     def residuals(self, result: TrialResult) -> np.ndarray:
         if result.failure:
@@ -156,6 +169,8 @@ class TrialLog:
                "cohesion_kpa": result.cohesion / 1e3, "friction_angle_deg": result.friction_angle_deg,
                "cohesion_error_relative": (result.cohesion - goal.cohesion) / goal.cohesion,
                "friction_angle_error_deg": result.friction_angle_deg - goal.friction_angle_deg,
+               "cohesion_standard_error_kpa": result.cohesion_standard_error / 1e3,
+               "friction_angle_standard_error_deg": result.friction_angle_standard_error_deg,
                "objective": float(np.sum(residuals ** 2)),
                "within_goal": bool(not result.failure and np.all(np.abs(residuals) <= 1.0)),
                "dem_runs": result.dem_runs, "cpu_time_s": result.cpu_time_s,
@@ -173,11 +188,16 @@ class TrialLog:
             self.table().to_csv(temporary, index=False)
 
 
-def _row_result(row: Mapping[str, Any]) -> TrialResult:
+def trial_result(row: Mapping[str, Any]) -> TrialResult:
+    """The result of a recorded trial (a row of the trial table)."""
     failure = row["failure"] if isinstance(row["failure"], str) else ""
     peaks = tuple(1e3 * float(p) for p in str(row["peak_stresses_kpa"]).split(";") if p not in ("", "nan"))
+    # (a table written before the standard errors were recorded lacks them)
     return TrialResult(cohesion=1e3 * float(row["cohesion_kpa"]),
-                       friction_angle_deg=float(row["friction_angle_deg"]), peak_stresses=peaks,
+                       friction_angle_deg=float(row["friction_angle_deg"]),
+                       cohesion_standard_error=1e3 * float(row.get("cohesion_standard_error_kpa", math.nan)),
+                       friction_angle_standard_error_deg=float(row.get("friction_angle_standard_error_deg", math.nan)),
+                       peak_stresses=peaks,
                        dem_runs=int(row["dem_runs"]), cpu_time_s=float(row["cpu_time_s"]), failure=failure)
 
 
@@ -224,7 +244,7 @@ def _search(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, s
             counted["trials"] += 1
             progress(row)
         else:
-            result = _row_result(row)
+            result = trial_result(row)
         return goal.residuals(result)
 
     if budget <= 0:
@@ -264,7 +284,7 @@ def affine_jacobian(log: TrialLog, space: SearchSpace, goal: Goal, stage: str) -
     if len(rows) < len(space.names) + 1:
         return None
     units = np.array([space.unit(row) for row in rows])
-    residuals = np.array([goal.residuals(_row_result(row)) for row in rows])
+    residuals = np.array([goal.residuals(trial_result(row)) for row in rows])
     design = np.hstack([np.ones((len(rows), 1)), units])
     coefficients, *_ = np.linalg.lstsq(design, residuals, rcond=None)
     return coefficients[1:].T
@@ -336,8 +356,8 @@ class DirectShearTrials:
 
         trial_config = calibrated_config(self.config, values)
         shear = self.config["direct_shear"]
-        runs = [(float(sigma), int(seed)) for sigma in shear["normal_stresses_kpa"]
-                for seed in shear["packing_seeds"]]
+        seeds = self.config["calibrate"].get("packing_seeds") or shear["packing_seeds"]
+        runs = [(float(sigma), int(seed)) for sigma in shear["normal_stresses_kpa"] for seed in seeds]
         folder = self.workdir / f"trial_{fidelity}_{'_'.join(f'{v:.6g}' for v in values.values())}"
         folder.mkdir(parents=True, exist_ok=True)
         window = 1e-3 * float(self.config["calibration"]["peak_window_mm"])
@@ -363,6 +383,8 @@ class DirectShearTrials:
                                cpu_time_s=_children_cpu_time() - cpu_at_start)
         fit = fit_mohr_coulomb([1e3 * sigma for sigma, _ in runs], peaks)
         return TrialResult(cohesion=fit.cohesion, friction_angle_deg=fit.friction_angle_deg,
+                           cohesion_standard_error=fit.cohesion_standard_error,
+                           friction_angle_standard_error_deg=fit.friction_angle_standard_error_deg,
                            peak_stresses=tuple(peaks), dem_runs=len(runs),
                            cpu_time_s=_children_cpu_time() - cpu_at_start)
 

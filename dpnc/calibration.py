@@ -22,6 +22,10 @@ class MohrCoulombFit:
     r2: float
     normal_stresses: tuple        # Pa
     peak_stresses: tuple          # Pa
+    # the fit's standard errors, from the scatter of the peaks about the line (nan with no more
+    # peaks than the line's two unknowns): how finely these peaks resolve c and phi
+    cohesion_standard_error: float = float("nan")          # Pa
+    friction_angle_standard_error_deg: float = float("nan")
 
     def shear_strength(self, normal_stress):
         """tau = c + sigma tan(phi), Pa of Pa."""
@@ -42,9 +46,24 @@ def fit_mohr_coulomb(normal_stresses, peak_stresses) -> MohrCoulombFit:
     residual = tau - (intercept + slope * sigma)
     spread = np.sum((tau - tau.mean()) ** 2)
     r2 = 1.0 - np.sum(residual ** 2) / spread if spread > 0 else float("nan")
+    cohesion_error, slope_error = _line_standard_errors(sigma, residual)
     return MohrCoulombFit(cohesion=float(intercept), friction_angle_deg=float(np.degrees(np.arctan(slope))),
                           r2=float(r2), normal_stresses=tuple(map(float, sigma)),
-                          peak_stresses=tuple(map(float, tau)))
+                          peak_stresses=tuple(map(float, tau)), cohesion_standard_error=cohesion_error,
+                          # d(phi)/d(slope) = 1 / (1 + slope^2)
+                          friction_angle_standard_error_deg=float(np.degrees(slope_error / (1.0 + slope ** 2))))
+
+
+def _line_standard_errors(sigma: np.ndarray, residual: np.ndarray) -> tuple[float, float]:
+    """Standard errors of the intercept and the slope of a least-squares line through points at
+    abscissae ``sigma`` with residuals ``residual`` (nan without a degree of freedom left)."""
+    freedom = sigma.size - 2
+    if freedom < 1:
+        return float("nan"), float("nan")
+    variance = np.sum(residual ** 2) / freedom
+    spread = np.sum((sigma - sigma.mean()) ** 2)
+    return (float(np.sqrt(variance * (1.0 / sigma.size + sigma.mean() ** 2 / spread))),
+            float(np.sqrt(variance / spread)))
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ import pandas as pd
 import yaml
 
 from dpnc import __version__
+from dpnc.autocalibration import TRIAL_COLUMNS
 from dpnc.io import atomic_output
 from dpnc.traction import grouser_ratio_from_curve_name
 
@@ -244,16 +245,23 @@ def calibration_table(check: Mapping[str, Any]) -> Table:
 
 def calibration_trials_table(trials: pd.DataFrame, calibrated: Mapping[str, Any] | None) -> Table:
     """Every trial of the automatic calibration (``results/calibrate/trials.csv``)."""
-    known = {"trial", "stage", "fidelity", "status", "failure", "cohesion_kpa", "friction_angle_deg",
-             "cohesion_error_relative", "friction_angle_error_deg", "objective", "within_goal",
-             "dem_runs", "cpu_time_s", "peak_stresses_kpa"}
+    known = {"trial", "stage", "fidelity", *TRIAL_COLUMNS}
     parameters = [column for column in trials.columns if column not in known]
+
+    def with_error(row, value, error, decimals=2):
+        """value +- its standard error (the error left out where the table has none)"""
+        spread = row.get(error, math.nan)
+        return _fixed(row[value], decimals) + ("" if pd.isna(spread) else f" ± {_fixed(spread, decimals)}")
+
     rows = tuple(
         (str(row["trial"]), str(row["stage"]), str(row["fidelity"]),
          *(_number(row[name]) for name in parameters),
          (f"failed: {row['failure']}" if row["status"] != "ok" else
-          f"{_fixed(row['cohesion_kpa'])} ({100 * row['cohesion_error_relative']:+.1f} %)"),
-         "" if row["status"] != "ok" else f"{_fixed(row['friction_angle_deg'])} ({row['friction_angle_error_deg']:+.2f})",
+          f"{with_error(row, 'cohesion_kpa', 'cohesion_standard_error_kpa')} "
+          f"({100 * row['cohesion_error_relative']:+.1f} %)"),
+         "" if row["status"] != "ok" else
+         f"{with_error(row, 'friction_angle_deg', 'friction_angle_standard_error_deg')} "
+         f"({row['friction_angle_error_deg']:+.2f})",
          _yes_no(bool(row["within_goal"])), str(row["dem_runs"]), _number(row["cpu_time_s"]))
         for _, row in trials.iterrows())
     used = ("The study uses trial {trial}'s set ({fidelity}), {verdict} the goal.".format(
@@ -263,7 +271,9 @@ def calibration_trials_table(trials: pd.DataFrame, calibrated: Mapping[str, Any]
     return Table(
         title="Automatic calibration: every trial",
         caption=(f"Each trial runs every normal stress on every packing seed; c and phi of the "
-                 f"Mohr-Coulomb line through its peaks, their errors, the DEM runs and CPU time "
+                 f"Mohr-Coulomb line through its peaks ± the fit's standard errors (the packing "
+                 f"scatter: a goal narrower than them is beyond the trial's resolution), their "
+                 f"errors against the target, the DEM runs and CPU time "
                  f"(s). In all: {int(trials['dem_runs'].sum())} DEM runs, "
                  f"{trials['cpu_time_s'].sum():.0f} s of CPU. {used}"),
         columns=("trial", "stage", "fidelity", *parameters, "c (kPa)", "phi (deg)", "within goal",

@@ -5,7 +5,7 @@ trials, and carries on past a failed one."""
 import numpy as np
 import pytest
 
-from dpnc.autocalibration import (FAILED_RESIDUAL, SearchSpace, TrialLog, TrialResult,
+from dpnc.autocalibration import (FAILED_RESIDUAL, Goal, SearchSpace, TrialLog, TrialResult,
                                   calibrated_config, read_calibrated_set, run_calibration,
                                   write_calibrated_set)
 from dpnc.config import ConfigError, validate_config
@@ -19,6 +19,7 @@ def synthetic_soil(fidelity, values, scatter_pa=0.0):
     friction = 3.0 + 40.0 * values["contact_friction"] + 0.01 * values["bond_strength_kpa"]
     noise = np.random.default_rng(int(1e6 * sum(values.values())) % 2**32).normal(0.0, scatter_pa)
     return TrialResult(cohesion=cohesion + noise, friction_angle_deg=friction,
+                       cohesion_standard_error=max(scatter_pa, 1.0), friction_angle_standard_error_deg=0.1,
                        peak_stresses=(1.0, 2.0), dem_runs=8, cpu_time_s=1.0)
 
 
@@ -70,7 +71,8 @@ def test_every_trial_is_recorded_with_its_figures(tmp_path, calibrate_config):
     run_calibration(calibrate_config, Counting(), log)
     table = TrialLog.open(tmp_path / "trials.csv", log.space).table()
     for column in ("bond_strength_kpa", "contact_friction", "cohesion_kpa", "friction_angle_deg",
-                   "cohesion_error_relative", "friction_angle_error_deg", "cpu_time_s", "dem_runs"):
+                   "cohesion_error_relative", "friction_angle_error_deg", "cohesion_standard_error_kpa",
+                   "friction_angle_standard_error_deg", "cpu_time_s", "dem_runs"):
         assert table[column].notna().all(), column
     bounds = calibrate_config["calibrate"]["parameters"]
     assert table["bond_strength_kpa"].between(*bounds["bond_strength_kpa"]).all()
@@ -116,6 +118,31 @@ def test_a_search_that_cannot_meet_the_goal_says_so(tmp_path, calibrate_config):
     assert document["within_goal"] is False
 
 
+def test_a_table_without_standard_errors_resumes(tmp_path, calibrate_config):
+    """A table written before the standard errors were recorded is read back (nan for them)."""
+    space = SearchSpace.from_config(calibrate_config)
+    log = TrialLog.open(tmp_path / "trials.csv", space)
+    run_calibration(calibrate_config, Counting(), log)
+    old = log.table().drop(columns=["cohesion_standard_error_kpa", "friction_angle_standard_error_deg"])
+    old.to_csv(tmp_path / "old.csv", index=False)
+    resumed = Counting()
+    best = run_calibration(calibrate_config, resumed, TrialLog.open(tmp_path / "old.csv", space))
+    assert resumed.calls == [] and best["within_goal"]
+
+
+@pytest.mark.parametrize("cohesion_error, angle_error, runs", [
+    (0.5 * 0.05 * 4320.0, 0.1, 8.0),        # c's standard error half its tolerance: as it is
+    (0.05 * 4320.0, 0.1, 32.0),             # twice that: four times the runs
+    (10.0, 0.5, 32.0),                      # phi's standard error decides
+])
+def test_runs_to_resolve_the_goal(config, cohesion_error, angle_error, runs):
+    goal = Goal.from_config(config)
+    result = TrialResult(cohesion=4320.0, friction_angle_deg=3.76, cohesion_standard_error=cohesion_error,
+                         friction_angle_standard_error_deg=angle_error, dem_runs=8)
+    assert goal.runs_to_resolve(result) == pytest.approx(runs)
+    assert np.isnan(goal.runs_to_resolve(TrialResult(dem_runs=8, failure="timeout")))
+
+
 def test_the_calibrated_set_is_validated(config):
     with pytest.raises(ConfigError, match="dem_soil.contact_friction"):
         calibrated_config(config, {"contact_friction": 2.0})
@@ -128,6 +155,8 @@ def test_the_calibrated_set_is_validated(config):
     ({"parameters": {"poisson": [0.1, 0.3]}}, "calibrate.parameters"),
     ({"explore_fidelity": "quick"}, "calibrate.explore_fidelity"),
     ({"confirm_candidates": 5, "confirm_trials": 3}, "calibrate.confirm_trials"),
+    ({"packing_seeds": []}, "calibrate.packing_seeds"),
+    ({"packing_seeds": [1, 1]}, "calibrate.packing_seeds"),
 ])
 def test_bad_calibrate_keys_are_named(config, change, fragment):
     config["calibrate"].update(change)

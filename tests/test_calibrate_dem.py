@@ -24,8 +24,10 @@ def calibration(tmp_path_factory, study_config):
                                             "shear_distance_mm": 3.0, "record_interval_mm": 0.05}
     config["direct_shear"]["normal_stresses_kpa"] = [25, 75]
     config["direct_shear"]["packing_seeds"] = [1]
+    # the trials run two packings at each stress (so their fits have standard errors), the
+    # study's check one
     config["calibrate"].update(explore_fidelity="coarse", confirm_fidelity=None, explore_trials=3,
-                               confirm_candidates=1, confirm_trials=1)
+                               confirm_candidates=1, confirm_trials=1, packing_seeds=[1, 2])
     (workdir / "config.yaml").write_text(yaml.safe_dump(config))
     result = run_snakemake(workdir, "-j2", "calibrate")
     return workdir, config, result
@@ -41,9 +43,10 @@ def test_every_trial_is_in_the_table_with_its_cost(calibration):
     trials = pd.read_csv(workdir / "results/calibrate/trials.csv")
     assert list(trials["stage"]) == ["explore"] * 3 + ["confirm"]
     assert list(trials["fidelity"]) == ["coarse"] * 3 + ["draft"]
-    assert (trials["dem_runs"] == 2).all() and (trials["cpu_time_s"] > 0).all()
+    assert (trials["dem_runs"] == 4).all() and (trials["cpu_time_s"] > 0).all()
     ok = trials[trials["status"] == "ok"]
     assert (ok["cohesion_kpa"].notna()).all() and ok["friction_angle_deg"].between(-45, 45).all()
+    assert (ok["cohesion_standard_error_kpa"] > 0).all() and (ok["friction_angle_standard_error_deg"] > 0).all()
     low, high = config["calibrate"]["parameters"]["bond_strength_kpa"]
     assert trials["bond_strength_kpa"].between(low, high).all()
     log = (workdir / "results/calibrate/logs/calibrate.log").read_text()
@@ -68,6 +71,11 @@ def test_a_second_calibration_has_nothing_to_do(calibration):
 def test_the_benchmark_prints_the_cost(calibration):
     workdir, _, _ = calibration
     result = subprocess.run([sys.executable, str(REPO / "benchmarks/bench_calibration.py"),
-                             str(workdir / "results/calibrate/trials.csv")], capture_output=True, text=True)
+                             str(workdir / "results/calibrate/trials.csv"), "--config",
+                             str(workdir / "config.yaml")], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert "explore  coarse" in result.stdout and "total" in result.stdout
+    # every clean trial's resolution: c +- its standard error, and the runs it would need
+    resolution = result.stdout.split("runs to resolve")[1].splitlines()[1:]
+    rows = [line.split() for line in resolution if line.split() and line.split()[0].isdigit()]
+    assert rows and all(float(row[-1]) > 0 for row in rows), result.stdout

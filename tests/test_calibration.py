@@ -43,6 +43,24 @@ def test_mohr_coulomb_recovers_a_line():
     assert fit.r2 == pytest.approx(1.0)
 
 
+def test_mohr_coulomb_standard_errors_measure_the_scatter_of_the_fit():
+    """Over many sets of noisy peaks (8 peaks at 4 stresses, as a calibration trial), the spread
+    of the fitted c and phi is what a single fit's standard errors say it is."""
+    rng = np.random.default_rng(7)
+    sigma = np.repeat([25e3, 50e3, 75e3, 100e3], 2)
+    fits = [fit_mohr_coulomb(sigma, 4.32e3 + sigma * np.tan(np.radians(3.76)) + rng.normal(0, 600.0, sigma.size))
+            for _ in range(4000)]
+    cohesions = np.array([fit.cohesion for fit in fits])
+    angles = np.array([fit.friction_angle_deg for fit in fits])
+    # a single fit's errors scatter (6 degrees of freedom); their root mean square does not
+    rms = lambda values: np.sqrt(np.mean(np.square(values)))
+    assert rms([fit.cohesion_standard_error for fit in fits]) == pytest.approx(cohesions.std(), rel=0.05)
+    assert rms([fit.friction_angle_standard_error_deg for fit in fits]) == pytest.approx(angles.std(), rel=0.05)
+    exact = fit_mohr_coulomb(sigma, 4.32e3 + sigma * np.tan(np.radians(3.76)))
+    assert exact.cohesion_standard_error == pytest.approx(0.0, abs=1e-6)
+    assert np.isnan(fit_mohr_coulomb([25e3, 100e3], [6e3, 11e3]).cohesion_standard_error)
+
+
 def test_mohr_coulomb_needs_two_stresses():
     with pytest.raises(ValueError, match="two or more"):
         fit_mohr_coulomb([50e3, 50e3], [7e3, 8e3])

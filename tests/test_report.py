@@ -305,7 +305,8 @@ def test_the_calibration_history_is_reported_once_a_calibration_ran(results, stu
     log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(study_config))
     goal = Goal.from_config(study_config)
     log.record("explore", "draft", {"bond_strength_kpa": 19.0, "contact_friction": 0.01},
-               TrialResult(3900.0, 4.1, (5e3, 8e3), 8, 160.0), goal)
+               TrialResult(3900.0, 4.1, (5e3, 8e3), 8, 160.0, cohesion_standard_error=520.0,
+                           friction_angle_standard_error_deg=0.43), goal)
     log.record("explore", "draft", {"bond_strength_kpa": 21.0, "contact_friction": 0.01},
                TrialResult(failure="normal_stress_drift", dem_runs=8, cpu_time_s=20.0), goal)
     best = log.record("confirm", "standard", {"bond_strength_kpa": 20.0, "contact_friction": 0.012},
@@ -318,6 +319,7 @@ def test_the_calibration_history_is_reported_once_a_calibration_ran(results, stu
     text = html.unescape(re.sub(r"<[^>]+>", " ", render_report(calibrated)))
     assert "Automatic calibration: every trial" in text
     assert "failed: normal_stress_drift" in text
+    assert "3.90 ± 0.52" in text and "4.10 ± 0.43" in text  # c and phi with the fit's standard errors
     assert "In all: 24 DEM runs, 1080 s of CPU" in text
     assert f"The study uses trial {best['trial']}'s set (standard), within the goal" in text
     assert "calibration_history.png" in render_report(calibrated)

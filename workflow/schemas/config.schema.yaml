@@ -470,6 +470,15 @@ properties:
         type: integer
         minimum: 1
         maximum: 256
+      packing_seeds:
+        description: >-
+          Seeds of the packings a trial runs at every normal stress; null for direct_shear.packing_seeds.
+          More seeds resolve c and phi more finely (their standard errors fall as one over the square root
+          of the runs); a calibration whose seeds changed must start anew (move its trials.csv away).
+        type: [array, "null"]
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
       use_calibrated:
         description: When results/calibrate/calibrated_dem_soil.yaml exists, the study uses its dem_soil values instead of the config's.
         type: boolean
