@@ -112,7 +112,7 @@ track_check:
   slips: [0.1, 0.3]
   contact_length_mm: 60.0      # model scale; as long as the grouser scene's plate, so that a
                                # small pitch has as many discs under the track as a large one
-  steady_periods: 3            # periods recorded after the start-up (the first n periods,
+  steady_periods: 8            # periods recorded after the start-up (the first n periods,
                                # while the initial shoes leave)
   margin_pitches: 1            # free bed behind the track's start and ahead of its end
   records_per_period: 32

@@ -35,6 +35,7 @@ __all__ = [
     "TrackSeries",
     "read_track_series",
     "peak_intervals",
+    "phase_locking",
     "dem_statistics",
     "model_statistics",
     "law_for_ratio",
@@ -47,6 +48,11 @@ __all__ = [
 # least this fraction of the series' range (find_peaks' prominence): smaller bumps are the
 # discs' noise, not the entry of a grouser.
 PEAK_PROMINENCE = 0.25
+# The traction is periodic with the grouser period when its steady periods are alike at the
+# same phase more often than at random relative phases: the p-value of :func:`phase_locking`
+# below this.  Shuffles of the test (fixed seed: the verdict is reproducible).
+PERIODICITY_SIGNIFICANCE = 0.05
+PHASE_LOCKING_SHUFFLES = 4000
 
 
 @dataclass(frozen=True)
@@ -112,6 +118,42 @@ def peak_intervals(phase: np.ndarray, force: np.ndarray, spacing: float) -> np.n
     return np.diff(phase[peaks])
 
 
+def steady_cycles(series: TrackSeries) -> np.ndarray:
+    """The steady traction as one row per period (N), each row the records of that period in
+    phase order, cut to the shortest period's length."""
+    periods = [group.sort_values("phase_m")["traction_n"].to_numpy()
+               for _, group in series.steady.groupby("period")]
+    length = min((cycle.size for cycle in periods), default=0)
+    return np.array([cycle[:length] for cycle in periods])
+
+
+def phase_locking(cycles: np.ndarray, shuffles: int = PHASE_LOCKING_SHUFFLES,
+                  seed: int = 0) -> tuple[np.ndarray, float]:
+    """The mean cycle over the periods (N per phase) and the p-value of its being periodic.
+
+    The statistic is the variance of the mean cycle: periods that repeat one another add up at
+    each phase and keep their shape in the mean; periods that do not, average out.  Its null
+    distribution comes from shifting each period circularly by a random phase (which keeps the
+    noise's own correlation from one record to the next, so a smooth noise does not pass for a
+    cycle); the p-value is the share of shuffles whose statistic reaches the measured one.  NaN
+    with fewer than two periods."""
+    cycles = np.asarray(cycles, dtype=float)
+    if cycles.ndim != 2 or cycles.shape[0] < 2 or cycles.shape[1] < 2:
+        mean = cycles.mean(axis=0) if cycles.ndim == 2 and cycles.size else np.array([])
+        return mean, math.nan
+    mean = cycles.mean(axis=0)
+    measured = float(np.var(mean))
+    generator = np.random.default_rng(seed)
+    periods, length = cycles.shape
+    columns = np.arange(length)
+    reached = 0
+    for _ in range(shuffles):
+        shifts = generator.integers(0, length, size=periods)
+        shifted = cycles[np.arange(periods)[:, None], (columns[None, :] + shifts[:, None]) % length]
+        reached += float(np.var(shifted.mean(axis=0))) >= measured
+    return mean, (reached + 1) / (shuffles + 1)
+
+
 def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) -> dict[str, float]:
     """Steady-cycle statistics of the DEM traction (N), its period and the Coulomb limit.
 
@@ -121,6 +163,9 @@ def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) 
     of the model's contact ``A = L x width`` under the scene's normal stress.
     ``dem_front_load_share`` is the front shoe's mean normal force over the mean of all the
     shoes' (1: the even share eq. 4 assumes; NaN for a series without normal forces).
+    ``dem_cycle_*`` describe the mean cycle (the steady periods averaged phase by phase: the
+    periodic part of the traction, without the record-to-record noise), and
+    ``dem_periodicity_p`` is the p-value of its being periodic (:func:`phase_locking`).
     """
     steady = series.steady
     phase = steady["unrolled_phase_m"].to_numpy()
@@ -136,6 +181,7 @@ def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) 
         shoe_mean = float(steady[normal_columns].to_numpy().mean())
         front_share = float(steady[normal_columns[0]].mean()) / shoe_mean if shoe_mean else math.nan
     limit = area * coulomb_shear_strength(cohesion, friction_angle, series.normal_stress)
+    cycle, periodicity_p = phase_locking(steady_cycles(series))
     return {
         "dem_mean_n": mean,
         "dem_min_n": float(force.min()),
@@ -148,6 +194,9 @@ def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) 
         "dem_whole_max_n": float(series.frame["traction_n"].max()),
         "coulomb_limit_n": limit,
         "dem_front_load_share": front_share,
+        "dem_cycle_min_n": float(cycle.min()) if cycle.size else math.nan,
+        "dem_cycle_max_n": float(cycle.max()) if cycle.size else math.nan,
+        "dem_periodicity_p": periodicity_p,
     }
 
 

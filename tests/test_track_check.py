@@ -8,8 +8,8 @@ import pandas as pd
 import pytest
 
 from dpnc.laws import janosi_hanamoto
-from dpnc.track_check import (compare_case, dem_statistics, law_for_ratio, peak_intervals,
-                              read_track_series)
+from dpnc.track_check import (PERIODICITY_SIGNIFICANCE, compare_case, dem_statistics, law_for_ratio,
+                              peak_intervals, phase_locking, read_track_series, steady_cycles)
 
 SPACING = 0.01
 RECORDS = 32
@@ -53,12 +53,48 @@ def test_noise_has_no_pitch_period():
     assert intervals.size == 0 or not np.allclose(intervals, SPACING, atol=SPACING / RECORDS)
 
 
+def _smooth_noise(generator, size, correlation_records=4.0):
+    """Noise correlated over a few records (as the DEM's is), no period."""
+    white = generator.standard_normal(size + 64)
+    kernel = np.exp(-0.5 * (np.arange(-16, 17) / correlation_records) ** 2)
+    return np.convolve(white, kernel / np.linalg.norm(kernel), mode="same")[32:32 + size]
+
+
+def test_a_noisy_cycle_is_phase_locked():
+    generator = np.random.default_rng(3)
+    phase = np.arange(RECORDS) * SPACING / RECORDS
+    cycles = np.array([_sawtooth(phase) + 0.006 * _smooth_noise(generator, RECORDS) for _ in range(8)])
+    mean, p_value = phase_locking(cycles)
+    assert p_value < 0.01
+    assert mean == pytest.approx(cycles.mean(axis=0))
+
+
+def test_smooth_noise_is_not_taken_for_a_cycle():
+    """Without a period the test's false alarms stay near its significance (a test that
+    ignored the noise's correlation between records, as an ANOVA of phase bins does, would
+    find a cycle in most of these)."""
+    generator = np.random.default_rng(4)
+    p_values = [phase_locking(0.2 + 0.02 * _smooth_noise(generator, 8 * RECORDS).reshape(8, RECORDS),
+                              shuffles=500, seed=trial)[1] for trial in range(60)]
+    assert np.mean(np.array(p_values) < PERIODICITY_SIGNIFICANCE) <= 0.15
+
+
+def test_steady_cycles_are_the_steady_periods_in_phase_order(tmp_path):
+    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9), steady=4)
+    cycles = steady_cycles(series)
+    assert cycles.shape == (4, RECORDS)
+    assert np.all(np.diff(cycles, axis=1) > 0)  # the sawtooth rises through each period
+    assert np.isnan(phase_locking(cycles[:1])[1])
+
+
 def test_statistics_of_the_steady_cycle_and_the_coulomb_limit(tmp_path):
     series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9))
     stats = dem_statistics(series, 4320.0, math.radians(3.76))
     assert stats["dem_period_m"] == pytest.approx(SPACING, abs=stats["dem_period_scatter_m"])
     assert stats["dem_min_n"] == pytest.approx(0.05, abs=1e-3)
     assert stats["dem_max_n"] == pytest.approx(0.07, abs=1e-3)
+    assert stats["dem_cycle_max_n"] == pytest.approx(stats["dem_max_n"])  # no noise to average out
+    assert stats["dem_periodicity_p"] < PERIODICITY_SIGNIFICANCE
     area = 3 * SPACING * 1e-3
     assert stats["coulomb_limit_n"] == pytest.approx(area * (4320.0 + 3567.0 * math.tan(math.radians(3.76))))
 

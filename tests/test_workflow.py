@@ -7,6 +7,8 @@ import pytest
 import yaml
 from snakemake_output import assert_dem_runs_recorded, job_counts, run_snakemake
 
+from dpnc.track_check import PERIODICITY_SIGNIFICANCE
+
 pytestmark = [pytest.mark.dem, pytest.mark.workflow]
 
 
@@ -64,15 +66,17 @@ def test_grouser_trend_and_traction_per_lambda(tiny_study):
 
 
 def test_the_track_check_is_periodic_and_below_the_coulomb_limit(tiny_study):
-    """Issue 11, point 4: the DEM track's traction repeats with the grouser period (within the
-    scatter of its peak intervals) and stays below A c + W tan(phi) of its contact."""
+    """Issue 11, point 4: the DEM track's traction repeats with the grouser period (its steady
+    periods are alike phase by phase, and its peaks are a pitch apart within their scatter) and
+    its cycle stays below A c + W tan(phi) of its contact."""
     workdir, config, _ = tiny_study
     table = pd.read_csv(workdir / "results/draft/track_check/track_check.csv")
     assert len(table) == len(config["track_check"]["lambdas"]) * len(config["track_check"]["slips"])
     for row in table.itertuples():
         assert row.dem_peaks >= 2, row
         assert abs(row.dem_period_m - row.spacing_m) <= row.dem_period_scatter_m, row
-        assert 0 < row.dem_max_n < row.coulomb_limit_n, row
+        assert row.dem_periodicity_p < PERIODICITY_SIGNIFICANCE, row
+        assert 0 < row.dem_cycle_max_n < row.coulomb_limit_n, row
         assert row.model_mean_n > 0 and row.static_n > 0
     assert (workdir / "results/draft/figures/fig12_track_check_dem_and_model.png").stat().st_size > 10_000
     assert "DEM check of the dynamic traction model" in (workdir / "results/draft/report/index.html").read_text()
