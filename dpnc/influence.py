@@ -233,6 +233,12 @@ class InfluenceFit:
     def __call__(self, j: ArrayLike) -> np.ndarray:
         return saturation_length(j, self.l_max, self.j_l)
 
+    @classmethod
+    def from_record(cls, record: Mapping) -> "InfluenceFit":
+        """The fit as rule influence_range writes it (``influence_fit.json``: m, SI)."""
+        return cls(float(record["l_max_m"]), float(record["j_l_m"]), float(record["rmse_m"]),
+                   int(record["points"]), bool(record["saturated"]))
+
     def scaled(self, factor: float) -> "InfluenceFit":
         """The law for a geometry ``factor`` times larger: ``l'(j) = factor l(j / factor)``."""
         if not factor > 0:

@@ -2,6 +2,7 @@
 the traction with and without it (pure functions, no DEM)."""
 from __future__ import annotations
 
+import json
 import math
 from functools import partial
 
@@ -208,3 +209,11 @@ def test_a_set_normal_stress_and_no_reachable_snapshot(config):
     with pytest.raises(ConfigError, match="snapshot_displacements_mm"):
         influence_range_parameters(config, "draft")
     assert direct_shear_parameters(config, 50, "draft")["snapshot_displacements_m"] == []
+
+
+def test_the_fit_is_read_back_from_its_json_record():
+    fit = InfluenceFit(l_max=0.03, j_l=0.002, rmse=1e-4, points=4, saturated=True)
+    record = json.loads(json.dumps({"l_max_m": fit.l_max, "j_l_m": fit.j_l, "rmse_m": fit.rmse,
+                                    "points": fit.points, "saturated": fit.saturated,
+                                    "threshold": 0.5}))  # as rule influence_range writes it
+    assert InfluenceFit.from_record(record) == fit

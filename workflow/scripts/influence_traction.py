@@ -28,8 +28,7 @@ laws = track_laws_from_fits(pd.read_csv(snakemake.input.fits), params.law, model
                             vehicle.grouser_height)
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
 scale = vehicle.grouser_height / (1e-3 * float(params.model_grouser_height_mm))
-influence = InfluenceFit(measured["l_max_m"], measured["j_l_m"], measured["rmse_m"],
-                         measured["points"], measured["saturated"]).scaled(scale)
+influence = InfluenceFit.from_record(measured).scaled(scale)
 logging.info("influence length at full scale (x %.3g): l_max = %.3f m, j_l = %.4f m",
              scale, influence.l_max, influence.j_l)
 table = influence_traction_table(laws, vehicle, params.slips, int(params.phases), influence)

@@ -22,8 +22,7 @@ configure_logging(snakemake.log[0])  # noqa: F821 (Snakemake injects the snakema
 params = snakemake.params  # noqa: F821
 fits = pd.read_csv(snakemake.input.fits)  # noqa: F821
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
-influence = InfluenceFit(measured["l_max_m"], measured["j_l_m"], measured["rmse_m"],
-                         measured["points"], measured["saturated"])
+influence = InfluenceFit.from_record(measured)
 cohesion, friction_angle = 1e3 * float(params.cohesion_kpa), math.radians(float(params.friction_angle_deg))
 cases, rows = [], []
 for series_path, summary_path in zip(snakemake.input.series, snakemake.input.summaries):  # noqa: F821
