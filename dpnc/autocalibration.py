@@ -42,7 +42,8 @@ from dpnc.io import atomic_output
 FAILED_RESIDUAL = 50.0
 TRIAL_COLUMNS = ("trial", "stage", "fidelity", "status", "failure", "cohesion_kpa",
                  "friction_angle_deg", "cohesion_error_relative", "friction_angle_error_deg",
-                 "cohesion_standard_error_kpa", "friction_angle_standard_error_deg", "objective", "within_goal", "dem_runs", "cpu_time_s", "peak_stresses_kpa")
+                 "cohesion_standard_error_kpa", "friction_angle_standard_error_deg", "objective",
+                 "within_goal", "dem_runs", "cpu_time_s", "peak_stresses_kpa")
 
 
 def _rounded(value: float) -> float:
