@@ -35,6 +35,8 @@ __all__ = [
     "TrackSeries",
     "read_track_series",
     "peak_intervals",
+    "steady_cycles",
+    "mean_cycle_at_rows",
     "phase_locking",
     "dem_statistics",
     "model_statistics",
@@ -125,6 +127,19 @@ def steady_cycles(series: TrackSeries) -> np.ndarray:
                for _, group in series.steady.groupby("period")]
     length = min((cycle.size for cycle in periods), default=0)
     return np.array([cycle[:length] for cycle in periods])
+
+
+def mean_cycle_at_rows(series: TrackSeries) -> pd.Series:
+    """The mean cycle (:func:`steady_cycles` averaged period by period) at each steady row of the
+    series, indexed as :attr:`TrackSeries.steady`: the value a row's record has in every period.
+    Rows past the shortest period's length, which the mean cycle does not cover, are NaN."""
+    steady = series.steady.sort_values(["period", "phase_m"])
+    record = steady.groupby("period").cumcount().to_numpy()
+    cycle = steady_cycles(series).mean(axis=0)
+    values = np.full(record.size, np.nan)
+    covered = record < cycle.size
+    values[covered] = cycle[record[covered]]
+    return pd.Series(values, index=steady.index).reindex(series.steady.index)
 
 
 def phase_locking(cycles: np.ndarray, shuffles: int = PHASE_LOCKING_SHUFFLES,

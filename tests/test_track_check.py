@@ -9,7 +9,8 @@ import pytest
 
 from dpnc.laws import janosi_hanamoto
 from dpnc.track_check import (PERIODICITY_SIGNIFICANCE, compare_case, dem_statistics, law_for_ratio,
-                              peak_intervals, phase_locking, read_track_series, steady_cycles)
+                              mean_cycle_at_rows, peak_intervals, phase_locking, read_track_series,
+                              steady_cycles)
 
 SPACING = 0.01
 RECORDS = 32
@@ -139,3 +140,17 @@ def test_each_lambda_gets_the_pitches_nearest_the_contact_length(study_config):
     config["track_check"]["contact_length_mm"] = 10.0  # half a pitch at lambda 0.4
     with pytest.raises(ConfigError, match=r"track_check.contact_length_mm.*lambda 0.4.*2 to 40 pitches"):
         validate_config(config)
+
+
+def test_the_mean_cycle_repeats_at_every_steady_row(tmp_path):
+    generator = np.random.default_rng(5)
+    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9) + 0.004 * generator.standard_normal(),
+                           steady=4)
+    at_rows = mean_cycle_at_rows(series)
+    assert list(at_rows.index) == list(series.steady.index)
+    cycle = steady_cycles(series).mean(axis=0)
+    by_record = at_rows.to_numpy().reshape(4, RECORDS)
+    assert np.all(by_record == cycle)  # the same mean cycle in every steady period
+    # noise averages out: the mean cycle is nearer the sawtooth than the records are
+    truth = _sawtooth(series.steady["unrolled_phase_m"].to_numpy() - 1e-9)
+    assert np.abs(at_rows.to_numpy() - truth).mean() < np.abs(series.steady["traction_n"] - truth).mean()
