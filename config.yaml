@@ -161,3 +161,5 @@ calibrate:
   use_calibrated: true
   parallel_runs: 2              # DEM runs of a trial at once (the job's threads)
   packing_seeds: null           # a trial's packings at every normal stress; null: direct_shear's
+  resolve_runs: 0               # DEM runs the best confirmed set may add (more packings) until
+                                # c and phi are resolved to half the tolerances; 0: no such stage

@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     print(f"{'trial':>5} {'fidelity':10} {'runs':>4} {'c (kPa)':>15} {'phi (deg)':>13} {'runs to resolve':>15}")
     for _, row in trials[trials["status"] == "ok"].iterrows():
         result = trial_result(row.to_dict())
-        print(f"{row['trial']:5d} {row['fidelity']:10} {int(row['dem_runs']):4d} "
+        print(f"{row['trial']:5d} {row['fidelity']:10} {len(result.peak_stresses) or int(row['dem_runs']):4d} "
               f"{result.cohesion / 1e3:6.2f} +- {result.cohesion_standard_error / 1e3:5.2f} "
               f"{result.friction_angle_deg:5.2f} +- {result.friction_angle_standard_error_deg:4.2f} "
               f"{goal.runs_to_resolve(result):15.0f}")
@@ -57,6 +57,16 @@ def main(argv=None) -> int:
     print(f"best confirmed: trial {best['trial']} ({best['fidelity']}): c {best['cohesion_kpa']:.3f} kPa "
           f"({100 * best['cohesion_error_relative']:+.1f} %), phi {best['friction_angle_deg']:.2f} deg "
           f"({best['friction_angle_error_deg']:+.2f}); {'within' if best['within_goal'] else 'OUTSIDE'} the goal")
+    resolve = trials[(trials["stage"] == "resolve") & (trials["status"] == "ok")]
+    if not resolve.empty:
+        last = resolve.iloc[-1]
+        result = trial_result(last.to_dict())
+        print(f"resolved over {len(result.peak_stresses)} runs: trial {last['trial']}: c "
+              f"{result.cohesion / 1e3:.3f} +- {result.cohesion_standard_error / 1e3:.3f} kPa "
+              f"({100 * last['cohesion_error_relative']:+.1f} %), phi {result.friction_angle_deg:.2f} +- "
+              f"{result.friction_angle_standard_error_deg:.2f} deg ({last['friction_angle_error_deg']:+.2f}); "
+              f"{'within' if last['within_goal'] else 'OUTSIDE'} the goal, "
+              f"{'resolved' if last['resolved'] else 'not resolved (the resolve stage ran out of runs)'}")
     return 0
 
 

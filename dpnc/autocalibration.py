@@ -11,7 +11,12 @@ each (a trial is one parameter set: every normal stress on every packing seed):
 1. explore on a cheap fidelity (draft), the Jacobian by finite differences;
 2. confirm: the best explored sets run at the study's fidelity, and the search goes on from the
    best of them at that fidelity for the rest of its budget, with the sensitivities (an affine
-   fit to the explored trials) learnt while exploring, so each step costs one trial.
+   fit to the explored trials) learnt while exploring, so each step costs one trial;
+3. resolve (with ``calibrate.resolve_runs``): the best confirmed set runs on further packings,
+   its peaks pooled with those it has, until the standard errors of c and phi are half the
+   tolerances or the runs are spent.  One trial at two packings cannot tell a set 5 % off from
+   one on target (its c scatters by some 13 % at standard); the resolved set's verdict stands at
+   two standard errors.
 
 Every trial is recorded in a table (parameters, c, phi, errors, DEM runs, CPU time, or the
 named reason it failed).  The search is deterministic, so an interrupted calibration replays its
@@ -43,7 +48,7 @@ FAILED_RESIDUAL = 50.0
 TRIAL_COLUMNS = ("trial", "stage", "fidelity", "status", "failure", "cohesion_kpa",
                  "friction_angle_deg", "cohesion_error_relative", "friction_angle_error_deg",
                  "cohesion_standard_error_kpa", "friction_angle_standard_error_deg", "objective",
-                 "within_goal", "dem_runs", "cpu_time_s", "peak_stresses_kpa")
+                 "within_goal", "resolved", "dem_runs", "cpu_time_s", "peak_stresses_kpa")
 
 
 def _rounded(value: float) -> float:
@@ -84,8 +89,9 @@ class TrialResult:
 
     cohesion: float = math.nan              # Pa
     friction_angle_deg: float = math.nan
-    peak_stresses: tuple = ()               # Pa, in the order of the runs
-    dem_runs: int = 0
+    peak_stresses: tuple = ()               # Pa, the peaks the fit rests on, in the order of the runs
+    dem_runs: int = 0                       # DEM runs this trial ran (a resolve trial also pools
+                                            # the peaks of runs an earlier trial of its set ran)
     cpu_time_s: float = 0.0
     failure: str = ""
     cohesion_standard_error: float = math.nan          # Pa, of the fit (its peaks' scatter)
@@ -110,20 +116,30 @@ class Goal:
 
     def runs_to_resolve(self, result: TrialResult) -> float:
         """DEM runs a trial would need for its standard errors to be half the tolerances (so
-        that its verdict, within the goal or not, stands at two standard errors), from this
-        trial's runs and standard errors (they fall as one over the square root of the runs);
-        nan for a failed trial or one without standard errors."""
-        if result.failure or not result.dem_runs:
+        that its verdict, within the goal or not, stands at two standard errors), from the runs
+        its fit rests on and its standard errors (they fall as one over the square root of the
+        runs); nan for a failed trial or one without standard errors."""
+        runs = fitted_runs(result)
+        if result.failure or not runs:
             return math.nan
         ratio = max(result.cohesion_standard_error / (0.5 * self.cohesion_tolerance * self.cohesion),
                     result.friction_angle_standard_error_deg / (0.5 * self.friction_angle_tolerance_deg))
-        return result.dem_runs * ratio ** 2
+        return runs * ratio ** 2
+
+    def resolves(self, result: TrialResult) -> bool:
+        """Whether the trial's standard errors are within half the tolerances."""
+        return bool(self.runs_to_resolve(result) <= fitted_runs(result))
 
     def residuals(self, result: TrialResult) -> np.ndarray:
         if result.failure:
             return np.array([FAILED_RESIDUAL, FAILED_RESIDUAL])
         return np.array([(result.cohesion - self.cohesion) / (self.cohesion_tolerance * self.cohesion),
                          (result.friction_angle_deg - self.friction_angle_deg) / self.friction_angle_tolerance_deg])
+
+
+def fitted_runs(result: TrialResult) -> int:
+    """The DEM runs whose peaks a trial's fit rests on (its peaks; without them, its runs)."""
+    return len(result.peak_stresses) or int(result.dem_runs)
 
 
 class BudgetExhausted(Exception):
@@ -174,6 +190,7 @@ class TrialLog:
                "friction_angle_standard_error_deg": result.friction_angle_standard_error_deg,
                "objective": float(np.sum(residuals ** 2)),
                "within_goal": bool(not result.failure and np.all(np.abs(residuals) <= 1.0)),
+               "resolved": goal.resolves(result),
                "dem_runs": result.dem_runs, "cpu_time_s": result.cpu_time_s,
                "peak_stresses_kpa": ";".join(f"{tau / 1e3:.4f}" for tau in result.peak_stresses)}
         self.rows.append(row)
@@ -202,7 +219,9 @@ def trial_result(row: Mapping[str, Any]) -> TrialResult:
                        dem_runs=int(row["dem_runs"]), cpu_time_s=float(row["cpu_time_s"]), failure=failure)
 
 
-Evaluate = Callable[[str, Mapping[str, float]], TrialResult]
+# evaluate(fidelity, values) -> the trial's result; the resolve stage also passes
+# extra_packings=k (the set on k packings beyond its own, their peaks pooled)
+Evaluate = Callable[..., TrialResult]
 
 
 @dataclass(frozen=True)
@@ -213,6 +232,7 @@ class CalibrationPlan:
     confirm_candidates: int
     confirm_trials: int          # trials at the confirm fidelity, candidates included
     finite_difference_step: float  # in the unit cube of the bounds
+    resolve_runs: int = 0        # DEM runs the resolve stage may add to the best confirmed set
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> "CalibrationPlan":
@@ -222,7 +242,8 @@ class CalibrationPlan:
                    explore_trials=int(settings["explore_trials"]),
                    confirm_candidates=int(settings["confirm_candidates"]),
                    confirm_trials=int(settings["confirm_trials"]),
-                   finite_difference_step=float(settings["finite_difference_step"]))
+                   finite_difference_step=float(settings["finite_difference_step"]),
+                   resolve_runs=int(settings.get("resolve_runs") or 0))
 
 
 def _search(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, stage: str,
@@ -321,7 +342,42 @@ def run_calibration(config: Mapping[str, Any], evaluate: Evaluate, log: TrialLog
                 jacobian=affine_jacobian(log, space, goal, "explore"))
     final = [row for row in log.rows if row["stage"] in ("confirm", "refine")
              and row["fidelity"] == plan.confirm_fidelity and row["status"] == "ok"]
-    return min(final, key=lambda row: row["objective"]) if final else None
+    best = min(final, key=lambda row: row["objective"]) if final else None
+    if best is not None and plan.resolve_runs > 0:
+        best = _resolve(space, goal, log, evaluate, best, plan.resolve_runs,
+                        len(config["direct_shear"]["normal_stresses_kpa"]), progress)
+    return best
+
+
+def _resolve(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, confirmed: dict,
+             budget_runs: int, runs_per_packing: int, progress) -> dict:
+    """The resolve stage: the ``confirmed`` set on more packings (``evaluate(fidelity, values,
+    extra_packings=k)`` pools the peaks of its runs on k packings beyond its own), each step
+    adding what its latest standard errors say it still needs, until they are half the
+    tolerances or ``budget_runs`` more runs would be exceeded.  Returns its latest clean row
+    (the confirmed one if none ran cleanly; a failed step ends the stage).  Recorded steps are
+    read back, so it resumes."""
+    values = {name: float(confirmed[name]) for name in space.names}
+    key = log._key(confirmed["fidelity"], values)
+    latest = clean = confirmed
+    for row in log.rows:
+        if row["stage"] == "resolve" and log._key(row["fidelity"], row) == key:
+            latest = row
+            clean = row if row["status"] == "ok" else clean
+    own_runs = fitted_runs(trial_result(confirmed))
+    while latest["status"] == "ok":
+        clean = latest
+        result = trial_result(latest)
+        if goal.resolves(result):
+            break
+        missing = math.ceil(goal.runs_to_resolve(result)) - own_runs
+        packings = min(math.ceil(missing / runs_per_packing), budget_runs // runs_per_packing)
+        if own_runs + packings * runs_per_packing <= fitted_runs(result):
+            break  # the budget is spent
+        latest = log.record("resolve", confirmed["fidelity"], values,
+                            evaluate(confirmed["fidelity"], values, extra_packings=packings), goal)
+        progress(latest)
+    return clean
 
 
 def calibrated_config(config: Mapping[str, Any], values: Mapping[str, float]) -> dict:
@@ -341,7 +397,12 @@ def _children_cpu_time() -> float:
 
 class DirectShearTrials:
     """Evaluate a parameter set with real DEM runs: the direct-shear scene at every normal stress
-    on every packing seed, ``workers`` runs at a time, peaks fitted with a Mohr-Coulomb line."""
+    on every packing seed, ``workers`` runs at a time, peaks fitted with a Mohr-Coulomb line.
+
+    ``extra_packings`` adds that many seeds after the largest configured one (the resolve
+    stage).  A run whose curve is already in the set's folder, from the same rendered scene, is
+    read back rather than run again (an interrupted trial, or a resolve step pooling the runs
+    before it); ``dem_runs`` counts the runs that ran."""
 
     def __init__(self, config: Mapping[str, Any], workdir: Path | str, workers: int = 1,
                  timeout_s: float = 3600.0):
@@ -350,29 +411,36 @@ class DirectShearTrials:
         self.workers = max(1, int(workers))
         self.timeout_s = timeout_s
 
-    def __call__(self, fidelity: str, values: Mapping[str, float]) -> TrialResult:
+    def __call__(self, fidelity: str, values: Mapping[str, float], extra_packings: int = 0) -> TrialResult:
         from dpnc.curves import peak_shear_stress, read_curve
         from dpnc.runner import SceneFailed, run_scene
         from dpnc.scenes import render_scene
 
         trial_config = calibrated_config(self.config, values)
         shear = self.config["direct_shear"]
-        seeds = self.config["calibrate"].get("packing_seeds") or shear["packing_seeds"]
+        seeds = list(self.config["calibrate"].get("packing_seeds") or shear["packing_seeds"])
+        seeds += [max(seeds) + extra for extra in range(1, int(extra_packings) + 1)]
         runs = [(float(sigma), int(seed)) for sigma in shear["normal_stresses_kpa"] for seed in seeds]
         folder = self.workdir / f"trial_{fidelity}_{'_'.join(f'{v:.6g}' for v in values.values())}"
         folder.mkdir(parents=True, exist_ok=True)
         window = 1e-3 * float(self.config["calibration"]["peak_window_mm"])
         cpu_at_start = _children_cpu_time()
+        started = []
 
         def run(case):
             sigma, seed = case
             name = f"direct_shear_{sigma:g}kpa_seed{seed}"
             scene = folder / f"{name}.py"
-            scene.write_text(render_scene("direct_shear.py.j2", direct_shear_parameters(
-                trial_config, sigma, fidelity=fidelity, packing_seed=seed)))
-            curve = folder / f"{name}.csv"
-            run_scene(scene, {"curve.csv": curve, "summary.json": folder / f"{name}.json"},
-                      folder / f"{name}.log", timeout_s=self.timeout_s)
+            text = render_scene("direct_shear.py.j2", direct_shear_parameters(
+                trial_config, sigma, fidelity=fidelity, packing_seed=seed))
+            curve, summary = folder / f"{name}.csv", folder / f"{name}.json"
+            ran = not (curve.is_file() and summary.is_file() and scene.is_file()
+                       and scene.read_text() == text)
+            if ran:
+                started.append(name)
+                scene.write_text(text)
+                run_scene(scene, {"curve.csv": curve, "summary.json": summary},
+                          folder / f"{name}.log", timeout_s=self.timeout_s)
             data = read_curve(curve)
             return peak_shear_stress(data.shear_displacement, data.shear_stress, window)[0]
 
@@ -380,13 +448,13 @@ class DirectShearTrials:
             with ThreadPoolExecutor(max_workers=self.workers) as pool:
                 peaks = list(pool.map(run, runs))
         except SceneFailed as failure:
-            return TrialResult(dem_runs=len(runs), failure=failure.reason,
+            return TrialResult(dem_runs=len(started), failure=failure.reason,
                                cpu_time_s=_children_cpu_time() - cpu_at_start)
         fit = fit_mohr_coulomb([1e3 * sigma for sigma, _ in runs], peaks)
         return TrialResult(cohesion=fit.cohesion, friction_angle_deg=fit.friction_angle_deg,
                            cohesion_standard_error=fit.cohesion_standard_error,
                            friction_angle_standard_error_deg=fit.friction_angle_standard_error_deg,
-                           peak_stresses=tuple(peaks), dem_runs=len(runs),
+                           peak_stresses=tuple(peaks), dem_runs=len(started),
                            cpu_time_s=_children_cpu_time() - cpu_at_start)
 
 
@@ -401,6 +469,8 @@ def write_calibrated_set(path: Path | str, config: Mapping[str, Any], best: Mapp
         "cohesion_kpa": None if best is None else float(best["cohesion_kpa"]),
         "friction_angle_deg": None if best is None else float(best["friction_angle_deg"]),
         "within_goal": bool(best is not None and best["within_goal"]),
+        "resolved": bool(best is not None and isinstance(best.get("resolved"), (bool, np.bool_))
+                         and best["resolved"]),
         "goal": {"cohesion_tolerance": config["calibrate"]["cohesion_tolerance"],
                  "friction_angle_tolerance_deg": config["calibrate"]["friction_angle_tolerance_deg"]},
     }

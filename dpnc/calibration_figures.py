@@ -13,7 +13,8 @@ import pandas as pd  # noqa: E402
 
 from dpnc.io import atomic_output  # noqa: E402
 
-STAGE_STYLES = {"explore": ("tab:blue", "o"), "confirm": ("tab:orange", "s"), "refine": ("tab:green", "D")}
+STAGE_STYLES = {"explore": ("tab:blue", "o"), "confirm": ("tab:orange", "s"), "refine": ("tab:green", "D"),
+                "resolve": ("tab:red", "^")}
 
 
 def plot_calibration_history(trials: pd.DataFrame, config: Mapping[str, Any], path: os.PathLike | str) -> None:

@@ -270,22 +270,29 @@ def calibration_trials_table(trials: pd.DataFrame, calibrated: Mapping[str, Any]
          "" if row["status"] != "ok" else
          f"{with_error(row, 'friction_angle_deg', 'friction_angle_standard_error_deg')} "
          f"({row['friction_angle_error_deg']:+.2f})",
-         _yes_no(bool(row["within_goal"])), str(row["dem_runs"]), _number(row["cpu_time_s"]))
+         _yes_no(bool(row["within_goal"])),
+         "" if pd.isna(row.get("resolved", math.nan)) else _yes_no(bool(row["resolved"])),
+         str(row["dem_runs"]), _number(row["cpu_time_s"]))
         for _, row in trials.iterrows())
-    used = ("The study uses trial {trial}'s set ({fidelity}), {verdict} the goal.".format(
+    used = ("The study uses trial {trial}'s set ({fidelity}), {verdict} the goal{resolution}.".format(
         trial=calibrated["trial"], fidelity=calibrated["fidelity"],
-        verdict="within" if calibrated["within_goal"] else "OUTSIDE") if calibrated else
+        verdict="within" if calibrated["within_goal"] else "OUTSIDE",
+        resolution=" (resolved)" if calibrated.get("resolved") is True else
+        " (not resolved: the verdict is within the trial's scatter)") if calibrated else
         "The study does not use a calibrated set.")
     return Table(
         title="Automatic calibration: every trial",
         caption=(f"Each trial runs every normal stress on every packing seed; c and phi of the "
                  f"Mohr-Coulomb line through its peaks ± the fit's standard errors (the packing "
                  f"scatter: a goal narrower than them is beyond the trial's resolution), their "
-                 f"errors against the target, the DEM runs and CPU time "
+                 f"errors against the target; resolved: the standard errors are within half the "
+                 f"tolerances, so the verdict stands at two standard errors (a resolve trial pools "
+                 f"the peaks of its set's earlier runs with those of its further packings); the "
+                 f"DEM runs each trial ran and their CPU time "
                  f"(s). In all: {int(trials['dem_runs'].sum())} DEM runs, "
                  f"{trials['cpu_time_s'].sum():.0f} s of CPU. {used}"),
         columns=("trial", "stage", "fidelity", *parameters, "c (kPa)", "phi (deg)", "within goal",
-                 "DEM runs", "CPU (s)"),
+                 "resolved", "DEM runs", "CPU (s)"),
         rows=rows,
     )
 

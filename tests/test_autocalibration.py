@@ -7,7 +7,7 @@ import pytest
 
 from dpnc.autocalibration import (FAILED_RESIDUAL, Goal, SearchSpace, TrialLog, TrialResult,
                                   calibrated_config, read_calibrated_set, run_calibration,
-                                  write_calibrated_set)
+                                  trial_result, write_calibrated_set)
 from dpnc.config import ConfigError, validate_config
 
 
@@ -180,3 +180,107 @@ def test_finite_difference_steps_are_a_fixed_share_of_each_bound(tmp_path, calib
     assert moved[0]["contact_friction"] == 0.0
     assert moved[1]["contact_friction"] == pytest.approx(step * width["contact_friction"])
     assert moved[1]["bond_strength_kpa"] == 0.0
+
+
+class Packings:
+    """The synthetic soil measured run by run, as the DEM is: four runs per packing (a trial's own
+    two packings, and ``extra_packings`` more), each run's c scattering by ``run_scatter_pa``
+    about the soil's; a trial's c is the mean over its runs and its standard error is estimated
+    from their scatter (so that, as in the DEM, it is itself uncertain); ``own_error_factor``
+    scales that estimate for a trial on its own packings (below 1: it looks finer than it is)."""
+
+    def __init__(self, run_scatter_pa=800.0, own_packings=2, own_error_factor=1.0, stop_after=None):
+        self.run_scatter_pa, self.own_packings, self.stop_after = run_scatter_pa, own_packings, stop_after
+        self.own_error_factor = own_error_factor
+        self.calls = []
+
+    def __call__(self, fidelity, values, extra_packings=0):
+        if self.stop_after is not None and len(self.calls) >= self.stop_after:
+            raise KeyboardInterrupt("the calibration was interrupted")
+        earlier = max((extra for f, v, extra in self.calls if (f, v) == (fidelity, dict(values))),
+                      default=-self.own_packings)
+        self.calls.append((fidelity, dict(values), extra_packings))
+        runs = 4 * (self.own_packings + extra_packings)
+        soil = synthetic_soil(fidelity, values)
+        seed = int(1e6 * sum(values.values())) % 2**32
+        noise = np.array([np.random.default_rng([seed, run]).normal(0.0, self.run_scatter_pa)
+                          for run in range(runs)])
+        return TrialResult(cohesion=soil.cohesion + float(noise.mean()),
+                           friction_angle_deg=soil.friction_angle_deg,
+                           cohesion_standard_error=float(noise.std(ddof=1) / np.sqrt(runs))
+                           * (self.own_error_factor if extra_packings == 0 else 1.0),
+                           friction_angle_standard_error_deg=0.4 / np.sqrt(runs),
+                           peak_stresses=(1.0,) * runs,
+                           dem_runs=4 * (extra_packings - max(earlier, 0)) if earlier >= 0 else runs,
+                           cpu_time_s=1.0)
+
+
+def test_no_resolve_stage_without_resolve_runs(tmp_path, calibrate_config):
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    evaluate = Packings()
+    best = run_calibration(calibrate_config, evaluate, log)
+    assert "resolve" not in {row["stage"] for row in log.rows}
+    assert {extra for _, _, extra in evaluate.calls} == {0}
+    # one trial on two packings (c +- about 280 Pa) cannot resolve half the 216 Pa tolerance
+    assert not best["resolved"]
+
+
+def _resolved_within(row, goal_config):
+    goal = goal_config["calibrate"]
+    return (row["cohesion_standard_error_kpa"] <= 0.5 * goal["cohesion_tolerance"] * goal_config["soil"]["cohesion_kpa"]
+            and row["friction_angle_standard_error_deg"] <= 0.5 * goal["friction_angle_tolerance_deg"])
+
+
+def test_the_resolve_stage_adds_packings_until_the_verdict_stands(tmp_path, calibrate_config):
+    calibrate_config["calibrate"]["resolve_runs"] = 400
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    evaluate = Packings()
+    best = run_calibration(calibrate_config, evaluate, log)
+    resolve = [row for row in log.rows if row["stage"] == "resolve"]
+    assert resolve and best is resolve[-1]
+    assert best["resolved"] and _resolved_within(best, calibrate_config)
+    assert not any(row["resolved"] for row in resolve[:-1])  # it stops once resolved
+    confirmed = [row for row in log.rows if row["stage"] in ("confirm", "refine")]
+    set_of = lambda row: {name: row[name] for name in log.space.names}  # noqa: E731
+    assert set_of(best) == set_of(min(confirmed, key=lambda row: row["objective"]))
+    # the packings added ran once each: the DEM runs of the steps add up to the last one's extra
+    assert sum(row["dem_runs"] for row in resolve) == 4 * evaluate.calls[-1][2]
+    assert len(trial_result(best).peak_stresses) == 8 + 4 * evaluate.calls[-1][2]
+    document = write_calibrated_set(tmp_path / "calibrated.yaml", calibrate_config, best, log.space)
+    assert document["resolved"] is True and document["trial"] == best["trial"]
+
+
+def test_the_resolve_stage_keeps_within_its_runs(tmp_path, calibrate_config):
+    calibrate_config["calibrate"]["resolve_runs"] = 10  # two packings more, far fewer than needed
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    best = run_calibration(calibrate_config, Packings(), log)
+    assert sum(row["dem_runs"] for row in log.rows if row["stage"] == "resolve") == 8
+    assert best["stage"] == "resolve" and not best["resolved"]
+    assert len(trial_result(best).peak_stresses) == 16
+
+
+def test_a_resolve_step_that_falls_short_is_followed_by_another(tmp_path, calibrate_config):
+    calibrate_config["calibrate"]["resolve_runs"] = 400
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    evaluate = Packings(own_error_factor=0.6)  # the confirmed trial's scatter looks smaller
+    best = run_calibration(calibrate_config, evaluate, log)
+    steps = [extra for _, _, extra in evaluate.calls if extra > 0]
+    assert len(steps) >= 2 and steps == sorted(steps)
+    assert best["resolved"] and _resolved_within(best, calibrate_config)
+
+
+@pytest.mark.parametrize("own_error_factor", [1.0, 0.6])
+def test_an_interrupted_resolve_stage_resumes(tmp_path, calibrate_config, own_error_factor):
+    """Interrupted before its first step, or (two steps) between them."""
+    calibrate_config["calibrate"]["resolve_runs"] = 400
+    space = SearchSpace.from_config(calibrate_config)
+    whole = Packings(own_error_factor=own_error_factor)
+    expected = run_calibration(calibrate_config, whole, TrialLog.open(tmp_path / "whole.csv", space))
+    stop = max(index for index, call in enumerate(whole.calls) if call[2] > 0)  # before the last step
+    interrupted = Packings(own_error_factor=own_error_factor, stop_after=stop)
+    with pytest.raises(KeyboardInterrupt):
+        run_calibration(calibrate_config, interrupted, TrialLog.open(tmp_path / "resumed.csv", space))
+    resumed = Packings(own_error_factor=own_error_factor)
+    best = run_calibration(calibrate_config, resumed, TrialLog.open(tmp_path / "resumed.csv", space))
+    assert [call[2] for call in resumed.calls] == [whole.calls[-1][2]]
+    assert best["trial"] == expected["trial"] and best["resolved"]

@@ -1,5 +1,5 @@
-"""`snakemake calibrate` for real on a tiny budget: DEM trials at two fidelities, every trial in
-the table, the calibrated set written, and the study using it afterwards."""
+"""`snakemake calibrate` for real on a tiny budget: DEM trials at two fidelities and a resolve
+step, every trial in the table, the calibrated set written, and the study using it afterwards."""
 import copy
 import subprocess
 import sys
@@ -26,8 +26,10 @@ def calibration(tmp_path_factory, study_config):
     config["direct_shear"]["packing_seeds"] = [1]
     # the trials run two packings at each stress (so their fits have standard errors), the
     # study's check one
+    # and a goal far finer than they resolve, so that the resolve stage adds its two packings
     config["calibrate"].update(explore_fidelity="coarse", confirm_fidelity=None, explore_trials=3,
-                               confirm_candidates=1, confirm_trials=1, packing_seeds=[1, 2])
+                               confirm_candidates=1, confirm_trials=1, packing_seeds=[1, 2],
+                               cohesion_tolerance=0.001, resolve_runs=4)
     (workdir / "config.yaml").write_text(yaml.safe_dump(config))
     result = run_snakemake(workdir, "-j2", "calibrate")
     return workdir, config, result
@@ -41,22 +43,29 @@ def test_the_calibration_runs(calibration):
 def test_every_trial_is_in_the_table_with_its_cost(calibration):
     workdir, config, _ = calibration
     trials = pd.read_csv(workdir / "results/calibrate/trials.csv")
-    assert list(trials["stage"]) == ["explore"] * 3 + ["confirm"]
-    assert list(trials["fidelity"]) == ["coarse"] * 3 + ["draft"]
+    assert list(trials["stage"]) == ["explore"] * 3 + ["confirm", "resolve"]
+    assert list(trials["fidelity"]) == ["coarse"] * 3 + ["draft"] * 2
     assert (trials["dem_runs"] == 4).all() and (trials["cpu_time_s"] > 0).all()
+    # the resolve trial ran seeds 3 and 4 and pooled their peaks with the confirmed trial's
+    confirmed, resolved = trials.iloc[3], trials.iloc[4]
+    assert resolved["bond_strength_kpa"] == confirmed["bond_strength_kpa"]
+    assert resolved["peak_stresses_kpa"].split(";")[0::4] == confirmed["peak_stresses_kpa"].split(";")[0::2]
+    assert len(resolved["peak_stresses_kpa"].split(";")) == 8 and not resolved["resolved"]
+    assert resolved["cohesion_standard_error_kpa"] != confirmed["cohesion_standard_error_kpa"]
     ok = trials[trials["status"] == "ok"]
     assert (ok["cohesion_kpa"].notna()).all() and ok["friction_angle_deg"].between(-45, 45).all()
     assert (ok["cohesion_standard_error_kpa"] > 0).all() and (ok["friction_angle_standard_error_deg"] > 0).all()
     low, high = config["calibrate"]["parameters"]["bond_strength_kpa"]
     assert trials["bond_strength_kpa"].between(low, high).all()
     log = (workdir / "results/calibrate/logs/calibrate.log").read_text()
-    assert "trial 4 (confirm, draft)" in log
+    assert "trial 4 (confirm, draft)" in log and "trial 5 (resolve, draft)" in log
 
 
 def test_the_study_uses_the_calibrated_set(calibration):
     workdir, _, _ = calibration
     calibrated = yaml.safe_load((workdir / "results/calibrate/calibrated_dem_soil.yaml").read_text())
-    assert calibrated["trial"] == 4 and calibrated["fidelity"] == "draft"
+    assert calibrated["trial"] == 5 and calibrated["fidelity"] == "draft"
+    assert calibrated["resolved"] is False
     result = run_snakemake(workdir, "-n", "calibration_check", timeout=300)
     assert result.returncode == 0, result.stderr[-3000:]
     assert "dem_soil from results/calibrate/calibrated_dem_soil.yaml" in result.stdout + result.stderr

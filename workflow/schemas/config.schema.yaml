@@ -520,6 +520,15 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: integer, minimum: 0}
+      resolve_runs:
+        description: >-
+          DEM runs the resolve stage may add to the best confirmed set (0: no resolve stage). It runs
+          that set on further packings at every normal stress, pooling their peaks with its own, until
+          the standard errors of c and phi are half the tolerances, so that its verdict (within the
+          goal or not) stands at two standard errors; about 200 at standard fidelity (README).
+        type: integer
+        minimum: 0
+        maximum: 10000
       use_calibrated:
         description: When results/calibrate/calibrated_dem_soil.yaml exists, the study uses its dem_soil values instead of the config's.
         type: boolean

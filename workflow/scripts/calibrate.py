@@ -31,5 +31,7 @@ document = write_calibrated_set(snakemake.output.calibrated, config, best, space
 with atomic_output(snakemake.output.trials) as temporary:
     shutil.copyfile(snakemake.params.trial_log, temporary)
 plot_calibration_history(log.table(), config, snakemake.output.figure)
-logging.info("best confirmed set: %s (%s the goal)", document["dem_soil"],
-             "within" if document["within_goal"] else "OUTSIDE")
+logging.info("best confirmed set: %s (%s the goal, %s)", document["dem_soil"],
+             "within" if document["within_goal"] else "OUTSIDE",
+             "resolved" if document["resolved"] else "not resolved: the verdict is within the trial's "
+             "scatter (calibrate.resolve_runs adds packings)")
