@@ -370,7 +370,10 @@ def _resolve(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, 
         result = trial_result(latest)
         if goal.resolves(result):
             break
-        missing = math.ceil(goal.runs_to_resolve(result)) - own_runs
+        needed = goal.runs_to_resolve(result)
+        if not math.isfinite(needed):  # no standard errors yet (a fit through two peaks)
+            needed = fitted_runs(result) + runs_per_packing
+        missing = math.ceil(needed) - own_runs
         packings = min(math.ceil(missing / runs_per_packing), budget_runs // runs_per_packing)
         if own_runs + packings * runs_per_packing <= fitted_runs(result):
             break  # the budget is spent

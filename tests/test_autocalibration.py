@@ -284,3 +284,21 @@ def test_an_interrupted_resolve_stage_resumes(tmp_path, calibrate_config, own_er
     best = run_calibration(calibrate_config, resumed, TrialLog.open(tmp_path / "resumed.csv", space))
     assert [call[2] for call in resumed.calls] == [whole.calls[-1][2]]
     assert best["trial"] == expected["trial"] and best["resolved"]
+
+
+def test_a_set_without_standard_errors_gets_one_packing_more_first(tmp_path, calibrate_config):
+    """A fit through two peaks has no standard errors: the first step adds one packing."""
+    calibrate_config["calibrate"]["resolve_runs"] = 400
+    packings = Packings()
+
+    def without_errors_on_its_own(fidelity, values, extra_packings=0):
+        result = packings(fidelity, values, extra_packings)
+        if extra_packings:
+            return result
+        return TrialResult(cohesion=result.cohesion, friction_angle_deg=result.friction_angle_deg,
+                           peak_stresses=(1.0, 2.0), dem_runs=2, cpu_time_s=1.0)
+
+    best = run_calibration(calibrate_config, without_errors_on_its_own,
+                           TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config)))
+    steps = [extra for _, _, extra in packings.calls if extra > 0]
+    assert steps[0] == 1 and len(steps) >= 2 and best["resolved"]
