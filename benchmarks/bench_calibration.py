@@ -16,7 +16,7 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from dpnc.autocalibration import Goal, trial_result
+from dpnc.autocalibration import Goal, fitted_runs, trial_result
 
 
 def main(argv=None) -> int:
@@ -45,7 +45,7 @@ def main(argv=None) -> int:
     print(f"{'trial':>5} {'fidelity':10} {'runs':>4} {'c (kPa)':>15} {'phi (deg)':>13} {'runs to resolve':>15}")
     for _, row in trials[trials["status"] == "ok"].iterrows():
         result = trial_result(row.to_dict())
-        print(f"{row['trial']:5d} {row['fidelity']:10} {len(result.peak_stresses) or int(row['dem_runs']):4d} "
+        print(f"{row['trial']:5d} {row['fidelity']:10} {fitted_runs(result):4d} "
               f"{result.cohesion / 1e3:6.2f} +- {result.cohesion_standard_error / 1e3:5.2f} "
               f"{result.friction_angle_deg:5.2f} +- {result.friction_angle_standard_error_deg:4.2f} "
               f"{goal.runs_to_resolve(result):15.0f}")
