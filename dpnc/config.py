@@ -51,6 +51,8 @@ def _accepted(schema: Mapping[str, Any]) -> str:
     if "minItems" in schema:
         bounds.append(f"at least {schema['minItems']} item{'s' if schema['minItems'] != 1 else ''}")
     kind = schema.get("type", "value")
+    if isinstance(kind, list):
+        kind = " or ".join(kind)
     text = f"{kind} {' and '.join(bounds)}" if bounds else str(kind)
     if "enum" in schema:
         text = "one of " + ", ".join(repr(value) for value in schema["enum"])
@@ -110,7 +112,13 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
             problems.append(f"config key 'fidelity_study.{key}': {name!r} is not a preset "
                             f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
     problems += _calibrate_problems(config, schema)
-    for index, ratio in enumerate(config["track_check"]["lambdas"]):
+    check = config["track_check"]
+    if isinstance(check["steady_periods"], list) and len(check["steady_periods"]) != len(check["lambdas"]):
+        problems.append(f"config key 'track_check.steady_periods': {check['steady_periods']!r} has "
+                        f"{len(check['steady_periods'])} entries for {len(check['lambdas'])} lambdas "
+                        f"(accepted: one integer for every lambda, or one entry per lambda of "
+                        f"track_check.lambdas = {check['lambdas']!r}, in their order)")
+    for index, ratio in enumerate(check["lambdas"]):
         if not any(math.isclose(ratio, swept, rel_tol=0, abs_tol=1e-9) for swept in grouser["lambdas"]):
             problems.append(f"config key 'track_check.lambdas[{index}]': {ratio!r} is not one of "
                             f"grouser.lambdas (accepted: a lambda of the grouser sweep, whose fitted "
@@ -372,8 +380,23 @@ def track_pitches_in_contact(config: Mapping[str, Any], ratio: float) -> int:
     return pitches
 
 
+def track_steady_periods(config: Mapping[str, Any], ratio: float) -> int:
+    """Periods the track check records after its start-up at one lambda: track_check.
+    steady_periods, or, when that is a list, its entry at the lambda's place in
+    track_check.lambdas."""
+    check = config["track_check"]
+    periods = check["steady_periods"]
+    if not isinstance(periods, list):
+        return int(periods)
+    for index, checked in enumerate(check["lambdas"]):
+        if math.isclose(float(ratio), float(checked), rel_tol=0, abs_tol=1e-9):
+            return int(periods[index])
+    raise ConfigError(f"lambda {ratio:g} is not one of track_check.lambdas ({check['lambdas']!r}), "
+                      f"so config key 'track_check.steady_periods' has no entry for it")
+
+
 def _track_periods(config: Mapping[str, Any], ratio: float) -> int:
-    return track_pitches_in_contact(config, ratio) + int(config["track_check"]["steady_periods"])
+    return track_pitches_in_contact(config, ratio) + track_steady_periods(config, ratio)
 
 
 def track_check_bed_length(config: Mapping[str, Any], ratio: float, slip: float) -> float:
@@ -432,7 +455,7 @@ def track_check_parameters(config: Mapping[str, Any], ratio: float, slip: float,
         "grouser_spacing_m": geometry.spacing,
         "grouser_thickness_m": 1e-3 * float(config["grouser"]["grouser_thickness_mm"]),
         "pitches_in_contact": track_pitches_in_contact(config, ratio),
-        "steady_periods": int(check["steady_periods"]),
+        "steady_periods": track_steady_periods(config, ratio),
         "margin_pitches": int(check["margin_pitches"]),
         "slip": float(slip),
         "blade_positions_m": track_blade_positions(config, ratio, slip),

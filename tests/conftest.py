@@ -43,7 +43,7 @@ def tiny_config(study_config) -> dict:
                                             "shear_distance_mm": 3.0, "record_interval_mm": 0.05}
     config["fidelity_study"].update({"ladders": {"radius_scale": [3.0, 2.0], "timestep_safety": [0.8, 0.5]},
                                      "packing_seeds": [1, 2], "presets": ["coarse", "draft"]})
-    config["track_check"].update({"lambdas": [1.4], "slips": [0.2]})
+    config["track_check"].update({"lambdas": [1.4], "slips": [0.2], "steady_periods": 8})
     return config
 
 

@@ -117,6 +117,7 @@ def peak_of(curve, config: dict) -> float:
 def test_the_suite_values_are_accepted_by_the_config(config):
     config["grouser"]["lambdas"] = list(GROUSER_RATIOS)
     config["track_check"]["lambdas"] = list(GROUSER_RATIOS)  # a check's lambdas are the sweep's
+    config["track_check"]["steady_periods"] = 8
     config["direct_shear"]["normal_stresses_kpa"] = list(NORMAL_STRESSES_KPA)
     config["traction"]["slips"] = list(SLIPS)
     config["dem_soil"]["timestep_safety"] = NEAR_CRITICAL_SAFETY

@@ -154,3 +154,21 @@ def test_the_mean_cycle_repeats_at_every_steady_row(tmp_path):
     # noise averages out: the mean cycle is nearer the sawtooth than the records are
     truth = _sawtooth(series.steady["unrolled_phase_m"].to_numpy() - 1e-9)
     assert np.abs(at_rows.to_numpy() - truth).mean() < np.abs(series.steady["traction_n"] - truth).mean()
+
+
+def test_steady_periods_are_one_for_all_lambdas_or_one_per_lambda(study_config):
+    import copy
+
+    from dpnc.config import track_check_bed_length, track_check_parameters, track_steady_periods
+
+    config = copy.deepcopy(study_config)
+    config["track_check"].update({"lambdas": [0.4, 0.62, 1.4], "steady_periods": [8, 20, 6]})
+    assert [track_steady_periods(config, ratio) for ratio in (0.4, 0.62, 1.4)] == [8, 20, 6]
+    assert track_check_parameters(config, 0.62, 0.1, "bed.yade.gz")["steady_periods"] == 20
+    longer = track_check_bed_length(config, 0.62, 0.1)
+    config["track_check"]["steady_periods"] = 8  # one for every lambda
+    assert track_check_parameters(config, 0.62, 0.1, "bed.yade.gz")["steady_periods"] == 8
+    assert track_steady_periods(config, 1.4) == 8
+    # twelve periods fewer: the bed is (1 - i) b shorter for each
+    spacing = track_check_parameters(config, 0.62, 0.1, "bed.yade.gz")["grouser_spacing_m"]
+    assert longer - track_check_bed_length(config, 0.62, 0.1) == pytest.approx(12 * 0.9 * spacing)

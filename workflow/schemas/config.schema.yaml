@@ -339,10 +339,12 @@ properties:
         minimum: 5.0
         maximum: 500.0
       steady_periods:
-        description: Grouser periods recorded after the start-up (the first n periods, while the initial shoes leave); at least two to see a period.
-        type: integer
+        description: Grouser periods recorded after the start-up (the first n periods, while the initial shoes leave), 2 to 20; one integer for every lambda, or a list of one per lambda of track_check.lambdas, in their order (a cycle that is small against the discs' noise needs more periods to be seen).
+        type: [integer, array]
         minimum: 2
         maximum: 20
+        minItems: 1
+        items: {type: integer, minimum: 2, maximum: 20}
       margin_pitches:
         description: Free bed behind the track's start and ahead of its end, in pitches.
         type: integer
