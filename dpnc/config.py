@@ -274,21 +274,25 @@ class GrouserGeometry:
     height: float       # m
     spacing: float      # m
     count: int          # pitches in the bed's period
+    thickness: float = 0.0  # m, of one grouser along the track
 
     @classmethod
-    def for_ratio(cls, ratio: float, target_height: float, bed_length: float) -> "GrouserGeometry":
+    def for_ratio(cls, ratio: float, target_height: float, bed_length: float,
+                  thickness: float = 0.0) -> "GrouserGeometry":
         """The pitch count nearest to bed_length * lambda / target_height (at least two: the
         periodic cell takes no body longer than half its period); the height is then adjusted,
         lambda kept exactly."""
         count = max(2, int(round(bed_length * ratio / target_height)))
         spacing = bed_length / count
-        return cls(ratio=float(ratio), height=ratio * spacing, spacing=spacing, count=count)
+        return cls(ratio=float(ratio), height=ratio * spacing, spacing=spacing, count=count,
+                   thickness=float(thickness))
 
 
 def grouser_geometry(config: Mapping[str, Any], ratio: float) -> GrouserGeometry:
     grouser = config["grouser"]
     return GrouserGeometry.for_ratio(ratio, 1e-3 * grouser["model_height_mm"],
-                                     1e-3 * grouser["bed_length_mm"])
+                                     1e-3 * grouser["bed_length_mm"],
+                                     1e-3 * float(grouser["grouser_thickness_mm"]))
 
 
 def grouser_normal_stress(config: Mapping[str, Any]) -> float:
@@ -342,7 +346,7 @@ def grouser_shear_parameters(config: Mapping[str, Any], ratio: float, bed_state:
         "grouser_height_m": geometry.height,
         "grouser_spacing_m": geometry.spacing,
         "grouser_count": geometry.count,
-        "grouser_thickness_m": 1e-3 * float(config["grouser"]["grouser_thickness_mm"]),
+        "grouser_thickness_m": geometry.thickness,
         "normal_stress_pa": grouser_normal_stress(config),
         "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
         "shear_speed_m_s": preset.shear_speed,
@@ -434,7 +438,7 @@ def track_check_bed_parameters(config: Mapping[str, Any], ratio: float, slip: fl
         "bed_length_m": track_check_bed_length(config, ratio, slip),
         "blade_positions_m": track_blade_positions(config, ratio, slip),
         "blade_height_m": geometry.height,
-        "blade_thickness_m": 1e-3 * float(config["grouser"]["grouser_thickness_mm"]),
+        "blade_thickness_m": geometry.thickness,
     })
     return parameters
 
@@ -453,7 +457,7 @@ def track_check_parameters(config: Mapping[str, Any], ratio: float, slip: float,
         "grouser_ratio": geometry.ratio,
         "grouser_height_m": geometry.height,
         "grouser_spacing_m": geometry.spacing,
-        "grouser_thickness_m": 1e-3 * float(config["grouser"]["grouser_thickness_mm"]),
+        "grouser_thickness_m": geometry.thickness,
         "pitches_in_contact": track_pitches_in_contact(config, ratio),
         "steady_periods": track_steady_periods(config, ratio),
         "margin_pitches": int(check["margin_pitches"]),
