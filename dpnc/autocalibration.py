@@ -170,13 +170,15 @@ class TrialLog:
     def _key(self, fidelity: str, values: Mapping[str, float]) -> tuple:
         return (fidelity, *(_rounded(values[name]) for name in self.space.names))
 
-    def find(self, fidelity: str, values: Mapping[str, float]) -> dict | None:
-        """The recorded trial of this set at this fidelity (whatever stage ran it), if any."""
+    def rows_of(self, fidelity: str, values: Mapping[str, float], stage: str | None = None) -> list[dict]:
+        """The recorded trials of this set at this fidelity, in order (of one stage, or of any)."""
         key = self._key(fidelity, values)
-        for row in self.rows:
-            if self._key(row["fidelity"], row) == key:
-                return row
-        return None
+        return [row for row in self.rows
+                if (stage is None or row["stage"] == stage) and self._key(row["fidelity"], row) == key]
+
+    def find(self, fidelity: str, values: Mapping[str, float]) -> dict | None:
+        """The first recorded trial of this set at this fidelity (whatever stage ran it), if any."""
+        return next(iter(self.rows_of(fidelity, values)), None)
 
     def record(self, stage: str, fidelity: str, values: Mapping[str, float], result: TrialResult,
                goal: Goal) -> dict:
@@ -358,12 +360,10 @@ def _resolve(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, 
     (the confirmed one if none ran cleanly; a failed step ends the stage).  Recorded steps are
     read back, so it resumes."""
     values = {name: float(confirmed[name]) for name in space.names}
-    key = log._key(confirmed["fidelity"], values)
     latest = clean = confirmed
-    for row in log.rows:
-        if row["stage"] == "resolve" and log._key(row["fidelity"], row) == key:
-            latest = row
-            clean = row if row["status"] == "ok" else clean
+    for row in log.rows_of(confirmed["fidelity"], values, stage="resolve"):
+        latest = row
+        clean = row if row["status"] == "ok" else clean
     own_runs = fitted_runs(trial_result(confirmed))
     while latest["status"] == "ok":
         clean = latest
