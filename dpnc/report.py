@@ -377,7 +377,9 @@ def track_check_report_table(table: pd.DataFrame) -> Table:
         caption=("Steady cycle of the DEM track (the periods after every initial shoe has left): "
                  "period between traction peaks (mm of track travel, +- its scatter) against the "
                  "grouser spacing b, and p, the chance that periods with no common cycle look as "
-                 "alike phase by phase (periodic with period b if below 0.05); mean traction; "
+                 "alike phase by phase (periodic with period b if below 0.05), over the steady "
+                 "periods recorded (a p above 0.05 says that they do not show a cycle through the "
+                 "discs' noise: a weak one needs more of them, track_check.steady_periods); mean traction; "
                  "fluctuation (max - min) / mean; mean over Fs of the same law. Eq. 4 from the lambda's fitted Magic Formula at the same "
                  "contact L = n b, without and with the influence range l(j). The DEM differs "
                  "from eq. 4 where its assumptions fail: the rigid track shares the load among "
@@ -388,14 +390,15 @@ def track_check_report_table(table: pd.DataFrame) -> Table:
                  "The DEM max is the largest record; the cycle max that of the mean cycle (the "
                  "steady periods averaged phase by phase), which leaves out the discs' "
                  "record-to-record noise; both against the Coulomb limit of the contact."),
-        columns=("lambda (-)", "slip i (-)", "b (mm)", "DEM period (mm)", "periodic, p (-)",
+        columns=("lambda (-)", "slip i (-)", "b (mm)", "DEM period (mm)", "periodic, p (-)", "steady periods",
                  "DEM mean (N)", "eq. 4 mean (N)", "eq. 4 with l(j) (N)", "DEM / eq. 4 (-)", "DEM fluct. (%)",
                  "eq. 4 fluct. (%)", "DEM Fd/Fs (-)", "eq. 4 Fd/Fs (-)", "DEM max (N)",
                  "DEM cycle max (N)", "A c + W tan(phi) (N)", "front shoe's load share (-)"),
         rows=tuple(
             (_number(row.grouser_ratio, 3), _number(row.slip, 2), _fixed(1e3 * row.spacing_m),
              f"{_fixed(1e3 * row.dem_period_m)} +- {_fixed(1e3 * row.dem_period_scatter_m)}",
-             _fixed(getattr(row, "dem_periodicity_p", math.nan), 3), _number(row.dem_mean_n),
+             _fixed(getattr(row, "dem_periodicity_p", math.nan), 3),
+             _number(getattr(row, "dem_steady_periods", math.nan)), _number(row.dem_mean_n),
              _number(row.model_mean_n),
              _number(getattr(row, "model_influence_mean_n", math.nan)),
              _fixed(1 + row.dem_over_model, 3), _fixed(100 * row.dem_fluctuation, 1),

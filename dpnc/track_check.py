@@ -180,7 +180,8 @@ def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) 
     shoes' (1: the even share eq. 4 assumes; NaN for a series without normal forces).
     ``dem_cycle_*`` describe the mean cycle (the steady periods averaged phase by phase: the
     periodic part of the traction, without the record-to-record noise), and
-    ``dem_periodicity_p`` is the p-value of its being periodic (:func:`phase_locking`).
+    ``dem_periodicity_p`` is the p-value of its being periodic (:func:`phase_locking`) over
+    the ``dem_steady_periods`` steady periods recorded.
     """
     steady = series.steady
     phase = steady["unrolled_phase_m"].to_numpy()
@@ -212,6 +213,7 @@ def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) 
         "dem_cycle_min_n": float(cycle.min()) if cycle.size else math.nan,
         "dem_cycle_max_n": float(cycle.max()) if cycle.size else math.nan,
         "dem_periodicity_p": periodicity_p,
+        "dem_steady_periods": int(len(per_period)),
     }
 
 

@@ -48,7 +48,8 @@ def plot_track_check(cases: Sequence[tuple[TrackSeries, ShearLaw]], table: pd.Da
         panel.axhline(row["coulomb_limit_n"], color="tab:red", linewidth=0.8, linestyle="-.",
                       label="A c + W tan(phi)")
         panel.set_title(f"lambda {series.ratio:g}, slip {series.slip:g}: DEM/eq. 4 "
-                        f"{1 + row['dem_over_model']:.2f}, periodic p {row['dem_periodicity_p']:.2g}",
+                        f"{1 + row['dem_over_model']:.2f}, periodic p {row['dem_periodicity_p']:.2g} "
+                        f"({row['dem_steady_periods']} periods)",
                         fontsize=9)
         panel.set_xlabel("time t (ms, model scale)")
         panel.set_ylabel("traction (N per disc layer)")

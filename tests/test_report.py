@@ -335,10 +335,11 @@ def test_the_track_check_gets_its_own_section_once_it_ran(results):
            "model_mean_n": 0.152, "model_influence_mean_n": 0.149, "dem_over_model": 0.125,
            "dem_fluctuation": 0.41, "model_fluctuation": 0.07, "dem_ratio": 0.93, "model_ratio": 0.83,
            "dem_max_n": 0.22, "coulomb_limit_n": 0.243, "dem_front_load_share": 0.8,
-           "dem_cycle_max_n": 0.2077, "dem_periodicity_p": 0.0123}
+           "dem_cycle_max_n": 0.2077, "dem_periodicity_p": 0.0123, "dem_steady_periods": 17}
     checked = replace(inputs, track_check=pd.DataFrame([row]))
     text = html.unescape(re.sub(r"<[^>]+>", " ", render_report(checked)))
     assert "DEM check of the dynamic traction model" in text
     assert "13.10 +- 0.40" in text and "1.125" in text and "0.243" in text
     assert "0.208" in text and "0.012" in text  # the mean cycle's max, the periodicity's p
+    assert " 17 " in text  # over its steady periods
     assert "DEM check of the dynamic traction model" not in html.unescape(render_report(inputs))

@@ -96,6 +96,7 @@ def test_statistics_of_the_steady_cycle_and_the_coulomb_limit(tmp_path):
     assert stats["dem_max_n"] == pytest.approx(0.07, abs=1e-3)
     assert stats["dem_cycle_max_n"] == pytest.approx(stats["dem_max_n"])  # no noise to average out
     assert stats["dem_periodicity_p"] < PERIODICITY_SIGNIFICANCE
+    assert stats["dem_steady_periods"] == 3
     area = 3 * SPACING * 1e-3
     assert stats["coulomb_limit_n"] == pytest.approx(area * (4320.0 + 3567.0 * math.tan(math.radians(3.76))))
 
@@ -172,3 +173,17 @@ def test_steady_periods_are_one_for_all_lambdas_or_one_per_lambda(study_config):
     # twelve periods fewer: the bed is (1 - i) b shorter for each
     spacing = track_check_parameters(config, 0.62, 0.1, "bed.yade.gz")["grouser_spacing_m"]
     assert longer - track_check_bed_length(config, 0.62, 0.1) == pytest.approx(12 * 0.9 * spacing)
+
+
+def test_the_figure_draws_a_panel_per_case(tmp_path):
+    from dpnc.track_check import track_check_table
+    from dpnc.track_check_figures import plot_track_check
+
+    law = partial(janosi_hanamoto, tau_max=5000.0, K=0.002)
+    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9))
+    table = track_check_table([compare_case(series, law, 4320.0, math.radians(3.76), phases=RECORDS)])
+    path = tmp_path / "fig12_track_check.png"
+    plot_track_check([(series, law)], table, path)
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
+    with pytest.raises(KeyError):  # a case missing from the table is not drawn from nothing
+        plot_track_check([(series, law)], table.assign(case="other"), tmp_path / "other.png")
