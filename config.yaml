@@ -113,7 +113,8 @@ track_check:
   contact_length_mm: 60.0      # model scale; as long as the grouser scene's plate, so that a
                                # small pitch has as many discs under the track as a large one
   steady_periods: 8            # periods recorded after the start-up (the first n periods,
-                               # while the initial shoes leave)
+                               # while the initial shoes leave); or one per lambda above:
+                               # [8, 20, 8] shows 0.62's weak cycle at draft (README, Track check)
   margin_pitches: 1            # free bed behind the track's start and ahead of its end
   records_per_period: 32
 
