@@ -13,8 +13,9 @@ import pytest
 import yaml
 
 from dpnc.config import track_steady_periods
-from dpnc.track_check import PERIODICITY_SIGNIFICANCE, dem_statistics, read_track_series
+from dpnc.track_check import dem_statistics, read_track_series
 from snakemake_output import assert_dem_runs_recorded, run_snakemake
+from track_check_criteria import assert_periodic_and_below_the_coulomb_limit
 
 pytestmark = pytest.mark.dem
 
@@ -58,7 +59,4 @@ def test_the_traction_is_periodic_with_the_grouser_pitch_and_below_the_coulomb_l
     run = series[ratio]
     statistics = dem_statistics(run, 1e3 * config["soil"]["cohesion_kpa"],
                                 math.radians(config["soil"]["friction_angle_deg"]))
-    assert statistics["dem_periodicity_p"] < PERIODICITY_SIGNIFICANCE, statistics
-    assert statistics["dem_peaks"] >= 2, statistics
-    assert abs(statistics["dem_period_m"] - run.spacing) <= statistics["dem_period_scatter_m"], statistics
-    assert 0 < statistics["dem_cycle_max_n"] < statistics["coulomb_limit_n"], statistics
+    assert_periodic_and_below_the_coulomb_limit(statistics, run.spacing)

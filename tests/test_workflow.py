@@ -6,8 +6,7 @@ import pandas as pd
 import pytest
 import yaml
 from snakemake_output import assert_dem_runs_recorded, job_counts, run_snakemake
-
-from dpnc.track_check import PERIODICITY_SIGNIFICANCE
+from track_check_criteria import assert_periodic_and_below_the_coulomb_limit
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow]
 
@@ -72,12 +71,9 @@ def test_the_track_check_is_periodic_and_below_the_coulomb_limit(tiny_study):
     workdir, config, _ = tiny_study
     table = pd.read_csv(workdir / "results/draft/track_check/track_check.csv")
     assert len(table) == len(config["track_check"]["lambdas"]) * len(config["track_check"]["slips"])
-    for row in table.itertuples():
-        assert row.dem_peaks >= 2, row
-        assert abs(row.dem_period_m - row.spacing_m) <= row.dem_period_scatter_m, row
-        assert row.dem_periodicity_p < PERIODICITY_SIGNIFICANCE, row
-        assert 0 < row.dem_cycle_max_n < row.coulomb_limit_n, row
-        assert row.model_mean_n > 0 and row.static_n > 0
+    for row in table.to_dict(orient="records"):
+        assert_periodic_and_below_the_coulomb_limit(row, row["spacing_m"])
+        assert row["model_mean_n"] > 0 and row["static_n"] > 0
     assert (workdir / "results/draft/figures/fig12_track_check_dem_and_model.png").stat().st_size > 10_000
     assert "DEM check of the dynamic traction model" in (workdir / "results/draft/report/index.html").read_text()
 
