@@ -119,7 +119,7 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
                         f"(accepted: one integer for every lambda, or one entry per lambda of "
                         f"track_check.lambdas = {check['lambdas']!r}, in their order)")
     for index, ratio in enumerate(check["lambdas"]):
-        if not any(math.isclose(ratio, swept, rel_tol=0, abs_tol=1e-9) for swept in grouser["lambdas"]):
+        if not any(_same_ratio(ratio, swept) for swept in grouser["lambdas"]):
             problems.append(f"config key 'track_check.lambdas[{index}]': {ratio!r} is not one of "
                             f"grouser.lambdas (accepted: a lambda of the grouser sweep, whose fitted "
                             f"law the check compares; add {ratio!r} to grouser.lambdas)")
@@ -159,6 +159,11 @@ def _calibrate_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) ->
                         f"confirm_candidates = {settings['confirm_candidates']!r} (accepted: "
                         f"confirm_trials >= confirm_candidates)")
     return problems
+
+
+def _same_ratio(ratio: float, other: float) -> bool:
+    """Two lambdas of the config are the same one (as written, up to float rounding)."""
+    return math.isclose(float(ratio), float(other), rel_tol=0, abs_tol=1e-9)
 
 
 def _grouser_ratio_problems(key: str, ratio: float, grouser: Mapping[str, Any]) -> list[str]:
@@ -393,7 +398,7 @@ def track_steady_periods(config: Mapping[str, Any], ratio: float) -> int:
     if not isinstance(periods, list):
         return int(periods)
     for index, checked in enumerate(check["lambdas"]):
-        if math.isclose(float(ratio), float(checked), rel_tol=0, abs_tol=1e-9):
+        if _same_ratio(ratio, checked):
             return int(periods[index])
     raise ConfigError(f"lambda {ratio:g} is not one of track_check.lambdas ({check['lambdas']!r}), "
                       f"so config key 'track_check.steady_periods' has no entry for it")
