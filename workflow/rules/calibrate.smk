@@ -19,7 +19,7 @@ rule calibrate:
         config={**config, "dem_soil": CONFIG_DEM_SOIL},
         trial_log=f"{CALIBRATE_RESULTS}/work/trials.csv",
         workdir=f"{CALIBRATE_RESULTS}/work",
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
     threads: config["calibrate"]["parallel_runs"]  # a trial's DEM runs at once (capped by --cores)
     resources:
         runtime=24 * 60,

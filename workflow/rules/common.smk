@@ -32,6 +32,11 @@ def package_sources(*modules):
 # tiny draft study (measured), so the study's larger tables fit with room. runtime in minutes,
 # mem_mb in MB.
 ANALYSIS_RESOURCES = {"runtime": 15, "mem_mb": 1000}
+# What every DEM run asks for: the config's threads, and the timeout after which dpnc.runner
+# kills the scene (reason timeout); a cluster gets that time with 5 minutes to spare, and 2 GB.
+DEM_THREADS = config["dem_run"]["threads"]
+DEM_TIMEOUT_S = 60.0 * config["dem_run"]["timeout_min"]
+DEM_RESOURCES = {"runtime": int(config["dem_run"]["timeout_min"]) + 5, "mem_mb": 2000}
 
 
 wildcard_constraints:

@@ -9,13 +9,12 @@ rule run_direct_shear:
         curve=f"{RESULTS}/dem/direct_shear_{{sigma}}kpa_seed{{seed}}.csv",
         summary=f"{RESULTS}/dem/direct_shear_{{sigma}}kpa_seed{{seed}}.json",
     params:
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
         precision="double",
         outputs={"curve.csv": "curve", "summary.json": "summary"},
-    threads: config["dem_run"]["threads"]
+    threads: DEM_THREADS
     resources:
-        runtime=int(config["dem_run"]["timeout_min"]) + 5,
-        mem_mb=2000,
+        **DEM_RESOURCES,
     log:
         f"{RESULTS}/logs/run_direct_shear_{{sigma}}kpa_seed{{seed}}.log",
     benchmark:
@@ -31,13 +30,12 @@ rule run_grouser_bed:
         state=GROUSER_BED_STATE,
         summary=f"{RESULTS}/dem/grouser_bed.json",
     params:
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
         precision="double",
         outputs={"bed.yade.gz": "state", "summary.json": "summary"},
-    threads: config["dem_run"]["threads"]
+    threads: DEM_THREADS
     resources:
-        runtime=int(config["dem_run"]["timeout_min"]) + 5,
-        mem_mb=2000,
+        **DEM_RESOURCES,
     log:
         f"{RESULTS}/logs/run_grouser_bed.log",
     benchmark:
@@ -54,13 +52,12 @@ rule run_grouser_shear:
         curve=f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.csv",
         summary=f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json",
     params:
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
         precision="double",
         outputs={"curve.csv": "curve", "summary.json": "summary"},
-    threads: config["dem_run"]["threads"]
+    threads: DEM_THREADS
     resources:
-        runtime=int(config["dem_run"]["timeout_min"]) + 5,
-        mem_mb=2000,
+        **DEM_RESOURCES,
     log:
         f"{RESULTS}/logs/run_grouser_shear_lambda{{ratio}}.log",
     benchmark:

@@ -82,13 +82,12 @@ rule run_fidelity_direct_shear:
         # the scene's files and outcome.json, or outcome.json alone naming why the run failed
         run=directory(f"{FIDELITY_RESULTS}/runs/direct_shear_{{level}}"),
     params:
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
         precision=fidelity_precision("direct_shear"),
         files=["curve.csv", "summary.json"],
-    threads: config["dem_run"]["threads"]
+    threads: DEM_THREADS
     resources:
-        runtime=int(config["dem_run"]["timeout_min"]) + 5,
-        mem_mb=2000,
+        **DEM_RESOURCES,
     log:
         f"{FIDELITY_RESULTS}/logs/run_direct_shear_{{level}}.log",
     benchmark:
@@ -104,13 +103,12 @@ rule run_fidelity_grouser_bed:
         # the scene's files and outcome.json, or outcome.json alone naming why the run failed
         run=directory(f"{FIDELITY_RESULTS}/runs/grouser_bed_{{level}}"),
     params:
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
         precision=fidelity_precision("grouser_bed"),
         files=["bed.yade.gz", "summary.json"],
-    threads: config["dem_run"]["threads"]
+    threads: DEM_THREADS
     resources:
-        runtime=int(config["dem_run"]["timeout_min"]) + 5,
-        mem_mb=2000,
+        **DEM_RESOURCES,
     log:
         f"{FIDELITY_RESULTS}/logs/run_grouser_bed_{{level}}.log",
     benchmark:
@@ -127,13 +125,12 @@ rule run_fidelity_grouser_shear:
         # the scene's files and outcome.json, or outcome.json alone naming why the run failed
         run=directory(f"{FIDELITY_RESULTS}/runs/grouser_shear_{{level}}"),
     params:
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
         precision=fidelity_precision("grouser_shear"),
         files=["curve.csv", "summary.json"],
-    threads: config["dem_run"]["threads"]
+    threads: DEM_THREADS
     resources:
-        runtime=int(config["dem_run"]["timeout_min"]) + 5,
-        mem_mb=2000,
+        **DEM_RESOURCES,
     log:
         f"{FIDELITY_RESULTS}/logs/run_grouser_shear_{{level}}.log",
     benchmark:

@@ -36,14 +36,13 @@ rule run_influence_range:
         summary=f"{RESULTS}/dem/influence_range.json",
         **INFLUENCE_FIELDS,
     params:
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
         precision="double",
         outputs={"curve.csv": "curve", "summary.json": "summary",
                  **{Path(path).name: name for name, path in INFLUENCE_FIELDS.items()}},
-    threads: config["dem_run"]["threads"]
+    threads: DEM_THREADS
     resources:
-        runtime=int(config["dem_run"]["timeout_min"]) + 5,
-        mem_mb=2000,
+        **DEM_RESOURCES,
     log:
         f"{RESULTS}/logs/run_influence_range.log",
     benchmark:

@@ -42,13 +42,12 @@ rule run_track_bed:
         state=TRACK_BED,
         summary=f"{RESULTS}/dem/track_check/bed_lambda{{ratio}}_slip{{slip}}.json",
     params:
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
         precision="double",
         outputs={"bed.yade.gz": "state", "summary.json": "summary"},
-    threads: config["dem_run"]["threads"]
+    threads: DEM_THREADS
     resources:
-        runtime=int(config["dem_run"]["timeout_min"]) + 5,
-        mem_mb=2000,
+        **DEM_RESOURCES,
     log:
         f"{RESULTS}/logs/run_track_bed_lambda{{ratio}}_slip{{slip}}.log",
     benchmark:
@@ -83,13 +82,12 @@ rule run_track_check:
         series=f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}.csv",
         summary=f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}.json",
     params:
-        timeout_s=60.0 * config["dem_run"]["timeout_min"],
+        timeout_s=DEM_TIMEOUT_S,
         precision="double",
         outputs={"series.csv": "series", "summary.json": "summary"},
-    threads: config["dem_run"]["threads"]
+    threads: DEM_THREADS
     resources:
-        runtime=int(config["dem_run"]["timeout_min"]) + 5,
-        mem_mb=2000,
+        **DEM_RESOURCES,
     log:
         f"{RESULTS}/logs/run_track_check_lambda{{ratio}}_slip{{slip}}.log",
     benchmark:
