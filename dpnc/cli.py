@@ -8,8 +8,16 @@ the command line, a what-if without any DEM run::
 
 Law parameters are in SI units (Pa, m, 1/m), named as in :mod:`dpnc.laws`. Without
 ``tau_max`` the Coulomb strength ``c + p tan(phi)`` at the vehicle's mean ground pressure is
-used (config ``soil``). Slips and phases default to the config's ``traction`` section. Bad
-input exits with status 2 and a message naming the offending option or parameter.
+used (config ``soil``). Slips and phases default to the config's ``traction`` section.
+
+``dpnc track-check``: the steady-cycle figures of DEM track-check runs (the scene's series CSV,
+its summary JSON beside it), as the README's track-check tables give them: the periodicity
+test's p, the period between peaks against b, the mean, the mean cycle's and the largest
+record's maximum against the Coulomb limit ``A c + W tan(phi)`` (c, phi from config ``soil``)::
+
+    dpnc track-check results/draft/dem/track_check/lambda0.62_slip0.1.csv [...] [--json]
+
+Bad input exits with status 2 and a message naming the offending option, parameter or file.
 """
 
 from __future__ import annotations
@@ -26,7 +34,9 @@ from typing import Any
 import pandas as pd
 import yaml
 
+from dpnc.config import section_problems
 from dpnc.laws import LAWS, get_law
+from dpnc.track_check import dem_statistics, read_track_series
 from dpnc.traction import coulomb_shear_strength, grouser_ratio_study, traction_table
 from dpnc.vehicle import Vehicle
 
@@ -103,18 +113,38 @@ def build_parser() -> argparse.ArgumentParser:
     )
     what_if.add_argument("--json", action="store_true", help="print JSON (SI units)")
     what_if.set_defaults(handler=_traction_command, command_parser=what_if)
+
+    track = commands.add_parser(
+        "track-check",
+        help="steady-cycle figures of DEM track-check runs",
+        description=(
+            "Periodicity, period, mean and maxima of DEM track-check traction series against "
+            "the Coulomb limit A c + W tan(phi) of the model's contact (issue 11)."
+        ),
+    )
+    track.add_argument(
+        "series", nargs="+", type=Path, metavar="SERIES.csv",
+        help="a track-check series (results/<fidelity>/dem/track_check/lambda<l>_slip<i>.csv); "
+             "its summary is the .json beside it",
+    )
+    track.add_argument(
+        "--config", default="config.yaml", type=Path,
+        help="study config whose soil gives c and phi (default config.yaml)",
+    )
+    track.add_argument("--json", action="store_true", help="print JSON (SI units)")
+    track.set_defaults(handler=_track_check_command, command_parser=track)
     return parser
 
 
-def _read_config(path: Path, parser: argparse.ArgumentParser) -> Mapping[str, Any]:
+def _read_config(path: Path, parser: argparse.ArgumentParser, section: str = "vehicle") -> Mapping[str, Any]:
     try:
         config = yaml.safe_load(path.read_text())
     except OSError as error:
         parser.error(f"--config: cannot read {str(path)!r}: {error.strerror}")
     except yaml.YAMLError as error:
         parser.error(f"--config: {str(path)!r} is not valid YAML: {error}")
-    if not isinstance(config, Mapping) or not isinstance(config.get("vehicle"), Mapping):
-        parser.error(f"--config: {str(path)!r} has no 'vehicle' mapping")
+    if not isinstance(config, Mapping) or not isinstance(config.get(section), Mapping):
+        parser.error(f"--config: {str(path)!r} has no {section!r} mapping")
     return config
 
 
@@ -276,6 +306,49 @@ def _traction_command(args: argparse.Namespace, parser: argparse.ArgumentParser)
     table = traction_table(cases)
     report = _json_report if args.json else _text_report
     print(report(cases[0].vehicle, args.law, params, notes, phases, table))
+    return 0
+
+
+def _soil_strength(config: Mapping[str, Any], path: Path, parser: argparse.ArgumentParser) -> tuple[float, float]:
+    """c (Pa) and phi (rad) from config ``soil``, checked against the study schema's soil."""
+    problems = section_problems(config, "soil")
+    if problems:
+        parser.error(f"--config {str(path)!r}: " + "; ".join(problems))
+    soil = config["soil"]
+    return 1e3 * float(soil["cohesion_kpa"]), math.radians(float(soil["friction_angle_deg"]))
+
+
+def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    config = _read_config(args.config, parser, "soil")
+    cohesion, friction_angle = _soil_strength(config, args.config, parser)
+    rows = []
+    for curve in args.series:
+        summary = curve.with_suffix(".json")
+        for path in (curve, summary):
+            if not path.is_file():
+                parser.error(f"{str(curve)!r}: no such file {str(path)!r} "
+                             "(a track-check series and the summary JSON beside it)")
+        try:
+            series = read_track_series(curve, summary)
+        except (ValueError, KeyError) as error:
+            parser.error(f"{str(curve)!r} is not a track-check series: {error}")
+        rows.append({"series": str(curve), "grouser_ratio": series.ratio, "slip": series.slip,
+                     "spacing_m": series.spacing, "pitches_in_contact": series.pitches_in_contact,
+                     **dem_statistics(series, cohesion, friction_angle)})
+    if args.json:
+        print(json.dumps({"cohesion_pa": cohesion, "friction_angle_deg": math.degrees(friction_angle),
+                          "rows": rows}, indent=2))
+        return 0
+    print(f"c = {cohesion:g} Pa, phi = {math.degrees(friction_angle):g} deg ({args.config}); "
+          "forces in N per disc layer, lengths in mm")
+    print(f"{'lambda':>7}{'slip':>6}{'b':>7}{'periods':>8}{'p':>9}{'period':>15}{'mean':>8}"
+          f"{'cycle max':>10}{'max':>8}{'limit':>8}  series")
+    for row in rows:
+        period = f"{1e3 * row['dem_period_m']:.1f} +- {1e3 * row['dem_period_scatter_m']:.1f}"
+        print(f"{row['grouser_ratio']:>7.3g}{row['slip']:>6.3g}{1e3 * row['spacing_m']:>7.1f}"
+              f"{row['dem_steady_periods']:>8d}{row['dem_periodicity_p']:>9.2g}{period:>15}"
+              f"{row['dem_mean_n']:>8.3f}{row['dem_cycle_max_n']:>10.3f}{row['dem_max_n']:>8.3f}"
+              f"{row['coulomb_limit_n']:>8.3f}  {row['series']}")
     return 0
 
 

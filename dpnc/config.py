@@ -80,6 +80,17 @@ def _describe(error: jsonschema.ValidationError) -> str:
             f"(accepted: {_accepted(error.schema)})")
 
 
+def section_problems(config: Mapping[str, Any], section: str) -> list[str]:
+    """The schema's problems with one top-level ``section`` of a config that need not be whole
+    (a tool that reads only that section); [] when it holds."""
+    schema = load_schema()
+    section_schema = {"type": "object", "required": [section],
+                      "properties": {section: schema["properties"][section]}}
+    validator = jsonschema.Draft202012Validator(section_schema)
+    return [_describe(error) for error in
+            sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))]
+
+
 def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None = None) -> list[str]:
     """Every problem of ``config``: schema violations, then the checks across keys."""
     schema = load_schema() if schema is None else schema

@@ -1,4 +1,4 @@
-"""Tests of the ``dpnc traction`` command line."""
+"""Tests of the ``dpnc traction`` and ``dpnc track-check`` command lines."""
 
 import json
 import math
@@ -8,13 +8,16 @@ import sys
 from functools import partial
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
 from dpnc import cli
 from dpnc.config import load_config
 from dpnc.laws import janosi_hanamoto, magic_formula
+from dpnc.track_check import PERIODICITY_SIGNIFICANCE, dem_statistics
 from dpnc.traction import dynamic_traction
+from track_series import RECORDS, SPACING, sawtooth, write_series
 
 # the study's soil and vehicle (Kunlong 500, Table 2), a short slip list
 STUDY = load_config(Path(__file__).resolve().parent.parent / "config.yaml")
@@ -145,3 +148,58 @@ def test_module_runs_as_a_program(config_path):
     )
     assert completed.returncode == 0, completed.stderr
     assert json.loads(completed.stdout)["rows"][0]["slip"] == 0.2
+
+
+# dpnc track-check: the steady-cycle figures of track-check runs
+
+
+@pytest.fixture
+def soil_config_path(tmp_path):
+    path = tmp_path / "soil.yaml"
+    path.write_text(yaml.safe_dump({"soil": STUDY["soil"]}))
+    return path
+
+
+def test_track_check_prints_each_series_statistics(capsys, tmp_path, soil_config_path):
+    folders = [tmp_path / "periodic", tmp_path / "noise"]
+    for folder in folders:
+        folder.mkdir()
+    noise = np.random.default_rng(3).normal(0.06, 0.01, size=10_000)
+    series = [write_series(folders[0], lambda u: sawtooth(u - 1e-9)),
+              write_series(folders[1], lambda u: noise[int(round(u / SPACING * RECORDS))], steady=6)]
+    paths = [str(folder / "lambda0.8_slip0.2.csv") for folder in folders]
+    cohesion, friction_angle = 1e3 * STUDY["soil"]["cohesion_kpa"], math.radians(STUDY["soil"]["friction_angle_deg"])
+
+    assert cli.main(["track-check", *paths, "--config", str(soil_config_path), "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert [row["series"] for row in rows] == paths
+    for row, run in zip(rows, series):
+        expected = dem_statistics(run, cohesion, friction_angle)
+        for key in ("dem_periodicity_p", "dem_cycle_max_n", "dem_max_n", "coulomb_limit_n", "dem_mean_n"):
+            assert row[key] == pytest.approx(expected[key], nan_ok=True), key
+    assert rows[0]["dem_periodicity_p"] < PERIODICITY_SIGNIFICANCE < rows[1]["dem_periodicity_p"]
+
+    assert cli.main(["track-check", *paths, "--config", str(soil_config_path)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert "c = 4320 Pa, phi = 3.76 deg" in lines[0]
+    assert len(lines) == 2 + len(paths)
+    limit = f"{rows[0]['coulomb_limit_n']:.3f}"
+    assert limit in lines[2] and lines[2].endswith(paths[0])
+
+
+def test_track_check_bad_input_exits_2_naming_it(capsys, tmp_path, soil_config_path):
+    write_series(tmp_path, lambda u: sawtooth(u - 1e-9))
+    curve = tmp_path / "lambda0.8_slip0.2.csv"
+    (tmp_path / "lambda0.8_slip0.2.json").unlink()
+    bad_soil = tmp_path / "bad_soil.yaml"
+    bad_soil.write_text(yaml.safe_dump({"soil": {**STUDY["soil"], "friction_angle_deg": 60}}))
+    no_soil = tmp_path / "no_soil.yaml"
+    no_soil.write_text(yaml.safe_dump({"vehicle": CONFIG["vehicle"]}))
+    cases = [([str(curve), "--config", str(soil_config_path)], r"no such file '.*lambda0\.8_slip0\.2\.json'"),
+             ([str(curve), "--config", str(bad_soil)], r"'soil\.friction_angle_deg': 60 is not accepted"),
+             ([str(curve), "--config", str(no_soil)], r"has no 'soil' mapping")]
+    for arguments, message in cases:
+        with pytest.raises(SystemExit) as exit_info:
+            cli.main(["track-check", *arguments])
+        assert exit_info.value.code == 2
+        assert re.search(message, capsys.readouterr().err), message

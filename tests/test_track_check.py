@@ -1,5 +1,4 @@
 """The track check's analysis (dpnc.track_check) on synthetic series: periods, statistics, eq. 4."""
-import json
 import math
 from functools import partial
 
@@ -9,38 +8,14 @@ import pytest
 
 from dpnc.laws import janosi_hanamoto
 from dpnc.track_check import (PERIODICITY_SIGNIFICANCE, compare_case, dem_statistics, law_for_ratio,
-                              mean_cycle_at_rows, peak_intervals, phase_locking, read_track_series,
+                              mean_cycle_at_rows, peak_intervals, phase_locking,
                               steady_cycles)
-
-SPACING = 0.01
-RECORDS = 32
-
-
-def _write_series(folder, force_of_phase, pitches=3, steady=3, slip=0.2):
-    """A series.csv / summary.json pair as the scene writes them."""
-    rows = []
-    for period in range(pitches + steady):
-        for record in range(RECORDS):
-            phase = (record + 1) * SPACING / RECORDS
-            rows.append({"period": period, "steady": float(period >= pitches), "phase_m": phase,
-                         "time_s": (period * SPACING + phase) / 1.0,
-                         "traction_n": force_of_phase(period * SPACING + phase)})
-    curve, summary = folder / "lambda0.8_slip0.2.csv", folder / "lambda0.8_slip0.2.json"
-    pd.DataFrame(rows).to_csv(curve, index=False)
-    summary.write_text(json.dumps({"grouser_ratio": 0.8, "slip": slip, "grouser_spacing_m": SPACING,
-                                   "pitches_in_contact": pitches, "width_m": 1e-3,
-                                   "normal_stress_pa": 3567.0, "track_speed_m_s": 1.0,
-                                   "grouser_height_m": 0.008}))
-    return read_track_series(curve, summary)
-
-
-def _sawtooth(unrolled_phase):
-    return 0.05 + 0.02 * np.mod(unrolled_phase, SPACING) / SPACING
+from track_series import RECORDS, SPACING, sawtooth, write_series
 
 
 def test_the_peaks_of_a_sawtooth_are_one_pitch_apart():
     phase = np.arange(1, 4 * RECORDS + 1) * SPACING / RECORDS
-    intervals = peak_intervals(phase, _sawtooth(phase - 1e-9), SPACING)
+    intervals = peak_intervals(phase, sawtooth(phase - 1e-9), SPACING)
     assert intervals.size == 2  # four periods: three peaks inside, the last one is the series' end
     assert intervals == pytest.approx(SPACING, abs=SPACING / RECORDS)
 
@@ -64,7 +39,7 @@ def _smooth_noise(generator, size, correlation_records=4.0):
 def test_a_noisy_cycle_is_phase_locked():
     generator = np.random.default_rng(3)
     phase = np.arange(RECORDS) * SPACING / RECORDS
-    cycles = np.array([_sawtooth(phase) + 0.006 * _smooth_noise(generator, RECORDS) for _ in range(8)])
+    cycles = np.array([sawtooth(phase) + 0.006 * _smooth_noise(generator, RECORDS) for _ in range(8)])
     mean, p_value = phase_locking(cycles)
     assert p_value < 0.01
     assert mean == pytest.approx(cycles.mean(axis=0))
@@ -81,7 +56,7 @@ def test_smooth_noise_is_not_taken_for_a_cycle():
 
 
 def test_steady_cycles_are_the_steady_periods_in_phase_order(tmp_path):
-    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9), steady=4)
+    series = write_series(tmp_path, lambda u: sawtooth(u - 1e-9), steady=4)
     cycles = steady_cycles(series)
     assert cycles.shape == (4, RECORDS)
     assert np.all(np.diff(cycles, axis=1) > 0)  # the sawtooth rises through each period
@@ -89,7 +64,7 @@ def test_steady_cycles_are_the_steady_periods_in_phase_order(tmp_path):
 
 
 def test_statistics_of_the_steady_cycle_and_the_coulomb_limit(tmp_path):
-    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9))
+    series = write_series(tmp_path, lambda u: sawtooth(u - 1e-9))
     stats = dem_statistics(series, 4320.0, math.radians(3.76))
     assert stats["dem_period_m"] == pytest.approx(SPACING, abs=stats["dem_period_scatter_m"])
     assert stats["dem_min_n"] == pytest.approx(0.05, abs=1e-3)
@@ -103,7 +78,7 @@ def test_statistics_of_the_steady_cycle_and_the_coulomb_limit(tmp_path):
 
 def test_the_start_up_is_left_out(tmp_path):
     # a start-up far above the steady cycle must not move the steady statistics
-    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9) + (1.0 if u < 3 * SPACING else 0.0))
+    series = write_series(tmp_path, lambda u: sawtooth(u - 1e-9) + (1.0 if u < 3 * SPACING else 0.0))
     stats = dem_statistics(series, 4320.0, math.radians(3.76))
     assert stats["dem_max_n"] == pytest.approx(0.07, abs=1e-3)
     assert stats["dem_whole_max_n"] > 1.0
@@ -113,8 +88,8 @@ def test_a_dem_series_equal_to_eq_4_compares_at_zero(tmp_path):
     law = partial(janosi_hanamoto, tau_max=5000.0, K=0.002)
     from dpnc.track_check import model_series
 
-    probe = _write_series(tmp_path, lambda u: 0.0 * u)
-    series = _write_series(tmp_path, lambda u: float(model_series(law, probe, np.array([u]))[0]))
+    probe = write_series(tmp_path, lambda u: 0.0 * u)
+    series = write_series(tmp_path, lambda u: float(model_series(law, probe, np.array([u]))[0]))
     row = compare_case(series, law, 4320.0, math.radians(3.76), phases=RECORDS)
     assert row["dem_over_model"] == pytest.approx(0.0, abs=0.02)
     assert row["dem_ratio"] == pytest.approx(row["model_ratio"], rel=0.02)
@@ -145,7 +120,7 @@ def test_each_lambda_gets_the_pitches_nearest_the_contact_length(study_config):
 
 def test_the_mean_cycle_repeats_at_every_steady_row(tmp_path):
     generator = np.random.default_rng(5)
-    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9) + 0.004 * generator.standard_normal(),
+    series = write_series(tmp_path, lambda u: sawtooth(u - 1e-9) + 0.004 * generator.standard_normal(),
                            steady=4)
     at_rows = mean_cycle_at_rows(series)
     assert list(at_rows.index) == list(series.steady.index)
@@ -153,7 +128,7 @@ def test_the_mean_cycle_repeats_at_every_steady_row(tmp_path):
     by_record = at_rows.to_numpy().reshape(4, RECORDS)
     assert np.all(by_record == cycle)  # the same mean cycle in every steady period
     # noise averages out: the mean cycle is nearer the sawtooth than the records are
-    truth = _sawtooth(series.steady["unrolled_phase_m"].to_numpy() - 1e-9)
+    truth = sawtooth(series.steady["unrolled_phase_m"].to_numpy() - 1e-9)
     assert np.abs(at_rows.to_numpy() - truth).mean() < np.abs(series.steady["traction_n"] - truth).mean()
 
 
@@ -180,7 +155,7 @@ def test_the_figure_draws_a_panel_per_case(tmp_path):
     from dpnc.track_check_figures import plot_track_check
 
     law = partial(janosi_hanamoto, tau_max=5000.0, K=0.002)
-    series = _write_series(tmp_path, lambda u: _sawtooth(u - 1e-9))
+    series = write_series(tmp_path, lambda u: sawtooth(u - 1e-9))
     table = track_check_table([compare_case(series, law, 4320.0, math.radians(3.76), phases=RECORDS)])
     path = tmp_path / "fig12_track_check.png"
     plot_track_check([(series, law)], table, path)
