@@ -83,10 +83,14 @@ def _describe(error: jsonschema.ValidationError) -> str:
 def section_problems(config: Mapping[str, Any], section: str) -> list[str]:
     """The schema's problems with one top-level ``section`` of a config that need not be whole
     (a tool that reads only that section); [] when it holds."""
-    schema = load_schema()
     section_schema = {"type": "object", "required": [section],
-                      "properties": {section: schema["properties"][section]}}
-    validator = jsonschema.Draft202012Validator(section_schema)
+                      "properties": {section: load_schema()["properties"][section]}}
+    return _schema_problems(config, section_schema)
+
+
+def _schema_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) -> list[str]:
+    """``config``'s violations of ``schema``, described, in the order of their keys."""
+    validator = jsonschema.Draft202012Validator(schema)
     return [_describe(error) for error in
             sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))]
 
@@ -94,9 +98,7 @@ def section_problems(config: Mapping[str, Any], section: str) -> list[str]:
 def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None = None) -> list[str]:
     """Every problem of ``config``: schema violations, then the checks across keys."""
     schema = load_schema() if schema is None else schema
-    validator = jsonschema.Draft202012Validator(schema)
-    problems = [_describe(error) for error in
-                sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))]
+    problems = _schema_problems(config, schema)
     if problems:
         return problems
     presets = config["fidelity_presets"]
