@@ -18,6 +18,8 @@ record's maximum against the Coulomb limit ``A c + W tan(phi)`` (c, phi from con
     dpnc track-check results/draft/dem/track_check/lambda0.62_slip0.1.csv [...] [--json]
 
 Bad input exits with status 2 and a message naming the offending option, parameter or file.
+``--json`` prints strict JSON: a figure that is undefined (NaN, e.g. the period of a series with
+fewer than two peaks) is ``null``.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from collections.abc import Mapping, Sequence
 from functools import partial
@@ -43,6 +46,21 @@ from dpnc.vehicle import Vehicle
 __all__ = ["main", "build_parser"]
 
 _DEFAULT_PHASES = 256
+
+
+def _strict_json(value: Any) -> Any:
+    """``value`` with every non-finite float (NaN, inf) replaced by None, for strict JSON."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, Mapping):
+        return {key: _strict_json(item) for key, item in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict_json(item) for item in value]
+    return value
+
+
+def _dumps(report: Any) -> str:
+    return json.dumps(_strict_json(report), indent=2, allow_nan=False)
 
 
 def _number_type(convert, accepts, description: str):
@@ -285,7 +303,7 @@ def _json_report(
         "phases_per_period": phases,
         "rows": table[columns].to_dict(orient="records"),
     }
-    return json.dumps(report, indent=2)
+    return _dumps(report)
 
 
 def _traction_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
@@ -336,8 +354,8 @@ def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentPars
                      "spacing_m": series.spacing, "pitches_in_contact": series.pitches_in_contact,
                      **dem_statistics(series, cohesion, friction_angle)})
     if args.json:
-        print(json.dumps({"cohesion_pa": cohesion, "friction_angle_deg": math.degrees(friction_angle),
-                          "rows": rows}, indent=2))
+        print(_dumps({"cohesion_pa": cohesion, "friction_angle_deg": math.degrees(friction_angle),
+                      "rows": rows}))
         return 0
     print(f"c = {cohesion:g} Pa, phi = {math.degrees(friction_angle):g} deg ({args.config}); "
           "forces in N per disc layer, lengths in mm")
@@ -356,7 +374,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the ``dpnc`` command line; returns the exit status (argparse errors exit with 2)."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    return args.handler(args, args.command_parser)
+    try:
+        return args.handler(args, args.command_parser)
+    except BrokenPipeError:
+        # the reader went away (``dpnc traction ... | head``): nothing is left to print to, and
+        # the interpreter's flush of stdout at exit must not fail again
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
 
 
 if __name__ == "__main__":

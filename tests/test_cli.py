@@ -150,6 +150,21 @@ def test_module_runs_as_a_program(config_path):
     assert json.loads(completed.stdout)["rows"][0]["slip"] == 0.2
 
 
+def test_a_reader_that_goes_away_ends_the_command_without_a_traceback(config_path):
+    """``dpnc traction ... | head``: the closed pipe ends the command with status 1 and no
+    BrokenPipeError traceback (the output, tens of kB, is written well after the close)."""
+    slips = [f"{slip:.2f}" for slip in np.arange(0.01, 1.0, 0.01)]
+    process = subprocess.Popen(
+        [sys.executable, "-m", "dpnc.cli", "traction", *MAGIC, "--json", "--config", str(config_path),
+         "--slip", *slips],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    process.stdout.close()
+    stderr = process.stderr.read()
+    assert process.wait(timeout=120) == 1
+    assert "Traceback" not in stderr and "BrokenPipeError" not in stderr, stderr
+
+
 # dpnc track-check: the steady-cycle figures of track-check runs
 
 
@@ -185,6 +200,20 @@ def test_track_check_prints_each_series_statistics(capsys, tmp_path, soil_config
     assert len(lines) == 2 + len(paths)
     limit = f"{rows[0]['coulomb_limit_n']:.3f}"
     assert limit in lines[2] and lines[2].endswith(paths[0])
+
+
+def test_track_check_json_is_strict_an_undefined_period_is_null(capsys, tmp_path, soil_config_path):
+    """A series without two cycle peaks (a constant traction) has no period: null, not NaN."""
+    run = write_series(tmp_path, lambda u: 0.06 + 0.0 * u)
+    assert math.isnan(dem_statistics(run, 4320.0, math.radians(3.76))["dem_period_m"])
+
+    assert cli.main(["track-check", str(tmp_path / "lambda0.8_slip0.2.csv"), "--config",
+                     str(soil_config_path), "--json"]) == 0
+    text = capsys.readouterr().out
+    assert "NaN" not in text
+    row = json.loads(text, parse_constant=lambda name: pytest.fail(f"{name} in the JSON"))["rows"][0]
+    assert row["dem_period_m"] is None
+    assert row["dem_mean_n"] == pytest.approx(0.06)
 
 
 def test_track_check_bad_input_exits_2_naming_it(capsys, tmp_path, soil_config_path):
