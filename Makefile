@@ -17,6 +17,9 @@ TEST_DEBIAN_PACKAGES := slurm-wlm:/usr/sbin/slurmctld munge:/usr/sbin/munged
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SNAKEMAKE_ARGS ?=
 PYTEST_ARGS ?=
+# pytest's workers (pytest-xdist): one per core; each takes whole test files, so a file's shared
+# DEM runs (its module fixtures) run once. PYTEST_WORKERS=0 runs the tests in this process.
+PYTEST_WORKERS ?= auto
 
 .PHONY: study test bootstrap debian-packages test-debian-packages
 
@@ -24,7 +27,7 @@ study: bootstrap
 	$(VENV)/bin/snakemake -j2 all $(SNAKEMAKE_ARGS)
 
 test: bootstrap test-debian-packages
-	$(VENV)/bin/pytest $(PYTEST_ARGS)
+	$(VENV)/bin/pytest -n $(PYTEST_WORKERS) --dist loadfile $(PYTEST_ARGS)
 
 bootstrap: debian-packages $(INSTALLED)
 
