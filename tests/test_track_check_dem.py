@@ -6,16 +6,11 @@ and the Coulomb limit need no fitted law.
 Lambda 0.4 runs the study's steady periods. Lambda 0.62's cycle is small against the discs'
 noise (a range of 0.04 N against 0.03 N per record): 8 or 12 steady periods do not show it
 (p 0.34 and 0.11 on their beds), 20 do. So it runs 20, the schema's most."""
-import copy
-import math
-
 import pytest
-import yaml
 
 from dpnc.config import track_steady_periods
-from dpnc.track_check import dem_statistics, read_track_series
-from snakemake_output import assert_dem_runs_recorded, run_snakemake
-from track_check_criteria import assert_periodic_and_below_the_coulomb_limit
+from snakemake_output import assert_dem_runs_recorded
+from track_check_criteria import assert_periodic_and_below_the_coulomb_limit, run_track_cases, soil_statistics
 
 pytestmark = pytest.mark.dem
 
@@ -27,20 +22,8 @@ RATIOS = tuple(STEADY_PERIODS)
 @pytest.fixture(scope="module")
 def track_runs(tmp_path_factory, study_config):
     """The draft track-check runs of RATIOS at SLIP: (results folder, config, {lambda: series})."""
-    config = copy.deepcopy(study_config)
-    config["fidelity"] = "draft"
-    lambdas = list(config["track_check"]["lambdas"])
-    periods = [STEADY_PERIODS[ratio] or track_steady_periods(config, ratio) for ratio in RATIOS]
-    config["track_check"].update({"lambdas": list(RATIOS), "slips": [SLIP], "steady_periods": periods})
-    assert set(RATIOS) <= set(lambdas), "the cases are the study's own"
     workdir = tmp_path_factory.mktemp("track_check_dem")
-    (workdir / "config.yaml").write_text(yaml.safe_dump(config))
-    cases = [f"results/draft/dem/track_check/lambda{ratio:g}_slip{SLIP:g}" for ratio in RATIOS]
-    targets = [f"{case}.{extension}" for case in cases for extension in ("csv", "json")]
-    result = run_snakemake(workdir, "-j2", *targets, timeout=4 * 3600)
-    assert result.returncode == 0, result.stderr[-3000:]
-    series = {ratio: read_track_series(workdir / f"{case}.csv", workdir / f"{case}.json")
-              for ratio, case in zip(RATIOS, cases)}
+    config, series = run_track_cases(workdir, study_config, "draft", STEADY_PERIODS, SLIP)
     return workdir / "results/draft", config, series
 
 
@@ -57,6 +40,4 @@ def test_the_traction_is_periodic_with_the_grouser_pitch_and_below_the_coulomb_l
     scatter, and its mean cycle stays below A c + W tan(phi) of the model's contact."""
     _, config, series = track_runs
     run = series[ratio]
-    statistics = dem_statistics(run, 1e3 * config["soil"]["cohesion_kpa"],
-                                math.radians(config["soil"]["friction_angle_deg"]))
-    assert_periodic_and_below_the_coulomb_limit(statistics, run.spacing)
+    assert_periodic_and_below_the_coulomb_limit(soil_statistics(run, config), run.spacing)
