@@ -18,7 +18,8 @@ SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 SNAKEMAKE_ARGS ?=
 PYTEST_ARGS ?=
 # pytest's workers (pytest-xdist): one per core; each takes whole test files, so a file's shared
-# DEM runs (its module fixtures) run once. PYTEST_WORKERS=0 runs the tests in this process.
+# DEM runs (its module fixtures) run once, in the collection's order: the longest files first
+# (tests/conftest.py). PYTEST_WORKERS=0 runs the tests in this process.
 PYTEST_WORKERS ?= auto
 
 .PHONY: study test bootstrap debian-packages test-debian-packages
@@ -27,7 +28,7 @@ study: bootstrap
 	$(VENV)/bin/snakemake -j2 all $(SNAKEMAKE_ARGS)
 
 test: bootstrap test-debian-packages
-	$(VENV)/bin/pytest -n $(PYTEST_WORKERS) --dist loadfile $(PYTEST_ARGS)
+	$(VENV)/bin/pytest -n $(PYTEST_WORKERS) --dist loadfile --no-loadscope-reorder $(PYTEST_ARGS)
 
 bootstrap: debian-packages $(INSTALLED)
 

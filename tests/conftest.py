@@ -14,6 +14,19 @@ from draft_scenes import run_in
 REPO = Path(__file__).resolve().parent.parent
 
 
+def _file_wall_minutes(item: pytest.Item) -> float:
+    marker = item.get_closest_marker("wall_minutes")
+    return float(marker.args[0]) if marker else 0.0
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """The longest files (marker ``wall_minutes``) first, the order otherwise kept. make test's
+    pytest-xdist workers take whole files in this order (``--dist loadfile
+    --no-loadscope-reorder``), so that the longest DEM files start at once instead of last (by
+    default xdist sends the files with the most tests first, and those are quick)."""
+    items.sort(key=lambda item: -_file_wall_minutes(item))
+
+
 @pytest.fixture(scope="session")
 def study_config() -> dict:
     return load_config(REPO / "config.yaml")

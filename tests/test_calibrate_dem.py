@@ -10,7 +10,7 @@ import pytest
 import yaml
 from snakemake_output import run_snakemake
 
-pytestmark = [pytest.mark.dem, pytest.mark.workflow]
+pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(7)]
 
 REPO = Path(__file__).resolve().parent.parent
 

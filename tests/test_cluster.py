@@ -22,7 +22,7 @@ import yaml
 from slurm_cluster import LocalSlurm, missing_commands
 from snakemake_output import assert_dem_runs_recorded, run_snakemake
 
-pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.cluster]
+pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.cluster, pytest.mark.wall_minutes(5)]
 
 REPO = Path(__file__).resolve().parent.parent
 PROFILE = REPO / "profiles" / "slurm"

@@ -12,7 +12,7 @@ from dpnc.influence import influence_lengths, read_displacement_fields
 from dpnc.runner import run_scene
 from dpnc.scenes import render_scene
 
-pytestmark = pytest.mark.dem
+pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(12)]
 
 
 @pytest.fixture(scope="module")

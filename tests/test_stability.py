@@ -37,7 +37,7 @@ from dpnc.traction import dynamic_traction, full_scale_law
 from dpnc.vehicle import Vehicle
 from draft_scenes import run_in, scene_outputs
 
-pytestmark = pytest.mark.stability
+pytestmark = [pytest.mark.stability, pytest.mark.wall_minutes(16)]
 
 GROUSER_RATIOS = (0.2, 0.4, 1.4, 2.0)
 NORMAL_STRESSES_KPA = (5.0, 200.0)

@@ -12,7 +12,7 @@ from dpnc.config import track_steady_periods
 from snakemake_output import assert_dem_runs_recorded
 from track_check_criteria import assert_periodic_and_below_the_coulomb_limit, run_track_cases, soil_statistics
 
-pytestmark = pytest.mark.dem
+pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(27)]
 
 SLIP = 0.1
 STEADY_PERIODS = {0.4: None, 0.62: 20}  # None: the study's

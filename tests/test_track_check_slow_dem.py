@@ -12,7 +12,7 @@ import pytest
 from track_check_criteria import (assert_every_record_below_the_coulomb_limit,
                                   assert_periodic_and_below_the_coulomb_limit, run_track_cases, soil_statistics)
 
-pytestmark = pytest.mark.dem
+pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(20)]
 
 FIDELITY = "slow_draft"
 SLIP = 0.1

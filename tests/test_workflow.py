@@ -8,7 +8,7 @@ import yaml
 from snakemake_output import assert_dem_runs_recorded, job_counts, run_snakemake
 from track_check_criteria import assert_periodic_and_below_the_coulomb_limit
 
-pytestmark = [pytest.mark.dem, pytest.mark.workflow]
+pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(15)]
 
 
 
