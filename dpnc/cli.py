@@ -37,7 +37,7 @@ from typing import Any
 import pandas as pd
 import yaml
 
-from dpnc.config import section_problems
+from dpnc.config import section_problems, soil_strength
 from dpnc.laws import LAWS, get_law
 from dpnc.track_check import dem_statistics, read_track_series
 from dpnc.traction import coulomb_shear_strength, grouser_ratio_study, traction_table
@@ -170,10 +170,8 @@ def _default_tau_max(
     config: Mapping[str, Any], vehicle: Vehicle, parser: argparse.ArgumentParser
 ) -> float:
     """Coulomb strength at the mean ground pressure from config ``soil``, Pa."""
-    soil = config.get("soil")
     try:
-        cohesion = float(soil["cohesion_kpa"]) * 1000.0
-        friction_angle = math.radians(float(soil["friction_angle_deg"]))
+        cohesion, friction_angle = soil_strength(config)
     except (TypeError, KeyError, ValueError):
         parser.error(
             "--param tau_max is missing and the config has no soil.cohesion_kpa and "
@@ -332,8 +330,7 @@ def _soil_strength(config: Mapping[str, Any], path: Path, parser: argparse.Argum
     problems = section_problems(config, "soil")
     if problems:
         parser.error(f"--config {str(path)!r}: " + "; ".join(problems))
-    soil = config["soil"]
-    return 1e3 * float(soil["cohesion_kpa"]), math.radians(float(soil["friction_angle_deg"]))
+    return soil_strength(config)
 
 
 def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

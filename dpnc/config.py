@@ -243,6 +243,13 @@ def format_wildcard(value: float) -> str:
     return text
 
 
+def soil_strength(config: Mapping[str, Any]) -> tuple[float, float]:
+    """The target soil's Mohr-Coulomb strength from ``config["soil"]``: cohesion c in Pa and
+    friction angle phi in rad."""
+    soil = config["soil"]
+    return 1e3 * float(soil["cohesion_kpa"]), math.radians(float(soil["friction_angle_deg"]))
+
+
 def dem_soil_parameters(config: Mapping[str, Any]) -> dict[str, float]:
     """The bonded-soil micro-parameters in SI, keyed as the scene templates name them."""
     soil = config["dem_soil"]

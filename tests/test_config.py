@@ -1,12 +1,13 @@
 """The schema refuses bad configs with a message naming the key and what it accepts."""
 import copy
+import math
 
 import pytest
 import yaml
 
 from dpnc.config import (ConfigError, FidelityPreset, GrouserGeometry, config_problems,
                          direct_shear_parameters, format_wildcard, grouser_normal_stress,
-                         grouser_shear_parameters, validate_config)
+                         grouser_shear_parameters, soil_strength, validate_config)
 from dpnc.vehicle import Vehicle
 from snakemake_output import job_counts, run_snakemake
 
@@ -115,6 +116,14 @@ def test_scene_parameters_are_si(study_config):
         1e-3 * study_config["direct_shear"]["radius_max_mm"] * preset["radius_scale"])
     assert parameters["shear_distance_m"] == pytest.approx(1e-3 * preset["shear_distance_mm"])
     assert parameters["young_modulus_pa"] == pytest.approx(1e6 * study_config["dem_soil"]["young_modulus_mpa"])
+
+
+def test_soil_strength_is_si(study_config):
+    """c in Pa and phi in rad: at 10 kPa the Coulomb strength of the target soil is c + 10 kPa tan(phi)."""
+    config = {**study_config, "soil": {**study_config["soil"], "cohesion_kpa": 2.5, "friction_angle_deg": 45.0}}
+    cohesion, friction_angle = soil_strength(config)
+    assert cohesion == pytest.approx(2500.0)
+    assert cohesion + 10e3 * math.tan(friction_angle) == pytest.approx(12500.0)
 
 
 @pytest.mark.parametrize("value, text", [(25, "25"), (25.0, "25"), (12.5, "12.5"),

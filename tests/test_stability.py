@@ -28,7 +28,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
-from dpnc.config import ConfigError, direct_shear_parameters, grouser_shear_parameters, validate_config
+from dpnc.config import (ConfigError, direct_shear_parameters, grouser_shear_parameters, soil_strength,
+                         validate_config)
 from dpnc.curves import peak_shear_stress, read_curve
 from dpnc.fitting import fit_law
 from dpnc.laws import LAWS
@@ -73,9 +74,8 @@ HEALTH_REASONS = set(FAILURE_REASONS.values())
 
 def coulomb_strength_pa(config: dict, normal_stress_pa: float) -> float:
     """c + sigma tan(phi) of the target soil, Pa (MODEL.md section 2)."""
-    soil = config["soil"]
-    return 1e3 * soil["cohesion_kpa"] + normal_stress_pa * math.tan(
-        math.radians(soil["friction_angle_deg"]))
+    cohesion, friction_angle = soil_strength(config)
+    return cohesion + normal_stress_pa * math.tan(friction_angle)
 
 
 def strength_limit_pa(config: dict, normal_stress_pa: float, grouser_ratio: float = 0.0) -> float:
@@ -85,8 +85,8 @@ def strength_limit_pa(config: dict, normal_stress_pa: float, grouser_ratio: floa
     resistance on the grouser faces, lambda (Kp sigma + 2 c sqrt(Kp)) per unit plate area with
     Kp = tan^2(45 deg + phi / 2): a plate with more grouser face per length pushes more soil.
     """
-    cohesion = 1e3 * config["soil"]["cohesion_kpa"]
-    passive = math.tan(math.pi / 4 + math.radians(config["soil"]["friction_angle_deg"]) / 2) ** 2
+    cohesion, friction_angle = soil_strength(config)
+    passive = math.tan(math.pi / 4 + friction_angle / 2) ** 2
     face_resistance = passive * normal_stress_pa + 2 * cohesion * math.sqrt(passive)
     return coulomb_strength_pa(config, normal_stress_pa) + grouser_ratio * face_resistance
 

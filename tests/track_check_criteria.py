@@ -4,13 +4,12 @@ limit of its contact; and the track-check runs of a few cases through the study'
 from __future__ import annotations
 
 import copy
-import math
 from pathlib import Path
 from typing import Mapping
 
 import yaml
 
-from dpnc.config import track_steady_periods
+from dpnc.config import soil_strength, track_steady_periods
 from dpnc.track_check import PERIODICITY_SIGNIFICANCE, TrackSeries, dem_statistics, read_track_series
 from snakemake_output import run_snakemake
 
@@ -54,5 +53,4 @@ def run_track_cases(workdir: Path, study_config: dict, fidelity: str, cases: Map
 
 def soil_statistics(run: TrackSeries, config: Mapping) -> dict[str, float]:
     """``dem_statistics`` of ``run`` against the Coulomb limit of ``config``'s soil."""
-    return dem_statistics(run, 1e3 * config["soil"]["cohesion_kpa"],
-                          math.radians(config["soil"]["friction_angle_deg"]))
+    return dem_statistics(run, *soil_strength(config))

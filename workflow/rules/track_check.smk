@@ -109,8 +109,7 @@ rule track_check:
         figure=report(f"{RESULTS}/figures/fig12_track_check_dem_and_model.png",
                       caption="../report/fig12_track_check.rst", category="Traction"),
     params:
-        cohesion_kpa=config["soil"]["cohesion_kpa"],
-        friction_angle_deg=config["soil"]["friction_angle_deg"],
+        soil=config["soil"],
         phases=config["traction"]["phases_per_period"],
         law="magic_formula",
     resources:

@@ -2,17 +2,17 @@
 
 Inputs: ``series`` and ``summaries`` (one per lambda and slip, in the same order), ``fits`` (the
 track-shear fits table: each lambda's law at model scale) and ``influence_fit`` (l(j) at model
-scale, rule influence_range). Params: ``cohesion_kpa``, ``friction_angle_deg`` (the Coulomb
+scale, rule influence_range). Params: ``soil`` (the config's target soil: the Coulomb
 limit), ``phases`` and ``law``. Outputs: ``table`` (CSV, :func:`dpnc.track_check.compare_case`
 rows) and ``figure``.
 """
 import json
 import logging
-import math
 from pathlib import Path
 
 import pandas as pd
 
+from dpnc.config import soil_strength
 from dpnc.influence import InfluenceFit
 from dpnc.io import atomic_output, configure_logging
 from dpnc.track_check import compare_case, law_for_ratio, read_track_series, track_check_table
@@ -23,7 +23,7 @@ params = snakemake.params  # noqa: F821
 fits = pd.read_csv(snakemake.input.fits)  # noqa: F821
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
 influence = InfluenceFit.from_record(measured)
-cohesion, friction_angle = 1e3 * float(params.cohesion_kpa), math.radians(float(params.friction_angle_deg))
+cohesion, friction_angle = soil_strength({"soil": params.soil})
 cases, rows = [], []
 for series_path, summary_path in zip(snakemake.input.series, snakemake.input.summaries):  # noqa: F821
     series = read_track_series(series_path, summary_path)
