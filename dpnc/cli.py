@@ -171,7 +171,7 @@ def _default_tau_max(
 ) -> float:
     """Coulomb strength at the mean ground pressure from config ``soil``, Pa."""
     try:
-        cohesion, friction_angle = soil_strength(config)
+        cohesion, friction_angle = soil_strength(config.get("soil"))
     except (TypeError, KeyError, ValueError):
         parser.error(
             "--param tau_max is missing and the config has no soil.cohesion_kpa and "
@@ -330,7 +330,7 @@ def _soil_strength(config: Mapping[str, Any], path: Path, parser: argparse.Argum
     problems = section_problems(config, "soil")
     if problems:
         parser.error(f"--config {str(path)!r}: " + "; ".join(problems))
-    return soil_strength(config)
+    return soil_strength(config["soil"])
 
 
 def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

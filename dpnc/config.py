@@ -243,10 +243,9 @@ def format_wildcard(value: float) -> str:
     return text
 
 
-def soil_strength(config: Mapping[str, Any]) -> tuple[float, float]:
-    """The target soil's Mohr-Coulomb strength from ``config["soil"]``: cohesion c in Pa and
-    friction angle phi in rad."""
-    soil = config["soil"]
+def soil_strength(soil: Mapping[str, Any]) -> tuple[float, float]:
+    """The target soil's Mohr-Coulomb strength from a config's ``soil`` section: cohesion c in Pa
+    and friction angle phi in rad."""
     return 1e3 * float(soil["cohesion_kpa"]), math.radians(float(soil["friction_angle_deg"]))
 
 

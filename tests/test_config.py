@@ -120,8 +120,8 @@ def test_scene_parameters_are_si(study_config):
 
 def test_soil_strength_is_si(study_config):
     """c in Pa and phi in rad: at 10 kPa the Coulomb strength of the target soil is c + 10 kPa tan(phi)."""
-    config = {**study_config, "soil": {**study_config["soil"], "cohesion_kpa": 2.5, "friction_angle_deg": 45.0}}
-    cohesion, friction_angle = soil_strength(config)
+    soil = {**study_config["soil"], "cohesion_kpa": 2.5, "friction_angle_deg": 45.0}
+    cohesion, friction_angle = soil_strength(soil)
     assert cohesion == pytest.approx(2500.0)
     assert cohesion + 10e3 * math.tan(friction_angle) == pytest.approx(12500.0)
 

@@ -34,7 +34,7 @@ from dpnc.curves import peak_shear_stress, read_curve
 from dpnc.fitting import fit_law
 from dpnc.laws import LAWS
 from dpnc.runner import FAILURE_REASONS, SceneFailed
-from dpnc.traction import dynamic_traction, full_scale_law
+from dpnc.traction import coulomb_shear_strength, dynamic_traction, full_scale_law
 from dpnc.vehicle import Vehicle
 from draft_scenes import run_in, scene_outputs
 
@@ -74,8 +74,7 @@ HEALTH_REASONS = set(FAILURE_REASONS.values())
 
 def coulomb_strength_pa(config: dict, normal_stress_pa: float) -> float:
     """c + sigma tan(phi) of the target soil, Pa (MODEL.md section 2)."""
-    cohesion, friction_angle = soil_strength(config)
-    return cohesion + normal_stress_pa * math.tan(friction_angle)
+    return coulomb_shear_strength(*soil_strength(config["soil"]), normal_stress_pa)
 
 
 def strength_limit_pa(config: dict, normal_stress_pa: float, grouser_ratio: float = 0.0) -> float:
@@ -85,10 +84,10 @@ def strength_limit_pa(config: dict, normal_stress_pa: float, grouser_ratio: floa
     resistance on the grouser faces, lambda (Kp sigma + 2 c sqrt(Kp)) per unit plate area with
     Kp = tan^2(45 deg + phi / 2): a plate with more grouser face per length pushes more soil.
     """
-    cohesion, friction_angle = soil_strength(config)
+    cohesion, friction_angle = soil_strength(config["soil"])
     passive = math.tan(math.pi / 4 + friction_angle / 2) ** 2
     face_resistance = passive * normal_stress_pa + 2 * cohesion * math.sqrt(passive)
-    return coulomb_strength_pa(config, normal_stress_pa) + grouser_ratio * face_resistance
+    return coulomb_shear_strength(cohesion, friction_angle, normal_stress_pa) + grouser_ratio * face_resistance
 
 
 def assert_plausible(curve, parameters: dict, config: dict, grouser_ratio: float = 0.0) -> float:

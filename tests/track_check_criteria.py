@@ -53,4 +53,4 @@ def run_track_cases(workdir: Path, study_config: dict, fidelity: str, cases: Map
 
 def soil_statistics(run: TrackSeries, config: Mapping) -> dict[str, float]:
     """``dem_statistics`` of ``run`` against the Coulomb limit of ``config``'s soil."""
-    return dem_statistics(run, *soil_strength(config))
+    return dem_statistics(run, *soil_strength(config["soil"]))

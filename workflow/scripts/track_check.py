@@ -23,7 +23,7 @@ params = snakemake.params  # noqa: F821
 fits = pd.read_csv(snakemake.input.fits)  # noqa: F821
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
 influence = InfluenceFit.from_record(measured)
-cohesion, friction_angle = soil_strength({"soil": params.soil})
+cohesion, friction_angle = soil_strength(params.soil)
 cases, rows = [], []
 for series_path, summary_path in zip(snakemake.input.series, snakemake.input.summaries):  # noqa: F821
     series = read_track_series(series_path, summary_path)
