@@ -1,6 +1,9 @@
 # Two commands for a fresh Debian 12 machine (both idempotent, quick once installed):
 #   make study   installs what is missing, then runs the whole study (snakemake -j2 all)
 #   make test    installs what is missing (and what only the tests use), then runs the tests
+# and the long scientific checks, an hour or more on 2 cores (README, "Tests and validations"):
+#   make validate                                 every validation in validation/
+#   make validate TARGETS="track_check_draft"     one (or several) of them, by name
 # Extra arguments: make study SNAKEMAKE_ARGS="--config fidelity=draft"; make test PYTEST_ARGS="-m 'not dem'"
 SHELL := /bin/bash
 VENV := .venv
@@ -21,14 +24,28 @@ PYTEST_ARGS ?=
 # DEM runs (its module fixtures) run once, in the collection's order: the longest files first
 # (tests/conftest.py). PYTEST_WORKERS=0 runs the tests in this process.
 PYTEST_WORKERS ?= auto
+PYTEST_XDIST = -n $(PYTEST_WORKERS) --dist loadfile --no-loadscope-reorder
+# The validations: validation/test_<name>.py; TARGETS picks some by name (default: all).
+VALIDATIONS := $(patsubst validation/test_%.py,%,$(wildcard validation/test_*.py))
+TARGETS ?= $(VALIDATIONS)
+UNKNOWN_TARGETS := $(filter-out $(VALIDATIONS),$(TARGETS))
+ifneq ($(filter validate,$(MAKECMDGOALS)),)
+ifneq ($(UNKNOWN_TARGETS),)
+$(error unknown validation(s) in TARGETS: $(UNKNOWN_TARGETS) (accepted: $(VALIDATIONS)))
+endif
+endif
 
-.PHONY: study test bootstrap debian-packages test-debian-packages
+.PHONY: study test validate bootstrap debian-packages test-debian-packages
 
 study: bootstrap
 	$(VENV)/bin/snakemake -j2 all $(SNAKEMAKE_ARGS)
 
 test: bootstrap test-debian-packages
-	$(VENV)/bin/pytest -n $(PYTEST_WORKERS) --dist loadfile --no-loadscope-reorder $(PYTEST_ARGS)
+	$(VENV)/bin/pytest $(PYTEST_XDIST) tests $(PYTEST_ARGS)
+
+# Each validation writes its figures, outcome, commit and config to validation/records/.
+validate: bootstrap test-debian-packages
+	$(VENV)/bin/pytest $(PYTEST_XDIST) $(patsubst %,validation/test_%.py,$(TARGETS)) $(PYTEST_ARGS)
 
 bootstrap: debian-packages $(INSTALLED)
 

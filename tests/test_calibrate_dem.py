@@ -1,5 +1,6 @@
-"""`snakemake calibrate` for real on a tiny budget: DEM trials at two fidelities and a resolve
-step, every trial in the table, the calibrated set written, and the study using it afterwards."""
+"""`snakemake calibrate` for real on a tiny budget at smoke scale (tests/smoke.py): DEM trials at
+two fidelities and a resolve step, every trial in the table, the calibrated set written, and the
+study using it afterwards."""
 import copy
 import subprocess
 import sys
@@ -10,20 +11,15 @@ import pytest
 import yaml
 from snakemake_output import run_snakemake
 
-pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(7)]
+pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(2)]
 
 REPO = Path(__file__).resolve().parent.parent
 
 
 @pytest.fixture(scope="module")
-def calibration(tmp_path_factory, study_config):
+def calibration(tmp_path_factory, tiny_config):
     workdir = tmp_path_factory.mktemp("calibrate")
-    config = copy.deepcopy(study_config)
-    config["fidelity"] = "draft"
-    config["fidelity_presets"]["coarse"] = {"radius_scale": 3.0, "shear_speed_m_s": 0.2,
-                                            "shear_distance_mm": 3.0, "record_interval_mm": 0.05}
-    config["direct_shear"]["normal_stresses_kpa"] = [25, 75]
-    config["direct_shear"]["packing_seeds"] = [1]
+    config = copy.deepcopy(tiny_config)  # smoke fidelity, two normal stresses on one seed
     # the trials run two packings at each stress (so their fits have standard errors), the
     # study's check one
     # and a goal far finer than they resolve, so that the resolve stage adds its two packings
@@ -44,7 +40,7 @@ def test_every_trial_is_in_the_table_with_its_cost(calibration):
     workdir, config, _ = calibration
     trials = pd.read_csv(workdir / "results/calibrate/trials.csv")
     assert list(trials["stage"]) == ["explore"] * 3 + ["confirm", "resolve"]
-    assert list(trials["fidelity"]) == ["coarse"] * 3 + ["draft"] * 2
+    assert list(trials["fidelity"]) == ["coarse"] * 3 + ["smoke"] * 2
     assert (trials["dem_runs"] == 4).all() and (trials["cpu_time_s"] > 0).all()
     # the resolve trial ran seeds 3 and 4 and pooled their peaks with the confirmed trial's
     confirmed, resolved = trials.iloc[3], trials.iloc[4]
@@ -58,13 +54,13 @@ def test_every_trial_is_in_the_table_with_its_cost(calibration):
     low, high = config["calibrate"]["parameters"]["bond_strength_kpa"]
     assert trials["bond_strength_kpa"].between(low, high).all()
     log = (workdir / "results/calibrate/logs/calibrate.log").read_text()
-    assert "trial 4 (confirm, draft)" in log and "trial 5 (resolve, draft)" in log
+    assert "trial 4 (confirm, smoke)" in log and "trial 5 (resolve, smoke)" in log
 
 
 def test_the_study_uses_the_calibrated_set(calibration):
     workdir, _, _ = calibration
     calibrated = yaml.safe_load((workdir / "results/calibrate/calibrated_dem_soil.yaml").read_text())
-    assert calibrated["trial"] == 5 and calibrated["fidelity"] == "draft"
+    assert calibrated["trial"] == 5 and calibrated["fidelity"] == "smoke"
     assert calibrated["resolved"] is False
     result = run_snakemake(workdir, "-n", "calibration_check", timeout=300)
     assert result.returncode == 0, result.stderr[-3000:]

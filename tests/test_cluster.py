@@ -1,4 +1,4 @@
-"""The draft study on a single-node SLURM cluster through ``--profile profiles/slurm``, unchanged:
+"""The smoke-scale study (tests/smoke.py) on a single-node SLURM cluster through ``--profile profiles/slurm``, unchanged:
 its jobs run as SLURM jobs with the rules' threads, memory and runtime, and its results match
 a local run of the same config.
 
@@ -22,11 +22,11 @@ import yaml
 from slurm_cluster import LocalSlurm, missing_commands
 from snakemake_output import assert_dem_runs_recorded, run_snakemake
 
-pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.cluster, pytest.mark.wall_minutes(5)]
+pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.cluster, pytest.mark.wall_minutes(3)]
 
 REPO = Path(__file__).resolve().parent.parent
 PROFILE = REPO / "profiles" / "slurm"
-RESULTS = "results/draft"
+RESULTS = "results/smoke"
 TARGETS = [f"{RESULTS}/calibration/mohr_coulomb.json", f"{RESULTS}/fits/direct_shear_fits.csv"]
 # the jobs that the cluster runs (the scene renderings are local rules)
 CLUSTER_JOBS = {"run_direct_shear": 2, "calibration_check": 1, "fit_laws": 1}

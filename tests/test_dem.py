@@ -1,4 +1,5 @@
-"""Real YADE runs of the direct-shear scene at draft fidelity (seconds to a minute each)."""
+"""Real YADE runs of the direct-shear scene and the grouser bed at smoke scale (tests/smoke.py;
+seconds each)."""
 from __future__ import annotations
 
 import json
@@ -17,7 +18,7 @@ from dpnc.curves import read_curve
 from dpnc.runner import SceneFailed, run_scene
 from dpnc.scenes import render_scene
 
-pytestmark = pytest.mark.dem
+pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(1)]
 
 HEALTH_REASONS = {"nan", "escaped_particles", "normal_stress_drift", "runaway_kinetic_energy"}
 
@@ -90,10 +91,10 @@ def render(tmp_path: Path, parameters: dict, name: str = "scene.py") -> Path:
 
 
 @pytest.fixture(scope="module")
-def draft_run(tmp_path_factory, study_config):
-    """One draft direct-shear run at 50 kPa, watched for listening sockets while it runs."""
-    tmp_path = tmp_path_factory.mktemp("draft_direct_shear")
-    parameters = direct_shear_parameters(study_config, 50, "draft")
+def smoke_run(tmp_path_factory, tiny_config):
+    """One smoke direct-shear run at 50 kPa, watched for listening sockets while it runs."""
+    tmp_path = tmp_path_factory.mktemp("smoke_direct_shear")
+    parameters = direct_shear_parameters(tiny_config, 50)
     script = render(tmp_path, parameters)
     outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
     failure = []
@@ -111,39 +112,39 @@ def draft_run(tmp_path_factory, study_config):
         for pid in pids_running(script):
             ports |= listening_ports_of(pid)
             probes += 1
-        time.sleep(0.5)
+        time.sleep(0.2)
     thread.join()
     return {"parameters": parameters, "outputs": outputs, "failure": failure, "probes": probes,
             "ports": ports, "log": (tmp_path / "scene.log").read_text()}
 
 
-def test_draft_run_succeeds(draft_run):
-    assert not draft_run["failure"], draft_run["failure"]
+def test_smoke_run_succeeds(smoke_run):
+    assert not smoke_run["failure"], smoke_run["failure"]
 
 
-def test_no_port_is_open_during_a_run(draft_run):
-    assert draft_run["probes"] >= 5, "the scene process was not observed while it ran"
-    assert draft_run["ports"] == set()
+def test_no_port_is_open_during_a_run(smoke_run):
+    assert smoke_run["probes"] >= 5, "the scene process was not observed while it ran"
+    assert smoke_run["ports"] == set()
 
 
-def test_normal_stress_holds_and_the_peak_is_positive(draft_run):
-    curve = read_curve(draft_run["outputs"]["curve.csv"])
-    target = draft_run["parameters"]["normal_stress_pa"]
+def test_normal_stress_holds_and_the_peak_is_positive(smoke_run):
+    curve = read_curve(smoke_run["outputs"]["curve.csv"])
+    target = smoke_run["parameters"]["normal_stress_pa"]
     assert np.all(np.abs(curve.normal_stress - target) <= 0.05 * target)
     assert curve.shear_stress.max() > 0
-    assert curve.shear_displacement[-1] == pytest.approx(draft_run["parameters"]["shear_distance_m"],
+    assert curve.shear_displacement[-1] == pytest.approx(smoke_run["parameters"]["shear_distance_m"],
                                                          rel=0.02)
 
 
-def test_the_run_reports_progress_and_a_summary(draft_run):
-    assert "100.0 % done" in draft_run["log"]
-    summary = json.loads(draft_run["outputs"]["summary.json"].read_text())
+def test_the_run_reports_progress_and_a_summary(smoke_run):
+    assert "100.0 % done" in smoke_run["log"]
+    summary = json.loads(smoke_run["outputs"]["summary.json"].read_text())
     assert summary["bonds_installed"] > summary["particles"]  # a bonded, coordinated packing
-    assert summary["curve_rows"] == len(read_curve(draft_run["outputs"]["curve.csv"]).shear_stress)
+    assert summary["curve_rows"] == len(read_curve(smoke_run["outputs"]["curve.csv"]).shear_stress)
 
 
-def test_a_time_step_far_above_critical_is_a_named_failure(tmp_path, study_config):
-    parameters = direct_shear_parameters(study_config, 50, "draft")
+def test_a_time_step_far_above_critical_is_a_named_failure(tmp_path, tiny_config):
+    parameters = direct_shear_parameters(tiny_config, 50)
     parameters["timestep_safety"] = 20.0  # 20 x the critical time step: the schema refuses it
     script = render(tmp_path, parameters)
     outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
@@ -157,3 +158,16 @@ def test_the_bed_is_consolidated_with_a_fixed_base(grouser_bed):
     _, summary = grouser_bed
     assert summary["fixed_base_particles"] > 0
     assert 0 < summary["surface_m"] < 2 * summary["bed_length_m"]
+
+
+def test_the_long_double_engine_runs_a_scene(tmp_path, tiny_config):
+    """The runner's other precision: Debian's yade-longdouble module runs the same scene (its
+    agreement with double at the study's size is a validation: stability_extremes)."""
+    parameters = direct_shear_parameters(tiny_config, 50)
+    script = render(tmp_path, parameters)
+    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
+    run_scene(script, outputs, tmp_path / "scene.log", timeout_s=600, precision="longdouble")
+    curve = read_curve(outputs["curve.csv"])
+    target = parameters["normal_stress_pa"]
+    assert np.all(np.abs(curve.normal_stress - target) <= parameters["normal_stress_tolerance"] * target)
+    assert curve.shear_stress.max() > 0

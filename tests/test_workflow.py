@@ -1,4 +1,6 @@
-"""The whole workflow on a tiny config: real draft DEM runs through to the calibration check."""
+"""The whole workflow on the smoke-scale config (tests/smoke.py): real YADE runs of every scene
+through to the report. The track check's period and Coulomb limit at draft are a validation
+(validation/test_track_check_draft.py)."""
 import copy
 import json
 
@@ -6,9 +8,8 @@ import pandas as pd
 import pytest
 import yaml
 from snakemake_output import assert_dem_runs_recorded, job_counts, run_snakemake
-from track_check_criteria import assert_periodic_and_below_the_coulomb_limit
 
-pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(15)]
+pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(4)]
 
 
 
@@ -27,16 +28,16 @@ def test_the_tiny_study_runs(tiny_study):
 
 def test_calibration_check_is_written(tiny_study):
     workdir, config, _ = tiny_study
-    check = json.loads((workdir / "results/draft/calibration/mohr_coulomb.json").read_text())
+    check = json.loads((workdir / "results/smoke/calibration/mohr_coulomb.json").read_text())
     assert check["normal_stresses_kpa"] == [25.0, 75.0]
     assert all(peak > 0 for peak in check["peak_stresses_kpa"])
     assert check["target_cohesion_kpa"] == config["soil"]["cohesion_kpa"]
-    assert (workdir / "results/draft/figures/fig05_direct_shear_envelope.png").stat().st_size > 10_000
+    assert (workdir / "results/smoke/figures/fig05_direct_shear_envelope.png").stat().st_size > 10_000
 
 
 def test_every_run_has_a_log_and_a_benchmark(tiny_study):
     workdir, _, _ = tiny_study
-    assert_dem_runs_recorded(workdir / "results/draft",
+    assert_dem_runs_recorded(workdir / "results/smoke",
                              ["run_direct_shear_25kpa_seed1", "run_direct_shear_75kpa_seed1"])
 
 
@@ -45,37 +46,38 @@ def test_every_run_has_a_log_and_a_benchmark(tiny_study):
     ("grouser_shear", {"grouser_shear_lambda0.4", "grouser_shear_lambda1.4"})])
 def test_laws_are_fitted_to_every_curve(tiny_study, kind, curves):
     workdir, _, _ = tiny_study
-    fits = pd.read_csv(workdir / f"results/draft/fits/{kind}_fits.csv")
+    fits = pd.read_csv(workdir / f"results/smoke/fits/{kind}_fits.csv")
     assert set(fits["curve"]) == curves
     assert set(fits["law"]) == {"janosi_hanamoto", "wong_peak", "wong_hump", "magic_formula"}
 
 
 def test_grouser_trend_and_traction_per_lambda(tiny_study):
     workdir, config, _ = tiny_study
-    trend = pd.read_csv(workdir / "results/draft/fits/grouser_trend.csv")
+    trend = pd.read_csv(workdir / "results/smoke/fits/grouser_trend.csv")
     assert sorted(trend["grouser_ratio"]) == [0.4, 1.4]
     assert (trend["tau_max_pa"] >= trend["tau_res_pa"]).all()  # Kr <= 1
     assert (trend["k_omega_m"] > 0).all()
-    traction = pd.read_csv(workdir / "results/draft/traction/traction.csv")
+    traction = pd.read_csv(workdir / "results/smoke/traction/traction.csv")
     assert len(traction) == 2 * len(config["traction"]["slips"])
     assert (traction["static_n"] >= 0).all() and (traction["mean_n"] >= 0).all()
-    recommendation = json.loads((workdir / "results/draft/traction/recommendation.json").read_text())
+    recommendation = json.loads((workdir / "results/smoke/traction/recommendation.json").read_text())
     assert recommendation["vehicle"] == config["vehicle"]["name"]
-    assert (workdir / "results/draft/report/index.html").stat().st_size > 10_000
+    assert (workdir / "results/smoke/report/index.html").stat().st_size > 10_000
 
 
-def test_the_track_check_is_periodic_and_below_the_coulomb_limit(tiny_study):
-    """Issue 11, point 4: the DEM track's traction repeats with the grouser period (its steady
-    periods are alike phase by phase, and its peaks are a pitch apart within their scatter) and
-    its cycle stays below A c + W tan(phi) of its contact."""
+def test_the_track_check_compares_each_case_with_eq_4(tiny_study):
+    """The track check's table has a row per case with the DEM's steady-cycle statistics (their
+    period and Coulomb limit are checked at draft: validation/test_track_check_draft.py) beside
+    eq. 4's, its figure and its section of the report."""
     workdir, config, _ = tiny_study
-    table = pd.read_csv(workdir / "results/draft/track_check/track_check.csv")
+    table = pd.read_csv(workdir / "results/smoke/track_check/track_check.csv")
     assert len(table) == len(config["track_check"]["lambdas"]) * len(config["track_check"]["slips"])
     for row in table.to_dict(orient="records"):
-        assert_periodic_and_below_the_coulomb_limit(row, row["spacing_m"])
+        assert row["dem_mean_n"] > 0 and 0 < row["dem_cycle_max_n"] <= row["dem_max_n"]
+        assert row["coulomb_limit_n"] > 0 and 0 <= row["dem_periodicity_p"] <= 1
         assert row["model_mean_n"] > 0 and row["static_n"] > 0
-    assert (workdir / "results/draft/figures/fig12_track_check_dem_and_model.png").stat().st_size > 10_000
-    assert "DEM check of the dynamic traction model" in (workdir / "results/draft/report/index.html").read_text()
+    assert (workdir / "results/smoke/figures/fig12_track_check_dem_and_model.png").stat().st_size > 10_000
+    assert "DEM check of the dynamic traction model" in (workdir / "results/smoke/report/index.html").read_text()
 
 
 def test_the_fidelity_study_tabulates_cost_and_error(tiny_study):
@@ -92,12 +94,12 @@ def test_the_fidelity_study_tabulates_cost_and_error(tiny_study):
     seeds = pd.read_csv(folder / "fidelity_seed_scatter.csv")
     assert (seeds["seeds"] == 2).all() and (seeds["tau_max_pa_std"] > 0).all()
     presets = pd.read_csv(folder / "fidelity_presets.csv")
-    assert list(presets["preset"].unique()) == ["coarse", "draft"]
+    assert list(presets["preset"].unique()) == ["coarse", "smoke"]
     budget = json.loads((folder / "fidelity_budget.json").read_text())
-    assert budget["reference_preset"] == "draft"
+    assert budget["reference_preset"] == "smoke"
     coarse_error = presets.loc[presets["preset"] == "coarse", "error"].max()
     assert (budget["preset"] == "coarse") == (coarse_error <= config["fidelity_study"]["error_budget_relative"])
-    assert (workdir / "results/draft/report/fidelity_pareto.png").is_file()
+    assert (workdir / "results/smoke/report/fidelity_pareto.png").is_file()
 
 
 def _dry_run(workdir, *arguments):
