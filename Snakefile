@@ -1,13 +1,16 @@
 # dpnc: dynamic traction of a deep-sea polymetallic nodule collector (Song et al. 2023).
 #   snakemake -j2 all                          the study at the configured fidelity
 #   snakemake -j2 all --config fidelity=draft  the same at draft fidelity
-from dpnc.config import validate_config
+from dpnc.config import read_config_file, validate_config
 
 configfile: "config.yaml"
 report: "workflow/report/workflow.rst"
 
 
-# Stops the run before any job starts, naming every bad key and what it accepts.
+# Stops the run before any job starts: a config file with a key written twice (YAML keeps the
+# last silently) names the key and its lines; then every bad key and what it accepts.
+for config_path in workflow.configfiles:
+    read_config_file(config_path)
 validate_config(config)
 
 

@@ -56,6 +56,8 @@ def _accepted(schema: Mapping[str, Any]) -> str:
     text = f"{kind} {' and '.join(bounds)}" if bounds else str(kind)
     if "enum" in schema:
         text = "one of " + ", ".join(repr(value) for value in schema["enum"])
+    if "pattern" in schema:
+        text = f"{text} matching {schema['pattern']}"
     description = schema.get("description")
     return f"{text}; {description}" if description else text
 
@@ -74,6 +76,9 @@ def _describe(error: jsonschema.ValidationError) -> str:
         return (f"unknown config key{'s' if len(unknown) > 1 else ''} "
                 f"{', '.join(repr(name) for name in unknown)}{where} "
                 f"(accepted keys: {', '.join(known)})")
+    if "propertyNames" in error.schema_path:
+        return (f"config key '{key}': the name {error.instance!r} is not accepted "
+                f"(accepted: {_accepted(error.schema)})")
     if error.validator in ("minItems", "maxItems", "uniqueItems", "minProperties"):
         return f"config key '{key}': {error.message} ({_accepted(error.schema)})"
     return (f"config key '{key}': {error.instance!r} is not accepted "
@@ -95,12 +100,59 @@ def _schema_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) -> li
             sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))]
 
 
+def _non_finite_problems(value: Any, path: tuple = ()) -> list[str]:
+    """NaN and +-inf anywhere in ``value``, by key (JSON Schema's bounds let NaN through)."""
+    if isinstance(value, Mapping):
+        return [problem for key, item in value.items() for problem in _non_finite_problems(item, (*path, key))]
+    if isinstance(value, (list, tuple)):
+        return [problem for index, item in enumerate(value)
+                for problem in _non_finite_problems(item, (*path, index))]
+    if isinstance(value, float) and not math.isfinite(value):
+        return [f"config key '{_key_name(path)}': {value!r} is not accepted (accepted: a finite number)"]
+    return []
+
+
+# Config lists whose values name files and wildcards (format_wildcard): no two may name the same.
+WILDCARD_LISTS = (("direct_shear", "normal_stresses_kpa"), ("grouser", "lambdas"),
+                  ("track_check", "lambdas"), ("track_check", "slips"),
+                  ("influence_range", "snapshot_displacements_mm"))
+
+
+def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
+    """Each value of a WILDCARD_LISTS list has a file name of its own, and one at all."""
+    problems = []
+    for section, name in WILDCARD_LISTS:
+        seen: dict[str, tuple[int, Any]] = {}
+        for index, value in enumerate(config[section][name]):
+            key = f"{section}.{name}[{index}]"
+            try:
+                text = format_wildcard(value)
+            except ValueError as error:
+                problems.append(f"config key '{key}': {error} (accepted: a value that 6 significant "
+                                f"digits write without an exponent, 1e-4 to 1e6)")
+                continue
+            if text in seen:
+                other, other_value = seen[text]
+                problems.append(f"config key '{key}': {value!r} and {section}.{name}[{other}] = "
+                                f"{other_value!r} are both written {text!r} in file names, so one "
+                                f"case would be dropped (accepted: values that differ in their "
+                                f"first 6 significant digits)")
+            else:
+                seen[text] = (index, value)
+    return problems
+
+
 def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None = None) -> list[str]:
-    """Every problem of ``config``: schema violations, then the checks across keys."""
+    """Every problem of ``config``: non-finite numbers and schema violations, then the checks
+    across keys."""
     schema = load_schema() if schema is None else schema
-    problems = _schema_problems(config, schema)
+    non_finite = _non_finite_problems(config)
+    named = tuple(problem.split(":")[0] + ":" for problem in non_finite)  # "config key '...':"
+    problems = non_finite + [problem for problem in _schema_problems(config, schema)
+                             if not problem.startswith(named)]
     if problems:
         return problems
+    problems += _wildcard_problems(config)
     presets = config["fidelity_presets"]
     if config["fidelity"] not in presets:
         problems.append(f"config key 'fidelity': {config['fidelity']!r} is not a preset "
@@ -205,10 +257,38 @@ def validate_config(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
         raise ConfigError("invalid configuration:\n  - " + "\n  - ".join(problems))
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """YAML's safe loader, refusing a key written twice in one mapping (plain YAML keeps the
+    last one silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    "while reading a mapping", node.start_mark,
+                    f"found the key {key!r} a second time (first on line {seen[key] + 1})", key_node.start_mark)
+            seen[key] = key_node.start_mark.line
+        return super().construct_mapping(node, deep=deep)
+
+
+def read_config_file(path: Path | str) -> Any:
+    """The YAML of a config file, unvalidated; a syntax error or a duplicate key is a
+    :class:`ConfigError` naming the file and the line."""
+    try:
+        with open(path) as stream:
+            return yaml.load(stream, Loader=_UniqueKeyLoader)
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        where = f", line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(error, "problem", None) or str(error)
+        raise ConfigError(f"{path}{where}: {problem}") from None
+
+
 def load_config(path: Path | str) -> dict:
     """Read and validate a YAML config file."""
-    with open(path) as stream:
-        config = yaml.safe_load(stream)
+    config = read_config_file(path)
     if not isinstance(config, dict):
         raise ConfigError(f"{path}: the configuration must be a mapping of keys to values")
     validate_config(config)
@@ -238,7 +318,7 @@ class FidelityPreset:
 def format_wildcard(value: float) -> str:
     """A number as it appears in file names: ``25`` not ``25.0``, ``0.3`` not ``0.30000000000000004``."""
     text = f"{float(value):.6g}"
-    if "e" in text:
+    if "e" in text or not math.isfinite(float(value)):
         raise ValueError(f"{value!r} is too large or too small for a file name")
     return text
 

@@ -39,7 +39,7 @@ BAD_VALUES = [
     ("soil.cohesion_kpa", -1.0, "soil.cohesion_kpa", ">= 0.0"),
     ("soil.friction_angle_deg", 60, "soil.friction_angle_deg", "<= 45.0"),
     ("direct_shear.normal_stresses_kpa", [50], "direct_shear.normal_stresses_kpa", "at least two"),
-    ("direct_shear.normal_stresses_kpa", [25, 0], "direct_shear.normal_stresses_kpa[1]", "> 0.0"),
+    ("direct_shear.normal_stresses_kpa", [25, 0], "direct_shear.normal_stresses_kpa[1]", ">= 0.1"),
     ("direct_shear.packing_seeds", [1, 1.5], "direct_shear.packing_seeds[1]", "integer"),
     ("direct_shear.packing_seeds", [], "direct_shear.packing_seeds", "non-empty"),
     ("grouser.lambdas", [0.4, 9.0], "grouser.lambdas[1]", "<= 5.0"),

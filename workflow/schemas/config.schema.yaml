@@ -9,6 +9,12 @@ required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil
            traction, track_check, dem_run, fidelity_study, calibrate]
 
 $defs:
+  name:
+    description: >-
+      A name that becomes part of file names and wildcards: letters, digits, "_" and "-" (no "/",
+      ".", quotes, braces, spaces or control characters), 1 to 64 of them.
+    type: string
+    pattern: "^[A-Za-z0-9_-]{1,64}(?![\\s\\S])"   # (?!...): nothing after, not even a newline
   fidelity_preset:
     type: object
     additionalProperties: false
@@ -38,11 +44,12 @@ $defs:
 properties:
   fidelity:
     description: Name of the fidelity preset used by every DEM scene (a key of fidelity_presets).
-    type: string
+    $ref: "#/$defs/name"
   fidelity_presets:
-    description: Named speed-accuracy presets (draft, standard, paper, or your own).
+    description: Named speed-accuracy presets (draft, standard, paper, or your own; names of letters, digits, "_" and "-").
     type: object
     minProperties: 1
+    propertyNames: {$ref: "#/$defs/name"}
     additionalProperties: {$ref: "#/$defs/fidelity_preset"}
   soil:
     type: object
@@ -71,7 +78,7 @@ properties:
         type: array
         minItems: 2
         uniqueItems: true
-        items: {type: number, exclusiveMinimum: 0.0, maximum: 1000.0}
+        items: {type: number, minimum: 0.1, maximum: 1000.0}
       box_length_mm:
         description: Length of the shear box along the shear direction, mm.
         type: number
@@ -387,7 +394,7 @@ properties:
     properties:
       base_preset:
         description: The preset (a key of fidelity_presets) whose levels the knobs not on a ladder keep.
-        type: string
+        $ref: "#/$defs/name"
       direct_shear_normal_stress_kpa:
         description: Normal stress of the reference direct-shear scene, kPa.
         type: number
@@ -445,7 +452,7 @@ properties:
         type: array
         minItems: 2
         uniqueItems: true
-        items: {type: string}
+        items: {$ref: "#/$defs/name"}
       error_budget_relative:
         description: Largest accepted relative error of tau_max, tau_res and K_omega against the reference preset; the report names the cheapest preset within it.
         type: number
@@ -474,10 +481,10 @@ properties:
           items: {type: number}
       explore_fidelity:
         description: Fidelity preset of the exploring trials (a key of fidelity_presets; cheap).
-        type: string
+        $ref: "#/$defs/name"
       confirm_fidelity:
         description: Fidelity preset of the confirming trials; null for the study's fidelity.
-        type: [string, "null"]
+        anyOf: [{$ref: "#/$defs/name"}, {type: "null"}]
       explore_trials:
         description: Budget of parameter sets explored (each runs every normal stress on every packing seed).
         type: integer
