@@ -4,18 +4,23 @@ YADE's ``yade`` launcher opens a Python console and an XML-RPC server on all int
 is therefore run with Debian's ``python3`` and the yade module path instead, which starts
 neither.  The scene runs in a scratch folder next to its destination; its outputs are moved into
 place only when it succeeded, so a failed, killed or timed-out run leaves nothing that looks
-complete.  A failure raises :class:`SceneFailed` with a named reason.
+complete.  A failure raises :class:`SceneFailed` with a named reason.  A scene dies with the
+process that started it (the kernel sends it SIGKILL when its parent dies, and SIGTERM to the
+runner stops the scene's process group first), and a scratch folder that a killed run left
+behind is removed by the next run in the same folder.
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import json
 import os
 import shutil
 import signal
 import subprocess
 import tempfile
+import threading
 import time
 from pathlib import Path
 from typing import Iterator, Mapping, Sequence
@@ -55,22 +60,82 @@ def scene_environment(threads: int, precision: str = "double") -> dict[str, str]
     if int(threads) < 1:
         raise ValueError(f"threads must be >= 1, got {threads!r}")
     module_dir = YADE_MODULE_DIRS[precision]
-    if not Path(module_dir).is_dir():
-        raise SceneFailed("yade_missing", f"{module_dir} does not exist: install Debian's yade "
+    if not (Path(module_dir) / "yade").is_dir():
+        raise SceneFailed("yade_missing", f"{module_dir} holds no yade module: install Debian's yade "
                                           f"package (make bootstrap)")
+    if not Path(YADE_PYTHON).is_file():
+        raise SceneFailed("yade_missing", f"{YADE_PYTHON}, the Python that runs Debian's yade, does "
+                                          f"not exist: install Debian's yade package (make bootstrap)")
     environment = {key: value for key, value in os.environ.items() if not key.startswith("PYTHON")}
     environment.update(PYTHONPATH=module_dir, OMP_NUM_THREADS=str(int(threads)),
                        PYTHONUNBUFFERED="1", MPLBACKEND="Agg")
     return environment
 
 
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: SIGKILL when the thread that started it ends (its job died)."""
+    ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+
+
 def start_scene(script: Path | str, workdir: Path | str, log_stream, threads: int = 1,
                 precision: str = "double") -> subprocess.Popen:
-    """Start ``script`` in ``workdir`` in its own process group, output to ``log_stream``."""
+    """Start ``script`` in ``workdir`` in its own process group, output to ``log_stream``; the
+    scene is killed when the starting thread's process dies."""
     return subprocess.Popen([YADE_PYTHON, str(Path(script).resolve())], cwd=str(workdir),
                             env=scene_environment(threads, precision), stdout=log_stream,
                             stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                            start_new_session=True)
+                            start_new_session=True, preexec_fn=_die_with_parent)
+
+
+SCRATCH_PREFIX = ".scene-"
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True
+    return True
+
+
+def remove_stale_scratch(folder: Path) -> list[Path]:
+    """Remove the scratch folders (``.scene-<pid>-*``) in ``folder`` whose runner process is
+    gone (a job killed with SIGKILL); those of live runners are kept. Returns what it removed."""
+    removed = []
+    for scratch in folder.glob(f"{SCRATCH_PREFIX}*"):
+        pid_text = scratch.name[len(SCRATCH_PREFIX):].split("-", 1)[0]
+        if scratch.is_dir() and pid_text.isdigit() and not _pid_alive(int(pid_text)):
+            shutil.rmtree(scratch, ignore_errors=True)
+            removed.append(scratch)
+    return removed
+
+
+class _Terminated(BaseException):
+    """SIGTERM (or SIGHUP) reached the runner while a scene ran."""
+
+
+@contextlib.contextmanager
+def _terminate_raises() -> Iterator[None]:
+    """In the main thread, SIGTERM and SIGHUP raise :class:`_Terminated` (so the scene's process
+    group is stopped and the scratch removed) instead of ending the runner on the spot."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def handler(signum, frame):
+        raise _Terminated(signal.Signals(signum).name)
+
+    previous = {signum: signal.signal(signum, handler) for signum in (signal.SIGTERM, signal.SIGHUP)}
+    try:
+        yield
+    finally:
+        for signum, old in previous.items():
+            signal.signal(signum, old)
 
 
 def _stop(process: subprocess.Popen) -> None:
@@ -112,27 +177,37 @@ def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: P
         With reason ``nan``, ``escaped_particles``, ``normal_stress_drift``,
         ``runaway_kinetic_energy``, ``consolidation_not_converged``, ``timeout``,
         ``missing_output``, ``killed`` (stopped by SIGTERM, SIGKILL, SIGINT or SIGHUP from
-        outside) or ``crash`` (any other non-zero exit).
+        outside, the scene's or the runner's), ``yade_missing`` (no yade build or interpreter),
+        ``unwritable_output`` (the log or outputs cannot be written) or ``crash`` (any other
+        non-zero exit).
     """
     if timeout_s <= 0:
         raise ValueError(f"timeout_s must be > 0, got {timeout_s!r}")
     log_path = Path(log_path)
-    log_path.parent.mkdir(parents=True, exist_ok=True)
     destinations = {name: Path(path) for name, path in outputs.items()}
-    for destination in destinations.values():
-        destination.parent.mkdir(parents=True, exist_ok=True)
-        destination.unlink(missing_ok=True)
     scratch_parent = next(iter(destinations.values())).parent if destinations else log_path.parent
-    workdir = Path(tempfile.mkdtemp(prefix=".scene-", dir=scratch_parent))
+    try:
+        log_path.parent.mkdir(parents=True, exist_ok=True)
+        for destination in destinations.values():
+            destination.parent.mkdir(parents=True, exist_ok=True)
+            destination.unlink(missing_ok=True)
+        remove_stale_scratch(scratch_parent)
+        workdir = Path(tempfile.mkdtemp(prefix=f"{SCRATCH_PREFIX}{os.getpid()}-", dir=scratch_parent))
+        log_stream = open(log_path, "w")
+    except OSError as error:
+        raise SceneFailed("unwritable_output", f"{script}: cannot write its outputs: {error}") from None
     start = time.monotonic()
     try:
-        with open(log_path, "w") as log_stream:
+        with log_stream, _terminate_raises():
             process = start_scene(script, workdir, log_stream, threads, precision)
             try:
                 returncode = process.wait(timeout=timeout_s)
             except subprocess.TimeoutExpired:
                 _stop(process)
                 raise SceneFailed("timeout", f"{script} ran over {timeout_s:.0f} s and was killed")
+            except _Terminated as terminated:
+                _stop(process)
+                raise SceneFailed("killed", f"{script} was stopped: its runner got {terminated}") from None
             except BaseException:
                 _stop(process)
                 raise
@@ -202,7 +277,7 @@ def run_scene_recording_failure(script: Path | str, directory: Path | str, file_
             wall_time = run_scene(script, {name: staging / name for name in file_names}, log_path,
                                   timeout_s, threads, precision)
         except SceneFailed as failure:
-            if failure.reason in ("yade_missing", "killed"):
+            if failure.reason in ("yade_missing", "killed", "unwritable_output"):
                 raise  # not a result of the level: no outcome is written
             with open(log_path, "a") as log:
                 print(f"scene failed, reason {failure.reason}: {failure.detail}", file=log)

@@ -3,10 +3,16 @@
 These use tiny stand-in scripts (run by the same interpreter as the real scenes) so that each
 failure mode is exercised in milliseconds; tests/test_dem.py runs the real scenes.
 """
+import os
+import signal
+import subprocess
+import sys
 import textwrap
+import time
 
 import pytest
 
+import dpnc.runner
 from dpnc.runner import (FAILURE_REASONS, SceneFailed, read_outcome, record_failed_run, run_scene,
                          run_scene_recording_failure)
 
@@ -157,3 +163,114 @@ def test_a_segmentation_fault_is_a_crash(tmp_path):
     with pytest.raises(SceneFailed) as raised:
         run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60)
     assert raised.value.reason == "crash"
+
+
+# --- a scene dies with its job (issue 26, point 6) -----------------------------------------
+
+RUNNER = """
+import sys
+from pathlib import Path
+from dpnc.runner import SceneFailed, run_scene
+folder = Path(sys.argv[1])
+try:
+    run_scene(folder / "scene.py", {"curve.csv": folder / "out" / "curve.csv"}, folder / "scene.log",
+              timeout_s=120)
+except SceneFailed as failure:
+    print("FAILED", failure.reason, flush=True)
+    sys.exit(9)
+"""
+SLOW_SCENE = """
+import os, time
+open(os.path.join(os.environ["SCENE_MARKS"], "scene.pid"), "w").write(str(os.getpid()))
+open("curve.csv", "w").write("half a curve")
+time.sleep(60)
+open("curve.csv", "w").write("a whole curve")
+"""
+
+
+def _start_runner(tmp_path):
+    """A runner process (as a Snakemake job runs one) running a scene that sleeps a minute;
+    returns it and the scene's pid once the scene has started."""
+    (tmp_path / "scene.py").write_text(SLOW_SCENE)
+    environment = dict(os.environ, SCENE_MARKS=str(tmp_path))
+    runner = subprocess.Popen([sys.executable, "-c", RUNNER, str(tmp_path)], env=environment,
+                              stdout=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 30
+    while not (tmp_path / "scene.pid").exists():
+        assert time.monotonic() < deadline and runner.poll() is None, "the scene did not start"
+        time.sleep(0.05)
+    time.sleep(0.2)
+    return runner, int((tmp_path / "scene.pid").read_text())
+
+
+def _gone(pid, within_s=10.0):
+    deadline = time.monotonic() + within_s
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return True
+        try:  # a zombie whose parent (init) has not reaped it yet is gone too
+            if open(f"/proc/{pid}/stat").read().split(")")[-1].split()[0] == "Z":
+                return True
+        except OSError:
+            return True
+        time.sleep(0.05)
+    return False
+
+
+def test_a_scene_dies_when_its_runner_is_killed(tmp_path):
+    runner, scene_pid = _start_runner(tmp_path)
+    runner.send_signal(signal.SIGKILL)
+    runner.wait(timeout=10)
+    assert _gone(scene_pid), "the scene ran on after its runner was killed"
+    assert not (tmp_path / "out" / "curve.csv").exists()
+
+
+def test_sigterm_to_the_runner_stops_the_scene_and_removes_its_scratch(tmp_path):
+    runner, scene_pid = _start_runner(tmp_path)
+    runner.send_signal(signal.SIGTERM)
+    output, _ = runner.communicate(timeout=20)
+    assert "FAILED killed" in output and runner.returncode == 9
+    assert _gone(scene_pid)
+    assert not (tmp_path / "out" / "curve.csv").exists()
+    assert not list((tmp_path / "out").glob(".scene-*")), "scratch folder left behind"
+
+
+def test_a_stale_scratch_folder_is_removed_by_the_next_run(tmp_path):
+    runner, _ = _start_runner(tmp_path)
+    runner.send_signal(signal.SIGKILL)
+    runner.wait(timeout=10)
+    stale = list((tmp_path / "out").glob(".scene-*"))
+    assert stale, "SIGKILL leaves the scratch folder (nothing can remove it then)"
+    live = tmp_path / "out" / f".scene-{os.getpid()}-live"  # a live runner's: kept
+    live.mkdir()
+    script = _script(tmp_path, 'open("curve.csv", "w").write("a\\n1\\n")\n')
+    run_scene(script, {"curve.csv": tmp_path / "out" / "curve.csv"}, tmp_path / "scene2.log", timeout_s=60)
+    assert not any(path.exists() for path in stale)
+    assert live.is_dir()
+
+
+def test_a_missing_yade_interpreter_is_named(tmp_path, monkeypatch):
+    monkeypatch.setattr(dpnc.runner, "YADE_PYTHON", str(tmp_path / "no-python3"))
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(_script(tmp_path, "pass\n"), _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60)
+    assert raised.value.reason == "yade_missing" and "no-python3" in str(raised.value)
+    assert not list((tmp_path / "out").glob(".scene-*"))
+
+
+def test_a_module_folder_without_yade_is_named(tmp_path, monkeypatch):
+    (tmp_path / "empty-py").mkdir()
+    monkeypatch.setitem(dpnc.runner.YADE_MODULE_DIRS, "double", str(tmp_path / "empty-py"))
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(_script(tmp_path, "pass\n"), _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60)
+    assert raised.value.reason == "yade_missing" and "holds no yade module" in str(raised.value)
+
+
+def test_an_output_folder_that_cannot_be_written_is_a_named_failure(tmp_path):
+    (tmp_path / "results").write_text("a file where the results folder should be")
+    outputs = {"curve.csv": tmp_path / "results" / "dem" / "curve.csv"}
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(_script(tmp_path, "pass\n"), outputs, tmp_path / "scene.log", timeout_s=60)
+    assert raised.value.reason == "unwritable_output"
+    assert "cannot write its outputs" in str(raised.value) and len(str(raised.value).splitlines()) == 1
