@@ -154,6 +154,19 @@ def test_a_time_step_far_above_critical_is_a_named_failure(tmp_path, tiny_config
     assert not any(path.exists() for path in outputs.values())
 
 
+def test_a_normal_stress_off_its_tolerance_is_a_named_failure(tmp_path, tiny_config):
+    """The health monitor's drift check in the real scene: a tolerance no servo holds."""
+    parameters = direct_shear_parameters(tiny_config, 50)
+    parameters["normal_stress_tolerance"] = 1e-6
+    script = render(tmp_path, parameters)
+    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
+    with pytest.raises(SceneFailed) as raised:
+        run_scene(script, outputs, tmp_path / "scene.log", timeout_s=600)
+    assert raised.value.reason == "normal_stress_drift"
+    assert "off its target 50.000 kPa by more than 0.0 %" in raised.value.detail
+    assert not any(path.exists() for path in outputs.values())
+
+
 def test_the_bed_is_consolidated_with_a_fixed_base(grouser_bed):
     _, summary = grouser_bed
     assert summary["fixed_base_particles"] > 0
