@@ -60,7 +60,10 @@ dem_soil:
   bond_strength_kpa: 20.0
   rolling_stiffness: 0.0
   rolling_friction: 0.0
-  local_damping: 0.2
+  local_damping: 0.2            # while consolidating
+  shear_local_damping: 0.2      # while shearing (0: no drag on the discs a moving boundary carries)
+  shear_ramp_mm: 0.0            # the moving boundary reaches the shear speed over this much shear
+                                # (0: at once)
   timestep_safety: 0.5
 
 vehicle:

@@ -190,6 +190,12 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
                             f"law the check compares; add {ratio!r} to grouser.lambdas)")
         elif (problem := _track_pitches(config, ratio)[1]) is not None:
             problems.append(problem)
+    ramp = config["dem_soil"]["shear_ramp_mm"]
+    for name, preset in sorted(presets.items()):
+        if ramp > 0 and ramp >= preset["shear_distance_mm"]:
+            problems.append(f"config key 'dem_soil.shear_ramp_mm': {ramp!r} is not shorter than "
+                            f"fidelity_presets.{name}.shear_distance_mm = {preset['shear_distance_mm']!r} "
+                            f"(accepted: a ramp shorter than every preset's shear distance)")
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
         problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
@@ -340,6 +346,8 @@ def dem_soil_parameters(config: Mapping[str, Any]) -> dict[str, float]:
         "rolling_stiffness": float(soil["rolling_stiffness"]),
         "rolling_friction": float(soil["rolling_friction"]),
         "local_damping": float(soil["local_damping"]),
+        "shear_local_damping": float(soil["shear_local_damping"]),
+        "shear_ramp_m": 1e-3 * float(soil["shear_ramp_mm"]),
         "timestep_safety": float(soil["timestep_safety"]),
     }
 

@@ -64,7 +64,9 @@ class FidelityLevel:
             "radius_scale": self.radius_scale, "shear_speed_m_s": self.shear_speed_m_s,
             "shear_distance_mm": self.shear_distance_mm, "record_interval_mm": self.record_interval_mm}}
         level_config["fidelity"] = self.name
+        # the level's damping throughout, consolidation and shear (as the ladder has measured it)
         level_config["dem_soil"] = {**config["dem_soil"], "local_damping": self.local_damping,
+                                    "shear_local_damping": self.local_damping,
                                     "timestep_safety": self.timestep_safety}
         level_config["direct_shear"] = {**config["direct_shear"], "packing_seeds": [self.packing_seed]}
         return level_config

@@ -2,6 +2,7 @@
 seconds each)."""
 from __future__ import annotations
 
+import copy
 import json
 import os
 import subprocess
@@ -184,3 +185,23 @@ def test_the_long_double_engine_runs_a_scene(tmp_path, tiny_config):
     target = parameters["normal_stress_pa"]
     assert np.all(np.abs(curve.normal_stress - target) <= parameters["normal_stress_tolerance"] * target)
     assert curve.shear_stress.max() > 0
+
+
+def test_shearing_without_damping_from_a_ramped_start_is_healthy_and_drags_less(tmp_path, tiny_config, smoke_run):
+    """dem_soil.shear_local_damping = 0 and a ramped start (issue 27, point 1) reach the scene: it
+    runs without a health failure, its records stay RECORD_INTERVAL apart through the ramp, and
+    the moving half reads less above the stationary one than with the default damping."""
+    config = copy.deepcopy(tiny_config)
+    config["dem_soil"].update(shear_local_damping=0.0, shear_ramp_mm=0.3)
+    parameters = direct_shear_parameters(config, 50)
+    script = render(tmp_path, parameters)
+    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
+    run_scene(script, outputs, tmp_path / "scene.log", timeout_s=600)
+    curve = read_curve(outputs["curve.csv"])
+    spacing = np.diff(np.concatenate([[0.0], curve.shear_displacement]))
+    assert spacing == pytest.approx(parameters["record_interval_m"], rel=0.05)
+    summary = json.loads(outputs["summary.json"].read_text())
+    damped = json.loads(smoke_run["outputs"]["summary.json"].read_text())
+    assert (summary["shear_local_damping"], summary["shear_ramp_m"]) == (0.0, 3e-4)
+    assert (damped["shear_local_damping"], damped["shear_ramp_m"]) == (0.2, 0.0)
+    assert 0 < summary["moving_minus_stationary_mean_pa"] < damped["moving_minus_stationary_mean_pa"]

@@ -145,3 +145,22 @@ def test_the_workflow_refuses_a_key_written_twice_before_any_job(tmp_path):
     assert result.returncode != 0
     assert "found the key 'fidelity' a second time" in result.stdout + result.stderr
     assert not (tmp_path / "results").exists()
+
+
+# --- the start of shear (issue 27, point 1) ----------------------------------------------------
+
+def test_a_ramp_as_long_as_a_presets_shear_is_refused_naming_both(config):
+    config["dem_soil"]["shear_ramp_mm"] = config["fidelity_presets"]["draft"]["shear_distance_mm"]
+    with pytest.raises(ConfigError, match=re.escape("config key 'dem_soil.shear_ramp_mm': 5.0 is not shorter "
+                                                    "than fidelity_presets.draft.shear_distance_mm = 5.0")):
+        validate_config(config)
+
+
+@pytest.mark.parametrize("key, value, accepted", [("shear_local_damping", -0.1, ">= 0.0 and < 1.0"),
+                                                  ("shear_local_damping", 1.0, ">= 0.0 and < 1.0"),
+                                                  ("shear_ramp_mm", -1.0, ">= 0.0")])
+def test_a_negative_shear_damping_or_ramp_is_refused_naming_the_key(config, key, value, accepted):
+    config["dem_soil"][key] = value
+    with pytest.raises(ConfigError, match=re.escape(f"config key 'dem_soil.{key}': {value!r} is not accepted "
+                                                    f"(accepted: number {accepted}")):
+        validate_config(config)

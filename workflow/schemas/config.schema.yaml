@@ -136,7 +136,8 @@ properties:
     type: object
     additionalProperties: false
     required: [young_modulus_mpa, stiffness_ratio, contact_friction, bond_strength_kpa,
-               rolling_stiffness, rolling_friction, local_damping, timestep_safety]
+               rolling_stiffness, rolling_friction, local_damping, shear_local_damping, shear_ramp_mm,
+               timestep_safety]
     properties:
       young_modulus_mpa:
         description: Contact modulus E, MPa (kn = 2 E R1 R2 / (R1 + R2)).
@@ -169,10 +170,20 @@ properties:
         minimum: 0.0
         maximum: 10.0
       local_damping:
-        description: Cundall local damping coefficient of the Newton integrator.
+        description: Cundall local damping coefficient of the Newton integrator while a packing consolidates (and a bed settles under its grousers).
         type: number
         minimum: 0.0
         exclusiveMaximum: 1.0
+      shear_local_damping:
+        description: Cundall local damping coefficient while shearing (the shear box, the grouser plate, the track's slide); it drags on the discs a moving boundary carries, so 0 reads the soil alone.
+        type: number
+        minimum: 0.0
+        exclusiveMaximum: 1.0
+      shear_ramp_mm:
+        description: Shear displacement, mm, over which the shear box's moving half and the grouser plate accelerate from rest to the shear speed at a constant rate (0 starts them at full speed, which sends a stress wave of about rho v sqrt(E / rho) into the soil); less than every preset's shear_distance_mm.
+        type: number
+        minimum: 0.0
+        maximum: 10.0
       timestep_safety:
         description: Time step as a fraction of the critical time step (GlobalStiffnessTimeStepper).
         type: number
