@@ -17,6 +17,7 @@ import pytest
 
 from dpnc.config import direct_shear_parameters, grouser_normal_stress, grouser_shear_parameters
 from dpnc.curves import peak_shear_stress, read_curve
+from dpnc.runner import SceneFailed
 from draft_scenes import run_in
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(10)]
@@ -54,16 +55,21 @@ def test_the_scene_shears_healthy_from_each_start(tmp_path, study_config, grouse
                                                   validation_record):
     config = start_config(study_config, start)
     template, parameters = scene_parameters(config, scene, str(grouser_bed[0]))
-    outputs = run_in(tmp_path, template, parameters)  # a health failure raises SceneFailed
+    base_figures = {"scene": scene, "start": start, "shear_local_damping": STARTS[start][0],
+                    "shear_ramp_mm": STARTS[start][1], "normal_stress_pa": parameters["normal_stress_pa"]}
+    try:
+        outputs = run_in(tmp_path, template, parameters)
+    except SceneFailed as failure:
+        validation_record(config, {**base_figures, "failure": failure.reason,
+                                   "detail": failure.detail.splitlines()[-1]})
+        pytest.fail(f"{scene} from the {start} start: {failure}")
     curve = read_curve(outputs["curve.csv"])
     summary = json.loads(outputs["summary.json"].read_text())
     window = 1e-3 * config["calibration"]["peak_window_mm"]
     peak, at = peak_shear_stress(curve.shear_displacement, curve.shear_stress, window)
     tail = curve.shear_stress[int(0.8 * curve.shear_stress.size):]
     validation_record(config, {
-        "scene": scene, "start": start, "shear_local_damping": STARTS[start][0],
-        "shear_ramp_mm": STARTS[start][1], "normal_stress_pa": parameters["normal_stress_pa"],
-        "tau_max_pa": peak, "tau_max_at_m": at, "tau_res_pa": float(tail.mean()),
+        **base_figures, "tau_max_pa": peak, "tau_max_at_m": at, "tau_res_pa": float(tail.mean()),
         "first_record_pa": float(curve.shear_stress[0]),
         "moving_minus_stationary_mean_pa": summary["moving_minus_stationary_mean_pa"],
         "moving_minus_stationary_max_pa": summary["moving_minus_stationary_max_pa"],
