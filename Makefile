@@ -41,7 +41,7 @@ study: bootstrap
 	$(VENV)/bin/snakemake -j2 all $(SNAKEMAKE_ARGS)
 
 test: bootstrap test-debian-packages
-	$(VENV)/bin/pytest $(PYTEST_XDIST) tests $(PYTEST_ARGS)
+	$(VENV)/bin/pytest $(PYTEST_XDIST) --durations=12 tests $(PYTEST_ARGS)
 
 # Each validation writes its figures, outcome, commit and config to validation/records/.
 validate: bootstrap test-debian-packages
