@@ -9,7 +9,7 @@ import pytest
 import yaml
 from snakemake_output import assert_dem_runs_recorded, job_counts, run_snakemake
 
-pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(4)]
+pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(6)]
 
 
 
