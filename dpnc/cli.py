@@ -78,8 +78,11 @@ def _number_type(convert, accepts, description: str):
 
 
 _slip = _number_type(float, lambda value: 0.0 <= value <= 1.0, "a slip, a number in [0, 1]")
-_positive_int = _number_type(int, lambda value: value >= 1, "an integer >= 1")
-_positive_float = _number_type(float, lambda value: math.isfinite(value) and value > 0.0, "a number > 0")
+# the config schema's ranges of traction.phases_per_period and grouser.lambdas
+_phases = _number_type(int, lambda value: 8 <= value <= 100_000,
+                       "an integer in [8, 100000] (the range of traction.phases_per_period)")
+_grouser_ratio = _number_type(float, lambda value: math.isfinite(value) and 0.1 <= value <= 5.0,
+                              "a grouser ratio h/b in [0.1, 5] (the range of grouser.lambdas)")
 
 
 def _parameter(text: str) -> tuple[str, str]:
@@ -121,13 +124,13 @@ def build_parser() -> argparse.ArgumentParser:
         "--config", default="config.yaml", type=Path, help="study config (default config.yaml)"
     )
     what_if.add_argument(
-        "--phases", type=_positive_int, help="phases per grouser period (default: config)"
+        "--phases", type=_phases, help="phases per grouser period, 8 to 100000 (default: config)"
     )
     what_if.add_argument(
         "--grouser-ratio",
-        type=_positive_float,
+        type=_grouser_ratio,
         metavar="LAMBDA",
-        help="grouser ratio h/b; sets the spacing b = h / LAMBDA (default: config's b)",
+        help="grouser ratio h/b in [0.1, 5]; sets the spacing b = h / LAMBDA (default: config's b)",
     )
     what_if.add_argument("--json", action="store_true", help="print JSON (SI units)")
     what_if.set_defaults(handler=_traction_command, command_parser=what_if)
@@ -234,7 +237,7 @@ def _traction_settings(
     if phases is None:
         phases = _DEFAULT_PHASES
     try:
-        phases = _positive_int(str(phases))
+        phases = _phases(str(phases))
     except argparse.ArgumentTypeError as error:
         parser.error(f"config traction.phases_per_period {error}")
     return slips, phases

@@ -105,8 +105,12 @@ def test_text_table_has_one_row_per_slip(capsys, config_path):
         (["--law", "janosi_hanamoto", "--param", "K0.02"], "expected NAME=VALUE"),
         (["--law", "janosi_hanamoto", "--param", "K=1", "--param", "K=2"], "given twice"),
         (MAGIC + ["--slip", "1.5"], r"must be a slip, a number in \[0, 1\]"),
-        (MAGIC + ["--phases", "0"], "--phases: .*integer >= 1"),
-        (MAGIC + ["--grouser-ratio", "-1"], "--grouser-ratio: must be a number > 0"),
+        (MAGIC + ["--phases", "0"], r"--phases: must be an integer in \[8, 100000\]"),
+        (MAGIC + ["--phases", "1000000000"], r"--phases: must be an integer in \[8, 100000\]"),
+        (MAGIC + ["--grouser-ratio", "-1"], r"--grouser-ratio: must be a grouser ratio h/b in \[0.1, 5\]"),
+        (MAGIC + ["--grouser-ratio", "1e6"], r"--grouser-ratio: must be a grouser ratio h/b in \[0.1, 5\]"),
+        (MAGIC + ["--grouser-ratio", "1e300"], r"--grouser-ratio: must be a grouser ratio h/b in \[0.1, 5\]"),
+        (MAGIC + ["--grouser-ratio", "nan"], r"--grouser-ratio: must be a grouser ratio h/b in \[0.1, 5\]"),
     ],
 )
 def test_bad_input_exits_2_naming_the_parameter(capsys, config_path, arguments, message):
