@@ -1,4 +1,4 @@
-"""Rendering and running scenes for the DEM tests (shared by test_dem and test_stability)."""
+"""Rendering and running scenes for the DEM tests and validations (test_dem, validation/*)."""
 from __future__ import annotations
 
 from pathlib import Path

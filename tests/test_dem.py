@@ -18,6 +18,7 @@ from dpnc.config import direct_shear_parameters
 from dpnc.curves import read_curve
 from dpnc.runner import SceneFailed, run_scene
 from dpnc.scenes import render_scene
+from draft_scenes import run_in, scene_outputs
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(1)]
 
@@ -159,13 +160,11 @@ def test_a_normal_stress_off_its_tolerance_is_a_named_failure(tmp_path, tiny_con
     """The health monitor's drift check in the real scene: a tolerance no servo holds."""
     parameters = direct_shear_parameters(tiny_config, 50)
     parameters["normal_stress_tolerance"] = 1e-6
-    script = render(tmp_path, parameters)
-    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
     with pytest.raises(SceneFailed) as raised:
-        run_scene(script, outputs, tmp_path / "scene.log", timeout_s=600)
+        run_in(tmp_path, "direct_shear.py.j2", parameters, timeout_s=600)
     assert raised.value.reason == "normal_stress_drift"
     assert "off its target 50.000 kPa by more than 0.0 %" in raised.value.detail
-    assert not any(path.exists() for path in outputs.values())
+    assert not any(path.exists() for path in scene_outputs(parameters, tmp_path).values())
 
 
 def test_the_bed_is_consolidated_with_a_fixed_base(grouser_bed):
@@ -178,9 +177,7 @@ def test_the_long_double_engine_runs_a_scene(tmp_path, tiny_config):
     """The runner's other precision: Debian's yade-longdouble module runs the same scene (its
     agreement with double at the study's size is a validation: stability_extremes)."""
     parameters = direct_shear_parameters(tiny_config, 50)
-    script = render(tmp_path, parameters)
-    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
-    run_scene(script, outputs, tmp_path / "scene.log", timeout_s=600, precision="longdouble")
+    outputs = run_in(tmp_path, "direct_shear.py.j2", parameters, precision="longdouble", timeout_s=600)
     curve = read_curve(outputs["curve.csv"])
     target = parameters["normal_stress_pa"]
     assert np.all(np.abs(curve.normal_stress - target) <= parameters["normal_stress_tolerance"] * target)
@@ -194,9 +191,7 @@ def test_shearing_without_damping_from_a_ramped_start_is_healthy_and_drags_less(
     config = copy.deepcopy(tiny_config)
     config["dem_soil"].update(shear_local_damping=0.0, shear_ramp_mm=0.3)
     parameters = direct_shear_parameters(config, 50)
-    script = render(tmp_path, parameters)
-    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
-    run_scene(script, outputs, tmp_path / "scene.log", timeout_s=600)
+    outputs = run_in(tmp_path, "direct_shear.py.j2", parameters, timeout_s=600)
     curve = read_curve(outputs["curve.csv"])
     spacing = np.diff(np.concatenate([[0.0], curve.shear_displacement]))
     assert spacing == pytest.approx(parameters["record_interval_m"], rel=0.05)
