@@ -38,6 +38,7 @@ import pandas as pd
 import yaml
 
 from dpnc.config import section_problems, soil_strength
+from dpnc.io import strict_json
 from dpnc.laws import LAWS, get_law
 from dpnc.track_check import dem_statistics, read_track_series
 from dpnc.traction import coulomb_shear_strength, grouser_ratio_study, traction_table
@@ -48,19 +49,8 @@ __all__ = ["main", "build_parser"]
 _DEFAULT_PHASES = 256
 
 
-def _strict_json(value: Any) -> Any:
-    """``value`` with every non-finite float (NaN, inf) replaced by None, for strict JSON."""
-    if isinstance(value, float):
-        return value if math.isfinite(value) else None
-    if isinstance(value, Mapping):
-        return {key: _strict_json(item) for key, item in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_strict_json(item) for item in value]
-    return value
-
-
 def _dumps(report: Any) -> str:
-    return json.dumps(_strict_json(report), indent=2, allow_nan=False)
+    return json.dumps(strict_json(report), indent=2, allow_nan=False)
 
 
 def _number_type(convert, accepts, description: str):

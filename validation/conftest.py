@@ -5,7 +5,6 @@ from __future__ import annotations
 import datetime
 import hashlib
 import json
-import math
 import os
 import subprocess
 import time
@@ -16,6 +15,7 @@ import pytest
 import yaml
 
 from dpnc.config import grouser_bed_parameters
+from dpnc.io import atomic_output, strict_json
 from draft_scenes import run_in
 from study_fixtures import REPO, config, pytest_collection_modifyitems, study_config  # noqa: F401
 
@@ -62,25 +62,9 @@ def source_commit() -> str:
     return head + ("+uncommitted" if changed else "")
 
 
-def strict_json(value: Any) -> Any:
-    """``value`` with every float that JSON cannot hold (NaN, +-inf) as None, numpy scalars as
-    Python numbers."""
-    if isinstance(value, Mapping):
-        return {str(key): strict_json(item) for key, item in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [strict_json(item) for item in value]
-    if hasattr(value, "item") and not isinstance(value, (str, bytes)):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def _write_atomically(path: Path, text: str) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    scratch = path.with_name(f".{path.name}.{os.getpid()}")
-    scratch.write_text(text)
-    scratch.replace(path)
+    with atomic_output(path) as temporary:
+        temporary.write_text(text)
 
 
 def store_config(config: Mapping) -> str:
