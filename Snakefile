@@ -23,6 +23,7 @@ include: "workflow/rules/fits.smk"
 include: "workflow/rules/traction.smk"
 include: "workflow/rules/influence.smk"
 include: "workflow/rules/fidelity.smk"
+include: "workflow/rules/convergence.smk"
 include: "workflow/rules/track_check.smk"
 include: "workflow/rules/report.smk"
 

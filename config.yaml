@@ -146,6 +146,23 @@ fidelity_study:
   presets: [draft, slow_draft, standard, paper]
   error_budget_relative: 0.10
 
+# The convergence study (snakemake -j2 convergence, issue 27; docs/convergence.md): direct shear
+# and the grouser scene over a ladder of shear speeds (at shear_local_damping) and a ladder of
+# damping levels (at damping_ladder_speed_m_s), every rung on every packing seed, all with
+# base_preset's discs, shear distance and record interval and a ramped start. Each run's
+# summary is a record in validation/convergence/runs (tracked): a rerun runs only what has none.
+convergence:
+  base_preset: draft
+  direct_shear_normal_stresses_kpa: [null, 25, 100]   # null: the grouser scenes' normal stress
+  grouser_lambdas: [0.4, 0.62, 1.4]
+  shear_ramp_mm: 0.5
+  shear_local_damping: 0.0      # of the speed ladder: no drag on the discs a boundary carries
+  shear_speeds_m_s: [0.1, 0.05, 0.025, 0.0125, 0.00625]   # fastest first
+  target_inertial_number: 1.0e-3   # a case's speed ladder stops at its first speed at or below
+  damping_ladder: [0.2, 0.1, 0.05, 0.02, 0.0]          # most damped first
+  damping_ladder_speed_m_s: 0.05
+  packing_seeds: [1, 2, 3]
+
 # Automatic calibration (snakemake -j2 calibrate, issue 7): scipy least squares on the c and phi
 # errors over the searched dem_soil keys, explored at explore_fidelity, the best candidates
 # confirmed (and refined) at the study's fidelity. The best set goes to

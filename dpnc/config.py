@@ -115,7 +115,9 @@ def _non_finite_problems(value: Any, path: tuple = ()) -> list[str]:
 # Config lists whose values name files and wildcards (format_wildcard): no two may name the same.
 WILDCARD_LISTS = (("direct_shear", "normal_stresses_kpa"), ("grouser", "lambdas"),
                   ("track_check", "lambdas"), ("track_check", "slips"),
-                  ("influence_range", "snapshot_displacements_mm"))
+                  ("influence_range", "snapshot_displacements_mm"),
+                  ("convergence", "direct_shear_normal_stresses_kpa"), ("convergence", "grouser_lambdas"),
+                  ("convergence", "shear_speeds_m_s"), ("convergence", "damping_ladder"))
 
 
 def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
@@ -125,6 +127,8 @@ def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
         seen: dict[str, tuple[int, Any]] = {}
         for index, value in enumerate(config[section][name]):
             key = f"{section}.{name}[{index}]"
+            if value is None:  # a value the config resolves (the grouser scenes' normal stress)
+                continue
             try:
                 text = format_wildcard(value)
             except ValueError as error:
@@ -177,6 +181,7 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
             problems.append(f"config key 'fidelity_study.{key}': {name!r} is not a preset "
                             f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
     problems += _calibrate_problems(config, schema)
+    problems += _convergence_problems(config)
     check = config["track_check"]
     if isinstance(check["steady_periods"], list) and len(check["steady_periods"]) != len(check["lambdas"]):
         problems.append(f"config key 'track_check.steady_periods': {check['steady_periods']!r} has "
@@ -229,6 +234,31 @@ def _calibrate_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) ->
         problems.append(f"config key 'calibrate.confirm_trials': {settings['confirm_trials']!r} is below "
                         f"confirm_candidates = {settings['confirm_candidates']!r} (accepted: "
                         f"confirm_trials >= confirm_candidates)")
+    return problems
+
+
+def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
+    """The base preset exists and its shear outlasts the ramp; the ladders go coarse to fine;
+    the lambdas give beds that hold them."""
+    problems = []
+    study, presets = config["convergence"], config["fidelity_presets"]
+    base = study["base_preset"]
+    if base not in presets:
+        problems.append(f"config key 'convergence.base_preset': {base!r} is not a preset "
+                        f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
+    elif study["shear_ramp_mm"] >= presets[base]["shear_distance_mm"]:
+        problems.append(f"config key 'convergence.shear_ramp_mm': {study['shear_ramp_mm']!r} is not "
+                        f"shorter than fidelity_presets.{base}.shear_distance_mm = "
+                        f"{presets[base]['shear_distance_mm']!r} (accepted: 0 <= shear_ramp_mm < the "
+                        f"base preset's shear distance)")
+    for key, order in (("shear_speeds_m_s", "fastest first"), ("damping_ladder", "most damped first")):
+        values = study[key]
+        if any(later >= earlier for earlier, later in zip(values, values[1:])):
+            problems.append(f"config key 'convergence.{key}': {values!r} is not in falling order "
+                            f"(accepted: {order}, each below the one before)")
+    grouser = config["grouser"]
+    for index, ratio in enumerate(study["grouser_lambdas"]):
+        problems += _grouser_ratio_problems(f"convergence.grouser_lambdas[{index}]", ratio, grouser)
     return problems
 
 

@@ -3,19 +3,17 @@ validation leaves in validation/records/ (its figures, outcome, commit and confi
 from __future__ import annotations
 
 import datetime
-import hashlib
 import json
 import os
-import subprocess
 import time
 from pathlib import Path
 from typing import Any, Mapping
 
 import pytest
-import yaml
 
 from dpnc.config import grouser_bed_parameters
 from dpnc.io import atomic_output, strict_json
+from dpnc.provenance import source_commit, store_config
 from draft_scenes import run_in
 from study_fixtures import REPO, config, pytest_collection_modifyitems, study_config  # noqa: F401
 
@@ -48,33 +46,9 @@ def pytest_runtest_setup(item: pytest.Item) -> None:
         module.stash[MODULE_START] = time.time()
 
 
-def source_commit() -> str:
-    """HEAD's hash, with "+uncommitted" when tracked files outside the records differ from it."""
-    def git(*arguments: str) -> str:
-        return subprocess.run(["git", "-C", str(REPO), *arguments], capture_output=True, text=True,
-                              check=True).stdout.strip()
-    try:
-        head = git("rev-parse", "HEAD")
-        changed = git("status", "--porcelain", "--untracked-files=no", "--", ".",
-                      ":(exclude)validation/records")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown (not a git checkout)"
-    return head + ("+uncommitted" if changed else "")
-
-
 def _write_atomically(path: Path, text: str) -> None:
     with atomic_output(path) as temporary:
         temporary.write_text(text)
-
-
-def store_config(config: Mapping) -> str:
-    """Write ``config`` under configs/ by its hash; returns its path relative to RECORDS."""
-    text = yaml.safe_dump(strict_json(config), sort_keys=True)
-    digest = hashlib.sha256(text.encode()).hexdigest()[:12]
-    path = CONFIGS / f"{digest}.yaml"
-    if not path.exists():
-        _write_atomically(path, text)
-    return str(path.relative_to(RECORDS))
 
 
 def validation_name(item: pytest.Item) -> str:
@@ -101,8 +75,8 @@ def validation_record(request):
     entry = {
         "outcome": item.stash.get(OUTCOME, "unknown"),
         "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
-        "commit": source_commit(),
-        "config": store_config(recorded["config"]),
+        "commit": source_commit(excluded=["validation/records"]),
+        "config": f"configs/{store_config(recorded['config'], CONFIGS)}.yaml",
         "fidelity": fidelity,
         "fidelity_preset": recorded["config"]["fidelity_presets"][fidelity],
         "wall_time_since_file_start_s": round(time.time() - start, 1),

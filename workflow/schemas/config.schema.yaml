@@ -6,7 +6,7 @@ description: >
 type: object
 additionalProperties: false
 required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil, vehicle, grouser, influence_range,
-           traction, track_check, dem_run, fidelity_study, calibrate]
+           traction, track_check, dem_run, fidelity_study, convergence, calibrate]
 
 $defs:
   name:
@@ -469,6 +469,64 @@ properties:
         type: number
         exclusiveMinimum: 0.0
         maximum: 1.0
+  convergence:
+    description: >-
+      The convergence study (snakemake -j2 convergence): direct shear and the grouser scene over a
+      ladder of shear speeds and a ladder of damping levels, every rung on every packing seed.
+    type: object
+    additionalProperties: false
+    required: [base_preset, direct_shear_normal_stresses_kpa, grouser_lambdas, shear_ramp_mm,
+               shear_local_damping, shear_speeds_m_s, target_inertial_number, damping_ladder,
+               damping_ladder_speed_m_s, packing_seeds]
+    properties:
+      base_preset:
+        description: The preset (a key of fidelity_presets) whose discs, shear distance and record interval every run uses.
+        $ref: "#/$defs/name"
+      direct_shear_normal_stresses_kpa:
+        description: Normal stresses of the direct-shear cases, kPa; null is the grouser scenes' normal stress.
+        type: array
+        uniqueItems: true
+        items:
+          oneOf:
+            - {type: "null"}
+            - {type: number, minimum: 0.1, maximum: 1000.0}
+      grouser_lambdas:
+        description: lambda = h/b of the grouser cases (the bed must hold two pitches, as for grouser.lambdas).
+        type: array
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0.0, maximum: 10.0}
+      shear_ramp_mm:
+        description: The moving boundary reaches its speed over this much shear, mm (shorter than base_preset's shear distance).
+        $ref: "#/properties/dem_soil/properties/shear_ramp_mm"
+      shear_local_damping:
+        description: Local damping while shearing on the speed ladder (0 = none, below 1).
+        $ref: "#/properties/dem_soil/properties/shear_local_damping"
+      shear_speeds_m_s:
+        description: The speed ladder, m/s, fastest first.
+        type: array
+        minItems: 2
+        uniqueItems: true
+        items: {$ref: "#/$defs/fidelity_preset/properties/shear_speed_m_s"}
+      target_inertial_number:
+        description: A case's speed ladder stops at its first speed whose inertial number is at or below this.
+        type: number
+        minimum: 1.0e-6
+        maximum: 1.0
+      damping_ladder:
+        description: Local damping levels while shearing, most damped first, at damping_ladder_speed_m_s.
+        type: array
+        uniqueItems: true
+        items: {$ref: "#/properties/dem_soil/properties/shear_local_damping"}
+      damping_ladder_speed_m_s:
+        description: The shear speed of the damping ladder, m/s.
+        $ref: "#/$defs/fidelity_preset/properties/shear_speed_m_s"
+      packing_seeds:
+        description: Packing seeds; every rung runs on each (at least 3 for a scatter).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0, maximum: 1000000}
+
   calibrate:
     description: >-
       Automatic calibration of the DEM micro-parameters (snakemake -j2 calibrate): scipy least

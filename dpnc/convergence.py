@@ -1,0 +1,397 @@
+"""The convergence study (issue 27): do the DEM curves still move with the shear speed and the
+damping?
+
+The cases are direct shear at a few normal stresses (the grouser scenes' own, from the vehicle's
+ground pressure, among them) and the grouser scene at a few lambdas, all with the base preset's
+discs, shear distance and record interval and a ramped start.  Each case runs
+
+* a speed ladder at the study's shear damping, fastest first, down to the first speed whose
+  inertial number is at or below ``target_inertial_number``;
+* a damping ladder at one speed;
+
+on every packing seed.  The packing of a seed is the same on every rung (the consolidation's
+damping and time step do not change), so the ladders compare shears of the same soil.
+
+Every finished run leaves one record (a small JSON file: its knobs, tau_max, tau_res and K_omega
+of Wong's hump law fitted to its curve, the inertial number, CPU time, commit and config) in the
+tracked folder ``validation/convergence/runs``; the table, the rate extrapolation and the figure
+are built from the records, so the study grows from one machine to the next and a rerun only
+runs what has no record yet.
+
+The rate extrapolation fits ``q(I) = q0 + a I^n`` to the seed means of each quantity on a speed
+ladder; ``q0`` is the quasi-static estimate, its uncertainty the scatter of ``q0`` over
+bootstrap resamples of the seeds.  The check of the extrapolation: fitted to every rung but the
+slowest, does it predict the slowest run's seed mean within that rung's seed scatter?
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import asdict, dataclass, replace
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from dpnc.config import (direct_shear_parameters, format_wildcard, grouser_bed_parameters,
+                         grouser_geometry, grouser_normal_stress, grouser_shear_parameters)
+from dpnc.fidelity import inertial_number
+
+SCENES = ("direct_shear", "grouser_shear")
+QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m")
+LADDERS = ("speed", "damping")
+RECORDS_FOLDER = Path("validation/convergence")
+MINIMUM_RUNGS = 3
+
+
+@dataclass(frozen=True)
+class ConvergenceRun:
+    """Every knob of one run of the convergence study (units in the names, as in the config)."""
+
+    scene: str                  # "direct_shear" or "grouser_shear"
+    case: float                 # normal stress, kPa (direct shear) or lambda (grouser scene)
+    radius_scale: float
+    shear_distance_mm: float
+    record_interval_mm: float
+    shear_ramp_mm: float
+    shear_speed_m_s: float
+    shear_local_damping: float
+    packing_seed: int
+
+    @property
+    def case_name(self) -> str:
+        """``direct_shear_3.56667kpa`` or ``grouser_shear_lambda0.62``."""
+        if self.scene == "direct_shear":
+            return f"direct_shear_{format_wildcard(self.case)}kpa"
+        return f"grouser_shear_lambda{format_wildcard(self.case)}"
+
+    @property
+    def name(self) -> str:
+        """The run in file names, e.g. ``direct_shear_25kpa_r2_j5_rec0.05_ramp0.5_v0.1_d0_s1``."""
+        return (f"{self.case_name}_r{format_wildcard(self.radius_scale)}"
+                f"_j{format_wildcard(self.shear_distance_mm)}"
+                f"_rec{format_wildcard(self.record_interval_mm)}"
+                f"_ramp{format_wildcard(self.shear_ramp_mm)}_v{format_wildcard(self.shear_speed_m_s)}"
+                f"_d{format_wildcard(self.shear_local_damping)}_s{self.packing_seed}")
+
+    @property
+    def bed_name(self) -> str:
+        """The periodic bed a grouser run loads: only the discs and the seed make it."""
+        return f"grouser_bed_r{format_wildcard(self.radius_scale)}_s{self.packing_seed}"
+
+    def scene_config(self, config: Mapping[str, Any]) -> dict:
+        """A copy of ``config`` whose fidelity preset, shear knobs and packing seed are this
+        run's; the consolidation's damping and time step stay the config's."""
+        level = {**config, "fidelity": "convergence",
+                 "fidelity_presets": {"convergence": {
+                     "radius_scale": self.radius_scale, "shear_speed_m_s": self.shear_speed_m_s,
+                     "shear_distance_mm": self.shear_distance_mm,
+                     "record_interval_mm": self.record_interval_mm}},
+                 "dem_soil": {**config["dem_soil"], "shear_local_damping": self.shear_local_damping,
+                              "shear_ramp_mm": self.shear_ramp_mm},
+                 "direct_shear": {**config["direct_shear"], "packing_seeds": [self.packing_seed]}}
+        return level
+
+    def parameters(self, config: Mapping[str, Any], bed_state: str | None = None) -> dict[str, Any]:
+        """The scene template's parameters (SI)."""
+        level = self.scene_config(config)
+        if self.scene == "direct_shear":
+            return direct_shear_parameters(level, self.case)
+        return grouser_shear_parameters(level, self.case, str(bed_state))
+
+    def bed_parameters(self, config: Mapping[str, Any]) -> dict[str, Any]:
+        return grouser_bed_parameters(self.scene_config(config))
+
+    def normal_stress_pa(self, config: Mapping[str, Any]) -> float:
+        return 1e3 * self.case if self.scene == "direct_shear" else grouser_normal_stress(config)
+
+    def shear_zone_height_m(self, config: Mapping[str, Any]) -> float:
+        """The height over which the inertial number's shear rate is taken: the box (direct
+        shear) or the grouser height (the soil between the grousers moves with the plate)."""
+        if self.scene == "direct_shear":
+            return 1e-3 * float(config["direct_shear"]["box_height_mm"])
+        return grouser_geometry(config, self.case).height
+
+    def inertial_number(self, config: Mapping[str, Any]) -> float:
+        shear = config["direct_shear"]
+        mean_diameter = 1e-3 * (shear["radius_min_mm"] + shear["radius_max_mm"]) * self.radius_scale
+        return inertial_number(self.shear_speed_m_s, mean_diameter, float(shear["particle_density_kg_m3"]),
+                               self.normal_stress_pa(config), self.shear_zone_height_m(config))
+
+
+@dataclass(frozen=True)
+class ConvergenceStudy:
+    """The runs of the convergence study, from the config's ``convergence`` section."""
+
+    cases: tuple[tuple[str, float], ...]      # (scene, normal stress kPa or lambda)
+    speeds_m_s: tuple[float, ...]              # fastest first
+    target_inertial_number: float
+    shear_local_damping: float
+    damping_ladder: tuple[float, ...]          # most damped first
+    damping_ladder_speed_m_s: float
+    seeds: tuple[int, ...]
+    base: ConvergenceRun                       # the discs, distances and ramp of every run
+
+    @classmethod
+    def from_config(cls, config: Mapping[str, Any]) -> "ConvergenceStudy":
+        study = config["convergence"]
+        preset = config["fidelity_presets"][study["base_preset"]]
+        grouser_stress_kpa = 1e-3 * grouser_normal_stress(config)
+        stresses = [grouser_stress_kpa if stress is None else float(stress)
+                    for stress in study["direct_shear_normal_stresses_kpa"]]
+        cases = ([("direct_shear", stress) for stress in stresses]
+                 + [("grouser_shear", float(ratio)) for ratio in study["grouser_lambdas"]])
+        base = ConvergenceRun(
+            scene="direct_shear", case=stresses[0] if stresses else 0.0,
+            radius_scale=float(preset["radius_scale"]),
+            shear_distance_mm=float(preset["shear_distance_mm"]),
+            record_interval_mm=float(preset["record_interval_mm"]),
+            shear_ramp_mm=float(study["shear_ramp_mm"]),
+            shear_speed_m_s=float(study["shear_speeds_m_s"][0]),
+            shear_local_damping=float(study["shear_local_damping"]),
+            packing_seed=int(study["packing_seeds"][0]))
+        return cls(cases=tuple(cases), speeds_m_s=tuple(float(v) for v in study["shear_speeds_m_s"]),
+                   target_inertial_number=float(study["target_inertial_number"]),
+                   shear_local_damping=float(study["shear_local_damping"]),
+                   damping_ladder=tuple(float(d) for d in study["damping_ladder"]),
+                   damping_ladder_speed_m_s=float(study["damping_ladder_speed_m_s"]),
+                   seeds=tuple(int(s) for s in study["packing_seeds"]), base=base)
+
+    def _run(self, scene: str, case: float, speed: float, damping: float, seed: int) -> ConvergenceRun:
+        return replace(self.base, scene=scene, case=case, shear_speed_m_s=speed,
+                       shear_local_damping=damping, packing_seed=seed)
+
+    def speed_ladder(self, config: Mapping[str, Any], scene: str, case: float) -> list[float]:
+        """The speeds a case runs at: fastest first, down to the first whose inertial number
+        is at or below the target (all of them if none is), and at least MINIMUM_RUNGS of them
+        (two to fit the rate law, one more to check it)."""
+        speeds = []
+        for speed in self.speeds_m_s:
+            speeds.append(speed)
+            reached = self._run(scene, case, speed, self.shear_local_damping, self.seeds[0]).inertial_number(
+                config) <= self.target_inertial_number
+            if reached and len(speeds) >= MINIMUM_RUNGS:
+                break
+        return speeds
+
+    def ladders(self, config: Mapping[str, Any]) -> dict[tuple[str, float, str], list[list[ConvergenceRun]]]:
+        """(scene, case, ladder) -> the ladder's rungs, each a list of one run per seed."""
+        ladders = {}
+        for scene, case in self.cases:
+            ladders[(scene, case, "speed")] = [
+                [self._run(scene, case, speed, self.shear_local_damping, seed) for seed in self.seeds]
+                for speed in self.speed_ladder(config, scene, case)]
+            ladders[(scene, case, "damping")] = [
+                [self._run(scene, case, self.damping_ladder_speed_m_s, damping, seed) for seed in self.seeds]
+                for damping in self.damping_ladder]
+        return ladders
+
+    def runs(self, config: Mapping[str, Any]) -> dict[str, ConvergenceRun]:
+        """Every run by name (a run two ladders share runs once), cheapest first: by speed,
+        fastest first, then by seed, so that an interrupted study has its fast rungs on
+        every seed before its slow ones."""
+        runs = {run.name: run for ladder in self.ladders(config).values() for rung in ladder for run in rung}
+        ordered = sorted(runs.values(), key=lambda run: (-run.shear_speed_m_s, run.packing_seed,
+                                                         SCENES.index(run.scene), run.case,
+                                                         -run.shear_local_damping))
+        return {run.name: run for run in ordered}
+
+    def beds(self, config: Mapping[str, Any]) -> dict[str, ConvergenceRun]:
+        """One periodic bed per seed for the grouser runs (named by ``bed_name``)."""
+        return {run.bed_name: run for run in self.runs(config).values() if run.scene == "grouser_shear"}
+
+
+# ---- records -------------------------------------------------------------------------------
+
+def measure(run: ConvergenceRun, config: Mapping[str, Any], curve, summary: Mapping[str, Any],
+            cpu_time_s: float, wall_time_s: float, bed_cpu_time_s: float = 0.0) -> dict[str, Any]:
+    """A finished run's record figures: tau_max, tau_res = Kr tau_max and K_omega = Kw of Wong's
+    hump law fitted to the curve, the moving-average peak the calibration reads, the moving
+    side's reading above the stationary side's, the normal stress's largest drift, the cost."""
+    from dpnc.curves import peak_shear_stress
+    from dpnc.fitting import fit_law
+
+    fit = fit_law("wong_hump", curve.shear_displacement, curve.shear_stress)
+    window = 1e-3 * float(config["calibration"]["peak_window_mm"])
+    peak, _ = peak_shear_stress(curve.shear_displacement, curve.shear_stress, window)
+    stress = run.normal_stress_pa(config)
+    return {
+        "tau_max_pa": float(fit.params["tau_max"]),
+        "tau_res_pa": float(fit.params["Kr"] * fit.params["tau_max"]),
+        "k_omega_m": float(fit.params["Kw"]),
+        "fit_rmse_pa": float(fit.rmse),
+        "peak_moving_average_pa": float(peak),
+        "moving_minus_stationary_mean_pa": float(summary["moving_minus_stationary_mean_pa"]),
+        "normal_stress_largest_drift": float(np.max(np.abs(curve.normal_stress - stress)) / stress),
+        "particles": int(summary["particles"]),
+        "cpu_time_s": float(cpu_time_s),
+        "wall_time_s": float(wall_time_s),
+        "bed_cpu_time_s": float(bed_cpu_time_s),
+    }
+
+
+def record(run: ConvergenceRun, config: Mapping[str, Any], figures: Mapping[str, Any] | None,
+           failure: Mapping[str, str] | None, commit: str, config_digest: str, date: str) -> dict[str, Any]:
+    """The JSON record of one run: its knobs, its figures (or the named failure), provenance."""
+    return {"run": run.name, "knobs": asdict(run),
+            "normal_stress_pa": run.normal_stress_pa(config),
+            "inertial_number": run.inertial_number(config),
+            "figures": None if figures is None else dict(figures),
+            "failure": None if failure is None else dict(failure),
+            "commit": commit, "config": config_digest, "date": date}
+
+
+def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
+    """One row per record: the knobs, the inertial number, the figures (NaN for a failed run)
+    and the failure's reason ("" if it ran)."""
+    rows = []
+    for path in paths:
+        document = json.loads(Path(path).read_text())
+        figures = document["figures"] or {}
+        rows.append({"run": document["run"], **document["knobs"],
+                     "inertial_number": document["inertial_number"],
+                     **{quantity: figures.get(quantity, math.nan) for quantity in QUANTITIES},
+                     "cpu_time_s": figures.get("cpu_time_s", math.nan),
+                     "failure": (document["failure"] or {}).get("reason", ""),
+                     "commit": document["commit"]})
+    return pd.DataFrame(rows)
+
+
+# ---- tables --------------------------------------------------------------------------------
+
+def ladder_table(study: ConvergenceStudy, config: Mapping[str, Any], records: pd.DataFrame) -> pd.DataFrame:
+    """One row per case, ladder and rung: the seed mean, standard deviation and count of each
+    quantity over the seeds that ran, the inertial number, the mean CPU time per run, and the
+    seeds still missing (no record yet) or failed."""
+    by_name = records.set_index("run") if not records.empty else pd.DataFrame()
+    rows = []
+    for (scene, case, ladder), rungs in study.ladders(config).items():
+        for rung in rungs:
+            first = rung[0]
+            present = [run for run in rung if run.name in by_name.index]
+            ran = [run for run in present if not by_name.loc[run.name, "failure"]]
+            row = {"scene": scene, "case": first.case_name, "ladder": ladder,
+                   "shear_speed_m_s": first.shear_speed_m_s,
+                   "shear_local_damping": first.shear_local_damping,
+                   "inertial_number": first.inertial_number(config),
+                   "seeds_ran": len(ran), "seeds_failed": len(present) - len(ran),
+                   "seeds_missing": len(rung) - len(present),
+                   "failures": "; ".join(sorted({by_name.loc[run.name, "failure"] for run in present
+                                                 if by_name.loc[run.name, "failure"]}))}
+            for quantity in QUANTITIES:
+                values = np.array([by_name.loc[run.name, quantity] for run in ran], dtype=float)
+                row[f"{quantity}_mean"] = float(values.mean()) if values.size else math.nan
+                row[f"{quantity}_std"] = float(values.std(ddof=1)) if values.size > 1 else math.nan
+            cpu = [by_name.loc[run.name, "cpu_time_s"] for run in ran]
+            row["cpu_time_s_mean"] = float(np.mean(cpu)) if cpu else math.nan
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def rate_law(inertial: np.ndarray, q0: float, a: float, n: float) -> np.ndarray:
+    """q(I) = q0 + a I^n."""
+    return q0 + a * np.power(inertial, n)
+
+
+EXPONENT_BOUNDS = (0.25, 2.0)   # n of the rate law; with three rungs n is fixed at 1
+
+
+def fit_rate_law(inertial: Sequence[float], values: Sequence[float]) -> tuple[float, float, float]:
+    """(q0, a, n) of q(I) = q0 + a I^n by least squares; n is searched in EXPONENT_BOUNDS with
+    four or more points and fixed at 1 with two or three (a straight line in I)."""
+    x = np.asarray(inertial, dtype=float)
+    y = np.asarray(values, dtype=float)
+    if x.size < 2:
+        raise ValueError(f"a rate law needs at least two rungs, got {x.size}")
+
+    def line(n: float) -> tuple[float, float, float]:
+        design = np.column_stack([np.ones_like(x), np.power(x, n)])
+        (q0, a), *_ = np.linalg.lstsq(design, y, rcond=None)
+        return float(q0), float(a), float(np.sum((design @ np.array([q0, a]) - y) ** 2))
+
+    if x.size < 4:
+        q0, a, _ = line(1.0)
+        return q0, a, 1.0
+    exponents = np.linspace(*EXPONENT_BOUNDS, 176)
+    best = min(exponents, key=lambda n: line(n)[2])
+    q0, a, _ = line(float(best))
+    return q0, a, float(best)
+
+
+def extrapolate(inertial: Sequence[float], per_seed: Sequence[Sequence[float]], resamples: int = 400,
+                seed: int = 0) -> dict[str, float]:
+    """The quasi-static estimate q0 of one quantity on one speed ladder: the rate law fitted to
+    the seed means of the rungs; its uncertainty the standard deviation of q0 over bootstrap
+    resamples of each rung's seeds."""
+    means = [float(np.mean(values)) for values in per_seed]
+    q0, a, n = fit_rate_law(inertial, means)
+    generator = np.random.default_rng(seed)
+    boot = []
+    for _ in range(resamples):
+        resampled = [float(np.mean(generator.choice(values, size=len(values)))) for values in per_seed]
+        boot.append(fit_rate_law(inertial, resampled)[0])
+    return {"q0": q0, "a": a, "n": n, "q0_std": float(np.std(boot, ddof=1)) if resamples > 1 else math.nan}
+
+
+def extrapolation_table(study: ConvergenceStudy, config: Mapping[str, Any], records: pd.DataFrame) -> pd.DataFrame:
+    """One row per case and quantity of the speed ladders: q0 and its uncertainty from every
+    rung that ran on at least two seeds, and the check -- the rate law fitted without the
+    slowest such rung predicts it within that rung's seed scatter (one standard deviation,
+    plus the prediction's own bootstrap uncertainty)."""
+    by_name = records.set_index("run") if not records.empty else pd.DataFrame()
+    rows = []
+    for (scene, case, ladder), rungs in study.ladders(config).items():
+        if ladder != "speed":
+            continue
+        inertial, per_seed = [], []
+        for rung in rungs:
+            values = {quantity: [float(by_name.loc[run.name, quantity]) for run in rung
+                                 if run.name in by_name.index and not by_name.loc[run.name, "failure"]]
+                      for quantity in QUANTITIES}
+            if len(values[QUANTITIES[0]]) >= 2:
+                inertial.append(rung[0].inertial_number(config))
+                per_seed.append(values)
+        for quantity in QUANTITIES:
+            row = {"scene": scene, "case": rungs[0][0].case_name, "quantity": quantity,
+                   "rungs": len(inertial), "least_inertial_number": min(inertial) if inertial else math.nan}
+            series = [values[quantity] for values in per_seed]
+            if len(inertial) >= 2:
+                fit = extrapolate(inertial, series)
+                row.update(q0=fit["q0"], q0_std=fit["q0_std"], a=fit["a"], n=fit["n"])
+            if len(inertial) >= 3:
+                held_out = int(np.argmin(inertial))
+                kept = [index for index in range(len(inertial)) if index != held_out]
+                fit = extrapolate([inertial[i] for i in kept], [series[i] for i in kept])
+                predicted = float(rate_law(np.array(inertial[held_out]), fit["q0"], fit["a"], fit["n"]))
+                measured = float(np.mean(series[held_out]))
+                scatter = float(np.std(series[held_out], ddof=1))
+                row.update(slowest_predicted=predicted, slowest_measured=measured,
+                           slowest_scatter=scatter,
+                           prediction_within_scatter=bool(abs(predicted - measured)
+                                                          <= scatter + fit["q0_std"]))
+            rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def write_convergence_tables(config: Mapping[str, Any], record_paths: Iterable[Path | str],
+                             ladders_path: Path | str, extrapolation_path: Path | str,
+                             figure_path: Path | str | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """The ladder and extrapolation tables (CSV) and the figure, from the records that exist."""
+    import logging
+
+    from dpnc.io import atomic_output
+
+    study = ConvergenceStudy.from_config(config)
+    records = read_records(record_paths)
+    ladders = ladder_table(study, config, records)
+    extrapolation = extrapolation_table(study, config, records)
+    for table, path in ((ladders, ladders_path), (extrapolation, extrapolation_path)):
+        with atomic_output(path) as temporary:
+            table.to_csv(temporary, index=False, float_format="%.6g")
+    if figure_path is not None:
+        from dpnc.convergence_figures import plot_convergence
+        plot_convergence(ladders, extrapolation, figure_path)
+    missing = int(ladders["seeds_missing"].sum()) if not ladders.empty else 0
+    logging.info("convergence: %d records, %d runs of the plan still missing", len(records), missing)
+    return ladders, extrapolation

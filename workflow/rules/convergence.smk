@@ -1,0 +1,140 @@
+# The convergence study (snakemake -j2 convergence, issue 27; dpnc/convergence.py): direct shear
+# and the grouser scene over a speed ladder and a damping ladder, every rung on every packing
+# seed. Each run ends in a record in the tracked folder validation/convergence/runs; the tables
+# there are built from the records. A run whose record exists is not run again, even on a
+# machine that has no results/ (Snakemake does not rerun a job for a missing intermediate).
+from dpnc.convergence import RECORDS_FOLDER, ConvergenceStudy
+
+CONVERGENCE_STUDY = ConvergenceStudy.from_config(config)
+CONVERGENCE_RUNS = CONVERGENCE_STUDY.runs(config)
+CONVERGENCE_BEDS = CONVERGENCE_STUDY.beds(config)
+CONVERGENCE_RESULTS = "results/convergence"
+CONVERGENCE_RECORDS = f"{RECORDS_FOLDER}/runs"
+CONVERGENCE_TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
+
+
+wildcard_constraints:
+    convergence_run=r"(direct_shear|grouser_shear)_[a-z0-9._]+",
+    convergence_bed=r"grouser_bed_r[0-9.]+_s\d+",
+
+
+localrules: render_convergence_scene, render_convergence_bed
+
+
+def convergence_bed_run(wildcards):
+    """The bed run folder of a grouser run; none for direct shear."""
+    run = CONVERGENCE_RUNS[wildcards.convergence_run]
+    return [f"{CONVERGENCE_RESULTS}/runs/{run.bed_name}"] if run.scene == "grouser_shear" else []
+
+
+def convergence_scene_parameters(wildcards):
+    run = CONVERGENCE_RUNS[wildcards.convergence_run]
+    bed = Path(f"{CONVERGENCE_RESULTS}/runs/{run.bed_name}/bed.yade.gz").resolve()
+    return run.parameters(config, str(bed) if run.scene == "grouser_shear" else None)
+
+
+rule render_convergence_bed:
+    input:
+        templates=template_sources("grouser_bed.py.j2"),
+        package=package_sources("config", "scenes", "io", "vehicle", "convergence"),
+    output:
+        scene=f"{CONVERGENCE_RESULTS}/scenes/{{convergence_bed}}.py",
+    params:
+        template="grouser_bed.py.j2",
+        parameters=lambda wildcards: CONVERGENCE_BEDS[wildcards.convergence_bed].bed_parameters(config),
+    log:
+        f"{CONVERGENCE_RESULTS}/logs/render_{{convergence_bed}}.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule render_convergence_scene:
+    input:
+        templates=lambda wildcards: template_sources(
+            CONVERGENCE_TEMPLATES[CONVERGENCE_RUNS[wildcards.convergence_run].scene]),
+        package=package_sources("config", "scenes", "io", "vehicle", "convergence"),
+    output:
+        scene=f"{CONVERGENCE_RESULTS}/scenes/{{convergence_run}}.py",
+    params:
+        template=lambda wildcards: CONVERGENCE_TEMPLATES[CONVERGENCE_RUNS[wildcards.convergence_run].scene],
+        parameters=convergence_scene_parameters,
+    log:
+        f"{CONVERGENCE_RESULTS}/logs/render_{{convergence_run}}.log",
+    script:
+        "../scripts/render_scene.py"
+
+
+rule run_convergence_bed:
+    input:
+        scene=rules.render_convergence_bed.output.scene,
+    output:
+        # the scene's files and outcome.json, or outcome.json alone naming why the run failed
+        run=directory(f"{CONVERGENCE_RESULTS}/runs/{{convergence_bed}}"),
+    params:
+        timeout_s=DEM_TIMEOUT_S,
+        precision="double",
+        files=["bed.yade.gz", "summary.json"],
+    threads: DEM_THREADS
+    resources:
+        **DEM_RESOURCES,
+    log:
+        f"{CONVERGENCE_RESULTS}/logs/run_{{convergence_bed}}.log",
+    benchmark:
+        f"{CONVERGENCE_RESULTS}/benchmarks/run_{{convergence_bed}}.tsv"
+    script:
+        "../scripts/run_fidelity_scene.py"
+
+
+rule run_convergence_scene:
+    input:
+        scene=rules.render_convergence_scene.output.scene,
+        bed=convergence_bed_run,
+    output:
+        # the scene's files and outcome.json, or outcome.json alone naming why the run failed
+        run=directory(f"{CONVERGENCE_RESULTS}/runs/{{convergence_run}}"),
+    params:
+        timeout_s=DEM_TIMEOUT_S,
+        precision="double",
+        files=["curve.csv", "summary.json"],
+    threads: DEM_THREADS
+    resources:
+        **DEM_RESOURCES,
+    log:
+        f"{CONVERGENCE_RESULTS}/logs/run_{{convergence_run}}.log",
+    benchmark:
+        f"{CONVERGENCE_RESULTS}/benchmarks/run_{{convergence_run}}.tsv"
+    script:
+        "../scripts/run_fidelity_scene.py"
+
+
+rule record_convergence_run:
+    input:
+        run=rules.run_convergence_scene.output.run,
+        benchmark=rules.run_convergence_scene.benchmark,
+        bed_benchmark=lambda wildcards: [
+            f"{CONVERGENCE_RESULTS}/benchmarks/run_{bed.removeprefix(CONVERGENCE_RESULTS + '/runs/')}.tsv"
+            for bed in convergence_bed_run(wildcards)],
+        package=package_sources("convergence", "fitting", "curves", "provenance", "io", "runner"),
+    output:
+        record=f"{CONVERGENCE_RECORDS}/{{convergence_run}}.json",
+    params:
+        run=lambda wildcards: CONVERGENCE_RUNS[wildcards.convergence_run],
+    log:
+        f"{CONVERGENCE_RESULTS}/logs/record_{{convergence_run}}.log",
+    script:
+        "../scripts/record_convergence_run.py"
+
+
+rule convergence:
+    input:
+        records=[f"{CONVERGENCE_RECORDS}/{name}.json" for name in CONVERGENCE_RUNS],
+        package=package_sources("convergence", "convergence_figures", "io"),
+    output:
+        ladders=f"{RECORDS_FOLDER}/ladders.csv",
+        extrapolation=f"{RECORDS_FOLDER}/extrapolation.csv",
+        figure=report(f"{CONVERGENCE_RESULTS}/figures/convergence.png",
+                      caption="../report/convergence.rst", category="Fidelity"),
+    log:
+        f"{CONVERGENCE_RESULTS}/logs/convergence.log",
+    script:
+        "../scripts/convergence_study.py"

@@ -1,0 +1,35 @@
+"""One run of the convergence study as a record in the tracked folder (Snakemake script): its
+knobs and figures, or the named failure it ended in, with the commit and config it came from."""
+import datetime
+import json
+import logging
+from pathlib import Path
+
+from dpnc.convergence import RECORDS_FOLDER, measure, record
+from dpnc.curves import read_curve
+from dpnc.fidelity import read_benchmark
+from dpnc.io import configure_logging, write_json
+from dpnc.provenance import source_commit, store_config
+from dpnc.runner import read_outcome
+
+configure_logging(snakemake.log[0])
+run = snakemake.params.run
+config = snakemake.config
+outcome = read_outcome(snakemake.input.run)
+cpu_time, wall_time = read_benchmark(snakemake.input.benchmark)
+bed_cpu_time = sum(read_benchmark(path)[0] for path in snakemake.input.bed_benchmark)
+figures, failure = None, None
+if outcome["status"] == "ok":
+    folder = Path(snakemake.input.run)
+    figures = measure(run, config, read_curve(folder / "curve.csv"),
+                      json.loads((folder / "summary.json").read_text()), cpu_time, wall_time, bed_cpu_time)
+    logging.info("%s: tau_max %.0f Pa, tau_res %.0f Pa, K_omega %.3g m, %.0f s CPU", run.name,
+                 figures["tau_max_pa"], figures["tau_res_pa"], figures["k_omega_m"], cpu_time)
+else:
+    failure = {"reason": outcome["reason"], "detail": outcome["detail"], "cpu_time_s": cpu_time}
+    logging.warning("%s failed (%s): %s", run.name, outcome["reason"], outcome["detail"])
+write_json(snakemake.output.record, record(
+    run, config, figures, failure,
+    commit=source_commit(excluded=[str(RECORDS_FOLDER)]),
+    config_digest=store_config(config, RECORDS_FOLDER / "configs"),
+    date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")))
