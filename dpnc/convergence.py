@@ -305,18 +305,16 @@ def fit_rate_law(inertial: Sequence[float], values: Sequence[float]) -> tuple[fl
     if x.size < 2:
         raise ValueError(f"a rate law needs at least two rungs, got {x.size}")
 
-    def line(n: float) -> tuple[float, float, float]:
-        design = np.column_stack([np.ones_like(x), np.power(x, n)])
-        (q0, a), *_ = np.linalg.lstsq(design, y, rcond=None)
-        return float(q0), float(a), float(np.sum((design @ np.array([q0, a]) - y) ** 2))
-
-    if x.size < 4:
-        q0, a, _ = line(1.0)
-        return q0, a, 1.0
-    exponents = np.linspace(*EXPONENT_BOUNDS, 176)
-    best = min(exponents, key=lambda n: line(n)[2])
-    q0, a, _ = line(float(best))
-    return q0, a, float(best)
+    exponents = np.linspace(*EXPONENT_BOUNDS, 176) if x.size >= 4 else np.array([1.0])
+    # least squares of y = q0 + a x^n for every n at once (closed form of a straight line in x^n)
+    powers = np.power(x[np.newaxis, :], exponents[:, np.newaxis])
+    centred = powers - powers.mean(axis=1, keepdims=True)
+    spread = np.sum(centred ** 2, axis=1)
+    slopes = np.where(spread > 0, centred @ (y - y.mean()) / np.where(spread > 0, spread, 1.0), 0.0)
+    intercepts = y.mean() - slopes * powers.mean(axis=1)
+    residuals = np.sum((intercepts[:, np.newaxis] + slopes[:, np.newaxis] * powers - y) ** 2, axis=1)
+    best = int(np.argmin(residuals))
+    return float(intercepts[best]), float(slopes[best]), float(exponents[best])
 
 
 def extrapolate(inertial: Sequence[float], per_seed: Sequence[Sequence[float]], resamples: int = 400,

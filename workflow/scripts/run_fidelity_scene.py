@@ -1,8 +1,10 @@
-"""Run one scene of the fidelity study; a named failure is recorded as the level's result
-(Snakemake script).  A grouser run whose bed failed is recorded as failed without running."""
+"""Run one scene of the fidelity or convergence study; a named failure is recorded as the run's
+result (Snakemake script).  A grouser run whose bed failed is recorded as failed without running."""
 from dpnc.runner import read_outcome, record_failed_run, run_scene_recording_failure
 
 bed = getattr(snakemake.input, "bed", None)
+if bed is not None and not isinstance(bed, str):  # a list of at most one bed (none: direct shear)
+    bed = bed[0] if len(bed) else None
 bed_outcome = read_outcome(bed) if bed else {"status": "ok"}
 if bed_outcome["status"] != "ok":
     record_failed_run(snakemake.output.run, "bed_failed",

@@ -1,0 +1,253 @@
+"""The convergence study (dpnc/convergence.py): its plan, its tables and rate extrapolation on
+synthetic records, the config's checks, and the workflow target on smoke-scale scenes (real YADE
+runs) with its records in the work folder."""
+from __future__ import annotations
+
+import copy
+import json
+import shutil
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+from snakemake_output import job_counts, run_snakemake
+
+from dpnc.config import ConfigError, grouser_normal_stress, validate_config
+from dpnc.convergence import (MINIMUM_RUNGS, ConvergenceStudy, extrapolate, extrapolation_table,
+                              fit_rate_law, ladder_table, rate_law)
+
+
+@pytest.fixture
+def study(study_config):
+    return ConvergenceStudy.from_config(study_config)
+
+
+def test_null_is_the_grouser_scenes_normal_stress(study_config, study):
+    stresses = [case for scene, case in study.cases if scene == "direct_shear"]
+    assert stresses[0] == pytest.approx(1e-3 * grouser_normal_stress(study_config))
+    assert len(study.cases) == (len(study_config["convergence"]["direct_shear_normal_stresses_kpa"])
+                                + len(study_config["convergence"]["grouser_lambdas"]))
+
+
+def test_each_speed_ladder_reaches_the_target_inertial_number_in_at_least_three_rungs(study_config, study):
+    for (scene, case, ladder), rungs in study.ladders(study_config).items():
+        if ladder != "speed":
+            continue
+        inertial = [rung[0].inertial_number(study_config) for rung in rungs]
+        assert len(rungs) >= MINIMUM_RUNGS
+        assert inertial == sorted(inertial, reverse=True)
+        # it stops at the first rung at or below the target once it has three
+        assert inertial[-1] <= study.target_inertial_number or len(rungs) == len(study.speeds_m_s)
+        assert len(rungs) == MINIMUM_RUNGS or inertial[-2] > study.target_inertial_number
+
+
+def test_every_rung_runs_on_every_seed_and_a_shared_run_once(study_config, study):
+    runs = study.runs(study_config)
+    for rungs in study.ladders(study_config).values():
+        for rung in rungs:
+            assert [run.packing_seed for run in rung] == list(study.seeds)
+            assert all(run.name in runs for run in rung)
+    # the speed ladder's rung at the damping ladder's speed and damping is one run
+    total = sum(len(rung) for rungs in study.ladders(study_config).values() for rung in rungs)
+    assert len(runs) < total
+    assert len(set(runs)) == len(runs)
+
+
+def test_runs_are_ordered_fastest_first(study_config, study):
+    speeds = [run.shear_speed_m_s for run in study.runs(study_config).values()]
+    assert speeds == sorted(speeds, reverse=True)
+
+
+def test_rungs_of_a_seed_shear_the_same_packing(study_config, study):
+    """Two rungs differ in their shear knobs only: same discs, seed, consolidation damping and
+    time step (so the same consolidated packing), and one bed per seed for the grouser runs."""
+    for (scene, case, ladder), rungs in study.ladders(study_config).items():
+        bed = "/beds/bed.yade.gz"
+        first, last = (rungs[0][0].parameters(study_config, bed), rungs[-1][0].parameters(study_config, bed))
+        differing = {key for key in first if first[key] != last[key]}
+        assert differing <= {"shear_speed_m_s", "shear_local_damping"}, (scene, case, ladder, differing)
+        assert first["local_damping"] == study_config["dem_soil"]["local_damping"]
+        assert first["shear_ramp_m"] == pytest.approx(1e-3 * study_config["convergence"]["shear_ramp_mm"])
+    beds = study.beds(study_config)
+    assert sorted(run.packing_seed for run in beds.values()) == sorted(study.seeds)
+
+
+def test_the_run_name_carries_every_knob(study_config, study):
+    run = next(iter(study.runs(study_config).values()))
+    assert run.name == (f"{run.case_name}_r2_j5_rec0.05_ramp0.5_v{run.shear_speed_m_s:g}"
+                        f"_d{run.shear_local_damping:g}_s{run.packing_seed}")
+
+
+@pytest.mark.parametrize("exponent", [1.0, 0.5, 1.5])
+def test_the_rate_law_recovers_its_quasi_static_value(exponent):
+    inertial = np.array([8e-3, 4e-3, 2e-3, 1e-3, 5e-4])
+    values = rate_law(inertial, 3000.0, 2e5 if exponent == 1.0 else 4e4, exponent)
+    q0, _, n = fit_rate_law(inertial, values)
+    assert q0 == pytest.approx(3000.0, rel=0.02)
+    assert n == pytest.approx(exponent, abs=0.05)
+
+
+def test_three_rungs_fit_a_straight_line():
+    q0, a, n = fit_rate_law([3e-3, 2e-3, 1e-3], [3.3, 3.2, 3.1])
+    assert (q0, a, n) == pytest.approx((3.0, 100.0, 1.0))
+    with pytest.raises(ValueError, match="at least two rungs"):
+        fit_rate_law([1e-3], [1.0])
+
+
+def test_the_bootstrap_uncertainty_grows_with_the_seed_scatter():
+    inertial = [4e-3, 2e-3, 1e-3]
+    exact = extrapolate(inertial, [[3.4, 3.4, 3.4], [3.2, 3.2, 3.2], [3.1, 3.1, 3.1]])
+    noisy = extrapolate(inertial, [[3.0, 3.4, 3.8], [2.8, 3.2, 3.6], [2.7, 3.1, 3.5]])
+    assert exact["q0_std"] == pytest.approx(0.0, abs=1e-12)
+    assert noisy["q0_std"] > 0.1
+    assert noisy["q0"] == pytest.approx(exact["q0"])
+
+
+def _synthetic_records(study_config, study, quantity_of_run, failed=(), missing=()):
+    rows = []
+    for name, run in study.runs(study_config).items():
+        if name in missing:
+            continue
+        value = quantity_of_run(run)
+        rows.append({"run": name, "inertial_number": run.inertial_number(study_config),
+                     "tau_max_pa": value, "tau_res_pa": 0.5 * value, "k_omega_m": 1e-3,
+                     "cpu_time_s": 10.0 / run.shear_speed_m_s,
+                     "failure": "normal_stress_drift" if name in failed else "", "commit": "x"})
+    return pd.DataFrame(rows)
+
+
+def _rate_dependent(study_config, scatter=0.0):
+    def value(run):
+        noise = scatter * (run.packing_seed - 2)
+        return 3000.0 * (1 + 50 * run.inertial_number(study_config)) + noise
+    return value
+
+
+def test_the_ladder_table_has_seed_means_and_counts(study_config, study):
+    runs = list(study.runs(study_config))
+    records = _synthetic_records(study_config, study, _rate_dependent(study_config, scatter=100.0),
+                                 failed={runs[0]}, missing={runs[1]})
+    table = ladder_table(study, study_config, records)
+    first, second = study.runs(study_config)[runs[0]], study.runs(study_config)[runs[1]]
+    row = table[(table["case"] == first.case_name) & (table["ladder"] == "speed")
+                & (table["shear_speed_m_s"] == first.shear_speed_m_s)].iloc[0]
+    assert (row.seeds_ran, row.seeds_failed, row.failures) == (len(study.seeds) - 1, 1, "normal_stress_drift")
+    row = table[(table["case"] == second.case_name) & (table["ladder"] == "speed")
+                & (table["shear_speed_m_s"] == second.shear_speed_m_s)].iloc[0]
+    assert row.seeds_missing == 1
+    complete = table[table["seeds_ran"] == len(study.seeds)].iloc[0]
+    assert complete.tau_max_pa_std == pytest.approx(100.0)
+
+
+def test_the_extrapolation_predicts_the_slowest_rung_of_a_rate_law(study_config, study):
+    records = _synthetic_records(study_config, study, _rate_dependent(study_config, scatter=50.0))
+    table = extrapolation_table(study, study_config, records)
+    tau_max = table[table["quantity"] == "tau_max_pa"]
+    assert len(tau_max) == len(study.cases)
+    assert tau_max["q0"].to_numpy() == pytest.approx(3000.0, rel=0.02)
+    assert tau_max["prediction_within_scatter"].all()
+
+
+def test_the_check_fails_where_the_slowest_rung_leaves_the_trend(study_config, study):
+    law = _rate_dependent(study_config, scatter=10.0)
+
+    def value(run):  # the slowest speed of every case 20 % below the trend
+        slowest = min(rung[0].shear_speed_m_s for rung in study.ladders(study_config)[
+            (run.scene, run.case, "speed")])
+        return law(run) * (0.8 if run.shear_speed_m_s == slowest else 1.0)
+
+    table = extrapolation_table(study, study_config, _synthetic_records(study_config, study, value))
+    assert not table[table["quantity"] == "tau_max_pa"]["prediction_within_scatter"].any()
+
+
+@pytest.mark.parametrize("key, value, fragment", [
+    ("base_preset", "quick", "convergence.base_preset': 'quick' is not a preset"),
+    ("shear_ramp_mm", 5.0, "convergence.shear_ramp_mm': 5.0 is not shorter"),
+    ("shear_speeds_m_s", [0.05, 0.1], "convergence.shear_speeds_m_s': [0.05, 0.1] is not in falling order"),
+    ("damping_ladder", [0.0, 0.2], "convergence.damping_ladder': [0.0, 0.2] is not in falling order"),
+    ("damping_ladder", [0.2, -0.1], "convergence.damping_ladder[1]"),
+    ("shear_local_damping", 1.0, "convergence.shear_local_damping"),
+    ("grouser_lambdas", [0.05], "convergence.grouser_lambdas[0]': 0.05 gives a pitch"),
+    ("shear_speeds_m_s", [0.1, 0.0999999999], "are both written '0.1' in file names"),
+    ("direct_shear_normal_stresses_kpa", [None, 0.01], "convergence.direct_shear_normal_stresses_kpa[1]"),
+    ("target_inertial_number", float("nan"), "convergence.target_inertial_number"),
+])
+def test_bad_convergence_keys_are_named(config, key, value, fragment):
+    config["convergence"][key] = value
+    with pytest.raises(ConfigError) as raised:
+        validate_config(config)
+    assert fragment in str(raised.value)
+
+
+# ---- the workflow target, at smoke scale ----------------------------------------------------
+
+def smoke_convergence(tiny_config: dict) -> dict:
+    """Direct shear at 25 kPa and the grouser scene at lambda 1.4 (smoke scale), three speeds,
+    a two-level damping ladder at the fastest, two seeds."""
+    config = copy.deepcopy(tiny_config)
+    config["convergence"].update(base_preset="smoke", direct_shear_normal_stresses_kpa=[25],
+                                 grouser_lambdas=[1.4], shear_ramp_mm=0.2,
+                                 shear_speeds_m_s=[0.4, 0.2, 0.1], target_inertial_number=1e-6,
+                                 damping_ladder=[0.2, 0.0], damping_ladder_speed_m_s=0.4,
+                                 packing_seeds=[1, 2])
+    return config
+
+
+@pytest.fixture(scope="module")
+def convergence_run(tmp_path_factory, tiny_config):
+    workdir = tmp_path_factory.mktemp("convergence")
+    config = smoke_convergence(tiny_config)
+    (workdir / "config.yaml").write_text(yaml.safe_dump(config))
+    result = run_snakemake(workdir, "-j2", "convergence")
+    return workdir, config, result
+
+
+@pytest.mark.dem
+@pytest.mark.workflow
+@pytest.mark.wall_minutes(3)
+class TestConvergenceTarget:
+    def test_it_runs(self, convergence_run):
+        _, _, result = convergence_run
+        assert result.returncode == 0, result.stderr[-3000:]
+
+    def test_every_run_leaves_a_record_with_its_provenance(self, convergence_run):
+        workdir, config, _ = convergence_run
+        study = ConvergenceStudy.from_config(config)
+        for name, run in study.runs(config).items():
+            record = json.loads((workdir / "validation/convergence/runs" / f"{name}.json").read_text())
+            assert record["knobs"]["shear_speed_m_s"] == run.shear_speed_m_s
+            assert len(record["commit"]) >= 40
+            assert (workdir / "validation/convergence/configs" / f"{record['config']}.yaml").exists()
+            if record["failure"] is None:
+                figures = record["figures"]
+                assert figures["tau_max_pa"] > 0 and figures["cpu_time_s"] > 0
+                assert (figures["bed_cpu_time_s"] > 0) == (run.scene == "grouser_shear")
+            else:
+                assert record["failure"]["reason"]
+
+    def test_the_tables_cover_the_plan(self, convergence_run):
+        workdir, config, _ = convergence_run
+        ladders = pd.read_csv(workdir / "validation/convergence/ladders.csv")
+        assert set(ladders["case"]) == {"direct_shear_25kpa", "grouser_shear_lambda1.4"}
+        assert (ladders["seeds_missing"] == 0).all()
+        extrapolation = pd.read_csv(workdir / "validation/convergence/extrapolation.csv")
+        assert len(extrapolation) == 2 * 3
+        assert (workdir / "results/convergence/figures/convergence.png").stat().st_size > 10_000
+
+    def test_the_records_alone_are_the_study_on_a_new_machine(self, convergence_run):
+        """Without results/ nothing reruns; a new seed runs only its own runs (and bed)."""
+        workdir, config, _ = convergence_run
+        shutil.rmtree(workdir / "results")
+        shutil.rmtree(workdir / ".snakemake")
+        result = run_snakemake(workdir, "-n", "convergence", timeout=300)
+        counts = job_counts(result.stdout)
+        assert "run_convergence_scene" not in counts and "run_convergence_bed" not in counts, result.stdout[-2000:]
+        config = copy.deepcopy(config)
+        config["convergence"]["packing_seeds"] = [1, 2, 3]
+        (workdir / "config.yaml").write_text(yaml.safe_dump(config))
+        result = run_snakemake(workdir, "-n", "convergence", timeout=300)
+        counts = job_counts(result.stdout)
+        new_runs = len(ConvergenceStudy.from_config(config).runs(config)) // 3
+        assert counts["run_convergence_scene"] == new_runs
+        assert counts["run_convergence_bed"] == 1
