@@ -17,6 +17,15 @@ record's maximum against the Coulomb limit ``A c + W tan(phi)`` (c, phi from con
 
     dpnc track-check results/draft/dem/track_check/lambda0.62_slip0.1.csv [...] [--json]
 
+``dpnc convergence``: where the convergence study (``snakemake -j2 convergence``) stands: per
+speed, the runs of the plan, those with a record in ``validation/convergence/runs`` and the
+estimated wall time of those still missing; ``--missing`` prints the record targets of the
+missing runs (fastest first; ``--speed`` for one speed) to hand to Snakemake, ``--tables``
+rewrites the tables in ``validation/convergence`` from the records there::
+
+    snakemake -j2 $(dpnc convergence --missing --speed 0.1)
+    dpnc convergence --tables
+
 Bad input exits with status 2 and a message naming the offending option, parameter or file.
 ``--json`` prints strict JSON: a figure that is undefined (NaN, e.g. the period of a series with
 fewer than two peaks) is ``null``.
@@ -73,6 +82,10 @@ _phases = _number_type(int, lambda value: 8 <= value <= 100_000,
                        "an integer in [8, 100000] (the range of traction.phases_per_period)")
 _grouser_ratio = _number_type(float, lambda value: math.isfinite(value) and 0.1 <= value <= 5.0,
                               "a grouser ratio h/b in [0.1, 5] (the range of grouser.lambdas)")
+
+
+_positive_speed = _number_type(float, lambda value: math.isfinite(value) and 0.0 < value <= 1.0,
+                               "a shear speed in (0, 1] m/s")
 
 
 def _parameter(text: str) -> tuple[str, str]:
@@ -144,6 +157,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     track.add_argument("--json", action="store_true", help="print JSON (SI units)")
     track.set_defaults(handler=_track_check_command, command_parser=track)
+
+    convergence = commands.add_parser(
+        "convergence",
+        help="where the convergence study stands; its missing runs; its tables so far",
+        description="The convergence study's runs per speed: planned, recorded, missing (issue 27).",
+    )
+    convergence.add_argument("--config", default="config.yaml", type=Path,
+                             help="study config (default config.yaml)")
+    convergence.add_argument("--missing", action="store_true",
+                             help="print the record targets of the runs that have no record yet")
+    convergence.add_argument("--speed", type=_positive_speed, metavar="M_S",
+                             help="only the runs at this shear speed, m/s")
+    convergence.add_argument("--tables", action="store_true",
+                             help="rewrite validation/convergence's tables from its records")
+    convergence.set_defaults(handler=_convergence_command, command_parser=convergence)
     return parser
 
 
@@ -357,6 +385,46 @@ def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentPars
               f"{row['dem_steady_periods']:>8d}{row['dem_periodicity_p']:>9.2g}{period:>15}"
               f"{row['dem_mean_n']:>8.3f}{row['dem_cycle_max_n']:>10.3f}{row['dem_max_n']:>8.3f}"
               f"{row['coulomb_limit_n']:>8.3f}  {row['series']}")
+    return 0
+
+
+def _convergence_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from dpnc.config import ConfigError, estimated_shear_wall_time_s, load_config, scene_area_m2
+    from dpnc.convergence import RECORDS_FOLDER, ConvergenceStudy, missing_runs, write_convergence_tables
+
+    try:
+        config = load_config(args.config)
+    except (OSError, ConfigError) as error:
+        parser.error(f"--config: {error}")
+    study = ConvergenceStudy.from_config(config)
+    runs = study.runs(config)
+    if args.speed is not None:
+        runs = {name: run for name, run in runs.items() if math.isclose(run.shear_speed_m_s, args.speed)}
+        if not runs:
+            parser.error(f"--speed: no run of the study shears at {args.speed:g} m/s (speeds: "
+                         f"{', '.join(f'{speed:g}' for speed in study.speeds_m_s)}, damping ladder "
+                         f"{study.damping_ladder_speed_m_s:g})")
+    records = RECORDS_FOLDER / "runs"
+    missing = missing_runs(runs, records)
+    if args.tables:
+        paths = sorted(records.glob("*.json"))
+        write_convergence_tables(config, paths, RECORDS_FOLDER / "ladders.csv", RECORDS_FOLDER / "extrapolation.csv")
+        print(f"wrote {RECORDS_FOLDER}/ladders.csv and extrapolation.csv from {len(paths)} records")
+        return 0
+    if args.missing:
+        for name in missing:
+            print(f"results/convergence/records/{name}.json")
+        return 0
+    preset = config["fidelity_presets"][config["convergence"]["base_preset"]]
+    print(f"{'speed m/s':>10}{'runs':>6}{'recorded':>10}{'missing':>9}{'est. shear h':>14}")
+    for speed in sorted({run.shear_speed_m_s for run in runs.values()}, reverse=True):
+        at_speed = [name for name, run in runs.items() if run.shear_speed_m_s == speed]
+        left = [name for name in at_speed if name in missing]
+        hours = sum(estimated_shear_wall_time_s(config, preset["radius_scale"], preset["shear_distance_mm"],
+                                                runs[name].shear_ramp_mm, speed,
+                                                scene_area_m2(config, runs[name].scene))
+                    for name in left) / 3600
+        print(f"{speed:>10g}{len(at_speed):>6}{len(at_speed) - len(left):>10}{len(left):>9}{hours:>14.2f}")
     return 0
 
 

@@ -237,6 +237,40 @@ def _calibrate_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) ->
     return problems
 
 
+# The shear's cost before it runs (a bound for the timeout check): YADE's stiffness time stepper
+# took 0.22 of the single-disc estimate sqrt(m / kn) times the safety factor, and one core moved
+# 3.6e5 to 6.7e5 particle-steps a second (draft direct shear at 3.6 and 100 kPa, the other core
+# busy; validation/convergence, 2026-12-17).
+TIMESTEP_FRACTION_OF_DISC_ESTIMATE = 0.22
+PARTICLE_STEPS_PER_S = 5e5
+PACKING_FRACTION = 0.84
+
+
+def scene_area_m2(config: Mapping[str, Any], scene: str) -> float:
+    """The packed area of a scene: the direct-shear box or the periodic grouser bed, m2."""
+    if scene == "direct_shear":
+        return 1e-6 * config["direct_shear"]["box_length_mm"] * config["direct_shear"]["box_height_mm"]
+    return 1e-6 * config["grouser"]["bed_length_mm"] * config["grouser"]["bed_depth_mm"]
+
+
+def estimated_shear_wall_time_s(config: Mapping[str, Any], radius_scale: float, shear_distance_mm: float,
+                                shear_ramp_mm: float, shear_speed_m_s: float, area_m2: float) -> float:
+    """Seconds of wall time for one core to shear a packing of ``area_m2`` (the scene's box or
+    bed) by ``shear_distance_mm`` at ``shear_speed_m_s`` after a ramp of ``shear_ramp_mm``."""
+    shear, soil = config["direct_shear"], config["dem_soil"]
+    radius_min = 1e-3 * shear["radius_min_mm"] * radius_scale
+    radius_max = 1e-3 * shear["radius_max_mm"] * radius_scale
+    thickness = radius_min + radius_max
+    disc_estimate = math.sqrt(shear["particle_density_kg_m3"] * math.pi * radius_min * thickness
+                              / (1e6 * soil["young_modulus_mpa"]))
+    timestep = TIMESTEP_FRACTION_OF_DISC_ESTIMATE * soil["timestep_safety"] * disc_estimate
+    disc_area = math.pi * (radius_min ** 2 + radius_min * radius_max + radius_max ** 2) / 3.0
+    particles = PACKING_FRACTION * area_m2 / disc_area
+    # the constant-acceleration ramp takes as long as twice its length at full speed
+    duration = 1e-3 * (shear_distance_mm + shear_ramp_mm) / shear_speed_m_s
+    return duration / timestep * particles / PARTICLE_STEPS_PER_S
+
+
 def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
     """The base preset exists and its shear outlasts the ramp; the ladders go coarse to fine;
     the lambdas give beds that hold them."""
@@ -259,6 +293,24 @@ def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
     grouser = config["grouser"]
     for index, ratio in enumerate(study["grouser_lambdas"]):
         problems += _grouser_ratio_problems(f"convergence.grouser_lambdas[{index}]", ratio, grouser)
+    if base in presets and not problems:
+        preset = presets[base]
+        areas = ([scene_area_m2(config, "direct_shear")] * bool(study["direct_shear_normal_stresses_kpa"])
+                 + [scene_area_m2(config, "grouser_shear")] * bool(study["grouser_lambdas"]))
+        timeout_s = 60.0 * config["dem_run"]["timeout_min"]
+        for key, speeds in (("shear_speeds_m_s", study["shear_speeds_m_s"]),
+                            ("damping_ladder_speed_m_s", [study["damping_ladder_speed_m_s"]])):
+            for index, speed in enumerate(speeds):
+                needed = max((estimated_shear_wall_time_s(config, preset["radius_scale"],
+                                                          preset["shear_distance_mm"], study["shear_ramp_mm"],
+                                                          speed, area) for area in areas), default=0.0)
+                if needed > timeout_s:
+                    name = f"{key}[{index}]" if key == "shear_speeds_m_s" else key
+                    problems.append(f"config key 'convergence.{name}': {speed!r} m/s needs about "
+                                    f"{needed / 60:.0f} min of shear, beyond dem_run.timeout_min = "
+                                    f"{config['dem_run']['timeout_min']!r} (accepted: a speed whose "
+                                    f"run fits the timeout; raise dem_run.timeout_min or shorten "
+                                    f"fidelity_presets.{base}.shear_distance_mm)")
     return problems
 
 

@@ -204,6 +204,12 @@ class ConvergenceStudy:
 
 # ---- records -------------------------------------------------------------------------------
 
+def missing_runs(runs: Mapping[str, ConvergenceRun], records_folder: Path | str) -> list[str]:
+    """The names of the runs that have no record in ``records_folder`` yet, in the plan's order."""
+    folder = Path(records_folder)
+    return [name for name in runs if not (folder / f"{name}.json").exists()]
+
+
 def measure(run: ConvergenceRun, config: Mapping[str, Any], curve, summary: Mapping[str, Any],
             cpu_time_s: float, wall_time_s: float, bed_cpu_time_s: float = 0.0) -> dict[str, Any]:
     """A finished run's record figures: tau_max, tau_res = Kr tau_max and K_omega = Kw of Wong's
@@ -381,7 +387,8 @@ def write_convergence_tables(config: Mapping[str, Any], record_paths: Iterable[P
     from dpnc.io import atomic_output
 
     study = ConvergenceStudy.from_config(config)
-    records = read_records(record_paths)
+    planned = study.runs(config)
+    records = read_records(path for path in record_paths if Path(path).stem in planned)
     ladders = ladder_table(study, config, records)
     extrapolation = extrapolation_table(study, config, records)
     for table, path in ((ladders, ladders_path), (extrapolation, extrapolation_path)):

@@ -172,6 +172,8 @@ def test_the_check_fails_where_the_slowest_rung_leaves_the_trend(study_config, s
     ("shear_speeds_m_s", [0.1, 0.0999999999], "are both written '0.1' in file names"),
     ("direct_shear_normal_stresses_kpa", [None, 0.01], "convergence.direct_shear_normal_stresses_kpa[1]"),
     ("target_inertial_number", float("nan"), "convergence.target_inertial_number"),
+    ("shear_speeds_m_s", [0.1, 0.05, 1e-4], "convergence.shear_speeds_m_s[2]': 0.0001 m/s needs about"),
+    ("damping_ladder_speed_m_s", 1e-4, "beyond dem_run.timeout_min = 240"),
 ])
 def test_bad_convergence_keys_are_named(config, key, value, fragment):
     config["convergence"][key] = value

@@ -1,15 +1,18 @@
 # The convergence study (snakemake -j2 convergence, issue 27; dpnc/convergence.py): direct shear
 # and the grouser scene over a speed ladder and a damping ladder, every rung on every packing
-# seed. Each run ends in a record in the tracked folder validation/convergence/runs; the tables
-# there are built from the records. A run whose record exists is not run again, even on a
-# machine that has no results/ (Snakemake does not rerun a job for a missing intermediate).
-from dpnc.convergence import RECORDS_FOLDER, ConvergenceStudy
+# seed. Each run ends in a record, written at once into the tracked folder
+# validation/convergence/runs as well as results/; the tables there are built from all the
+# records. A run whose record is in that folder is not part of the DAG at all, so it never
+# reruns: not on a machine without results/, not after an edit of the package (the records name
+# their commit). To run one again, delete its record.
+from dpnc.convergence import RECORDS_FOLDER, ConvergenceStudy, missing_runs
 
 CONVERGENCE_STUDY = ConvergenceStudy.from_config(config)
 CONVERGENCE_RUNS = CONVERGENCE_STUDY.runs(config)
 CONVERGENCE_BEDS = CONVERGENCE_STUDY.beds(config)
 CONVERGENCE_RESULTS = "results/convergence"
 CONVERGENCE_RECORDS = f"{RECORDS_FOLDER}/runs"
+CONVERGENCE_NEW_RUNS = missing_runs(CONVERGENCE_RUNS, CONVERGENCE_RECORDS)
 CONVERGENCE_TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
 
 
@@ -116,7 +119,7 @@ rule record_convergence_run:
             for bed in convergence_bed_run(wildcards)],
         package=package_sources("convergence", "fitting", "curves", "provenance", "io", "runner"),
     output:
-        record=f"{CONVERGENCE_RECORDS}/{{convergence_run}}.json",
+        record=f"{CONVERGENCE_RESULTS}/records/{{convergence_run}}.json",
     params:
         run=lambda wildcards: CONVERGENCE_RUNS[wildcards.convergence_run],
     log:
@@ -127,13 +130,15 @@ rule record_convergence_run:
 
 rule convergence:
     input:
-        records=[f"{CONVERGENCE_RECORDS}/{name}.json" for name in CONVERGENCE_RUNS],
+        new_records=[f"{CONVERGENCE_RESULTS}/records/{name}.json" for name in CONVERGENCE_NEW_RUNS],
         package=package_sources("convergence", "convergence_figures", "io"),
     output:
         ladders=f"{RECORDS_FOLDER}/ladders.csv",
         extrapolation=f"{RECORDS_FOLDER}/extrapolation.csv",
         figure=report(f"{CONVERGENCE_RESULTS}/figures/convergence.png",
                       caption="../report/convergence.rst", category="Fidelity"),
+    params:
+        records=CONVERGENCE_RECORDS,
     log:
         f"{CONVERGENCE_RESULTS}/logs/convergence.log",
     script:

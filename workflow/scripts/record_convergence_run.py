@@ -1,5 +1,7 @@
-"""One run of the convergence study as a record in the tracked folder (Snakemake script): its
-knobs and figures, or the named failure it ended in, with the commit and config it came from."""
+"""One run of the convergence study as a record (Snakemake script): its knobs and figures, or the
+named failure it ended in, with the commit and config it came from.  The record goes to the
+rule's output and, at once, into the tracked folder validation/convergence/runs, so that a study
+cut short keeps every run it finished."""
 import datetime
 import json
 import logging
@@ -28,8 +30,9 @@ if outcome["status"] == "ok":
 else:
     failure = {"reason": outcome["reason"], "detail": outcome["detail"], "cpu_time_s": cpu_time}
     logging.warning("%s failed (%s): %s", run.name, outcome["reason"], outcome["detail"])
-write_json(snakemake.output.record, record(
-    run, config, figures, failure,
-    commit=source_commit(excluded=[str(RECORDS_FOLDER)]),
-    config_digest=store_config(config, RECORDS_FOLDER / "configs"),
-    date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds")))
+document = record(run, config, figures, failure,
+                  commit=source_commit(excluded=[str(RECORDS_FOLDER)]),
+                  config_digest=store_config(config, RECORDS_FOLDER / "configs"),
+                  date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"))
+write_json(RECORDS_FOLDER / "runs" / f"{run.name}.json", document)
+write_json(snakemake.output.record, document)
