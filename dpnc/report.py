@@ -152,6 +152,7 @@ SECTIONS = {
     "influence": "Shear influence range",
     "track_check": "DEM check of the dynamic traction model",
     "fidelity": "Speed against accuracy (fidelity study)",
+    "convergence": "Convergence with the shear speed and the damping",
 }
 
 
@@ -475,6 +476,55 @@ def fidelity_tables(presets: pd.DataFrame, ladders: pd.DataFrame, seeds: pd.Data
     ]
 
 
+def _mean_std(mean: Any, std: Any, scale: float) -> str:
+    if mean is None or not math.isfinite(float(mean)):
+        return ""
+    if std is None or not math.isfinite(float(std)):
+        return _number(scale * float(mean))
+    return f"{_number(scale * float(mean))} +- {_number(scale * float(std), 2)}"
+
+
+def convergence_tables(ladders: pd.DataFrame, extrapolation: pd.DataFrame) -> list[Table]:
+    """The convergence study as its committed tables in ``validation/convergence`` stand: each
+    rung's seed mean and standard deviation, and the rate extrapolation with its check."""
+    rung_rows = tuple(
+        (row.case, row.ladder, _number(row.shear_speed_m_s), _number(row.shear_local_damping),
+         _number(row.inertial_number), f"{int(row.seeds_ran)}/{int(row.seeds_ran + row.seeds_failed + row.seeds_missing)}",
+         _mean_std(row.tau_max_pa_mean, row.tau_max_pa_std, 1e-3),
+         _mean_std(row.tau_res_pa_mean, row.tau_res_pa_std, 1e-3),
+         _mean_std(row.k_omega_m_mean, row.k_omega_m_std, 1e3), _number(row.cpu_time_s_mean),
+         row.failures if isinstance(row.failures, str) else "")
+        for row in ladders.itertuples())
+    scale = {"tau_max_pa": (1e-3, "kPa"), "tau_res_pa": (1e-3, "kPa"), "k_omega_m": (1e3, "mm")}
+    fit_rows = []
+    for row in extrapolation.itertuples():
+        factor, unit = scale[row.quantity]
+        checked = getattr(row, "prediction_within_scatter", None)
+        fit_rows.append((row.case, f"{row.quantity.rsplit('_', 1)[0]} ({unit})", str(int(row.rungs)),
+                         _mean_std(getattr(row, "q0", math.nan), getattr(row, "q0_std", math.nan), factor),
+                         _number(getattr(row, "n", math.nan)),
+                         _mean_std(getattr(row, "slowest_measured", math.nan),
+                                   getattr(row, "slowest_scatter", math.nan), factor),
+                         _number(factor * getattr(row, "slowest_predicted", math.nan)),
+                         "" if checked is None or (isinstance(checked, float) and math.isnan(checked))
+                         else _yes_no(bool(checked))))
+    return [
+        Table(title="Convergence ladders (validation/convergence/ladders.csv)",
+              caption=("Seed mean +- standard deviation of Wong's hump law fitted to each run; seeds: "
+                       "ran / planned (the rest failed or have no record yet). I: inertial number. "
+                       "CPU: mean seconds per run, a grouser run without its bed."),
+              columns=("case", "ladder", "speed (m/s)", "shear damping", "I (-)", "seeds",
+                       "tau_max (kPa)", "tau_res (kPa)", "K_omega (mm)", "CPU (s)", "failures"),
+              rows=rung_rows),
+        Table(title="Rate extrapolation q(I) = q0 + a I^n",
+              caption=("q0 +- its bootstrap uncertainty over seeds, from the rungs with at least two "
+                       "seeds; the check: fitted without the slowest rung, does the law predict it "
+                       "within its seed scatter?"),
+              columns=("case", "quantity", "rungs", "q0", "n", "slowest rung", "predicted", "within scatter"),
+              rows=tuple(fit_rows)),
+    ]
+
+
 def recommendation_table(recommendation: Mapping[str, Any]) -> Table:
     """Every candidate lambda of ``recommendation.json`` and whether it meets the limit."""
     chosen = recommendation["recommended"]
@@ -659,6 +709,7 @@ class ReportInputs:
     calibration_trials: pd.DataFrame | None = None     # results/calibrate/trials.csv, if any
     calibrated_set: Mapping[str, Any] | None = None    # the set the study uses, if calibrated
     track_check: pd.DataFrame | None = None            # results/<fidelity>/track_check/track_check.csv
+    convergence: tuple[pd.DataFrame, pd.DataFrame] | None = None  # validation/convergence's tables
 
 
 def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPLATES_DIR) -> str:
@@ -681,6 +732,7 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
         "track_check": [track_check_report_table(inputs.track_check)] if inputs.track_check is not None else [],
         "fidelity": fidelity_tables(inputs.fidelity_presets, inputs.fidelity_ladders,
                                     inputs.fidelity_seeds, inputs.fidelity_budget),
+        "convergence": convergence_tables(*inputs.convergence) if inputs.convergence is not None else [],
     }
     sections = [{"key": key, "title": title, "tables": tables.get(key, []),
                  "figures": [figure for figure in figures if figure.section == key]}

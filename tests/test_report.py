@@ -343,3 +343,25 @@ def test_the_track_check_gets_its_own_section_once_it_ran(results):
     assert "0.208" in text and "0.012" in text  # the mean cycle's max, the periodicity's p
     assert " 17 " in text  # over its steady periods
     assert "DEM check of the dynamic traction model" not in html.unescape(render_report(inputs))
+
+
+def test_the_convergence_tables_are_shown_when_committed(results, study_config):
+    """The committed convergence tables (here from synthetic records) get their own section,
+    with the seed scatter and the extrapolation's check; without them the section is left out."""
+    from dataclasses import replace as replace_inputs
+
+    from dpnc.convergence import ConvergenceStudy, extrapolation_table, ladder_table as convergence_ladders
+    from dpnc.report import render_report
+
+    _, inputs, html_path = results
+    assert "Convergence ladders" not in html_path.read_text()
+    study = ConvergenceStudy.from_config(study_config)
+    records = pd.DataFrame([{"run": name, "inertial_number": run.inertial_number(study_config),
+                             "tau_max_pa": 3000.0 * (1 + 40 * run.inertial_number(study_config)) + 30 * run.packing_seed,
+                             "tau_res_pa": 1000.0, "k_omega_m": 1e-3, "cpu_time_s": 60.0,
+                             "failure": "", "commit": "x"}
+                            for name, run in study.runs(study_config).items()])
+    page = render_report(replace_inputs(inputs, convergence=(convergence_ladders(study, study_config, records),
+                                                             extrapolation_table(study, study_config, records))))
+    assert "Convergence ladders" in page and "Rate extrapolation" in page
+    assert "3/3" in page and "+-" in page

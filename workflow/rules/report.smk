@@ -47,6 +47,9 @@ rule study_report:
         fidelity=FIDELITY,
         calibrated_set=CALIBRATED_SET,
         calibration_history=CALIBRATION_HISTORY,
+        # the committed tables of the convergence study, if any: read, not inputs, so that the
+        # report neither waits for that study nor reruns when a record is added
+        convergence_tables=[f"{RECORDS_FOLDER}/ladders.csv", f"{RECORDS_FOLDER}/extrapolation.csv"],
         config=config,
         vehicle=config["vehicle"],
         repository=workflow.basedir,

@@ -6,7 +6,8 @@ Inputs: ``calibration`` (``mohr_coulomb.json``), ``direct_shear_fits`` and ``gro
 CSVs), ``recommendation`` (JSON), the fidelity study's ``fidelity_presets``,
 ``fidelity_ladders``, ``fidelity_seeds`` (CSVs) and ``fidelity_budget`` (JSON), the track check's
 ``track_check`` (CSV) and ``figures`` (the workflow's PNGs).
-Params: ``fidelity``, ``config`` (shown at the end), ``vehicle`` (its grouser ratio picks the
+Params: ``fidelity``, ``convergence_tables`` (the convergence study's committed ladder and
+extrapolation CSVs, shown if they exist), ``config`` (shown at the end), ``vehicle`` (its grouser ratio picks the
 curve compared with the paper's Fig. 11) and ``repository`` (for the git commit).
 Outputs: ``html`` and ``figures`` (copies of the input figures next to it), written atomically
 by :func:`dpnc.report.write_report`.
@@ -21,6 +22,14 @@ import pandas as pd
 from dpnc.io import configure_logging
 from dpnc.report import ReportInputs, software_versions, write_report
 from dpnc.vehicle import Vehicle
+
+
+def _convergence_tables(paths):
+    """The convergence study's committed tables, if it has any (it is not part of the study)."""
+    ladders, extrapolation = map(Path, paths)
+    if not (ladders.exists() and extrapolation.exists()):
+        return None
+    return pd.read_csv(ladders), pd.read_csv(extrapolation)
 
 
 def main(snakemake):
@@ -47,6 +56,7 @@ def main(snakemake):
         calibration_trials=pd.read_csv(history["trials"]) if history else None,
         calibrated_set=params.calibrated_set,
         track_check=pd.read_csv(source.track_check),
+        convergence=_convergence_tables(params.convergence_tables),
     )
     copies = write_report(inputs, snakemake.output.html)
     logging.info("report with %d figures written to %s", len(copies), snakemake.output.html)
