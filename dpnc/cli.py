@@ -84,6 +84,8 @@ _grouser_ratio = _number_type(float, lambda value: math.isfinite(value) and 0.1 
                               "a grouser ratio h/b in [0.1, 5] (the range of grouser.lambdas)")
 
 
+_damping = _number_type(float, lambda value: math.isfinite(value) and 0.0 <= value < 1.0,
+                        "a local damping in [0, 1)")
 _positive_speed = _number_type(float, lambda value: math.isfinite(value) and 0.0 < value <= 1.0,
                                "a shear speed in (0, 1] m/s")
 
@@ -169,6 +171,10 @@ def build_parser() -> argparse.ArgumentParser:
                              help="print the record targets of the runs that have no record yet")
     convergence.add_argument("--speed", type=_positive_speed, metavar="M_S",
                              help="only the runs at this shear speed, m/s")
+    convergence.add_argument("--damping", type=_damping, metavar="D",
+                             help="only the runs at this local damping while shearing")
+    convergence.add_argument("--case", metavar="NAME",
+                             help="only the runs of this case, e.g. direct_shear_25kpa or grouser_shear_lambda0.62")
     convergence.add_argument("--tables", action="store_true",
                              help="rewrite validation/convergence's tables from its records")
     convergence.set_defaults(handler=_convergence_command, command_parser=convergence)
@@ -398,12 +404,21 @@ def _convergence_command(args: argparse.Namespace, parser: argparse.ArgumentPars
         parser.error(f"--config: {error}")
     study = ConvergenceStudy.from_config(config)
     runs = study.runs(config)
-    if args.speed is not None:
-        runs = {name: run for name, run in runs.items() if math.isclose(run.shear_speed_m_s, args.speed)}
+    filters = (("--speed", args.speed, lambda run: math.isclose(run.shear_speed_m_s, args.speed),
+                f"speeds {', '.join(f'{speed:g}' for speed in study.speeds_m_s)}, damping ladder "
+                f"{study.damping_ladder_speed_m_s:g}"),
+               ("--damping", args.damping, lambda run: math.isclose(run.shear_local_damping, args.damping, abs_tol=1e-12),
+                f"{study.shear_local_damping:g} and the damping ladder "
+                f"{', '.join(f'{level:g}' for level in study.damping_ladder)}"),
+               ("--case", args.case, lambda run: run.case_name == args.case,
+                ", ".join(dict.fromkeys(run.case_name for run in runs.values()))))
+    for option, value, keep, accepted in filters:
+        if value is None:
+            continue
+        runs = {name: run for name, run in runs.items() if keep(run)}
         if not runs:
-            parser.error(f"--speed: no run of the study shears at {args.speed:g} m/s (speeds: "
-                         f"{', '.join(f'{speed:g}' for speed in study.speeds_m_s)}, damping ladder "
-                         f"{study.damping_ladder_speed_m_s:g})")
+            parser.error(f"{option}: no run of the study (with the other options) has {value!r} "
+                         f"(accepted: {accepted})")
     records = RECORDS_FOLDER / "runs"
     missing = missing_runs(runs, records)
     if args.tables:
