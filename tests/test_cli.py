@@ -236,3 +236,77 @@ def test_track_check_bad_input_exits_2_naming_it(capsys, tmp_path, soil_config_p
             cli.main(["track-check", *arguments])
         assert exit_info.value.code == 2
         assert re.search(message, capsys.readouterr().err), message
+
+
+# ---- dpnc convergence -----------------------------------------------------------------------
+
+@pytest.fixture
+def convergence_folder(tmp_path, monkeypatch):
+    """A work folder with the study's config and a record for the first run of the plan."""
+    from dpnc.convergence import ConvergenceStudy
+
+    (tmp_path / "config.yaml").write_text(yaml.safe_dump(STUDY))
+    monkeypatch.chdir(tmp_path)
+    runs = ConvergenceStudy.from_config(STUDY).runs(STUDY)
+    first = next(iter(runs.values()))
+    records = tmp_path / "validation/convergence/runs"
+    records.mkdir(parents=True)
+    (records / f"{first.name}.json").write_text(json.dumps({
+        "run": first.name, "knobs": {"scene": first.scene, "case": first.case},
+        "inertial_number": 1e-3, "figures": None, "failure": {"reason": "timeout"}, "commit": "x"}))
+    return runs, first
+
+
+def test_convergence_lists_the_missing_runs_fastest_first(capsys, convergence_folder):
+    runs, first = convergence_folder
+    assert cli.main(["convergence", "--missing"]) == 0
+    targets = capsys.readouterr().out.split()
+    assert len(targets) == len(runs) - 1
+    assert f"results/convergence/records/{first.name}.json" not in targets
+    assert targets[0].startswith("results/convergence/records/") and targets[0].endswith(".json")
+    speeds = [runs[Path(target).stem].shear_speed_m_s for target in targets]
+    assert speeds == sorted(speeds, reverse=True)
+
+
+def test_convergence_filters_by_case_speed_and_damping(capsys, convergence_folder):
+    runs, _ = convergence_folder
+    assert cli.main(["convergence", "--missing", "--case", "grouser_shear_lambda0.62",
+                     "--damping", "0", "--speed", "0.025"]) == 0
+    targets = capsys.readouterr().out.split()
+    assert [Path(target).stem for target in targets] == [
+        name for name, run in runs.items() if run.case_name == "grouser_shear_lambda0.62"
+        and run.shear_local_damping == 0 and run.shear_speed_m_s == 0.025]
+    assert len(targets) == len(STUDY["convergence"]["packing_seeds"])
+
+
+def test_convergence_status_counts_recorded_runs(capsys, convergence_folder):
+    runs, first = convergence_folder
+    assert cli.main(["convergence", "--speed", str(first.shear_speed_m_s)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    at_speed = sum(run.shear_speed_m_s == first.shear_speed_m_s for run in runs.values())
+    assert lines[1].split()[:4] == [f"{first.shear_speed_m_s:g}", str(at_speed), "1", str(at_speed - 1)]
+
+
+@pytest.mark.parametrize("arguments, message", [
+    (["--speed", "0.3"], "--speed: no run of the study"),
+    (["--speed", "-1"], "a shear speed in (0, 1] m/s"),
+    (["--damping", "1"], "a local damping in [0, 1)"),
+    (["--case", "direct_shear_7kpa"], "accepted: direct_shear_3.56727kpa, direct_shear_25kpa"),
+])
+def test_convergence_bad_options_exit_2_naming_them(capsys, convergence_folder, arguments, message):
+    with pytest.raises(SystemExit) as raised:
+        cli.main(["convergence", *arguments])
+    assert raised.value.code == 2
+    assert message in capsys.readouterr().err
+
+
+def test_convergence_tables_come_from_the_records_there(capsys, convergence_folder):
+    import pandas as pd
+
+    _, first = convergence_folder
+    assert cli.main(["convergence", "--tables"]) == 0
+    assert "from 1 records" in capsys.readouterr().out
+    ladders = pd.read_csv("validation/convergence/ladders.csv")
+    assert ladders["seeds_failed"].sum() >= 1
+    row = ladders[(ladders["case"] == first.case_name) & (ladders["shear_speed_m_s"] == first.shear_speed_m_s)]
+    assert "timeout" in set(row["failures"].dropna())
