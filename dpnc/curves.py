@@ -1,12 +1,27 @@
 """The curves that the DEM scenes write (CSV, one row per record interval, SI units): reading
-them, and the figures read off them (peak, residual, displacement at the peak)."""
+them, and the figures read off them (peak, residual, displacement at the peak).
+
+The readers check what they read (issue 26): :func:`read_csv_cells` the shape of a CSV (text,
+header, one cell per column), :func:`read_numeric_csv` its numbers (finite, inside each
+column's physical range, rows in order, as many as the scene's summary says), and every
+refusal is a ValueError ``<file>, row <n>, column '<name>': <what is wrong> (accepted: ...)``.
+:mod:`dpnc.fitting` (fits tables) and :mod:`dpnc.track_check` (track-check series) read their
+tables with the same functions."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import csv
+import io
+import json
+import math
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
+
+from dpnc.laws import ParameterRange
 
 DIRECT_SHEAR_COLUMNS = (
     "shear_displacement_m", "shear_stress_pa", "shear_stress_moving_half_pa", "normal_stress_pa",
@@ -37,20 +52,274 @@ class ShearCurve:
         return self.columns["normal_stress_pa"]
 
 
-def read_curve(path: Path | str, required=("shear_displacement_m", "shear_stress_pa")) -> ShearCurve:
-    """Read a scene's curve CSV; raise ValueError naming the file for a missing column or no rows."""
+def read_curve(path: Path | str, required=("shear_displacement_m", "shear_stress_pa"),
+               expected_rows: int | None = None) -> ShearCurve:
+    """Read a scene's curve CSV, checked by :func:`read_numeric_csv` (rows in increasing
+    ``shear_displacement_m``); ``expected_rows``, when given, is the row count the scene wrote
+    (its summary's ``curve_rows``: :func:`summary_curve_rows`). A bad file raises ValueError
+    naming the file, the row and the column."""
     path = Path(path)
-    with open(path) as stream:
-        header = stream.readline().strip().split(",")
+    cells, table = read_numeric_csv(path, required, order=("shear_displacement_m",),
+                                    expected_rows=expected_rows)
+    return ShearCurve(name=path.stem,
+                      columns={name: table[:, index] for index, name in enumerate(cells.header)})
+
+
+def summary_beside(curve_path: Path | str) -> Path | None:
+    """The scene summary written with a curve, if there is one: ``<stem>.json`` beside it (the
+    workflow's ``results/<fidelity>/dem/<name>.csv`` and ``.json``), else ``summary.json`` in
+    the folder of a run's ``curve.csv`` or ``series.csv`` (the scene's own names)."""
+    curve_path = Path(curve_path)
+    candidates = [curve_path.with_suffix(".json")]
+    if curve_path.name in ("curve.csv", "series.csv"):
+        candidates.append(curve_path.parent / "summary.json")
+    return next((candidate for candidate in candidates if candidate.is_file()), None)
+
+
+def summary_curve_rows(curve_path: Path | str, summary_path: Path | str | None = None) -> int | None:
+    """The ``curve_rows`` (rows the scene wrote) of a curve's summary, for
+    ``read_curve(..., expected_rows=...)``; the summary is ``summary_path`` or the one
+    :func:`summary_beside` the curve. None when there is no summary or it has no ``curve_rows``;
+    ValueError naming the summary for one that is not JSON or a count that is not a whole
+    number >= 0."""
+    summary_path = summary_beside(curve_path) if summary_path is None else Path(summary_path)
+    if summary_path is None:
+        return None
+    try:
+        summary = json.loads(Path(summary_path).read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise ValueError(f"{summary_path}: not a JSON summary ({error}) "
+                         f"(accepted: the scene's summary.json)") from None
+    rows = summary.get("curve_rows") if isinstance(summary, dict) else None
+    if rows is None:
+        return None
+    if isinstance(rows, bool) or not isinstance(rows, (int, float)) or not _is_whole(rows) or rows < 0:
+        raise ValueError(f"{summary_path}, key 'curve_rows': {rows!r} is not a row count "
+                         f"(accepted: a whole number >= 0)")
+    return int(rows)
+
+
+# ---- validating CSV readers ------------------------------------------------------------------
+# Row numbers are those of the file as a text editor or a spreadsheet shows it: the header is
+# row 1, the first record row 2.
+
+
+def table_error(path: Path | str, row: int | None, column: str | None, problem: str,
+                accepted: str) -> ValueError:
+    """``<file>, row <n>, column '<name>': <problem> (accepted: <accepted>)``, without the row or
+    the column where the defect has none."""
+    where = str(path) + ("" if row is None else f", row {row}") + (
+        "" if column is None else f", column {column!r}")
+    return ValueError(f"{where}: {problem} (accepted: {accepted})")
+
+
+@dataclass(frozen=True)
+class CsvCells:
+    """A CSV file checked for shape: UTF-8 text, a header of distinct names, and every row with
+    one cell per column. ``rows`` pairs each row's number in the file with its cells (blank lines
+    are skipped, as numpy and pandas skip them)."""
+
+    path: Path
+    text: str
+    header: tuple[str, ...]
+    rows: tuple[tuple[int, tuple[str, ...]], ...]
+
+    def error(self, row: int | None, column: str | None, problem: str, accepted: str) -> ValueError:
+        return table_error(self.path, row, column, problem, accepted)
+
+
+def read_csv_cells(path: Path | str, required: Sequence[str] = ()) -> CsvCells:
+    """Read a CSV as text cells, refusing (ValueError naming the file, the row and the column)
+    bytes that are not UTF-8 text or a NUL byte (a binary file), a missing or empty header, a
+    column named twice or not named, a missing ``required`` column, a row with more or fewer
+    cells than the header (a file cut mid-row, an extra cell) and a file without rows."""
+    path = Path(path)
+    data = path.read_bytes()
+    if b"\0" in data:
+        raise _binary_error(path, data, data.index(b"\0"))
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise _binary_error(path, data, error.start) from None
+    reader = csv.reader(io.StringIO(text, newline=""))
+    try:
+        lines = [(reader.line_num, tuple(cells)) for cells in reader]
+    except csv.Error as error:
+        raise table_error(path, reader.line_num + 1, None, f"not CSV: {error}",
+                          "comma-separated cells, quoted where they hold a comma") from None
+    if not lines or not lines[0][1]:
+        raise table_error(path, 1, None, "no header", "a first row naming the columns")
+    header = lines[0][1]
+    for index, name in enumerate(header):
+        if not name.strip():
+            raise table_error(path, 1, None, f"column {index + 1} has no name",
+                              "a name for every column")
+        if name in header[:index]:
+            raise table_error(path, 1, name, f"named twice, as columns {header.index(name) + 1} "
+                              f"and {index + 1}", "each column named once")
     missing = [name for name in required if name not in header]
     if missing:
-        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}")
-    table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-    if table.shape[0] == 0:
-        raise ValueError(f"{path}: no rows")
-    if not np.all(np.isfinite(table)):
-        raise ValueError(f"{path}: non-finite values")
-    return ShearCurve(name=path.stem, columns={name: table[:, index] for index, name in enumerate(header)})
+        raise table_error(path, 1, None, f"missing column(s) {', '.join(map(repr, missing))}",
+                          f"a header with {', '.join(required)}")
+    rows = tuple((number, cells) for number, cells in lines[1:] if cells)
+    width = f"{len(header)} cells, one per column"
+    for number, cells in rows:
+        if len(cells) < len(header):
+            raise table_error(path, number, header[len(cells)],
+                              f"missing: the row ends after {len(cells)} of the header's "
+                              f"{len(header)} columns (a file cut mid-row?)", width)
+        if len(cells) > len(header):
+            raise table_error(path, number, None,
+                              f"{len(cells)} cells, {len(cells) - len(header)} more than the "
+                              f"header's columns (the last named column is {header[-1]!r})", width)
+    if not rows:
+        raise table_error(path, 2, None, "no rows after the header", "one row per record")
+    return CsvCells(path=path, text=text, header=header, rows=rows)
+
+
+def _binary_error(path: Path, data: bytes, offset: int) -> ValueError:
+    """The refusal of a byte that is not text, at its row and (past the header) column."""
+    row = data.count(b"\n", 0, offset) + 1
+    column = None
+    if row > 1:
+        header = next(csv.reader([data[:data.index(b"\n")].decode("utf-8", "replace")]), [])
+        index = data[data.rfind(b"\n", 0, offset) + 1:offset].count(b",")
+        column = header[index] if index < len(header) else None
+    return table_error(path, row, column,
+                       f"byte {data[offset]:#04x} at offset {offset} is not UTF-8 text (a binary "
+                       f"or corrupted file)", "a CSV of UTF-8 text")
+
+
+_DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+
+
+def cell_number(cells: CsvCells, row: int, column: str, cell: str) -> float:
+    """A cell as a finite float, or ValueError naming the file, the row and the column: a cell
+    that is not a decimal number (text, empty, ``1_000``) or is not finite (nan, inf, 1e999)."""
+    text = cell.strip()
+    if not _DECIMAL.fullmatch(text):
+        try:
+            value = float(text)
+        except ValueError:
+            value = 0.0
+        if math.isfinite(value):
+            problem = "empty" if not text else f"{cell!r} is not a number"
+            raise cells.error(row, column, problem, "a decimal number such as 0.0125 or -1.5e3")
+    value = float(text)
+    if not math.isfinite(value):
+        raise cells.error(row, column, f"{cell!r} is not finite", "a finite number")
+    return value
+
+
+def check_in_range(cells: CsvCells, row: int, column: str, value: float, accepted: ParameterRange,
+                   whole: bool = False) -> float:
+    """``value`` if it is inside ``accepted`` (and a whole number when ``whole``), else
+    ValueError naming the file, the row, the column and the range."""
+    unit = "" if accepted.unit == "-" else f" {accepted.unit}"
+    if not accepted.contains(value) or (whole and not _is_whole(value)):
+        range_text = f"{accepted.describe()}{unit}" + (", a whole number" if whole else "")
+        raise cells.error(row, column, f"{value:.12g}{unit} is outside the physical range",
+                          f"{range_text}: {accepted.meaning}")
+    return value
+
+
+def _is_whole(value: float) -> bool:
+    return math.isfinite(value) and float(value).is_integer()
+
+
+# Physical ranges of the columns the scenes write (templates/*.py.j2), by name, else by the unit
+# of the name's suffix; a column that none names is only checked for finite numbers. The ranges
+# are wide on purpose: a refusal must mean a broken file, never an unusual soil. The study's
+# stresses are kPa (normal stresses 25-100 kPa, shear peaks below 1 MPa), its lengths mm (boxes
+# and beds of 20-160 mm, shears of 5-15 mm, sinkage and dilation below a box height), its forces
+# those of such stresses on a contact of at most a box (below 1 N on the 1 mm discs): 1e8 Pa,
+# 1 m and 1e8 N (1e8 Pa on 1 m^2) are a thousand times beyond any of them, and still far below a
+# corrupted cell (1e12, bytes read as a number).
+_STRESS_RANGE = ParameterRange("stress", "Pa", -1e8, 1e8, True, True,
+                               "a boundary stress of the study, kPa-scale")
+_LENGTH_RANGE = ParameterRange("length", "m", -1.0, 1.0, True, True,
+                               "a displacement or position of the study, mm-scale")
+_FORCE_RANGE = ParameterRange("force", "N", -1e8, 1e8, True, True,
+                              "a force of the study: 1e8 Pa on 1 m^2 at most")
+_NON_NEGATIVE = ParameterRange("non-negative", "-", 0.0, math.inf, True, False,
+                               "a non-negative quantity")
+_FRACTION = ParameterRange("fraction", "-", 0.0, 1.0, True, True, "a fraction of an interval")
+_COUNT = ParameterRange("count", "-", 0.0, math.inf, True, False, "a count")
+_FLAG = ParameterRange("flag", "-", 0.0, 1.0, True, True, "0 (no) or 1 (yes)")
+_UNIT_RANGES = {"_pa": _STRESS_RANGE, "_m": _LENGTH_RANGE, "_n": _FORCE_RANGE}
+# name: (range, whole number)
+COLUMN_RANGES: dict[str, tuple[ParameterRange, bool]] = {
+    "kinetic_energy_j": (replace(_NON_NEGATIVE, unit="J", meaning="a kinetic energy"), False),
+    "time_s": (replace(_NON_NEGATIVE, unit="s", meaning="the scene's time"), False),
+    "unbalanced_force": (replace(_NON_NEGATIVE, meaning="YADE's unbalanced force ratio"), False),
+    "intact_bonds": (_COUNT, True),
+    "iteration": (_COUNT, True),
+    "period": (_COUNT, True),
+    "steady": (_FLAG, True),
+    "shoe_entering": (_FRACTION, False),
+}
+
+
+def column_range(name: str) -> tuple[ParameterRange, bool] | None:
+    """The physical range of a scene's CSV column and whether it holds whole numbers; None for
+    a column without one."""
+    if name in COLUMN_RANGES:
+        return COLUMN_RANGES[name]
+    suffix = next((suffix for suffix in _UNIT_RANGES if name.endswith(suffix)), None)
+    return None if suffix is None else (_UNIT_RANGES[suffix], False)
+
+
+def read_numeric_csv(path: Path | str, required: Sequence[str] = (), order: Sequence[str] = (),
+                     expected_rows: int | None = None) -> tuple[CsvCells, np.ndarray]:
+    """A scene's CSV of numbers as its cells and a float array, one row per record.
+
+    Besides the shape checks of :func:`read_csv_cells` it refuses (ValueError naming the file,
+    the row and the column) a cell that is not a finite number, a value outside its column's
+    physical range (:func:`column_range`), rows out of strictly increasing order of the
+    ``order`` columns that the file has (compared as a tuple: the first, then the next where
+    the first is equal) and, when ``expected_rows`` is given, another number of rows.
+    """
+    cells = read_csv_cells(path, required)
+    ranges = [column_range(name) for name in cells.header]
+    table = np.empty((len(cells.rows), len(cells.header)))
+    for index, (row, values) in enumerate(cells.rows):
+        for position, (name, cell) in enumerate(zip(cells.header, values)):
+            value = cell_number(cells, row, name, cell)
+            if ranges[position] is not None:
+                check_in_range(cells, row, name, value, *ranges[position])
+            table[index, position] = value
+    keys = [name for name in order if name in cells.header]
+    if keys:
+        _check_order(cells, table, keys)
+    if expected_rows is not None and len(cells.rows) != expected_rows:
+        count = len(cells.rows)
+        if count < expected_rows:
+            row, problem = cells.rows[-1][0] + 1, (f"missing: the file ends after {count} rows, "
+                                                   f"its summary says {expected_rows} (curve_rows)")
+        else:
+            row, problem = cells.rows[expected_rows][0], (f"{count - expected_rows} row(s) beyond "
+                                                          f"the {expected_rows} its summary says "
+                                                          f"(curve_rows)")
+        raise cells.error(row, None, problem, f"the {expected_rows} rows the scene wrote")
+    return cells, table
+
+
+def _check_order(cells: CsvCells, table: np.ndarray, keys: Sequence[str]) -> None:
+    positions = [cells.header.index(name) for name in keys]
+    accepted = f"rows in strictly increasing {keys[-1]}"
+    if len(keys) > 1:
+        accepted = (f"rows in increasing {', '.join(keys[:-1])}, and in strictly increasing "
+                    f"{keys[-1]} where {' and '.join(keys[:-1])} {'is' if len(keys) == 2 else 'are'} "
+                    f"equal")
+    for index in range(1, table.shape[0]):
+        for depth, position in enumerate(positions):
+            before, value = table[index - 1, position], table[index, position]
+            if value > before:
+                break
+            if value < before or depth == len(positions) - 1:
+                raise cells.error(cells.rows[index][0], keys[depth],
+                                  f"{value:.12g} after {before:.12g} on row "
+                                  f"{cells.rows[index - 1][0]}: the rows are not in order", accepted)
 
 
 def moving_average(x: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:

@@ -10,7 +10,8 @@ exactly.
 * :func:`fit_all_laws` fits several laws to one curve; :func:`best_fit` picks the best by AIC
   or BIC (the laws have 2 to 4 parameters, so R^2 alone favours the larger ones).
 * :func:`fit_curves` fits several laws to several named curves and :func:`fits_table` lays the
-  results out as a table (:func:`law_params_from_row` reads a row back).
+  results out as a table (:func:`read_fits_table` reads one back, checked, and
+  :func:`law_params_from_row` a row of it).
 * :func:`fit_law_joint` fits one law to the direct-shear curves at several normal stresses at
   once, with ``tau_max = c + sigma tan(phi)`` and shared shape parameters, and returns a
   :class:`JointFitResult`.
@@ -54,16 +55,19 @@ determine (a singular ``J^T J``) gets an infinite variance and interval.
 
 from __future__ import annotations
 
+import io
 import math
+import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
 from scipy import optimize, stats
 
-from dpnc.laws import LAWS, LawSpec, get_law
+from dpnc.curves import cell_number, check_in_range, read_csv_cells
+from dpnc.laws import LAWS, LawSpec, ParameterRange, get_law
 
 __all__ = [
     "FitResult",
@@ -76,6 +80,7 @@ __all__ = [
     "fits_table",
     "table_column",
     "law_params_from_row",
+    "read_fits_table",
 ]
 
 _PARAMETER_UNITS = {
@@ -405,6 +410,68 @@ def law_params_from_row(row: Mapping[str, object]) -> tuple[str, dict[str, float
     """The law and its parameters (SI, keyed by the law's names) from a :func:`fits_table` row."""
     spec = get_law(str(row["law"]))
     return spec.name, {name: float(row[table_column(name)]) for name in spec.parameter_names}
+
+
+# The fits tables' peak stress tau_max is bounded far above this soil's (kPa-scale, below 1 MPa
+# at the study's 25-100 kPa normal stresses) but far below a corrupted cell: a tau_max of 1e30 Pa
+# gave a traction of 2.8e30 N. The laws themselves take any tau_max >= 0 (fits of curves in
+# [1e-100, 1e100] Pa are tested), so the bound is the table reader's, not the law's.
+FITS_TAU_MAX_LIMIT_PA = 1e8
+_METRIC_COLUMNS = ("r2", "rmse_pa", "aic", "bic", "n_samples")
+
+
+def _table_range(parameter: ParameterRange) -> ParameterRange:
+    """A law parameter's range in a fits table: the law's, tau_max at most 1e8 Pa."""
+    if parameter.name != "tau_max":
+        return parameter
+    return replace(parameter, high=FITS_TAU_MAX_LIMIT_PA, high_inclusive=True)
+
+
+def read_fits_table(path: str | os.PathLike, curves: Iterable[str] | None = None) -> pd.DataFrame:
+    """A :func:`fits_table` CSV, checked, as :func:`pandas.read_csv` reads it.
+
+    ValueError naming the file, the row and the column for: what :func:`dpnc.curves.read_csv_cells`
+    refuses (binary bytes, a row cut short or with an extra cell, a column named twice, no rows);
+    a missing ``curve`` or ``law`` column; a ``law`` that is not a known law; an empty ``curve``
+    or, when ``curves`` is given, one that is not among them; a curve and law in two rows; a
+    missing parameter column of a law in the table (naming the law); a parameter cell of a row's
+    law that is not a finite number inside the law's :class:`~dpnc.laws.ParameterRange`
+    (``tau_max`` at most :data:`FITS_TAU_MAX_LIMIT_PA`); a cell of another parameter, of a
+    metric or of ``grouser_ratio`` that is neither empty nor a number (``grouser_ratio`` > 0).
+    """
+    cells = read_csv_cells(path, ("curve", "law"))
+    known_curves = None if curves is None else set(curves)
+    column = {name: index for index, name in enumerate(cells.header)}
+    parameter_columns = [table_column(name) for name in _PARAMETER_UNITS]
+    seen: dict[tuple[str, str], int] = {}
+    for row, values in cells.rows:
+        law, curve = values[column["law"]], values[column["curve"]]
+        if law not in LAWS:
+            raise cells.error(row, "law", f"{law!r} is not a shear law", ", ".join(sorted(LAWS)))
+        if not curve.strip():
+            raise cells.error(row, "curve", "empty", "the name of a fitted curve")
+        if known_curves is not None and curve not in known_curves:
+            raise cells.error(row, "curve", f"{curve!r} is not a curve of this study",
+                              ", ".join(sorted(known_curves)))
+        if (curve, law) in seen:
+            raise cells.error(row, "law", f"{curve!r} fitted with {law} again (first on row "
+                              f"{seen[curve, law]})", "one row per curve and law")
+        seen[curve, law] = row
+        law_columns = [table_column(name) for name in LAWS[law].parameter_names]
+        for parameter, name in zip(LAWS[law].parameters, law_columns):
+            if name not in column:
+                raise cells.error(row, name, f"missing: law {law!r} needs it",
+                                  f"the columns of {law}: {', '.join(law_columns)}")
+            value = cell_number(cells, row, name, values[column[name]])
+            check_in_range(cells, row, name, value, _table_range(parameter))
+        others = [name for name in parameter_columns if name not in law_columns]
+        for name in [*others, *_METRIC_COLUMNS, "grouser_ratio"]:
+            if name in column and values[column[name]].strip():
+                value = cell_number(cells, row, name, values[column[name]])
+                if name == "grouser_ratio" and not value > 0:
+                    raise cells.error(row, name, f"{value:.12g} is not a grouser ratio",
+                                      "h / b > 0, or empty for the ratio in the curve's name")
+    return pd.read_csv(io.StringIO(cells.text))
 
 
 def fit_law_joint(

@@ -15,6 +15,7 @@ of the contact. SI units throughout: m, s, N, Pa.
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import os
@@ -26,6 +27,7 @@ import numpy as np
 import pandas as pd
 from scipy.signal import find_peaks
 
+from dpnc.curves import read_numeric_csv, summary_curve_rows
 from dpnc.fitting import law_params_from_row
 from dpnc.laws import get_law
 from dpnc.traction import (ShearLaw, coulomb_shear_strength, dynamic_traction, dynamic_traction_at,
@@ -33,6 +35,7 @@ from dpnc.traction import (ShearLaw, coulomb_shear_strength, dynamic_traction, d
 
 __all__ = [
     "TrackSeries",
+    "SERIES_COLUMNS",
     "read_track_series",
     "peak_intervals",
     "steady_cycles",
@@ -82,10 +85,31 @@ class TrackSeries:
         return self.frame[self.frame["steady"] > 0.5]
 
 
+SERIES_COLUMNS = ("period", "steady", "phase_m", "traction_n")
+"""The series columns the check reads (the scene writes more: templates/track_check.py.j2)."""
+SUMMARY_KEYS = ("grouser_spacing_m", "grouser_ratio", "slip", "pitches_in_contact", "width_m",
+                "normal_stress_pa", "track_speed_m_s", "grouser_height_m")
+
+
 def read_track_series(curve_path: os.PathLike | str, summary_path: os.PathLike | str) -> TrackSeries:
-    """A track-check series and its summary (the scene's series.csv and summary.json)."""
-    frame = pd.read_csv(curve_path)
+    """A track-check series and its summary (the scene's series.csv and summary.json).
+
+    The series is checked as every scene CSV (:func:`dpnc.curves.read_numeric_csv`: numbers,
+    finite, inside each column's physical range) with the :data:`SERIES_COLUMNS`, its rows in
+    increasing ``period`` then ``phase_m`` and, when the summary has ``curve_rows``, as many
+    rows; a bad file raises ValueError naming the file, the row and the column, a summary
+    without a key of :data:`SUMMARY_KEYS` or with a value that is not a finite number one naming
+    the summary and the key.
+    """
+    cells, _ = read_numeric_csv(curve_path, SERIES_COLUMNS, order=("period", "phase_m"),
+                                expected_rows=summary_curve_rows(curve_path, summary_path))
+    frame = pd.read_csv(io.StringIO(cells.text))
     summary = json.loads(open(summary_path).read())
+    for key in SUMMARY_KEYS:
+        value = summary.get(key)
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise ValueError(f"{summary_path}, key {key!r}: {value!r} is not a finite number "
+                             f"(accepted: the scene's summary.json, which has it)")
     spacing = float(summary["grouser_spacing_m"])
     frame["unrolled_phase_m"] = frame["period"] * spacing + frame["phase_m"]
     if frame["steady"].sum() < 2:

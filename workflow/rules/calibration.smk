@@ -4,7 +4,7 @@
 rule calibration_check:
     input:
         curves=direct_shear_curves(),
-        package=package_sources("calibration", "curves", "figures", "io"),
+        package=package_sources("calibration", "curves", "laws", "figures", "io"),
     output:
         peaks=f"{RESULTS}/calibration/peaks.csv",
         check=f"{RESULTS}/calibration/mohr_coulomb.json",

@@ -69,7 +69,7 @@ rule run_grouser_shear:
 rule collect_direct_shear:
     input:
         curves=direct_shear_curves(),
-        package=package_sources("curves", "io"),
+        package=package_sources("curves", "laws", "io"),
     output:
         table=f"{RESULTS}/dem/direct_shear_curves.csv",
     params:

@@ -35,7 +35,7 @@ rule grouser_trend:
         curves=grouser_shear_curves(),
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
         summaries=expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json", ratio=GROUSER_RATIOS),
-        package=package_sources("curves", "figures", "fitting", "io"),
+        package=package_sources("curves", "figures", "fitting", "laws", "io"),
     output:
         table=f"{RESULTS}/fits/grouser_trend.csv",
         figure=report(f"{RESULTS}/figures/fig07_grouser_shear_trend.png",

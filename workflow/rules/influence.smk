@@ -77,7 +77,7 @@ rule influence_traction:
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
         summaries=expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json", ratio=GROUSER_RATIOS),
         influence_fit=INFLUENCE_FIT,
-        package=package_sources("influence", "influence_figures", "fitting", "laws", "traction",
+        package=package_sources("influence", "influence_figures", "curves", "fitting", "laws", "traction",
                                 "vehicle", "io"),
     output:
         table=f"{RESULTS}/influence/traction_influence.csv",

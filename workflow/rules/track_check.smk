@@ -102,7 +102,7 @@ rule track_check:
         summaries=[f"{case}.json" for case in TRACK_CASES],
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
         influence_fit=INFLUENCE_FIT,
-        package=package_sources("track_check", "track_check_figures", "traction", "fitting", "laws",
+        package=package_sources("track_check", "track_check_figures", "traction", "curves", "fitting", "laws",
                                 "influence", "io"),
     output:
         table=f"{RESULTS}/track_check/track_check.csv",

@@ -5,14 +5,15 @@ import pandas as pd
 
 from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
 from dpnc.curves import peak_shear_stress
-from dpnc.curves import read_curve
+from dpnc.curves import read_curve, summary_curve_rows
 from dpnc.figures import plot_direct_shear_calibration
 from dpnc.io import atomic_output, configure_logging, write_json
 
 configure_logging(snakemake.log[0])
 params = snakemake.params
 window = 1e-3 * params.peak_window_mm
-curves = [read_curve(path) for path in snakemake.input.curves]
+# as many rows as the scene's summary, written beside the curve by the same job, says
+curves = [read_curve(path, expected_rows=summary_curve_rows(path)) for path in snakemake.input.curves]
 sigmas = [1e3 * sigma for sigma in params.normal_stresses_kpa]
 peaks = [peak_shear_stress(curve.shear_displacement, curve.shear_stress, window) for curve in curves]
 check = CalibrationCheck(fit=fit_mohr_coulomb(sigmas, [peak for peak, _ in peaks]),

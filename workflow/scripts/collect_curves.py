@@ -3,13 +3,14 @@ import logging
 
 import pandas as pd
 
-from dpnc.curves import read_curve
+from dpnc.curves import read_curve, summary_curve_rows
 from dpnc.io import atomic_output, configure_logging
 
 configure_logging(snakemake.log[0])
 frames = []
 for path, sigma_kpa in zip(snakemake.input.curves, snakemake.params.normal_stresses_kpa):
-    curve = read_curve(path)
+    # as many rows as the scene's summary, written beside the curve by the same job, says
+    curve = read_curve(path, expected_rows=summary_curve_rows(path))
     frame = pd.DataFrame(curve.columns)
     frame.insert(0, "target_normal_stress_pa", 1e3 * sigma_kpa)
     frame.insert(0, "curve", curve.name)

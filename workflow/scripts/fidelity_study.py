@@ -4,7 +4,7 @@ import json
 import logging
 from pathlib import Path
 
-from dpnc.curves import read_curve
+from dpnc.curves import read_curve, summary_curve_rows
 from dpnc.fidelity import (FidelityStudy, failed_run, ladder_table, measure_run, preset_for_budget,
                            preset_table, read_benchmark, seed_scatter_table)
 from dpnc.fidelity_figures import plot_fidelity_pareto
@@ -26,8 +26,9 @@ for scene, (runs, benchmarks) in inputs.items():
         bed = beds[study.bed_level(level).name] if scene == "grouser_shear" else None
         outcome = read_outcome(run)
         if outcome["status"] == "ok":
-            record = measure_run(scene, level, read_curve(Path(run) / "curve.csv"),
-                                 json.loads((Path(run) / "summary.json").read_text()),
+            curve, summary = Path(run) / "curve.csv", Path(run) / "summary.json"
+            data = read_curve(curve, expected_rows=summary_curve_rows(curve, summary))
+            record = measure_run(scene, level, data, json.loads(summary.read_text()),
                                  read_benchmark(benchmark), config, normal_stress[scene], bed_benchmark=bed)
             logging.info("%s %s: tau_max %.0f Pa, %.0f s CPU", scene, level.name, record.tau_max_pa,
                          record.cpu_time_s)

@@ -8,7 +8,7 @@ Outputs: ``table`` (CSV, one row per curve and law, see :func:`dpnc.fitting.fits
 
 import logging
 
-from dpnc.curves import read_curve
+from dpnc.curves import read_curve, summary_curve_rows
 from dpnc.fit_figures import plot_classical_fits, plot_magic_formula_fits
 from dpnc.fitting import best_fit, fit_curves, fits_table
 from dpnc.io import atomic_output, configure_logging
@@ -18,7 +18,8 @@ def main(snakemake):
     configure_logging(snakemake.log[0] if snakemake.log else None)
     curves = {}
     for path in snakemake.input.curves:
-        curve = read_curve(path)
+        # as many rows as the scene's summary, written beside the curve by the same job, says
+        curve = read_curve(path, expected_rows=summary_curve_rows(path))
         curves[curve.name] = (curve.shear_displacement, curve.shear_stress)
     fits = fit_curves(curves, seed=int(snakemake.params.seed))
     for curve_name, curve_fits in fits.items():

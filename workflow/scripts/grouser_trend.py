@@ -10,18 +10,23 @@ from pathlib import Path
 
 import pandas as pd
 
-from dpnc.curves import CurveFeatures, curve_features, read_curve
+from dpnc.curves import CurveFeatures, curve_features, read_curve, summary_curve_rows
 from dpnc.figures import plot_grouser_trend
-from dpnc.fitting import law_params_from_row
+from dpnc.fitting import law_params_from_row, read_fits_table
 from dpnc.io import atomic_output, configure_logging
 
 configure_logging(snakemake.log[0])
 window = 1e-3 * snakemake.params.peak_window_mm
-curves = [read_curve(path) for path in snakemake.input.curves]
+# each curve has as many rows as its summary (the JSON beside it, an input too) says it wrote
+curves = [read_curve(path, expected_rows=summary_curve_rows(path)) for path in snakemake.input.curves]
 summaries = {Path(path).stem: json.loads(Path(path).read_text()) for path in snakemake.input.summaries}
-fits = pd.read_csv(snakemake.input.fits)
+fits = read_fits_table(snakemake.input.fits, curves=[curve.name for curve in curves])
 hump = {row["curve"]: law_params_from_row(row)[1]
         for row in fits[fits["law"] == "wong_hump"].to_dict(orient="records")}
+unfitted = [curve.name for curve in curves if curve.name not in hump]
+if unfitted:
+    raise ValueError(f"{snakemake.input.fits}: no wong_hump row for curve(s) {', '.join(unfitted)} "
+                     f"(accepted: a fits table of every grouser-shear curve)")
 rows, fitted_features = [], []
 for curve, ratio in zip(curves, snakemake.params.ratios):
     params = hump[curve.name]

@@ -11,8 +11,7 @@ import json
 import logging
 from pathlib import Path
 
-import pandas as pd
-
+from dpnc.fitting import read_fits_table
 from dpnc.influence import InfluenceFit, influence_traction_table
 from dpnc.traction import track_laws_from_fits
 from dpnc.influence_figures import plot_influence_traction
@@ -24,8 +23,8 @@ params = snakemake.params  # noqa: F821
 vehicle = Vehicle.from_config(params.vehicle)
 model_heights = {Path(path).stem: json.loads(Path(path).read_text())["grouser_height_m"]
                  for path in snakemake.input.summaries}  # noqa: F821
-laws = track_laws_from_fits(pd.read_csv(snakemake.input.fits), params.law, model_heights,  # noqa: F821
-                            vehicle.grouser_height)
+fits = read_fits_table(snakemake.input.fits, curves=model_heights)  # noqa: F821
+laws = track_laws_from_fits(fits, params.law, model_heights, vehicle.grouser_height)
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
 scale = vehicle.grouser_height / (1e-3 * float(params.model_grouser_height_mm))
 influence = InfluenceFit.from_record(measured).scaled(scale)

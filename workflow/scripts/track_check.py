@@ -10,9 +10,8 @@ import json
 import logging
 from pathlib import Path
 
-import pandas as pd
-
 from dpnc.config import soil_strength
+from dpnc.fitting import read_fits_table
 from dpnc.influence import InfluenceFit
 from dpnc.io import atomic_output, configure_logging
 from dpnc.track_check import compare_case, law_for_ratio, read_track_series, track_check_table
@@ -20,7 +19,7 @@ from dpnc.track_check_figures import plot_track_check
 
 configure_logging(snakemake.log[0])  # noqa: F821 (Snakemake injects the snakemake object)
 params = snakemake.params  # noqa: F821
-fits = pd.read_csv(snakemake.input.fits)  # noqa: F821
+fits = read_fits_table(snakemake.input.fits)  # noqa: F821
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
 influence = InfluenceFit.from_record(measured)
 cohesion, friction_angle = soil_strength(params.soil)

@@ -23,8 +23,7 @@ import json
 import logging
 from pathlib import Path
 
-import pandas as pd
-
+from dpnc.fitting import read_fits_table
 from dpnc.io import atomic_output, configure_logging, write_json
 from dpnc.traction import (
     grouser_ratio_study,
@@ -50,8 +49,9 @@ def main(snakemake):
     # each curve's DEM summary (same file stem) gives its model grouser height
     model_heights = {Path(path).stem: json.loads(Path(path).read_text())["grouser_height_m"]
                      for path in snakemake.input.summaries}
-    curves = track_laws_from_fits(pd.read_csv(snakemake.input.fits), law_name, model_heights,
-                                  vehicle.grouser_height)
+    # checked: a bad cell is refused naming the file, row and column (issue 26)
+    fits = read_fits_table(snakemake.input.fits, curves=model_heights)
+    curves = track_laws_from_fits(fits, law_name, model_heights, vehicle.grouser_height)
     logging.info(
         "traction of %s for %d curves (%s), slips %s",
         vehicle.name, len(curves), law_name, list(params.slips),
