@@ -7,6 +7,7 @@ the functions here convert to SI for the scenes.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +24,12 @@ class ConfigError(ValueError):
 
 
 def load_schema(schema_path: Path | str = SCHEMA_PATH) -> dict:
+    """The config schema (parsed once per path and process: 0.2 s of YAML; do not modify it)."""
+    return _parsed_schema(str(Path(schema_path).resolve()))
+
+
+@functools.lru_cache(maxsize=4)
+def _parsed_schema(schema_path: str) -> dict:
     with open(schema_path) as stream:
         return yaml.safe_load(stream)
 
@@ -120,21 +127,45 @@ WILDCARD_LISTS = (("direct_shear", "normal_stresses_kpa"), ("grouser", "lambdas"
                   ("convergence", "shear_speeds_m_s"), ("convergence", "damping_ladder"))
 
 
+NORMAL_STRESS_RANGE_KPA = (0.1, 1000.0)  # the schema's range of every normal stress
+
+# Single values that become part of file names (the fidelity and convergence studies name a run
+# by its knobs): each needs a file name at all.
+WILDCARD_SCALARS = (("dem_soil", "local_damping"), ("dem_soil", "timestep_safety"),
+                    ("convergence", "shear_ramp_mm"), ("convergence", "shear_local_damping"),
+                    ("convergence", "damping_ladder_speed_m_s"))
+PRESET_WILDCARDS = ("radius_scale", "shear_speed_m_s", "shear_distance_mm", "record_interval_mm")
+
+
+def _file_name_problem(key: str, value: Any) -> str | None:
+    try:
+        format_wildcard(value)
+    except ValueError as error:
+        return (f"config key '{key}': {error} (accepted: a value that 6 significant digits write "
+                f"without an exponent, 1e-4 to 1e6, or 0)")
+    return None
+
+
 def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
-    """Each value of a WILDCARD_LISTS list has a file name of its own, and one at all."""
-    problems = []
+    """Each value of a WILDCARD_LISTS list has a file name of its own, and one at all; so has
+    every WILDCARD_SCALARS value and every preset's knob."""
+    scalars = [(f"{section}.{name}", config[section][name]) for section, name in WILDCARD_SCALARS]
+    scalars += [(f"fidelity_presets.{preset}.{knob}", levels[knob])
+                for preset, levels in config["fidelity_presets"].items() for knob in PRESET_WILDCARDS]
+    scalars += [(f"fidelity_study.ladders.{knob}[{index}]", value)
+                for knob, values in config["fidelity_study"]["ladders"].items() if knob != "precision"
+                for index, value in enumerate(values)]
+    problems = [problem for key, value in scalars if (problem := _file_name_problem(key, value))]
     for section, name in WILDCARD_LISTS:
         seen: dict[str, tuple[int, Any]] = {}
         for index, value in enumerate(config[section][name]):
             key = f"{section}.{name}[{index}]"
             if value is None:  # a value the config resolves (the grouser scenes' normal stress)
                 continue
-            try:
-                text = format_wildcard(value)
-            except ValueError as error:
-                problems.append(f"config key '{key}': {error} (accepted: a value that 6 significant "
-                                f"digits write without an exponent, 1e-4 to 1e6)")
+            if (problem := _file_name_problem(key, value)) is not None:
+                problems.append(problem)
                 continue
+            text = format_wildcard(value)
             if text in seen:
                 other, other_value = seen[text]
                 problems.append(f"config key '{key}': {value!r} and {section}.{name}[{other}] = "
@@ -202,9 +233,17 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
                             f"fidelity_presets.{name}.shear_distance_mm = {preset['shear_distance_mm']!r} "
                             f"(accepted: a ramp shorter than every preset's shear distance)")
     vehicle = config["vehicle"]
+    if vehicle["displaced_mass_t"] < vehicle["mass_t"] and config["grouser"]["normal_stress_kpa"] is None:
+        pressure_kpa = 1e-3 * grouser_normal_stress(config)
+        if not NORMAL_STRESS_RANGE_KPA[0] <= pressure_kpa <= NORMAL_STRESS_RANGE_KPA[1]:
+            problems.append(f"config key 'vehicle': its mean ground pressure {pressure_kpa:.6g} kPa (the "
+                            f"grouser scenes' normal stress, from mass_t, displaced_mass_t, "
+                            f"track_length_m, track_width_m and track_count) is outside "
+                            f"[{NORMAL_STRESS_RANGE_KPA[0]:g}, {NORMAL_STRESS_RANGE_KPA[1]:g}] kPa (accepted: "
+                            f"a vehicle whose pressure a DEM scene can hold, or grouser.normal_stress_kpa set)")
     if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
         problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
-                        f"is not below mass_t = {vehicle['mass_t']!r} (accepted: 0 <= "
+                        f"is not below mass_t = {vehicle['mass_t']!r} (accepted: 0 < "
                         f"displaced_mass_t < mass_t, so that the vehicle rests on the seabed)")
     return problems
 

@@ -59,7 +59,7 @@ BAD_VALUES = [
     ("grouser.bed_depth_mm", 5.0, "grouser.bed_depth_mm", "model_height_mm"),
     ("grouser.lambdas", [0.4, 0.1], "grouser.lambdas[1]", "two pitches"),
     ("grouser.grouser_thickness_mm", 6.0, "grouser.lambdas[11]", "grouser_thickness_mm"),
-    ("grouser.normal_stress_kpa", 0, "grouser.normal_stress_kpa", "> 0.0"),
+    ("grouser.normal_stress_kpa", 0, "grouser.normal_stress_kpa", ">= 0.1"),
     ("track_check.steady_periods", 1, "track_check.steady_periods", "integer or array >= 2 and <= 20"),
     ("track_check.steady_periods", [8, 21, 8], "track_check.steady_periods[1]", "<= 20"),
     ("track_check.steady_periods", [8, 20], "track_check.steady_periods", "one entry per lambda"),
@@ -199,3 +199,29 @@ def test_grouser_scene_parameters(study_config):
     parameters = grouser_shear_parameters(study_config, 0.4, "/some/bed.yade.gz", "draft")
     assert parameters["grouser_height_m"] / parameters["grouser_spacing_m"] == pytest.approx(0.4)
     assert parameters["bed_state"] == "/some/bed.yade.gz"
+
+
+@pytest.mark.parametrize("key, value", [("influence_range.normal_stress_kpa", 1e-9),
+                                        ("fidelity_study.direct_shear_normal_stress_kpa", 0.01)])
+def test_every_normal_stress_has_the_same_range(config, key, value):
+    section, name = key.split(".")
+    config[section][name] = value
+    with pytest.raises(ConfigError, match=f"config key '{key}'.*>= 0.1"):
+        validate_config(config)
+
+
+def test_a_vehicle_whose_ground_pressure_no_scene_can_hold_is_refused(config):
+    config["vehicle"]["track_length_m"] = 1e-12
+    with pytest.raises(ConfigError, match="config key 'vehicle': its mean ground pressure .* is outside"):
+        validate_config(config)
+    config["grouser"]["normal_stress_kpa"] = 3.6   # the pressure is then not the scenes' stress
+    validate_config(config)
+
+
+def test_values_that_name_files_need_a_file_name(config):
+    config["dem_soil"]["local_damping"] = 1e-240
+    config["fidelity_study"]["ladders"]["shear_speed_m_s"][0] = 1e-240
+    with pytest.raises(ConfigError) as raised:
+        validate_config(config)
+    assert "config key 'dem_soil.local_damping'" in str(raised.value)
+    assert "config key 'fidelity_study.ladders.shear_speed_m_s[0]'" in str(raised.value)

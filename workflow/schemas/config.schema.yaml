@@ -202,9 +202,9 @@ properties:
         exclusiveMinimum: 0.0
         maximum: 1000.0
       displaced_mass_t:
-        description: Mass of the water the vehicle displaces, t (less than mass_t).
+        description: Mass of the water the vehicle displaces, t (above 0, less than mass_t).
         type: number
-        minimum: 0.0
+        exclusiveMinimum: 0.0
         maximum: 1000.0
       track_length_m:
         description: Ground contact length L of one track, m.
@@ -266,7 +266,7 @@ properties:
       normal_stress_kpa:
         description: Normal stress on the grouser plate, kPa; null takes the vehicle's mean ground pressure.
         type: [number, "null"]
-        exclusiveMinimum: 0.0
+        minimum: 0.1
         maximum: 1000.0
   influence_range:
     description: >
@@ -291,7 +291,7 @@ properties:
       normal_stress_kpa:
         description: Normal stress held on the top plate, kPa; null takes the grouser scenes' normal stress (the vehicle's mean ground pressure unless grouser.normal_stress_kpa is set).
         type: [number, "null"]
-        exclusiveMinimum: 0.0
+        minimum: 0.1
         maximum: 1000.0
       snapshot_displacements_mm:
         description: Shear displacements j at which the displacement field is written, mm (the paper's 1, 5, 10, 15); those beyond the fidelity's shear_distance_mm are dropped, at least one must remain.
@@ -409,7 +409,7 @@ properties:
       direct_shear_normal_stress_kpa:
         description: Normal stress of the reference direct-shear scene, kPa.
         type: number
-        exclusiveMinimum: 0.0
+        minimum: 0.1
         maximum: 1000.0
       grouser_lambda:
         description: lambda = h/b of the reference grouser scene (the bed must hold two pitches, as for grouser.lambdas).
