@@ -52,7 +52,7 @@ calibration:
   cohesion_tolerance: 0.15
   friction_angle_tolerance_deg: 1.0
 
-# DEM micro-parameters of the bonded soil (YADE CohFrictMat); see README, "Calibration".
+# DEM micro-parameters of the bonded soil (YADE CohFrictMat); see docs/calibration.md.
 dem_soil:
   young_modulus_mpa: 5.0
   stiffness_ratio: 1.0
@@ -76,7 +76,7 @@ vehicle:
   grouser_height_m: 0.13
   grouser_spacing_m: 0.21
 
-# The grouser track-shear scene (model scale; see README "Grouser track shear").
+# The grouser track-shear scene (model scale; see docs/scenes.md, "Grouser track shear").
 grouser:
   lambdas: [0.4, 0.5, 0.6, 0.62, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4]   # 0.62: Kunlong 500
   model_height_mm: 8.0         # target grouser height in the DEM; each lambda's h is adjusted so
@@ -86,7 +86,7 @@ grouser:
   grouser_thickness_mm: 1.0
   normal_stress_kpa: null      # null: the vehicle's mean ground pressure
 
-# The shear influence range (paper section 4.3, Fig. 14-16; MODEL.md section 5.3): the
+# The shear influence range (paper section 4.3, Fig. 14-16; docs/model.md section 5.3): the
 # direct-shear scene in a long box, displacement fields at the snapshot displacements, the
 # influence length l(j) and its effect on the dynamic traction.
 influence_range:
@@ -98,7 +98,7 @@ influence_range:
                                               # are dropped (draft: 1 and 5 mm)
   threshold: 0.5               # a disc moves with the wall if |displacement| >= threshold x j;
                                # below ~0.3 the zone takes in the far soil, which drifts as a
-                               # block at ~0.2 j, and l measures the box (README)
+                               # block at ~0.2 j, and l measures the box (docs/scenes.md)
   bin_width_mm: 4.0            # width of the strips along x in which l(j) is measured
 
 traction:
@@ -106,7 +106,7 @@ traction:
   phases_per_period: 256
   fluctuation_limit: 0.10
 
-# The DEM check of the dynamic traction model (paper eq. 4, issue 11; README "Track check"): a
+# The DEM check of the dynamic traction model (paper eq. 4, issue 11; docs/track-check.md): a
 # track segment of n shoes (n b nearest contact_length_mm) slides over a bed at the slip speed;
 # every period the rear shoe leaves and a new one enters at the front. Its traction series is set
 # beside eq. 4 from the same lambda's fitted law at the model's contact (L = n b).
@@ -117,7 +117,7 @@ track_check:
                                # small pitch has as many discs under the track as a large one
   steady_periods: 8            # periods recorded after the start-up (the first n periods,
                                # while the initial shoes leave); or one per lambda above:
-                               # [8, 20, 8] shows 0.62's weak cycle at draft (README, Track check)
+                               # [8, 20, 8] shows 0.62's weak cycle at draft (docs/track-check.md)
   margin_pitches: 1            # free bed behind the track's start and ahead of its end
   records_per_period: 32
 

@@ -2,7 +2,7 @@
 
 tau_peak = c + sigma tan(phi): the peaks of the direct-shear curves at several normal stresses
 are fitted with a straight line and its c, phi compared with the soil's (Song et al. 2023,
-section 3.2.1 and Fig. 5; MODEL.md section 5.1).
+section 3.2.1 and Fig. 5; docs/model.md section 5.1).
 """
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ Law parameters are in SI units (Pa, m, 1/m), named as in :mod:`dpnc.laws`. Witho
 used (config ``soil``). Slips and phases default to the config's ``traction`` section.
 
 ``dpnc track-check``: the steady-cycle figures of DEM track-check runs (the scene's series CSV,
-its summary JSON beside it), as the README's track-check tables give them: the periodicity
+its summary JSON beside it), as docs/track-check.md's tables give them: the periodicity
 test's p, the period between peaks against b, the mean, the mean cycle's and the largest
 record's maximum against the Coulomb limit ``A c + W tan(phi)`` (c, phi from config ``soil``)::
 

@@ -725,7 +725,7 @@ def influence_snapshot_displacements(config: Mapping[str, Any], fidelity: str | 
 
 
 def influence_range_parameters(config: Mapping[str, Any], fidelity: str | None = None) -> dict[str, Any]:
-    """Template parameters (SI) of the shear-influence scene (MODEL.md section 5.3): the
+    """Template parameters (SI) of the shear-influence scene (docs/model.md section 5.3): the
     direct-shear scene in the ``influence_range`` box, writing displacement fields at the
     snapshot displacements the fidelity's shear distance reaches."""
     influence = config["influence_range"]

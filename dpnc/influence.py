@@ -1,4 +1,4 @@
-"""The shear influence range (Song et al. 2023, section 4.3, Fig. 14-16; MODEL.md section 5.3).
+"""The shear influence range (Song et al. 2023, section 4.3, Fig. 14-16; docs/model.md section 5.3).
 
 The direct-shear scene in a long box (160 x 40 mm) writes the particles' displacement fields
 (``pos - refPos`` since the start of shear) at a few shear displacements ``j`` of the moving
@@ -304,7 +304,7 @@ def influence_traction_table(laws: Mapping[str, tuple[float, ShearLaw]], vehicle
                              influence: Callable[[np.ndarray], np.ndarray]) -> pd.DataFrame:
     """Dynamic traction of each grouser ratio without and with the shear influence range.
 
-    Both use :func:`dpnc.traction.dynamic_traction` (paper eq. 4, MODEL.md section 4); the
+    Both use :func:`dpnc.traction.dynamic_traction` (paper eq. 4, docs/model.md section 4); the
     second passes ``influence_length=influence`` (the linear decay of Fig. 16 behind each
     grouser over ``min(l(j_k), b)``).
 

@@ -2,7 +2,7 @@
 
 Four empirical laws, each a pure function vectorised over numpy arrays, SI units throughout:
 shear displacement ``j`` in m, stresses in Pa. The equations and parameter ranges are those
-fixed in ``MODEL.md`` section 2:
+fixed in ``docs/model.md`` section 2:
 
 * :func:`janosi_hanamoto` -- monotone rise to ``tau_max`` (paper eq. 5);
 * :func:`wong_peak` -- peak at ``j = Kw``, then decay to zero (eq. 6);
@@ -201,7 +201,7 @@ def wong_hump(j: ArrayLike, tau_max: float, Kw: float, Kr: float) -> np.ndarray:
     Kw : float
         Shear displacement of the hump, m, ``> 0``.
     Kr : float
-        Residual / peak shear stress ratio, dimensionless, in ``(0, 1]`` (MODEL.md: the ratio
+        Residual / peak shear stress ratio, dimensionless, in ``(0, 1]`` (docs/model.md: the ratio
         residual / peak, despite the paper's wording "peak to residual").
 
     Returns

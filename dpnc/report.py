@@ -392,7 +392,7 @@ def track_check_report_table(table: pd.DataFrame) -> Table:
                  "cycle where eq. 4's fresh grouser carries nothing. At a fast preset the shear is "
                  "not quasi-static at the track's low normal stress: much of the DEM traction is "
                  "the soil's resistance to the rate of shearing, which the Coulomb limit leaves "
-                 "out (README, Track check: at draft's 0.2 m/s the mean is over twice that at "
+                 "out (docs/track-check.md: at draft's 0.2 m/s the mean is over twice that at "
                  "slow_draft's 0.05 m/s). "
                  "The DEM max is the largest record; the cycle max that of the mean cycle (the "
                  "steady periods averaged phase by phase), which leaves out the discs' "

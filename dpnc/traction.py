@@ -4,7 +4,7 @@ The soil under a track slipping at slip ``i`` is sheared by ``j = i x`` at dista
 behind the track front (eq. 2). The classical (static) traction integrates the shear law over
 the whole ground contact (eq. 3); the dynamic traction follows the grousers through one period
 of the track, each grouser shearing the soil segment behind it (eq. 4 with the convention of
-MODEL.md section 4):
+docs/model.md section 4):
 
 * :func:`mean_shear_stress` -- ``(1/J) int_0^J tau(j) dj``, the kernel of every integral here;
 * :func:`static_traction` -- ``Fs(i) = B int_0^L tau(i x) dx`` (eq. 3);
@@ -69,7 +69,7 @@ ShearLaw = Callable[[np.ndarray], np.ndarray]
 # [0, 2^-40], [2^-40, 2^-39], ..., [1/2, 1], 6 nodes each. A shear law changes fastest at small
 # displacement (the initial rise over a length K), and at slip i the track's displacements span
 # 0 ... i L; geometric panels resolve a rise of any length from 1e-12 i L to i L with the same
-# relative accuracy (about 1e-9 against the closed forms of MODEL.md section 3).
+# relative accuracy (about 1e-9 against the closed forms of docs/model.md section 3).
 _PANEL_RATIO = 2.0
 _GRADED_PANELS = 40
 _NODES_PER_PANEL = 6
@@ -163,7 +163,7 @@ def mean_shear_stress(law: ShearLaw, displacement: ArrayLike) -> np.ndarray:
 
     Written as ``int_0^1 tau(J t) dt``, so ``J = 0`` gives ``tau(0)`` without dividing by zero.
     Integrated with a composite Gauss-Legendre rule graded towards ``j = 0`` (relative error
-    about 1e-9 for the laws of MODEL.md section 2).
+    about 1e-9 for the laws of docs/model.md section 2).
 
     Parameters
     ----------
@@ -192,7 +192,7 @@ def static_traction(law: ShearLaw, slip: ArrayLike, length: float, width: float)
     """Classical (static) traction ``Fs(i) = B int_0^L tau(i x) dx``, N (paper eq. 3).
 
     Every point of the ground contact is sheared by ``j = i x`` (eq. 2). Integrated
-    numerically (:func:`mean_shear_stress`); matches the closed forms of MODEL.md section 3 to
+    numerically (:func:`mean_shear_stress`); matches the closed forms of docs/model.md section 3 to
     about 1e-9 relative.
 
     Parameters
@@ -231,7 +231,7 @@ def dynamic_traction_at(
     spacing: float,
     influence_length: Callable[[np.ndarray], np.ndarray] | None = None,
 ) -> np.ndarray:
-    """Dynamic traction ``Fd(u)`` at grouser phase ``u``, N (paper eq. 4, MODEL.md section 4).
+    """Dynamic traction ``Fd(u)`` at grouser phase ``u``, N (paper eq. 4, docs/model.md section 4).
 
     At phase ``u`` (reduced to ``[0, b)``) the grousers in contact sit at
     ``x_k = u + (k - 1) b < L``. Grouser ``k`` shears the segment behind it,
@@ -455,7 +455,7 @@ def dynamic_traction(
 ) -> DynamicTraction:
     """Dynamic traction over one grouser period ``T = b / v_T`` with its statistics, N.
 
-    Samples :func:`dynamic_traction_at` (paper eq. 4, MODEL.md section 4) at ``phases``
+    Samples :func:`dynamic_traction_at` (paper eq. 4, docs/model.md section 4) at ``phases``
     equally spaced phases ``u = b n / phases`` and reports the period mean, extremes,
     quartiles, fluctuation ``(max - min) / mean`` and ``Fd / Fs`` against
     :func:`static_traction` (eq. 3). Vectorised over slip and phase.
@@ -612,7 +612,7 @@ def grouser_ratio_study(
     """Dynamic traction of ``vehicle`` for each grouser ratio and its shear law (Fig. 12, 13).
 
     Each curve comes from a track-shear run at grouser ratio ``lambda``; the vehicle keeps its
-    grouser height ``h`` and takes the spacing ``b = h / lambda`` (MODEL.md section 5).
+    grouser height ``h`` and takes the spacing ``b = h / lambda`` (docs/model.md section 5).
 
     Parameters
     ----------

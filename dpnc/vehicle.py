@@ -25,7 +25,7 @@ from typing import Any
 __all__ = ["GRAVITY", "Vehicle"]
 
 GRAVITY = 9.81
-"""Gravitational acceleration used for the submerged weight, m/s2 (MODEL.md section 1)."""
+"""Gravitational acceleration used for the submerged weight, m/s2 (docs/model.md section 1)."""
 
 _KG_PER_T = 1000.0
 

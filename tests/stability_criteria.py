@@ -1,7 +1,7 @@
 """What a plausible result at the edges of the pipeline's range is (issue 8, point 2), shared by
 the stability suite's fast part (tests/test_stability.py) and its DEM extremes at the study's
 draft size (validation/test_stability_extremes.py). The measurements behind the tolerances are
-in the README ("Stability suite")."""
+in docs/stability.md."""
 from __future__ import annotations
 
 import math
@@ -47,7 +47,7 @@ HEALTH_REASONS = set(FAILURE_REASONS.values())
 
 
 def coulomb_strength_pa(config: dict, normal_stress_pa: float) -> float:
-    """c + sigma tan(phi) of the target soil, Pa (MODEL.md section 2)."""
+    """c + sigma tan(phi) of the target soil, Pa (docs/model.md section 2)."""
     return coulomb_shear_strength(*soil_strength(config["soil"]), normal_stress_pa)
 
 

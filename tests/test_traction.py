@@ -14,7 +14,7 @@ from dpnc import traction
 from dpnc.laws import janosi_hanamoto, magic_formula, wong_hump, wong_peak
 from dpnc.vehicle import Vehicle
 
-# Kunlong 500 (MODEL.md section 1) and the Coulomb strength at its ground pressure.
+# Kunlong 500 (docs/model.md section 1) and the Coulomb strength at its ground pressure.
 LENGTH = 2.75
 WIDTH = 1.5
 SPACING = 0.21
@@ -32,19 +32,19 @@ SLIPS = np.array([0.0, 1e-9, 1e-4, 0.02, 0.1, 0.3, 0.8, 1.0])
 
 
 def janosi_closed_form(slip, K):
-    """MODEL.md section 3: Fs = A tau_max [1 - K/(i L) (1 - exp(-i L / K))]."""
+    """docs/model.md section 3: Fs = A tau_max [1 - K/(i L) (1 - exp(-i L / K))]."""
     u = slip * LENGTH / K
     return AREA * TAU_MAX * (1.0 + np.expm1(-u) / u)
 
 
 def wong_peak_closed_form(slip, Kw):
-    """MODEL.md section 3: Fs = A tau_max (e Kw / (i L)) [1 - (1 + U) exp(-U)]."""
+    """docs/model.md section 3: Fs = A tau_max (e Kw / (i L)) [1 - (1 + U) exp(-U)]."""
     u = slip * LENGTH / Kw
     return AREA * TAU_MAX * (math.e / u) * (-np.expm1(-u) - u * np.exp(-u))
 
 
 def reference_dynamic_traction(law, slip, phase, length, width, spacing):
-    """Eq. 4 with MODEL.md section 4's convention, one grouser at a time."""
+    """Eq. 4 with docs/model.md section 4's convention, one grouser at a time."""
     first = phase % spacing
     force = 0.0
     position = first
@@ -364,7 +364,7 @@ def test_small_slips_tend_to_zero_force_and_the_zero_slip_limits(slip):
     for name in STATISTICS + ("static",):
         assert np.isfinite(getattr(result, name)), name
     assert 0.0 <= result.mean <= result.static
-    # Fs ~ A tau_max i L / (2 K) as i -> 0 (MODEL.md section 3), Fd follows it
+    # Fs ~ A tau_max i L / (2 K) as i -> 0 (docs/model.md section 3), Fd follows it
     assert result.static <= AREA * TAU_MAX * slip * LENGTH / (2 * 0.02) * (1 + 1e-9) + 1e-300
     assert result.ratio == pytest.approx(limit.ratio, rel=1e-3)
     assert result.fluctuation == pytest.approx(limit.fluctuation, rel=1e-2)

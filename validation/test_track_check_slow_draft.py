@@ -4,7 +4,7 @@ shear speed, 0.05 m/s).
 
 At draft (validation/test_track_check_draft.py) the mean cycle stays below A c + W tan(phi)
 but single records do not: at 0.2 m/s the shear of the soft bed at the track's 3.6 kPa is not
-quasi-static, and the excess is rate resistance (README, Track check). At slow_draft every record
+quasi-static, and the excess is rate resistance (docs/track-check.md). At slow_draft every record
 is below the limit, so this asserts it for the largest one. Its own file, so that pytest's
 workers run it beside the draft cases (about 18 CPU-minutes, the bed included)."""
 import pytest

@@ -1,4 +1,4 @@
-# The shear influence range (paper section 4.3, Fig. 14-16; MODEL.md section 5.3): the
+# The shear influence range (paper section 4.3, Fig. 14-16; docs/model.md section 5.3): the
 # direct-shear scene in the long influence_range box writes the particles' displacement fields;
 # l(j) is measured from them, fitted, and modifies the dynamic traction of every lambda.
 from dpnc.config import influence_range_parameters, influence_snapshot_displacements

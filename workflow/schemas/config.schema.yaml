@@ -270,7 +270,7 @@ properties:
         maximum: 1000.0
   influence_range:
     description: >
-      The shear influence range (paper section 4.3, MODEL.md section 5.3): the direct-shear scene
+      The shear influence range (paper section 4.3, docs/model.md section 5.3): the direct-shear scene
       in a long box writes the particles' displacement fields; the influence length l(j) measured
       from them modifies the dynamic traction.
     type: object
@@ -603,7 +603,7 @@ properties:
           DEM runs the resolve stage may add to the best confirmed set (0: no resolve stage). It runs
           that set on further packings at every normal stress, pooling their peaks with its own, until
           the standard errors of c and phi are half the tolerances, so that its verdict (within the
-          goal or not) stands at two standard errors; about 200 at standard fidelity (README).
+          goal or not) stands at two standard errors; about 200 at standard fidelity (docs/calibration.md, "Resolve stage").
         type: integer
         minimum: 0
         maximum: 10000
