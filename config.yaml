@@ -65,6 +65,7 @@ dem_soil:
   shear_ramp_mm: 0.0            # the moving boundary reaches the shear speed over this much shear
                                 # (0: at once)
   timestep_safety: 0.5
+  monitor_interval_steps: 1     # servo, ramp and recorder every this many steps
 
 vehicle:
   name: Kunlong 500

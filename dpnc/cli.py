@@ -420,7 +420,7 @@ def _convergence_command(args: argparse.Namespace, parser: argparse.ArgumentPars
             parser.error(f"{option}: no run of the study (with the other options) has {value!r} "
                          f"(accepted: {accepted})")
     records = RECORDS_FOLDER / "runs"
-    missing = missing_runs(runs, records)
+    missing = missing_runs(runs, records, config)
     if args.tables:
         paths = sorted(records.glob("*.json"))
         write_convergence_tables(config, paths, RECORDS_FOLDER / "ladders.csv", RECORDS_FOLDER / "extrapolation.csv")

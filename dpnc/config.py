@@ -470,6 +470,7 @@ def dem_soil_parameters(config: Mapping[str, Any]) -> dict[str, float]:
         "shear_local_damping": float(soil["shear_local_damping"]),
         "shear_ramp_m": 1e-3 * float(soil["shear_ramp_mm"]),
         "timestep_safety": float(soil["timestep_safety"]),
+        "monitor_interval_steps": int(soil["monitor_interval_steps"]),
     }
 
 

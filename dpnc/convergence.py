@@ -25,6 +25,7 @@ slowest, does it predict the slowest run's seed mean within that rung's seed sca
 """
 from __future__ import annotations
 
+import hashlib
 import json
 import math
 from dataclasses import asdict, dataclass, replace
@@ -99,6 +100,20 @@ class ConvergenceRun:
         if self.scene == "direct_shear":
             return direct_shear_parameters(level, self.case)
         return grouser_shear_parameters(level, self.case, str(bed_state))
+
+    def scene_digest(self, config: Mapping[str, Any]) -> str:
+        """12 hex digits of the SHA-256 of everything that makes the scene (its template's
+        parameters, the bed's too for a grouser run, output names and paths left out): a record
+        whose digest differs from the plan's came from another soil, geometry or code of the
+        scene's parameters, and does not count."""
+        def scene_only(parameters: Mapping[str, Any]) -> dict[str, Any]:
+            return {key: value for key, value in parameters.items()
+                    if key not in ("bed_state", "output_csv", "output_summary", "output_state")}
+        made = {"scene": self.scene, "parameters": scene_only(self.parameters(config, "bed"))}
+        if self.scene == "grouser_shear":
+            made["bed"] = scene_only(self.bed_parameters(config))
+        text = json.dumps(made, sort_keys=True, default=str)
+        return hashlib.sha256(text.encode()).hexdigest()[:12]
 
     def bed_parameters(self, config: Mapping[str, Any]) -> dict[str, Any]:
         return grouser_bed_parameters(self.scene_config(config))
@@ -204,10 +219,21 @@ class ConvergenceStudy:
 
 # ---- records -------------------------------------------------------------------------------
 
-def missing_runs(runs: Mapping[str, ConvergenceRun], records_folder: Path | str) -> list[str]:
-    """The names of the runs that have no record in ``records_folder`` yet, in the plan's order."""
+def record_matches(path: Path | str, run: ConvergenceRun, config: Mapping[str, Any]) -> bool:
+    """Whether the record at ``path`` exists and is of ``run`` as the config makes it now (the
+    same :meth:`ConvergenceRun.scene_digest`)."""
+    path = Path(path)
+    if not path.exists():
+        return False
+    return json.loads(path.read_text()).get("scene_digest") == run.scene_digest(config)
+
+
+def missing_runs(runs: Mapping[str, ConvergenceRun], records_folder: Path | str,
+                 config: Mapping[str, Any]) -> list[str]:
+    """The names of the runs that have no record in ``records_folder`` yet, or one of another
+    scene (soil, geometry, ...: :func:`record_matches`), in the plan's order."""
     folder = Path(records_folder)
-    return [name for name in runs if not (folder / f"{name}.json").exists()]
+    return [name for name, run in runs.items() if not record_matches(folder / f"{name}.json", run, config)]
 
 
 def measure(run: ConvergenceRun, config: Mapping[str, Any], curve, summary: Mapping[str, Any],
@@ -240,7 +266,7 @@ def measure(run: ConvergenceRun, config: Mapping[str, Any], curve, summary: Mapp
 def record(run: ConvergenceRun, config: Mapping[str, Any], figures: Mapping[str, Any] | None,
            failure: Mapping[str, str] | None, commit: str, config_digest: str, date: str) -> dict[str, Any]:
     """The JSON record of one run: its knobs, its figures (or the named failure), provenance."""
-    return {"run": run.name, "knobs": asdict(run),
+    return {"run": run.name, "knobs": asdict(run), "scene_digest": run.scene_digest(config),
             "normal_stress_pa": run.normal_stress_pa(config),
             "inertial_number": run.inertial_number(config),
             "figures": None if figures is None else dict(figures),
@@ -388,7 +414,8 @@ def write_convergence_tables(config: Mapping[str, Any], record_paths: Iterable[P
 
     study = ConvergenceStudy.from_config(config)
     planned = study.runs(config)
-    records = read_records(path for path in record_paths if Path(path).stem in planned)
+    records = read_records(path for path in record_paths if Path(path).stem in planned
+                           and record_matches(path, planned[Path(path).stem], config))
     ladders = ladder_table(study, config, records)
     extrapolation = extrapolation_table(study, config, records)
     for table, path in ((ladders, ladders_path), (extrapolation, extrapolation_path)):

@@ -253,6 +253,7 @@ def convergence_folder(tmp_path, monkeypatch):
     records.mkdir(parents=True)
     (records / f"{first.name}.json").write_text(json.dumps({
         "run": first.name, "knobs": {"scene": first.scene, "case": first.case},
+        "scene_digest": first.scene_digest(STUDY),
         "inertial_number": 1e-3, "figures": None, "failure": {"reason": "timeout"}, "commit": "x"}))
     return runs, first
 

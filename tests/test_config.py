@@ -60,6 +60,8 @@ BAD_VALUES = [
     ("grouser.lambdas", [0.4, 0.1], "grouser.lambdas[1]", "two pitches"),
     ("grouser.grouser_thickness_mm", 6.0, "grouser.lambdas[11]", "grouser_thickness_mm"),
     ("grouser.normal_stress_kpa", 0, "grouser.normal_stress_kpa", ">= 0.1"),
+    ("dem_soil.monitor_interval_steps", 0, "dem_soil.monitor_interval_steps", "integer >= 1 and <= 20"),
+    ("dem_soil.monitor_interval_steps", 2.5, "dem_soil.monitor_interval_steps", "integer"),
     ("track_check.steady_periods", 1, "track_check.steady_periods", "integer or array >= 2 and <= 20"),
     ("track_check.steady_periods", [8, 21, 8], "track_check.steady_periods[1]", "<= 20"),
     ("track_check.steady_periods", [8, 20], "track_check.steady_periods", "one entry per lambda"),

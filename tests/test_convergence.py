@@ -253,3 +253,23 @@ class TestConvergenceTarget:
         new_runs = len(ConvergenceStudy.from_config(config).runs(config)) // 3
         assert counts["run_convergence_scene"] == new_runs
         assert counts["run_convergence_bed"] == 1
+
+
+def test_a_record_of_another_scene_does_not_count(tmp_path, study_config, study):
+    """A record counts for its run only while the config makes the same scene (scene_digest):
+    another bond strength, or another bed for a grouser run, and the run is missing again."""
+    from dpnc.convergence import missing_runs, record
+
+    runs = study.runs(study_config)
+    chosen = {name: run for name, run in runs.items() if run.packing_seed == 1 and run.shear_speed_m_s == 0.1}
+    for name, run in chosen.items():
+        document = record(run, study_config, {"tau_max_pa": 1.0}, None, commit="x", config_digest="y", date="z")
+        (tmp_path / f"{name}.json").write_text(json.dumps(document))
+    assert missing_runs(chosen, tmp_path, study_config) == []
+    softer = copy.deepcopy(study_config)
+    softer["dem_soil"]["bond_strength_kpa"] = 10.0
+    assert missing_runs(chosen, tmp_path, softer) == list(chosen)
+    deeper = copy.deepcopy(study_config)
+    deeper["grouser"]["bed_depth_mm"] = 24.0   # the grouser runs' bed, and only theirs
+    assert missing_runs(chosen, tmp_path, deeper) == [name for name, run in chosen.items()
+                                                      if run.scene == "grouser_shear"]

@@ -200,3 +200,20 @@ def test_shearing_without_damping_from_a_ramped_start_is_healthy_and_drags_less(
     assert (summary["shear_local_damping"], summary["shear_ramp_m"]) == (0.0, 3e-4)
     assert (damped["shear_local_damping"], damped["shear_ramp_m"]) == (0.2, 0.0)
     assert 0 < summary["moving_minus_stationary_mean_pa"] < damped["moving_minus_stationary_mean_pa"]
+
+
+def test_the_monitor_every_few_steps_holds_the_stress_in_fewer_calls(tmp_path, tiny_config, smoke_run):
+    """dem_soil.monitor_interval_steps (issue 27, point 5): the servo, ramp and means run every
+    4th step (the PyRunner's period), the servo's gain scaled; the scene still holds its normal
+    stress (its health check) and shears the same distance in the same steps."""
+    config = copy.deepcopy(tiny_config)
+    config["dem_soil"]["monitor_interval_steps"] = 4
+    parameters = direct_shear_parameters(config, 50)
+    assert "iterPeriod=interval" in render_scene("direct_shear.py.j2", parameters)
+    outputs = run_in(tmp_path, "direct_shear.py.j2", parameters, timeout_s=600)
+    curve = read_curve(outputs["curve.csv"])
+    assert np.max(np.abs(curve.normal_stress - 50e3)) < parameters["normal_stress_tolerance"] * 50e3
+    summary = json.loads(outputs["summary.json"].read_text())
+    every_step = json.loads(smoke_run["outputs"]["summary.json"].read_text())
+    assert summary["shear_steps"] == pytest.approx(every_step["shear_steps"], rel=0.05)
+    assert curve.shear_displacement[-1] == pytest.approx(parameters["shear_distance_m"], rel=0.02)

@@ -4,7 +4,8 @@
 # validation/convergence/runs as well as results/; the tables there are built from all the
 # records. A run whose record is in that folder is not part of the DAG at all, so it never
 # reruns: not on a machine without results/, not after an edit of the package (the records name
-# their commit). To run one again, delete its record.
+# their commit). A record of another scene (its soil, geometry or scene parameters changed since:
+# the record's scene_digest) does not count, and its run runs again. To rerun one, delete it.
 from dpnc.convergence import RECORDS_FOLDER, ConvergenceStudy, missing_runs
 
 CONVERGENCE_STUDY = ConvergenceStudy.from_config(config)
@@ -12,7 +13,7 @@ CONVERGENCE_RUNS = CONVERGENCE_STUDY.runs(config)
 CONVERGENCE_BEDS = CONVERGENCE_STUDY.beds(config)
 CONVERGENCE_RESULTS = "results/convergence"
 CONVERGENCE_RECORDS = f"{RECORDS_FOLDER}/runs"
-CONVERGENCE_NEW_RUNS = missing_runs(CONVERGENCE_RUNS, CONVERGENCE_RECORDS)
+CONVERGENCE_NEW_RUNS = missing_runs(CONVERGENCE_RUNS, CONVERGENCE_RECORDS, config)
 CONVERGENCE_TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
 
 

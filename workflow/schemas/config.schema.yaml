@@ -137,7 +137,7 @@ properties:
     additionalProperties: false
     required: [young_modulus_mpa, stiffness_ratio, contact_friction, bond_strength_kpa,
                rolling_stiffness, rolling_friction, local_damping, shear_local_damping, shear_ramp_mm,
-               timestep_safety]
+               timestep_safety, monitor_interval_steps]
     properties:
       young_modulus_mpa:
         description: Contact modulus E, MPa (kn = 2 E R1 R2 / (R1 + R2)).
@@ -189,6 +189,11 @@ properties:
         type: number
         exclusiveMinimum: 0.0
         maximum: 1.0
+      monitor_interval_steps:
+        description: The normal-stress servo, the speed ramp and the recorder's means run every this many steps in the direct-shear and grouser scenes (1 = every step; the servo's gain is scaled so that it closes the same fraction of the error per step).
+        type: integer
+        minimum: 1
+        maximum: 20
   vehicle:
     type: object
     additionalProperties: false

@@ -1,0 +1,139 @@
+#!/usr/bin/env python3
+"""Cost levers of the convergence study's scenes (issue 27, point 5), side by side with today's.
+
+For each case and lever set, runs the convergence study's scene (its discs, ramp and shear
+knobs) on each packing seed and prints the CPU seconds per run (a grouser run's bed apart),
+tau_max, tau_res and K_omega of Wong's hump law, and how far the lever's seed mean is from
+today's in units of the difference's standard error (|mean difference| / sqrt(s1^2/n1 + s2^2/n2)):
+a lever is kept only where that stays within 2, at fewer CPU seconds.  Today's runs are read from
+the records in validation/convergence/runs where they exist (same knobs), else run here.  A
+benchmark prints figures; it asserts nothing.
+
+    .venv/bin/python benchmarks/bench_cost_levers.py                                  # the defaults
+    .venv/bin/python benchmarks/bench_cost_levers.py --cases direct_shear_3.56727kpa --seeds 1 2 3 \\
+        --levers today timestep0.8 monitor4 both --speed 0.1
+"""
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import math
+import resource
+import sys
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(REPO))
+
+import numpy as np  # noqa: E402
+
+from dpnc.config import load_config  # noqa: E402
+from dpnc.convergence import QUANTITIES, RECORDS_FOLDER, ConvergenceStudy, measure  # noqa: E402
+from dpnc.curves import read_curve  # noqa: E402
+from dpnc.runner import run_scene  # noqa: E402
+from dpnc.scenes import render_scene  # noqa: E402
+
+# lever name -> the dem_soil keys it sets
+LEVERS = {
+    "today": {},
+    "timestep0.8": {"timestep_safety": 0.8},
+    "monitor4": {"monitor_interval_steps": 4},
+    "both": {"timestep_safety": 0.8, "monitor_interval_steps": 4},
+}
+TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
+
+
+def _children_cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _run(template: str, parameters: dict, folder: Path, outputs: list[str]) -> tuple[dict[str, Path], float]:
+    folder.mkdir(parents=True, exist_ok=True)
+    script = folder / "scene.py"
+    script.write_text(render_scene(template, parameters))
+    files = {name: folder / name for name in outputs}
+    before = _children_cpu_s()
+    run_scene(script, files, folder / "scene.log", timeout_s=6 * 3600, threads=1)
+    return files, _children_cpu_s() - before
+
+
+def _recorded(run) -> dict | None:
+    path = REPO / RECORDS_FOLDER / "runs" / f"{run.name}.json"
+    if not path.exists():
+        return None
+    document = json.loads(path.read_text())
+    return None if document["failure"] else document["figures"]
+
+
+def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
+    """One run's figures (and its bed's CPU, for a grouser run) with the lever's dem_soil keys."""
+    if lever == "today" and (figures := _recorded(run)) is not None:
+        return {**figures, "source": "record"}
+    lever_config = copy.deepcopy(config)
+    lever_config["dem_soil"].update(LEVERS[lever])
+    folder = workdir / lever / run.name
+    bed_cpu = 0.0
+    bed_state = None
+    if run.scene == "grouser_shear":
+        bed_folder = workdir / lever / run.bed_name
+        if not (bed_folder / "bed.yade.gz").exists():
+            _, bed_cpu = _run("grouser_bed.py.j2", run.bed_parameters(lever_config), bed_folder,
+                              ["bed.yade.gz", "summary.json"])
+        bed_state = str(bed_folder / "bed.yade.gz")
+    files, cpu = _run(TEMPLATES[run.scene], run.parameters(lever_config, bed_state), folder,
+                      ["curve.csv", "summary.json"])
+    summary = json.loads(files["summary.json"].read_text())
+    return {**measure(run, lever_config, read_curve(files["curve.csv"]), summary, cpu,
+                      summary["wall_time_s"], bed_cpu), "source": "run"}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--config", default=str(REPO / "config.yaml"))
+    parser.add_argument("--cases", nargs="+", default=["direct_shear_3.56727kpa", "grouser_shear_lambda0.62"])
+    parser.add_argument("--seeds", nargs="+", type=int, default=[1, 2, 3])
+    parser.add_argument("--levers", nargs="+", default=list(LEVERS), choices=list(LEVERS))
+    parser.add_argument("--speed", type=float, default=0.1, help="shear speed, m/s (default 0.1)")
+    parser.add_argument("--workdir", help="keep the runs here (default: a temporary folder)")
+    arguments = parser.parse_args()
+    config = load_config(arguments.config)
+    study = ConvergenceStudy.from_config(config)
+    runs = {(run.case_name, run.packing_seed): run for run in study.runs(config).values()
+            if math.isclose(run.shear_speed_m_s, arguments.speed)
+            and run.shear_local_damping == study.shear_local_damping}
+    missing = [case for case in arguments.cases if not any(key[0] == case for key in runs)]
+    if missing:
+        parser.error(f"--cases: {', '.join(missing)} not in the convergence study at {arguments.speed:g} m/s "
+                     f"(cases: {', '.join(sorted({key[0] for key in runs}))})")
+    workdir = Path(arguments.workdir) if arguments.workdir else Path(tempfile.mkdtemp(prefix="bench_levers_"))
+    print(f"runs in {workdir}; speed {arguments.speed:g} m/s, seeds {arguments.seeds}")
+    print(f"{'case':<28}{'lever':<13}{'CPU s/run':>10}{'bed CPU s':>10}{'speed-up':>9}"
+          + "".join(f"{q.split('_')[0] + '_' + q.split('_')[1]:>16}{'|d|/se':>8}" for q in QUANTITIES))
+    for case in arguments.cases:
+        figures = {lever: [measure_lever(config, replace(runs[(case, seed)]), lever, workdir)
+                           for seed in arguments.seeds] for lever in arguments.levers}
+        today = figures.get("today")
+        for lever, values in figures.items():
+            cpu = float(np.mean([v["cpu_time_s"] for v in values]))
+            bed = float(np.mean([v["bed_cpu_time_s"] for v in values]))
+            speed_up = (float(np.mean([v["cpu_time_s"] for v in today])) / cpu) if today else math.nan
+            cells = []
+            for quantity in QUANTITIES:
+                scale = 1e3 if quantity == "k_omega_m" else 1e-3
+                sample = np.array([v[quantity] for v in values])
+                cell = f"{scale * sample.mean():.3g} +- {scale * sample.std(ddof=1):.2g}"
+                distance = math.nan
+                if today and lever != "today":
+                    base = np.array([v[quantity] for v in today])
+                    error = math.sqrt(sample.var(ddof=1) / sample.size + base.var(ddof=1) / base.size)
+                    distance = abs(sample.mean() - base.mean()) / error if error > 0 else math.inf
+                cells.append(f"{cell:>16}{distance:>8.2f}")
+            print(f"{case:<28}{lever:<13}{cpu:>10.1f}{bed:>10.1f}{speed_up:>9.2f}" + "".join(cells), flush=True)
+
+
+if __name__ == "__main__":
+    main()
