@@ -187,7 +187,7 @@ def test_the_traction_of_the_fitted_law_is_sound_at_slip_0_1e4_and_1(grouser_run
     at_rest, moving = SLIPS.index(0.0), [index for index, slip in enumerate(SLIPS) if slip > 0]
     assert result.static[at_rest] == 0.0 and np.all(result.force[at_rest] == 0.0)
     assert 0.0 < result.ratio[at_rest] <= 1.0  # the small-slip limit, not 0 / 0
-    # MODEL.md section 3: no law with tau <= tau_max gives more than A tau_max
+    # docs/model.md section 3: no law with tau <= tau_max gives more than A tau_max
     area = vehicle.track_length * vehicle.total_width
     bound = area * fit.params["tau_max"] * (1 + 1e-9)
     validation_record(draft_config(study_config), {
