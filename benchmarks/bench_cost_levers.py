@@ -22,7 +22,6 @@ import math
 import resource
 import sys
 import tempfile
-from dataclasses import replace
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
@@ -33,7 +32,7 @@ import numpy as np  # noqa: E402
 from dpnc.config import load_config  # noqa: E402
 from dpnc.convergence import QUANTITIES, RECORDS_FOLDER, ConvergenceStudy, measure  # noqa: E402
 from dpnc.curves import read_curve  # noqa: E402
-from dpnc.runner import run_scene  # noqa: E402
+from dpnc.runner import SceneFailed, run_scene  # noqa: E402
 from dpnc.scenes import render_scene  # noqa: E402
 
 # lever name -> the dem_soil keys it sets
@@ -52,13 +51,20 @@ def _children_cpu_s() -> float:
 
 
 def _run(template: str, parameters: dict, folder: Path, outputs: list[str]) -> tuple[dict[str, Path], float]:
+    """Run the scene in ``folder`` (or reuse the run a previous call finished there); returns
+    its files and CPU seconds.  A named failure raises SceneFailed."""
+    files = {name: folder / name for name in outputs}
+    cost = folder / "cpu_time_s.json"
+    if cost.exists() and all(path.exists() for path in files.values()):
+        return files, json.loads(cost.read_text())
     folder.mkdir(parents=True, exist_ok=True)
     script = folder / "scene.py"
     script.write_text(render_scene(template, parameters))
-    files = {name: folder / name for name in outputs}
     before = _children_cpu_s()
     run_scene(script, files, folder / "scene.log", timeout_s=6 * 3600, threads=1)
-    return files, _children_cpu_s() - before
+    cpu = _children_cpu_s() - before
+    cost.write_text(json.dumps(cpu))
+    return files, cpu
 
 
 def _recorded(run) -> dict | None:
@@ -114,10 +120,16 @@ def main() -> None:
     print(f"{'case':<28}{'lever':<13}{'CPU s/run':>10}{'bed CPU s':>10}{'speed-up':>9}"
           + "".join(f"{q.split('_')[0] + '_' + q.split('_')[1]:>16}{'|d|/se':>8}" for q in QUANTITIES))
     for case in arguments.cases:
-        figures = {lever: [measure_lever(config, replace(runs[(case, seed)]), lever, workdir)
-                           for seed in arguments.seeds] for lever in arguments.levers}
-        today = figures.get("today")
-        for lever, values in figures.items():
+        today = None
+        for lever in arguments.levers:
+            try:
+                values = [measure_lever(config, runs[(case, seed)], lever, workdir) for seed in arguments.seeds]
+            except SceneFailed as failure:
+                print(f"{case:<28}{lever:<13}failed: {failure.reason}: {failure.detail.splitlines()[-1]}",
+                      flush=True)
+                continue
+            if lever == "today":
+                today = values
             cpu = float(np.mean([v["cpu_time_s"] for v in values]))
             bed = float(np.mean([v["bed_cpu_time_s"] for v in values]))
             speed_up = (float(np.mean([v["cpu_time_s"] for v in today])) / cpu) if today else math.nan

@@ -89,6 +89,17 @@ SERIES_COLUMNS = ("period", "steady", "phase_m", "traction_n")
 """The series columns the check reads (the scene writes more: templates/track_check.py.j2)."""
 SUMMARY_KEYS = ("grouser_spacing_m", "grouser_ratio", "slip", "pitches_in_contact", "width_m",
                 "normal_stress_pa", "track_speed_m_s", "grouser_height_m")
+# the physical range of each summary key: (test, the accepted range in words)
+SUMMARY_RANGES = {
+    "grouser_spacing_m": (lambda value: value > 0, "> 0 m"),
+    "grouser_ratio": (lambda value: value > 0, "> 0"),
+    "slip": (lambda value: 0 <= value <= 1, "a slip in [0, 1]"),
+    "pitches_in_contact": (lambda value: value >= 1 and float(value).is_integer(), "a whole number >= 1"),
+    "width_m": (lambda value: value > 0, "> 0 m"),
+    "normal_stress_pa": (lambda value: value > 0, "> 0 Pa"),
+    "track_speed_m_s": (lambda value: value >= 0, ">= 0 m/s"),
+    "grouser_height_m": (lambda value: value > 0, "> 0 m"),
+}
 
 
 def read_track_series(curve_path: os.PathLike | str, summary_path: os.PathLike | str) -> TrackSeries:
@@ -110,6 +121,10 @@ def read_track_series(curve_path: os.PathLike | str, summary_path: os.PathLike |
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
             raise ValueError(f"{summary_path}, key {key!r}: {value!r} is not a finite number "
                              f"(accepted: the scene's summary.json, which has it)")
+        holds, accepted = SUMMARY_RANGES[key]
+        if not holds(value):
+            raise ValueError(f"{summary_path}, key {key!r}: {value!r} is outside its physical range "
+                             f"(accepted: {accepted})")
     spacing = float(summary["grouser_spacing_m"])
     frame["unrolled_phase_m"] = frame["period"] * spacing + frame["phase_m"]
     if frame["steady"].sum() < 2:

@@ -311,3 +311,28 @@ def test_convergence_tables_come_from_the_records_there(capsys, convergence_fold
     assert ladders["seeds_failed"].sum() >= 1
     row = ladders[(ladders["case"] == first.case_name) & (ladders["shear_speed_m_s"] == first.shear_speed_m_s)]
     assert "timeout" in set(row["failures"].dropna())
+
+
+@pytest.mark.parametrize("key, value, message", [
+    ("grouser_spacing_m", float("nan"), "is not a finite number"),
+    ("grouser_spacing_m", None, "is not a finite number"),
+    ("grouser_spacing_m", [0.01], "is not a finite number"),
+    ("grouser_spacing_m", 0.0, "outside its physical range (accepted: > 0 m)"),
+    ("slip", -0.1, "outside its physical range (accepted: a slip in [0, 1])"),
+    ("width_m", -1e-3, "outside its physical range (accepted: > 0 m)"),
+    ("pitches_in_contact", 2.5, "a whole number >= 1"),
+])
+def test_track_check_refuses_a_summary_outside_its_physical_range(capsys, tmp_path, soil_config_path,
+                                                                  key, value, message):
+    """Issue 26, point 7: a summary value that is not a number, or one outside its physical
+    range, exits 2 naming the summary and the key."""
+    write_series(tmp_path, sawtooth)
+    summary_path = tmp_path / "lambda0.8_slip0.2.json"
+    summary = json.loads(summary_path.read_text())
+    summary[key] = value
+    summary_path.write_text(json.dumps(summary))
+    with pytest.raises(SystemExit) as exit_info:
+        cli.main(["track-check", str(tmp_path / "lambda0.8_slip0.2.csv"), "--config", str(soil_config_path)])
+    assert exit_info.value.code == 2
+    error = capsys.readouterr().err
+    assert f"key {key!r}" in error and message in error
