@@ -6,6 +6,8 @@ from pathlib import Path
 
 import pandas as pd
 
+from dpnc.cost import parse_cpu
+
 SNAKEFILE = Path(__file__).resolve().parent.parent / "Snakefile"
 
 
@@ -36,3 +38,21 @@ def assert_dem_runs_recorded(results: Path, runs: list[str]) -> None:
         assert "100.0 % done" in (results / "logs" / f"{run}.log").read_text(), run
         benchmark = pd.read_csv(results / "benchmarks" / f"{run}.tsv", sep="\t")
         assert benchmark["s"].iloc[0] > 0, run
+
+
+def cost_block(output: str) -> list[str]:
+    """The lines of the block a run prints before its first job (dpnc.cost.plan_block)."""
+    lines = output.splitlines()
+    start = next(index for index, line in enumerate(lines) if line.startswith("DEM runs of this run"))
+    block = [lines[start]]
+    for line in lines[start + 1:]:
+        if not line.startswith("  "):
+            break
+        block.append(line)
+    return block
+
+
+def block_estimate(block: list[str]) -> tuple[int, float]:
+    """(DEM runs, estimated CPU s) of the block's total line."""
+    total = next(line for line in block if line.split()[:1] == ["total"]).split()
+    return int(total[1]), parse_cpu(" ".join(total[2:4]))

@@ -3,11 +3,15 @@ through to the report. The track check's period and Coulomb limit at draft are a
 (validation/test_track_check_draft.py)."""
 import copy
 import json
+import time
 
 import pandas as pd
 import pytest
 import yaml
-from snakemake_output import assert_dem_runs_recorded, job_counts, run_snakemake
+from snakemake_output import (assert_dem_runs_recorded, block_estimate, cost_block, job_counts,
+                               run_snakemake)
+
+from dpnc.cost import read_job_cost
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(6)]
 
@@ -17,7 +21,9 @@ pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(6)
 def tiny_study(tmp_path_factory, tiny_config):
     workdir = tmp_path_factory.mktemp("tiny_study")
     (workdir / "config.yaml").write_text(yaml.safe_dump(tiny_config))
+    start = time.monotonic()
     result = run_snakemake(workdir, "-j2", "all")
+    result.wall_time_s = time.monotonic() - start
     return workdir, tiny_config, result
 
 
@@ -100,6 +106,47 @@ def test_the_fidelity_study_tabulates_cost_and_error(tiny_study):
     coarse_error = presets.loc[presets["preset"] == "coarse", "error"].max()
     assert (budget["preset"] == "coarse") == (coarse_error <= config["fidelity_study"]["error_budget_relative"])
     assert (workdir / "results/smoke/report/fidelity_pareto.png").is_file()
+
+
+def _dem_logs(workdir):
+    return sorted((workdir / "results").glob("*/logs/run_*.log"))
+
+
+def test_the_estimate_before_the_first_job_is_within_a_factor_of_2(tiny_study):
+    """The block comes before the first job and its CPU time for the tiny study's DEM runs is
+    within a factor of 2 of what they took (each job's cost line: the CPU of its script and
+    scene; the wall time is printed, not compared: the cores are shared with other work)."""
+    workdir, _, result = tiny_study
+    output = result.stderr
+    block = cost_block(output)
+    first_job = min(position for position in (output.find("\nrule "), output.find("\nlocalrule "))
+                    if position >= 0)
+    assert 0 <= output.find("DEM runs of this run") < first_job
+    runs, estimated = block_estimate(block)
+    logs = _dem_logs(workdir)
+    measured = [read_job_cost(log) for log in logs]
+    assert runs == len(logs) == 18 and None not in measured
+    print(f"tiny study: estimated {estimated:.0f} s CPU for {runs} DEM runs, measured {sum(measured):.0f} s; "
+          f"wall time {result.wall_time_s:.0f} s, estimated: {[line for line in block if 'total' in line]}")
+    assert 0.5 <= estimated / sum(measured) <= 2.0, block
+    assert any(line.startswith("  cheapest first result: snakemake -j2 without_fidelity_study") for line in block)
+
+
+def test_each_finished_dem_job_logs_the_cpu_time_done_and_left(tiny_study):
+    _, _, result = tiny_study
+    lines = [line for line in result.stderr.splitlines() if line.startswith("DEM progress: ")]
+    assert len(lines) == 18
+    assert lines[0].startswith("DEM progress: 1 of 18 runs done (") and "left" in lines[0]
+    assert lines[-1].startswith("DEM progress: 18 of 18 runs done (") and "about 0 s left" in lines[-1]
+    assert all("finish about" in line and "x their estimates" in line for line in lines)
+
+
+def test_a_dry_run_prints_the_block_from_this_machines_runs(tiny_study):
+    workdir, _, _ = tiny_study
+    block = cost_block(_dry_run(workdir, "--forceall"))
+    assert block[0].endswith("18 to run") and block_estimate(block)[0] == 18
+    assert any(line.startswith("  costs from: this machine") for line in block)
+    assert any(line.startswith("  cheapest first result:") for line in block)
 
 
 def _dry_run(workdir, *arguments):

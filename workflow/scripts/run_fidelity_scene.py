@@ -1,5 +1,7 @@
 """Run one scene of the fidelity or convergence study; a named failure is recorded as the run's
-result (Snakemake script).  A grouser run whose bed failed is recorded as failed without running."""
+result (Snakemake script).  A grouser run whose bed failed is recorded as failed without running.
+The log ends with the job's cost line (CPU of the job and its scene; dpnc.cost)."""
+from dpnc.cost import write_job_cost
 from dpnc.runner import read_outcome, record_failed_run, run_scene_recording_failure
 
 bed = getattr(snakemake.input, "bed", None)
@@ -15,3 +17,4 @@ else:
     run_scene_recording_failure(snakemake.input.scene, snakemake.output.run, snakemake.params.files,
                                 snakemake.log[0], timeout_s=snakemake.params.timeout_s,
                                 threads=snakemake.threads, precision=snakemake.params.precision)
+write_job_cost(snakemake.log[0])

@@ -1,6 +1,9 @@
-"""Run one rendered DEM scene; its outputs appear only if it succeeded (Snakemake script)."""
+"""Run one rendered DEM scene; its outputs appear only if it succeeded (Snakemake script).  The
+log ends with the job's cost line (CPU of the job and its scene), which the study's progress
+line reads (dpnc.cost)."""
 import sys
 
+from dpnc.cost import write_job_cost
 from dpnc.runner import SceneFailed, run_scene
 
 # params.outputs: file name the scene writes -> name of the rule's output it becomes
@@ -11,4 +14,6 @@ try:
 except SceneFailed as failure:
     with open(snakemake.log[0], "a") as log:
         print(f"scene failed, reason {failure.reason}: {failure.detail}", file=log)
+    write_job_cost(snakemake.log[0])
     sys.exit(f"DEM scene {snakemake.input.scene} failed ({failure.reason}): {failure.detail}")
+write_job_cost(snakemake.log[0])
