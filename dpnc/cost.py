@@ -14,13 +14,14 @@ measured runs of that kind nearest in P x N (up to five, a weighted geometric me
 estimate is a measured cost scaled by particle count and steps. The measured runs are this
 machine's earlier runs where there are any (the cost line of a DEM job's log, else its Snakemake
 benchmark), else the tracked records: the convergence study's (validation/convergence/runs) and
-:data:`RECORDED_RUNS` (the costs docs/ gives); a kind without runs of its own on this machine
+``validation/costs.csv`` (the costs docs/ gives); a kind without runs of its own on this machine
 takes the recorded ratio times this machine's speed against the records (where it has run other
 kinds).
 """
 
 from __future__ import annotations
 
+import csv
 import dataclasses
 import glob
 import heapq
@@ -220,42 +221,18 @@ class MeasuredRun:
 # reported them, steps from the model above with the committed config.yaml, its presets and the
 # scenes' cases, checked by tests/test_cost.py): kind, preset and case, particles, steps, CPU s,
 # where it was measured.
-RECORDED_RUNS = (
-    # docs/calibration.md: the hand calibration's eight standard runs (25-100 kPa, two seeds)
-    ("direct_shear", "standard, 25-100 kPa (mean of 8)", 2098, 77_500, 213.6, "docs/calibration.md"),
-    # docs/scenes.md, docs/fidelity.md (4e4e860, 2026-12-14): the paper preset at 50 kPa
-    ("direct_shear", "paper, 50 kPa", 4721, 315_400, 2400.0, "docs/scenes.md"),
-    # docs/fidelity.md, the sweep's extremes (8fdcd25, 2026-12-14; the bed not included)
-    ("grouser_shear", "slow_draft, lambda 0.4", 1528, 127_500, 226.0, "docs/fidelity.md"),
-    ("grouser_shear", "slow_draft, lambda 1.4", 1528, 142_000, 343.0, "docs/fidelity.md"),
-    ("grouser_shear", "standard, lambda 0.4", 2716, 103_600, 394.0, "docs/fidelity.md"),
-    ("grouser_shear", "standard, lambda 1.4", 2716, 122_900, 513.0, "docs/fidelity.md"),
-    ("grouser_shear", "paper, lambda 0.4", 6112, 354_700, 3914.0, "docs/fidelity.md"),
-    ("grouser_shear", "paper, lambda 1.4", 6112, 383_600, 4491.0, "docs/fidelity.md"),
-    # docs/track-check.md (b0a8578, c0ba31f, f548ac5; 2026-12-14): slip 0.1, 8 steady periods,
-    # the bed not included; lambda 0.4 at slip 0.3
-    ("track_check", "draft, lambda 0.4, slip 0.1", 5348, 60_300, 452.0, "docs/track-check.md"),
-    ("track_check", "draft, lambda 0.62, slip 0.1", 4049, 45_300, 201.0, "docs/track-check.md"),
-    ("track_check", "draft, lambda 1.4, slip 0.1", 2979, 31_100, 59.0, "docs/track-check.md"),
-    ("track_check", "draft, lambda 0.4, slip 0.3", 4584, 169_900, 1143.0, "docs/track-check.md"),
-    ("track_check", "slow_draft, lambda 0.4, slip 0.1", 5348, 224_700, 2248.0, "docs/track-check.md"),
-    ("track_check", "slow_draft, lambda 0.62, slip 0.1", 4049, 164_900, 918.0, "docs/track-check.md"),
-    ("track_check", "slow_draft, lambda 1.4, slip 0.1", 2979, 108_000, 437.0, "docs/track-check.md"),
-    ("track_check", "standard, lambda 0.4, slip 0.1", 9507, 153_400, 3223.0, "docs/track-check.md"),
-    ("track_check", "standard, lambda 0.62, slip 0.1", 7198, 113_600, 1445.0, "docs/track-check.md"),
-    ("track_check", "standard, lambda 1.4, slip 0.1", 5297, 75_600, 593.0, "docs/track-check.md"),
-    # docs/scenes.md: the draft influence scene in its 160 x 40 mm box, 12 min alone
-    ("influence_range", "draft, 160 x 40 mm", 6112, 73_300, 720.0, "docs/scenes.md"),
-    # the tiny study (tests/smoke.py) on this machine, 2026-12-17, the cores shared with two
-    # other DEM runs: the cost lines of its jobs' logs, the steps their summaries report
-    ("direct_shear", "tiny study, 25 kPa", 286, 7_642, 4.70, "tiny study"),
-    ("grouser_bed", "tiny study, 60 x 12 mm bed", 688, 22_600, 18.07, "tiny study"),
-    ("grouser_shear", "tiny study, lambda 0.4", 688, 18_568, 17.49, "tiny study"),
-    ("grouser_shear", "tiny study, lambda 1.4", 688, 36_875, 58.21, "tiny study"),
-    ("influence_range", "tiny study, 40 x 10 mm", 382, 18_725, 13.64, "tiny study"),
-    ("track_bed", "tiny study, lambda 1.4, slip 0.2", 422, 14_400, 7.59, "tiny study"),
-    ("track_check", "tiny study, lambda 1.4, slip 0.2", 422, 18_690, 12.05, "tiny study"),
-)
+# The recorded costs of runs this machine may not have (the docs' figures, the tiny study's), one
+# per row: scene kind, run, particles, steps, CPU seconds, where the figure comes from.
+RECORDED_COSTS = Path(__file__).resolve().parent.parent / "validation" / "costs.csv"
+
+
+def _recorded_costs(path: Path = RECORDED_COSTS) -> tuple[tuple[str, str, int, int, float, str], ...]:
+    with open(path, newline="") as stream:
+        return tuple((row["scene_kind"], row["run"], int(row["particles"]), int(row["steps"]),
+                      float(row["cpu_time_s"]), row["source"]) for row in csv.DictReader(stream))
+
+
+RECORDED_RUNS = _recorded_costs()
 
 
 def recorded_runs() -> list[MeasuredRun]:
@@ -706,7 +683,7 @@ def slots_phrase(slots: int) -> str:
 
 SOURCE_NOTES = {
     "this machine": "this machine's earlier runs",
-    "records": "the recorded costs (validation/convergence/runs, dpnc.cost.RECORDED_RUNS)",
+    "records": "the recorded costs (validation/convergence/runs, validation/costs.csv)",
     "model": "the model alone (no measured run of the kind)",
 }
 
