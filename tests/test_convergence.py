@@ -186,12 +186,13 @@ def test_bad_convergence_keys_are_named(config, key, value, fragment):
 
 def smoke_convergence(tiny_config: dict) -> dict:
     """Direct shear at 25 kPa and the grouser scene at lambda 1.4 (smoke scale), three speeds,
-    a two-level damping ladder at the fastest, two seeds."""
+    a two-level damping ladder at the fastest, two seeds. Fast speeds keep it to minutes (at
+    0.4-0.1 m/s it took 11 min of make test); a run that fails there is a record too."""
     config = copy.deepcopy(tiny_config)
     config["convergence"].update(base_preset="smoke", direct_shear_normal_stresses_kpa=[25],
                                  grouser_lambdas=[1.4], shear_ramp_mm=0.2,
-                                 shear_speeds_m_s=[0.4, 0.2, 0.1], target_inertial_number=1e-6,
-                                 damping_ladder=[0.2, 0.0], damping_ladder_speed_m_s=0.4,
+                                 shear_speeds_m_s=[0.8, 0.4, 0.2], target_inertial_number=1e-6,
+                                 damping_ladder=[0.2, 0.0], damping_ladder_speed_m_s=0.8,
                                  packing_seeds=[1, 2])
     return config
 
@@ -207,7 +208,7 @@ def convergence_run(tmp_path_factory, tiny_config):
 
 @pytest.mark.dem
 @pytest.mark.workflow
-@pytest.mark.wall_minutes(3)
+@pytest.mark.wall_minutes(7)
 class TestConvergenceTarget:
     def test_it_runs(self, convergence_run):
         _, _, result = convergence_run
