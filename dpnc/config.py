@@ -292,6 +292,21 @@ def scene_area_m2(config: Mapping[str, Any], scene: str) -> float:
     return 1e-6 * config["grouser"]["bed_length_mm"] * config["grouser"]["bed_depth_mm"]
 
 
+def estimated_timestep_s(radius_min_m: float, radius_max_m: float, particle_density_kg_m3: float,
+                         young_modulus_pa: float, timestep_safety: float) -> float:
+    """The time step a scene will take: TIMESTEP_FRACTION_OF_DISC_ESTIMATE of the lightest
+    disc's sqrt(m / kn) (thickness the mean diameter), times the safety factor."""
+    disc_estimate = math.sqrt(particle_density_kg_m3 * math.pi * radius_min_m * (radius_min_m + radius_max_m)
+                              / young_modulus_pa)
+    return TIMESTEP_FRACTION_OF_DISC_ESTIMATE * timestep_safety * disc_estimate
+
+
+def estimated_particles(radius_min_m: float, radius_max_m: float, area_m2: float) -> float:
+    """Discs that pack ``area_m2`` at PACKING_FRACTION (the templates' particle_count)."""
+    disc_area = math.pi * (radius_min_m ** 2 + radius_min_m * radius_max_m + radius_max_m ** 2) / 3.0
+    return PACKING_FRACTION * area_m2 / disc_area
+
+
 def estimated_shear_wall_time_s(config: Mapping[str, Any], radius_scale: float, shear_distance_mm: float,
                                 shear_ramp_mm: float, shear_speed_m_s: float, area_m2: float) -> float:
     """Seconds of wall time for one core to shear a packing of ``area_m2`` (the scene's box or
@@ -299,15 +314,11 @@ def estimated_shear_wall_time_s(config: Mapping[str, Any], radius_scale: float, 
     shear, soil = config["direct_shear"], config["dem_soil"]
     radius_min = 1e-3 * shear["radius_min_mm"] * radius_scale
     radius_max = 1e-3 * shear["radius_max_mm"] * radius_scale
-    thickness = radius_min + radius_max
-    disc_estimate = math.sqrt(shear["particle_density_kg_m3"] * math.pi * radius_min * thickness
-                              / (1e6 * soil["young_modulus_mpa"]))
-    timestep = TIMESTEP_FRACTION_OF_DISC_ESTIMATE * soil["timestep_safety"] * disc_estimate
-    disc_area = math.pi * (radius_min ** 2 + radius_min * radius_max + radius_max ** 2) / 3.0
-    particles = PACKING_FRACTION * area_m2 / disc_area
+    timestep = estimated_timestep_s(radius_min, radius_max, shear["particle_density_kg_m3"],
+                                    1e6 * soil["young_modulus_mpa"], soil["timestep_safety"])
     # the constant-acceleration ramp takes as long as twice its length at full speed
     duration = 1e-3 * (shear_distance_mm + shear_ramp_mm) / shear_speed_m_s
-    return duration / timestep * particles / PARTICLE_STEPS_PER_S
+    return duration / timestep * estimated_particles(radius_min, radius_max, area_m2) / PARTICLE_STEPS_PER_S
 
 
 def _convergence_problems(config: Mapping[str, Any]) -> list[str]:

@@ -37,7 +37,7 @@ import pandas as pd
 
 from dpnc.config import (direct_shear_parameters, format_wildcard, grouser_bed_parameters,
                          grouser_geometry, grouser_normal_stress, grouser_shear_parameters)
-from dpnc.fidelity import inertial_number
+from dpnc.fidelity import inertial_number, mean_disc_diameter_m
 
 SCENES = ("direct_shear", "grouser_shear")
 QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m")
@@ -129,9 +129,8 @@ class ConvergenceRun:
         return grouser_geometry(config, self.case).height
 
     def inertial_number(self, config: Mapping[str, Any]) -> float:
-        shear = config["direct_shear"]
-        mean_diameter = 1e-3 * (shear["radius_min_mm"] + shear["radius_max_mm"]) * self.radius_scale
-        return inertial_number(self.shear_speed_m_s, mean_diameter, float(shear["particle_density_kg_m3"]),
+        return inertial_number(self.shear_speed_m_s, mean_disc_diameter_m(config, self.radius_scale),
+                               float(config["direct_shear"]["particle_density_kg_m3"]),
                                self.normal_stress_pa(config), self.shear_zone_height_m(config))
 
 
@@ -292,17 +291,26 @@ def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
 
 # ---- tables --------------------------------------------------------------------------------
 
+def _indexed(records: pd.DataFrame) -> pd.DataFrame:
+    return records.set_index("run") if not records.empty else pd.DataFrame()
+
+
+def _ran(rung: Sequence[ConvergenceRun], by_name: pd.DataFrame) -> list[ConvergenceRun]:
+    """The runs of a rung with a record that is not a failure."""
+    return [run for run in rung if run.name in by_name.index and not by_name.loc[run.name, "failure"]]
+
+
 def ladder_table(study: ConvergenceStudy, config: Mapping[str, Any], records: pd.DataFrame) -> pd.DataFrame:
     """One row per case, ladder and rung: the seed mean, standard deviation and count of each
     quantity over the seeds that ran, the inertial number, the mean CPU time per run, and the
     seeds still missing (no record yet) or failed."""
-    by_name = records.set_index("run") if not records.empty else pd.DataFrame()
+    by_name = _indexed(records)
     rows = []
     for (scene, case, ladder), rungs in study.ladders(config).items():
         for rung in rungs:
             first = rung[0]
             present = [run for run in rung if run.name in by_name.index]
-            ran = [run for run in present if not by_name.loc[run.name, "failure"]]
+            ran = _ran(rung, by_name)
             row = {"scene": scene, "case": first.case_name, "ladder": ladder,
                    "shear_speed_m_s": first.shear_speed_m_s,
                    "shear_local_damping": first.shear_local_damping,
@@ -369,15 +377,15 @@ def extrapolation_table(study: ConvergenceStudy, config: Mapping[str, Any], reco
     rung that ran on at least two seeds, and the check -- the rate law fitted without the
     slowest such rung predicts it within that rung's seed scatter (one standard deviation,
     plus the prediction's own bootstrap uncertainty)."""
-    by_name = records.set_index("run") if not records.empty else pd.DataFrame()
+    by_name = _indexed(records)
     rows = []
     for (scene, case, ladder), rungs in study.ladders(config).items():
         if ladder != "speed":
             continue
         inertial, per_seed = [], []
         for rung in rungs:
-            values = {quantity: [float(by_name.loc[run.name, quantity]) for run in rung
-                                 if run.name in by_name.index and not by_name.loc[run.name, "failure"]]
+            ran = _ran(rung, by_name)
+            values = {quantity: [float(by_name.loc[run.name, quantity]) for run in ran]
                       for quantity in QUANTITIES}
             if len(values[QUANTITIES[0]]) >= 2:
                 inertial.append(rung[0].inertial_number(config))

@@ -35,9 +35,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-from dpnc.config import (PACKING_FRACTION, TIMESTEP_FRACTION_OF_DISC_ESTIMATE, ConfigError,
-                         direct_shear_parameters, format_wildcard, grouser_bed_parameters,
-                         grouser_shear_parameters, influence_range_parameters,
+from dpnc.config import (ConfigError, direct_shear_parameters, estimated_particles, estimated_timestep_s,
+                         format_wildcard, grouser_bed_parameters, grouser_shear_parameters,
+                         influence_range_parameters,
                          track_check_bed_parameters, track_check_parameters)
 
 REPOSITORY = Path(__file__).resolve().parent.parent
@@ -120,18 +120,14 @@ def modelled_cpu_s(work: float, ratio: float = 1.0) -> float:
 
 
 def _timestep(parameters: Mapping[str, Any]) -> float:
-    """The time step the scene will take: TIMESTEP_FRACTION_OF_DISC_ESTIMATE of the smallest
-    disc's sqrt(m / k), times the safety factor (as dpnc.config.estimated_shear_wall_time_s)."""
-    radius_min, radius_max = float(parameters["radius_min_m"]), float(parameters["radius_max_m"])
-    disc = math.sqrt(float(parameters["particle_density_kg_m3"]) * math.pi * radius_min
-                     * (radius_min + radius_max) / float(parameters["young_modulus_pa"]))
-    return TIMESTEP_FRACTION_OF_DISC_ESTIMATE * float(parameters["timestep_safety"]) * disc
+    """The time step the scene will take (dpnc.config.estimated_timestep_s)."""
+    return estimated_timestep_s(float(parameters["radius_min_m"]), float(parameters["radius_max_m"]),
+                                float(parameters["particle_density_kg_m3"]),
+                                float(parameters["young_modulus_pa"]), float(parameters["timestep_safety"]))
 
 
 def _particles(parameters: Mapping[str, Any], area_m2: float) -> float:
-    radius_min, radius_max = float(parameters["radius_min_m"]), float(parameters["radius_max_m"])
-    disc_area = math.pi * (radius_min ** 2 + radius_min * radius_max + radius_max ** 2) / 3.0
-    return PACKING_FRACTION * area_m2 / disc_area
+    return estimated_particles(float(parameters["radius_min_m"]), float(parameters["radius_max_m"]), area_m2)
 
 
 def consolidation_time_s(normal_stress_pa: float, height_m: float) -> float:

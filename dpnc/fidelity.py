@@ -151,6 +151,12 @@ def fidelity_grouser_shear_parameters(config: Mapping[str, Any], study: Fidelity
     return grouser_shear_parameters(level.scene_config(config), study.grouser_ratio, bed_state)
 
 
+def mean_disc_diameter_m(config: Mapping[str, Any], radius_scale: float) -> float:
+    """The mean disc diameter of the config's direct_shear radii at ``radius_scale``, m."""
+    shear = config["direct_shear"]
+    return 1e-3 * (shear["radius_min_mm"] + shear["radius_max_mm"]) * radius_scale
+
+
 def inertial_number(shear_speed: float, mean_diameter: float, particle_density: float,
                     normal_stress: float, shear_zone_height: float) -> float:
     """I = gamma_dot d sqrt(rho / sigma) with gamma_dot = v / shear_zone_height (SI); below
@@ -331,7 +337,7 @@ def measure_run(scene: str, level: FidelityLevel, curve, summary: Mapping[str, A
 
     fit = fit_law("wong_hump", curve.shear_displacement, curve.shear_stress, seed=seed)
     shear = config["direct_shear"]
-    mean_diameter = 1e-3 * (shear["radius_min_mm"] + shear["radius_max_mm"]) * level.radius_scale
+    mean_diameter = mean_disc_diameter_m(config, level.radius_scale)
     if scene == "direct_shear":
         zone_height = 1e-3 * shear["box_height_mm"]
     else:
