@@ -485,6 +485,12 @@ def dem_soil_parameters(config: Mapping[str, Any]) -> dict[str, float]:
     }
 
 
+LABEL_PARAMETERS = ("fidelity", "bed_packing_seed")
+"""Template parameters that only label a scene (written to its summary, so that the scene's
+identity travels with its results) and change nothing in it: the bed's packing seed is also among
+the bed's own parameters."""
+
+
 def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
                             fidelity: str | None = None,
                             packing_seed: int | None = None) -> dict[str, Any]:
@@ -495,6 +501,7 @@ def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
     return {
         "description": f"direct shear at {format_wildcard(normal_stress_kpa)} kPa, "
                        f"fidelity {preset.name}",
+        "fidelity": preset.name,
         "box_length_m": 1e-3 * float(shear["box_length_mm"]),
         "box_height_m": 1e-3 * float(shear["box_height_mm"]),
         "packing_seed": int(shear["packing_seeds"][0] if packing_seed is None else packing_seed),
@@ -586,7 +593,9 @@ def grouser_shear_parameters(config: Mapping[str, Any], ratio: float, bed_state:
     geometry = grouser_geometry(config, ratio)
     return {
         "description": f"grouser shear at lambda {format_wildcard(ratio)}, fidelity {preset.name}",
+        "fidelity": preset.name,
         "bed_state": str(bed_state),
+        "bed_packing_seed": int(config["direct_shear"]["packing_seeds"][0]),
         "grouser_ratio": geometry.ratio,
         "grouser_height_m": geometry.height,
         "grouser_spacing_m": geometry.spacing,

@@ -35,8 +35,9 @@ from typing import Any, Iterable, Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from dpnc.config import (direct_shear_parameters, format_wildcard, grouser_bed_parameters,
-                         grouser_geometry, grouser_normal_stress, grouser_shear_parameters)
+from dpnc.config import (LABEL_PARAMETERS, direct_shear_parameters, format_wildcard,
+                         grouser_bed_parameters, grouser_geometry, grouser_normal_stress,
+                         grouser_shear_parameters)
 from dpnc.fidelity import inertial_number, mean_disc_diameter_m
 
 SCENES = ("direct_shear", "grouser_shear")
@@ -108,7 +109,8 @@ class ConvergenceRun:
         scene's parameters, and does not count."""
         def scene_only(parameters: Mapping[str, Any]) -> dict[str, Any]:
             return {key: value for key, value in parameters.items()
-                    if key not in ("bed_state", "output_csv", "output_summary", "output_state")}
+                    if key not in ("bed_state", "output_csv", "output_summary", "output_state",
+                                   *LABEL_PARAMETERS)}
         made = {"scene": self.scene, "parameters": scene_only(self.parameters(config, "bed"))}
         if self.scene == "grouser_shear":
             made["bed"] = scene_only(self.bed_parameters(config))

@@ -15,9 +15,10 @@ import io
 import json
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -85,18 +86,121 @@ def summary_curve_rows(curve_path: Path | str, summary_path: Path | str | None =
     summary_path = summary_beside(curve_path) if summary_path is None else Path(summary_path)
     if summary_path is None:
         return None
-    try:
-        summary = json.loads(Path(summary_path).read_text())
-    except (UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise ValueError(f"{summary_path}: not a JSON summary ({error}) "
-                         f"(accepted: the scene's summary.json)") from None
-    rows = summary.get("curve_rows") if isinstance(summary, dict) else None
+    rows = read_summary(summary_path, {}).get("curve_rows")
     if rows is None:
         return None
     if isinstance(rows, bool) or not isinstance(rows, (int, float)) or not _is_whole(rows) or rows < 0:
         raise ValueError(f"{summary_path}, key 'curve_rows': {rows!r} is not a row count "
                          f"(accepted: a whole number >= 0)")
     return int(rows)
+
+
+# ---- validating summary reader ---------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SummaryKey:
+    """A key a reader needs from a scene's summary: ``holds(value)`` for a value inside its
+    physical range, ``accepted`` that range in words; a ``name`` is text (a label such as the
+    preset's name), else a finite number (not a bool)."""
+
+    holds: Callable[[Any], bool]
+    accepted: str
+    name: bool = False
+
+
+def _positive(accepted: str) -> SummaryKey:
+    return SummaryKey(lambda value: value > 0, accepted)
+
+
+def _whole_at_least(least: int) -> SummaryKey:
+    return SummaryKey(lambda value: value >= least and _is_whole(value), f"a whole number >= {least}")
+
+
+PRESET_NAME = SummaryKey(lambda value: re.fullmatch(r"[A-Za-z0-9_-]{1,64}", value) is not None,
+                         "a fidelity preset's name (letters, digits, _ and -)", name=True)
+# What each scene's summary says it is (templates/direct_shear.py.j2, grouser_shear.py.j2): the
+# scene's identity travels from the run to the report in these keys, never in a file name.
+SCENE_SUMMARY_KEYS: dict[str, dict[str, SummaryKey]] = {
+    "direct_shear": {
+        "fidelity": PRESET_NAME,
+        "packing_seed": _whole_at_least(0),
+        "target_normal_stress_pa": _positive("> 0 Pa"),
+        "curve_rows": _whole_at_least(0),
+    },
+    "grouser_shear": {
+        "fidelity": PRESET_NAME,
+        "packing_seed": _whole_at_least(0),
+        "target_normal_stress_pa": _positive("> 0 Pa"),
+        "grouser_ratio": _positive("h / b > 0"),
+        "grouser_height_m": _positive("> 0 m"),
+        "grouser_spacing_m": _positive("> 0 m"),
+        "grouser_count": _whole_at_least(2),
+        "curve_rows": _whole_at_least(0),
+    },
+}
+
+
+def _non_finite_keys(value: Any, where: str = "") -> list[str]:
+    """The key paths (``a.b[2]``) of the NaN and +-inf numbers in a parsed JSON document."""
+    if isinstance(value, dict):
+        return [found for key, item in value.items()
+                for found in _non_finite_keys(item, f"{where}.{key}" if where else str(key))]
+    if isinstance(value, list):
+        return [found for index, item in enumerate(value)
+                for found in _non_finite_keys(item, f"{where}[{index}]")]
+    return [where] if isinstance(value, float) and not math.isfinite(value) else []
+
+
+def read_summary(path: Path | str, keys: Mapping[str, SummaryKey]) -> dict[str, Any]:
+    """A scene's summary (JSON), with each of ``keys`` present and inside its range.
+
+    ValueError naming the file (and the key) for: bytes that are not UTF-8 JSON, a document
+    that is not an object, a missing key, a value of the wrong type (text for a name, a finite
+    number otherwise) or outside its range, and NaN or Infinity under any key (not JSON, though
+    Python's json module reads them). Other keys are returned as they are."""
+    path = Path(path)
+    try:
+        summary = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, ValueError) as error:
+        raise ValueError(f"{path}: not a JSON summary ({error}) (accepted: the scene's "
+                         f"summary.json, strict JSON)") from None
+    if not isinstance(summary, dict):
+        raise ValueError(f"{path}: a JSON {type(summary).__name__}, not an object "
+                         f"(accepted: the scene's summary.json)")
+    for key, check in keys.items():
+        if key not in summary:
+            raise ValueError(f"{path}, key {key!r}: missing (accepted: the scene's summary.json, "
+                             f"which has it: rerun the scene if it predates the key)")
+        value = summary[key]
+        if check.name:
+            well_typed = isinstance(value, str)
+        else:
+            well_typed = (not isinstance(value, bool) and isinstance(value, (int, float))
+                          and math.isfinite(value))
+        if not well_typed:
+            raise ValueError(f"{path}, key {key!r}: {value!r} is not "
+                             f"{'text' if check.name else 'a finite number'} (accepted: {check.accepted})")
+        if not check.holds(value):
+            raise ValueError(f"{path}, key {key!r}: {value!r} is outside its physical range "
+                             f"(accepted: {check.accepted})")
+    non_finite = _non_finite_keys(summary)
+    if non_finite:
+        raise ValueError(f"{path}, key {non_finite[0]!r}: NaN or infinity is not a finite number "
+                         f"(accepted: a finite number, or null where the scene has no value: JSON "
+                         f"cannot hold NaN)")
+    return summary
+
+
+def read_scene_summary(curve_path: Path | str, scene: str) -> dict[str, Any]:
+    """The summary of the ``scene`` that wrote a curve (:func:`summary_beside` it), read by
+    :func:`read_summary` with the scene's :data:`SCENE_SUMMARY_KEYS`; ValueError naming the
+    curve where there is none."""
+    summary_path = summary_beside(curve_path)
+    if summary_path is None:
+        raise ValueError(f"{curve_path}: no scene summary beside it (accepted: the curve's "
+                         f"<name>.json, or summary.json in a run folder)")
+    return read_summary(summary_path, SCENE_SUMMARY_KEYS[scene])
 
 
 # ---- validating CSV readers ------------------------------------------------------------------

@@ -60,6 +60,7 @@ import math
 import os
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 
 import numpy as np
 import pandas as pd
@@ -68,6 +69,7 @@ from scipy import optimize, stats
 
 from dpnc.curves import cell_number, check_in_range, read_csv_cells
 from dpnc.laws import LAWS, LawSpec, ParameterRange, get_law
+from dpnc.traction import ShearLaw, full_scale_law
 
 __all__ = [
     "FitResult",
@@ -390,8 +392,17 @@ def table_column(parameter_name: str) -> str:
     return parameter_name if unit == "-" else f"{parameter_name}_{_UNIT_SUFFIXES[unit]}"
 
 
-def fits_table(fits: Mapping[str, Mapping[str, FitResult]]) -> pd.DataFrame:
-    """One row per curve and law: ``curve``, ``law``, the parameters, the fit quality.
+IDENTITY_COLUMNS = ("fidelity", "packing_seed", "target_normal_stress_pa", "grouser_ratio",
+                    "grouser_height_m", "grouser_spacing_m")
+"""What a fitted curve's scene was, as its summary says (:data:`dpnc.curves.SCENE_SUMMARY_KEYS`):
+the columns after ``curve`` in a fits table, empty where the scene has no such key."""
+
+
+def fits_table(fits: Mapping[str, Mapping[str, FitResult]],
+               identities: Mapping[str, Mapping[str, object]] | None = None) -> pd.DataFrame:
+    """One row per curve and law: ``curve``, the scene's identity (:data:`IDENTITY_COLUMNS`,
+    from ``identities``: curve name to its scene summary), ``law``, the parameters, the fit
+    quality.
 
     Parameter columns carry their unit (:func:`table_column`: ``tau_max_pa``, ``K_m``,
     ``Kw_m``, ``Kr``, ``C``, ``D_per_m``, ``E``) and are empty for laws without that parameter;
@@ -400,10 +411,16 @@ def fits_table(fits: Mapping[str, Mapping[str, FitResult]]) -> pd.DataFrame:
     """
     parameter_columns = [table_column(name) for name in _PARAMETER_UNITS]
     rows = []
+    identity_columns = []
     for curve_name, curve_fits in fits.items():
-        rows.extend({"curve": curve_name, **fit.as_row()} for fit in curve_fits.values())
+        identity = {key: value for key, value in (identities or {}).get(curve_name, {}).items()
+                    if key in IDENTITY_COLUMNS}
+        identity_columns += [key for key in identity if key not in identity_columns]
+        rows.extend({"curve": curve_name, **identity, **fit.as_row()} for fit in curve_fits.values())
+    identity_columns = [key for key in IDENTITY_COLUMNS if key in identity_columns]
     metric_columns = ["r2", "rmse_pa", "aic", "bic", "n_samples", "at_bound"]
-    return pd.DataFrame(rows, columns=["curve", "law", *parameter_columns, *metric_columns])
+    return pd.DataFrame(rows, columns=["curve", *identity_columns, "law", *parameter_columns,
+                                       *metric_columns])
 
 
 def law_params_from_row(row: Mapping[str, object]) -> tuple[str, dict[str, float]]:
@@ -417,6 +434,8 @@ def law_params_from_row(row: Mapping[str, object]) -> tuple[str, dict[str, float
 # gave a traction of 2.8e30 N. The laws themselves take any tau_max >= 0 (fits of curves in
 # [1e-100, 1e100] Pa are tested), so the bound is the table reader's, not the law's.
 FITS_TAU_MAX_LIMIT_PA = 1e8
+_POSITIVE_IDENTITY_COLUMNS = ("target_normal_stress_pa", "grouser_ratio", "grouser_height_m",
+                              "grouser_spacing_m")
 _METRIC_COLUMNS = ("r2", "rmse_pa", "aic", "bic", "n_samples")
 
 
@@ -427,7 +446,8 @@ def _table_range(parameter: ParameterRange) -> ParameterRange:
     return replace(parameter, high=FITS_TAU_MAX_LIMIT_PA, high_inclusive=True)
 
 
-def read_fits_table(path: str | os.PathLike, curves: Iterable[str] | None = None) -> pd.DataFrame:
+def read_fits_table(path: str | os.PathLike, curves: Iterable[str] | None = None,
+                    identity: Sequence[str] = ()) -> pd.DataFrame:
     """A :func:`fits_table` CSV, checked, as :func:`pandas.read_csv` reads it.
 
     ValueError naming the file, the row and the column for: what :func:`dpnc.curves.read_csv_cells`
@@ -437,9 +457,11 @@ def read_fits_table(path: str | os.PathLike, curves: Iterable[str] | None = None
     missing parameter column of a law in the table (naming the law); a parameter cell of a row's
     law that is not a finite number inside the law's :class:`~dpnc.laws.ParameterRange`
     (``tau_max`` at most :data:`FITS_TAU_MAX_LIMIT_PA`); a cell of another parameter, of a
-    metric or of ``grouser_ratio`` that is neither empty nor a number (``grouser_ratio`` > 0).
+    metric or of a scene's normal stress or grouser geometry that is neither empty nor a number
+    (the last four > 0); a column of ``identity`` (:data:`IDENTITY_COLUMNS` the reader needs)
+    missing, or empty on a row.
     """
-    cells = read_csv_cells(path, ("curve", "law"))
+    cells = read_csv_cells(path, ("curve", "law", *identity))
     known_curves = None if curves is None else set(curves)
     column = {name: index for index, name in enumerate(cells.header)}
     parameter_columns = [table_column(name) for name in _PARAMETER_UNITS]
@@ -457,6 +479,10 @@ def read_fits_table(path: str | os.PathLike, curves: Iterable[str] | None = None
             raise cells.error(row, "law", f"{curve!r} fitted with {law} again (first on row "
                               f"{seen[curve, law]})", "one row per curve and law")
         seen[curve, law] = row
+        for name in identity:
+            if not values[column[name]].strip():
+                raise cells.error(row, name, "empty", "the scene summary's value (fit the "
+                                  "curves again if the table predates the column)")
         law_columns = [table_column(name) for name in LAWS[law].parameter_names]
         for parameter, name in zip(LAWS[law].parameters, law_columns):
             if name not in column:
@@ -465,12 +491,13 @@ def read_fits_table(path: str | os.PathLike, curves: Iterable[str] | None = None
             value = cell_number(cells, row, name, values[column[name]])
             check_in_range(cells, row, name, value, _table_range(parameter))
         others = [name for name in parameter_columns if name not in law_columns]
-        for name in [*others, *_METRIC_COLUMNS, "grouser_ratio"]:
+        for name in [*others, *_METRIC_COLUMNS, *_POSITIVE_IDENTITY_COLUMNS]:
             if name in column and values[column[name]].strip():
                 value = cell_number(cells, row, name, values[column[name]])
-                if name == "grouser_ratio" and not value > 0:
-                    raise cells.error(row, name, f"{value:.12g} is not a grouser ratio",
-                                      "h / b > 0, or empty for the ratio in the curve's name")
+                if name in _POSITIVE_IDENTITY_COLUMNS and not value > 0:
+                    raise cells.error(row, name, f"{value:.12g} is outside its physical range",
+                                      "> 0 (the scene summary's value), or empty where the "
+                                      "scene has none")
     return pd.read_csv(io.StringIO(cells.text))
 
 
@@ -761,3 +788,27 @@ def _covariance(jacobian: np.ndarray, residual_variance: float) -> np.ndarray:
         return unknown
     inverse = (right_vectors.T / singular_values**2) @ right_vectors
     return residual_variance * inverse / np.outer(column_norms, column_norms)
+
+
+def track_laws_from_fits(fits: pd.DataFrame, law_name: str,
+                         full_height: float) -> dict[str, tuple[float, ShearLaw]]:
+    """``{curve: (grouser ratio, tau(j))}`` from a grouser-shear fits table, scaled to the
+    vehicle's grouser height ``full_height`` (m) by :func:`dpnc.traction.full_scale_law`.
+
+    Each row's lambda and model grouser height are its ``grouser_ratio`` and
+    ``grouser_height_m`` (the scene's, from its summary: :func:`fits_table`); read the table
+    with ``read_fits_table(..., identity=("grouser_ratio", "grouser_height_m"))``."""
+    missing = [name for name in ("grouser_ratio", "grouser_height_m") if name not in fits.columns]
+    if missing:
+        raise ValueError(f"the fits table has no {', '.join(missing)} column: fit the grouser-shear "
+                         f"curves again (their scene summaries give them)")
+    rows = fits[fits["law"] == law_name]
+    if rows.empty:
+        raise ValueError(f"the fits table has no {law_name!r} rows; laws: {sorted(fits['law'].unique())}")
+    laws = {}
+    for row in rows.to_dict(orient="records"):
+        name, params = law_params_from_row(row)
+        model_law = partial(get_law(name).function, **params)
+        laws[str(row["curve"])] = (float(row["grouser_ratio"]),
+                                   full_scale_law(model_law, float(row["grouser_height_m"]), full_height))
+    return laws

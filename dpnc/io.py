@@ -52,10 +52,15 @@ def strict_json(value: Any) -> Any:
     return value
 
 
+def json_text(data: Any) -> str:
+    """``data`` as indented, strict JSON (a value JSON cannot hold, NaN or +-inf, is null)."""
+    return json.dumps(strict_json(data), indent=2, sort_keys=True, allow_nan=False) + "\n"
+
+
 def write_json(path: os.PathLike | str, data: Any) -> None:
-    """Write ``data`` as indented JSON, atomically."""
+    """Write ``data`` as indented strict JSON (see ``json_text``), atomically."""
     with atomic_output(path) as temporary:
-        temporary.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+        temporary.write_text(json_text(data))
 
 
 def configure_logging(log_path: os.PathLike | str | None) -> None:

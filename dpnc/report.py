@@ -30,7 +30,6 @@ import yaml
 from dpnc import __version__
 from dpnc.autocalibration import TRIAL_COLUMNS
 from dpnc.io import atomic_output
-from dpnc.traction import grouser_ratio_from_curve_name
 
 __all__ = [
     "FIGURES",
@@ -622,8 +621,7 @@ def paper_comparison(
     paper_r = (("magic_formula", 1.2, 0.92), ("magic_formula", 0.4, 0.90),
                ("wong_hump", 1.2, 0.52), ("wong_hump", 0.4, 0.27))
     for law, paper_ratio, paper_value in paper_r:
-        curve, ratio = _nearest_curve(grouser_fits.assign(
-            grouser_ratio=grouser_fits["curve"].map(grouser_ratio_from_curve_name)), paper_ratio)
+        curve, ratio = _nearest_curve(grouser_fits, paper_ratio)
         ours = _fit_r(grouser_fits, curve, law)
         agrees = math.isfinite(ours) and abs(ours - paper_value) <= 0.05
         where = "" if math.isclose(ratio, paper_ratio) else (

@@ -25,6 +25,8 @@ import time
 from pathlib import Path
 from typing import Iterator, Mapping, Sequence
 
+from dpnc.io import json_text
+
 YADE_PYTHON = "/usr/bin/python3.11"
 YADE_MODULE_DIRS = {
     "double": "/usr/lib/x86_64-linux-gnu/yade-double/py",
@@ -250,7 +252,7 @@ def _run_folder(directory: Path | str) -> Iterator[Path]:
 
 
 def _write_outcome(folder: Path, outcome: dict) -> dict:
-    (folder / OUTCOME_FILE).write_text(json.dumps(outcome, indent=2) + "\n")
+    (folder / OUTCOME_FILE).write_text(json_text(outcome))
     return outcome
 
 

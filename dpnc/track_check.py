@@ -16,7 +16,6 @@ of the contact. SI units throughout: m, s, N, Pa.
 from __future__ import annotations
 
 import io
-import json
 import math
 import os
 from collections.abc import Callable, Mapping, Sequence
@@ -27,11 +26,10 @@ import numpy as np
 import pandas as pd
 from scipy.signal import find_peaks
 
-from dpnc.curves import read_numeric_csv, summary_curve_rows
+from dpnc.curves import SummaryKey, read_numeric_csv, read_summary, summary_curve_rows
 from dpnc.fitting import law_params_from_row
 from dpnc.laws import get_law
-from dpnc.traction import (ShearLaw, coulomb_shear_strength, dynamic_traction, dynamic_traction_at,
-                           grouser_ratio_from_curve_name)
+from dpnc.traction import ShearLaw, coulomb_shear_strength, dynamic_traction, dynamic_traction_at
 
 __all__ = [
     "TrackSeries",
@@ -89,17 +87,19 @@ SERIES_COLUMNS = ("period", "steady", "phase_m", "traction_n")
 """The series columns the check reads (the scene writes more: templates/track_check.py.j2)."""
 SUMMARY_KEYS = ("grouser_spacing_m", "grouser_ratio", "slip", "pitches_in_contact", "width_m",
                 "normal_stress_pa", "track_speed_m_s", "grouser_height_m")
-# the physical range of each summary key: (test, the accepted range in words)
+# the physical range of each summary key
 SUMMARY_RANGES = {
-    "grouser_spacing_m": (lambda value: value > 0, "> 0 m"),
-    "grouser_ratio": (lambda value: value > 0, "> 0"),
-    "slip": (lambda value: 0 <= value <= 1, "a slip in [0, 1]"),
-    "pitches_in_contact": (lambda value: value >= 1 and float(value).is_integer(), "a whole number >= 1"),
-    "width_m": (lambda value: value > 0, "> 0 m"),
-    "normal_stress_pa": (lambda value: value > 0, "> 0 Pa"),
-    "track_speed_m_s": (lambda value: value >= 0, ">= 0 m/s"),
-    "grouser_height_m": (lambda value: value > 0, "> 0 m"),
+    "grouser_spacing_m": SummaryKey(lambda value: value > 0, "> 0 m"),
+    "grouser_ratio": SummaryKey(lambda value: value > 0, "> 0"),
+    "slip": SummaryKey(lambda value: 0 <= value <= 1, "a slip in [0, 1]"),
+    "pitches_in_contact": SummaryKey(lambda value: value >= 1 and float(value).is_integer(),
+                                     "a whole number >= 1"),
+    "width_m": SummaryKey(lambda value: value > 0, "> 0 m"),
+    "normal_stress_pa": SummaryKey(lambda value: value > 0, "> 0 Pa"),
+    "track_speed_m_s": SummaryKey(lambda value: value >= 0, ">= 0 m/s"),
+    "grouser_height_m": SummaryKey(lambda value: value > 0, "> 0 m"),
 }
+assert tuple(SUMMARY_RANGES) == SUMMARY_KEYS
 
 
 def read_track_series(curve_path: os.PathLike | str, summary_path: os.PathLike | str) -> TrackSeries:
@@ -115,16 +115,7 @@ def read_track_series(curve_path: os.PathLike | str, summary_path: os.PathLike |
     cells, _ = read_numeric_csv(curve_path, SERIES_COLUMNS, order=("period", "phase_m"),
                                 expected_rows=summary_curve_rows(curve_path, summary_path))
     frame = pd.read_csv(io.StringIO(cells.text))
-    summary = json.loads(open(summary_path).read())
-    for key in SUMMARY_KEYS:
-        value = summary.get(key)
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-            raise ValueError(f"{summary_path}, key {key!r}: {value!r} is not a finite number "
-                             f"(accepted: the scene's summary.json, which has it)")
-        holds, accepted = SUMMARY_RANGES[key]
-        if not holds(value):
-            raise ValueError(f"{summary_path}, key {key!r}: {value!r} is outside its physical range "
-                             f"(accepted: {accepted})")
+    summary = read_summary(summary_path, SUMMARY_RANGES)
     spacing = float(summary["grouser_spacing_m"])
     frame["unrolled_phase_m"] = frame["period"] * spacing + frame["phase_m"]
     if frame["steady"].sum() < 2:
@@ -272,8 +263,12 @@ def model_statistics(law: ShearLaw, series: TrackSeries, phases: int = 256,
 
 
 def law_for_ratio(fits: pd.DataFrame, law_name: str, ratio: float) -> ShearLaw:
-    """The fitted track-shear law (model scale) of the grouser-sweep curve at ``ratio``."""
-    ratios = fits["curve"].map(lambda curve: grouser_ratio_from_curve_name(str(curve)))
+    """The fitted track-shear law (model scale) of the grouser-sweep curve at ``ratio`` (the
+    fits table's ``grouser_ratio``, the scene's own)."""
+    if "grouser_ratio" not in fits.columns:
+        raise ValueError("the fits table has no grouser_ratio column: fit the grouser-shear "
+                         "curves again (their scene summaries give it)")
+    ratios = fits["grouser_ratio"].astype(float)
     rows = fits[(fits["law"] == law_name) & np.isclose(ratios, ratio, rtol=0, atol=1e-9)]
     if rows.empty:
         raise ValueError(f"the fits table has no {law_name!r} fit at lambda {ratio:g}: the "

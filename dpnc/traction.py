@@ -30,18 +30,14 @@ Polymetallic Nodule Collector. J. Mar. Sci. Eng. 11, 146.
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from functools import partial
 from typing import Any
 
 import numpy as np
 import pandas as pd
 from numpy.typing import ArrayLike
 
-from dpnc.fitting import law_params_from_row
-from dpnc.laws import get_law
 from dpnc.vehicle import Vehicle
 
 __all__ = [
@@ -53,13 +49,11 @@ __all__ = [
     "dynamic_traction_at",
     "dynamic_traction",
     "CurveTraction",
-    "grouser_ratio_from_curve_name",
     "grouser_ratio_study",
     "traction_table",
     "traction_series",
     "recommend_grouser_ratio",
     "full_scale_law",
-    "track_laws_from_fits",
 ]
 
 ShearLaw = Callable[[np.ndarray], np.ndarray]
@@ -569,40 +563,6 @@ class CurveTraction:
     traction: DynamicTraction
 
 
-_GROUSER_RATIO_IN_NAME = re.compile(r"lambda[_=-]?(\d+(?:\.\d*)?|\.\d+)", re.IGNORECASE)
-
-
-def grouser_ratio_from_curve_name(curve: str) -> float:
-    """The grouser ratio ``lambda`` written in a track-shear curve's name.
-
-    Curve names carry the ratio after ``lambda`` (optionally followed by ``_``, ``-`` or
-    ``=``), e.g. ``track_shear_lambda0.6`` or ``lambda_1.2``.
-
-    Parameters
-    ----------
-    curve : str
-        Curve name.
-
-    Returns
-    -------
-    float
-        The grouser ratio, dimensionless, > 0.
-
-    Raises
-    ------
-    ValueError
-        If the name holds no ``lambda<number>`` or the number is not positive.
-    """
-    match = _GROUSER_RATIO_IN_NAME.search(curve)
-    ratio = float(match.group(1)) if match else 0.0
-    if ratio <= 0.0:
-        raise ValueError(
-            f"curve {curve!r}: no grouser ratio in its name; expected 'lambda<value>' with "
-            f"value > 0, e.g. 'track_shear_lambda0.6'"
-        )
-    return ratio
-
-
 def grouser_ratio_study(
     curves: Mapping[str, tuple[float, ShearLaw]],
     vehicle: Vehicle,
@@ -817,34 +777,3 @@ def full_scale_law(law: ShearLaw, model_grouser_height: float, full_grouser_heig
         return law(np.asarray(j, dtype=float) * ratio)
 
     return scaled
-
-
-def track_laws_from_fits(fits: pd.DataFrame, law_name: str, model_heights: Mapping[str, float],
-                         full_height: float) -> dict[str, tuple[float, ShearLaw]]:
-    """``{curve: (grouser ratio, tau(j))}`` from a track-shear fits table, scaled to the vehicle.
-
-    Parameters
-    ----------
-    fits : pandas.DataFrame
-        :func:`dpnc.fitting.fits_table` of the grouser-shear curves (``grouser_ratio`` column or
-        ``lambda<value>`` in the curve name).
-    law_name : str
-        The fitted law to use (e.g. ``magic_formula``).
-    model_heights : mapping of str to float
-        Curve name to its model grouser height, m (the DEM summary's ``grouser_height_m``).
-    full_height : float
-        The vehicle's grouser height, m (:func:`dpnc.traction.full_scale_law`).
-    """
-    rows = fits[fits["law"] == law_name]
-    if rows.empty:
-        raise ValueError(f"the fits table has no {law_name!r} rows; laws: {sorted(fits['law'].unique())}")
-    laws = {}
-    for row in rows.to_dict(orient="records"):
-        name, params = law_params_from_row(row)
-        ratio = row.get("grouser_ratio")
-        if ratio is None or pd.isna(ratio):
-            ratio = grouser_ratio_from_curve_name(str(row["curve"]))
-        model_law = partial(get_law(name).function, **params)
-        curve = str(row["curve"])
-        laws[curve] = (float(ratio), full_scale_law(model_law, model_heights[curve], full_height))
-    return laws

@@ -22,7 +22,7 @@ from dpnc.influence import (
     saturation_length,
 )
 from dpnc.laws import janosi_hanamoto
-from dpnc.traction import track_laws_from_fits
+from dpnc.fitting import track_laws_from_fits
 from dpnc.vehicle import Vehicle
 
 BOX_LENGTH = 0.16
@@ -179,14 +179,17 @@ def test_the_influence_range_lowers_the_traction_of_a_rising_law(vehicle):
 
 
 def test_laws_are_read_from_the_fits_table_and_scaled(vehicle):
-    fits = pd.DataFrame({"curve": ["grouser_shear_lambda0.8"], "law": ["janosi_hanamoto"],
+    fits = pd.DataFrame({"curve": ["grouser_bed_seed2_case"], "grouser_ratio": [0.8],
+                         "grouser_height_m": [0.008], "law": ["janosi_hanamoto"],
                          "tau_max_pa": [4e3], "K_m": [1e-3]})
-    laws = track_laws_from_fits(fits, "janosi_hanamoto", {"grouser_shear_lambda0.8": 0.008}, 0.13)
-    ratio, law = laws["grouser_shear_lambda0.8"]
+    laws = track_laws_from_fits(fits, "janosi_hanamoto", 0.13)
+    ratio, law = laws["grouser_bed_seed2_case"]  # lambda and h from the table, not the name
     assert ratio == 0.8
     assert law(np.array([0.13 / 0.008 * 1e-3])) == pytest.approx(4e3 * (1 - math.exp(-1)))
     with pytest.raises(ValueError, match="magic_formula"):
-        track_laws_from_fits(fits, "magic_formula", {}, 0.13)
+        track_laws_from_fits(fits, "magic_formula", 0.13)
+    with pytest.raises(ValueError, match="no grouser_height_m column"):
+        track_laws_from_fits(fits.drop(columns="grouser_height_m"), "janosi_hanamoto", 0.13)
 
 
 def test_the_snapshots_are_clipped_to_the_fidelity(study_config):

@@ -85,7 +85,9 @@ def results(tmp_path_factory, study_config):
     fits = {}
     for kind, curves in (("direct_shear", direct), ("grouser_shear", grouser)):
         data, fitted = _fitted(curves)
-        fits[kind] = fits_table(fitted)
+        identities = ({curve.name: {"grouser_ratio": ratio, "grouser_height_m": 0.008}
+                       for curve, ratio in zip(grouser, ratios)} if kind == "grouser_shear" else None)
+        fits[kind] = fits_table(fitted, identities)
         plot_classical_fits(data, fitted, figures / f"fig08_{kind}_classical_laws.png")
         plot_magic_formula_fits(data, fitted, figures / f"fig09_{kind}_magic_formula.png")
 

@@ -13,6 +13,7 @@ import re
 import runpy
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -20,10 +21,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dpnc.curves import DIRECT_SHEAR_COLUMNS, read_curve, summary_curve_rows
-from dpnc.fitting import FITS_TAU_MAX_LIMIT_PA, fits_table, read_fits_table
+from dpnc.curves import DIRECT_SHEAR_COLUMNS, read_curve, read_scene_summary, summary_curve_rows
+from dpnc.fitting import FITS_TAU_MAX_LIMIT_PA, fits_table, read_fits_table, track_laws_from_fits
+from dpnc.io import write_json
 from dpnc.track_check import read_track_series
-from dpnc.traction import track_laws_from_fits
 
 REPO = Path(__file__).resolve().parent.parent
 ROWS = 100
@@ -58,10 +59,14 @@ def curve_rows(columns, rows=ROWS):
     return records
 
 
-def write_curve(folder: Path, name="direct_shear_25kpa_seed1", columns=DIRECT_SHEAR_COLUMNS) -> Path:
-    """A curve and, beside it, its summary (as results/<fidelity>/dem/ holds them)."""
+def write_curve(folder: Path, name="direct_shear_25kpa_seed1", columns=DIRECT_SHEAR_COLUMNS,
+                normal_stress_pa=25e3) -> Path:
+    """A curve and, beside it, its summary (as results/<fidelity>/dem/ holds them), with the
+    identity a direct-shear scene writes (templates/direct_shear.py.j2)."""
     curve = write_csv(folder / f"{name}.csv", columns, curve_rows(columns))
-    (folder / f"{name}.json").write_text(json.dumps({"curve_rows": ROWS, "particles": 900}))
+    (folder / f"{name}.json").write_text(json.dumps({
+        "curve_rows": ROWS, "particles": 900, "fidelity": "draft", "packing_seed": 1,
+        "target_normal_stress_pa": normal_stress_pa}))
     return curve
 
 
@@ -72,6 +77,7 @@ FIT_PARAMETERS = {
     "magic_formula": {"tau_max_pa": 4.0e3, "C": 1.4, "D_per_m": 900.0, "E": -0.8},
 }
 FIT_CURVES = ("grouser_shear_lambda0.4", "grouser_shear_lambda0.8")
+FIT_RATIOS = {"grouser_shear_lambda0.4": 0.4, "grouser_shear_lambda0.8": 0.8}
 
 
 def write_fits(folder: Path) -> Path:
@@ -80,7 +86,14 @@ def write_fits(folder: Path) -> Path:
              "bic": 1210.2, "n_samples": ROWS, "at_bound": "K" if law == "janosi_hanamoto" else ""}
             for curve in FIT_CURVES for law, params in FIT_PARAMETERS.items()]
     path = folder / "grouser_shear_fits.csv"
-    pd.DataFrame(rows, columns=fits_table({}).columns).to_csv(path, index=False)
+    identity = {"fidelity": "draft", "packing_seed": 1, "target_normal_stress_pa": 3567.0,
+                "grouser_height_m": 0.008}
+    rows = [{**row, **identity, "grouser_ratio": FIT_RATIOS[row["curve"]]} for row in rows]
+    columns = fits_table({curve: {} for curve in FIT_CURVES},
+                         {curve: {**identity, "grouser_ratio": FIT_RATIOS[curve],
+                                  "grouser_spacing_m": 0.008 / FIT_RATIOS[curve]}
+                          for curve in FIT_CURVES}).columns
+    pd.DataFrame(rows, columns=columns).to_csv(path, index=False)
     return path
 
 
@@ -380,7 +393,7 @@ def test_a_good_fits_table_reads_exactly_as_before(tmp_path):
     path = write_fits(tmp_path)
     table = read_fits_table(path, curves=FIT_CURVES)
     pd.testing.assert_frame_equal(table, pd.read_csv(path), check_exact=True)
-    laws = track_laws_from_fits(table, "magic_formula", dict.fromkeys(FIT_CURVES, 0.008), 0.008)
+    laws = track_laws_from_fits(table, "magic_formula", 0.008)
     assert sorted(laws) == sorted(FIT_CURVES)
     assert laws["grouser_shear_lambda0.8"][0] == pytest.approx(0.8)
 
@@ -434,11 +447,13 @@ def test_unsorted_fits_rows_are_read_as_they_stand(tmp_path):
 def test_a_bad_grouser_ratio_or_metric_is_refused(tmp_path):
     path = write_fits(tmp_path)
     table = pd.read_csv(path)
-    table["grouser_ratio"] = [0.4] * 4 + [0.8] * 4
-    table.to_csv(path, index=False)
-    assert read_fits_table(path)["grouser_ratio"].tolist() == table["grouser_ratio"].tolist()
+    assert read_fits_table(path)["grouser_ratio"].tolist() == [0.4] * 4 + [0.8] * 4
     set_cell(path, 6, "grouser_ratio", "-0.8")
-    refusal(read_fits_table, path, 6, "grouser_ratio", "not a grouser ratio")
+    refusal(read_fits_table, path, 6, "grouser_ratio", "outside its physical range")
+    path = write_fits(tmp_path)
+    set_cell(path, 3, "grouser_height_m", "")
+    read_fits_table(path)  # an empty identity cell is read where the reader does not need it
+    refusal(partial(read_fits_table, identity=("grouser_height_m",)), path, 3, "grouser_height_m", "empty")
     path = write_fits(tmp_path)
     set_cell(path, 4, "r2", "good")
     refusal(read_fits_table, path, 4, "r2", "'good' is not a number")
@@ -482,8 +497,75 @@ def test_a_summary_without_a_key_the_check_needs_is_refused(tmp_path):
     record = json.loads(summary.read_text())
     del record["width_m"]
     summary.write_text(json.dumps(record))
-    with pytest.raises(ValueError, match=re.escape(f"{summary}, key 'width_m': None is not a finite number")):
+    with pytest.raises(ValueError, match=re.escape(f"{summary}, key 'width_m': missing")):
         read_track_series(curve, summary)
+
+
+# ---- scene summaries: what the scene was (issue 30, point 3) --------------------------------------
+
+def test_a_scene_summary_gives_the_scenes_identity(tmp_path):
+    curve = write_curve(tmp_path, "any_name_at_all", normal_stress_pa=75e3)
+    summary = read_scene_summary(curve, "direct_shear")
+    assert (summary["target_normal_stress_pa"], summary["packing_seed"], summary["fidelity"]) == (
+        75e3, 1, "draft")
+
+
+@pytest.mark.parametrize("key, value, phrase", [
+    ("target_normal_stress_pa", None, "missing"),
+    ("target_normal_stress_pa", -25e3, "outside its physical range (accepted: > 0 Pa)"),
+    ("target_normal_stress_pa", "25", "is not a finite number"),
+    ("packing_seed", 1.5, "a whole number >= 0"),
+    ("packing_seed", True, "is not a finite number"),
+    ("fidelity", 3, "is not text"),
+    ("fidelity", "../x", "a fidelity preset's name"),
+    ("particles", float("nan"), "NaN or infinity is not a finite number"),
+    ("curve_rows", float("inf"), "is not a finite number"),
+])
+def test_a_bad_scene_summary_is_refused_naming_the_key(tmp_path, key, value, phrase):
+    curve = write_curve(tmp_path)
+    path = curve.with_suffix(".json")
+    summary = json.loads(path.read_text())
+    if value is None:
+        del summary[key]
+    else:
+        summary[key] = value
+    path.write_text(json.dumps(summary))  # Python writes NaN and Infinity, which are not JSON
+    with pytest.raises(ValueError) as raised:
+        read_scene_summary(curve, "direct_shear")
+    assert f"{path}, key {key!r}" in str(raised.value) and phrase in str(raised.value)
+    assert "(accepted: " in str(raised.value)
+
+
+def test_a_curve_without_its_summary_is_refused_naming_the_curve(tmp_path):
+    curve = write_curve(tmp_path)
+    curve.with_suffix(".json").unlink()
+    with pytest.raises(ValueError, match=re.escape(f"{curve}: no scene summary beside it")):
+        read_scene_summary(curve, "direct_shear")
+
+
+def test_json_outputs_are_strict_json(tmp_path):
+    """Issue 26, point 3: a NaN or infinity is written as null, never as NaN."""
+    path = tmp_path / "out.json"
+    write_json(path, {"a": float("nan"), "b": [1.0, float("-inf")], "c": np.float64(2.5)})
+    text = path.read_text()
+    assert "NaN" not in text and "Infinity" not in text
+    assert json.loads(text) == {"a": None, "b": [1.0, None], "c": 2.5}
+
+
+def test_the_fits_table_carries_each_curves_identity_from_its_summary(tmp_path, root_logging):
+    """fit_laws writes the scene's lambda and normal stress from the summary, whatever the
+    curve's file is called."""
+    curves = [write_curve(tmp_path, name, normal_stress_pa=sigma)
+              for name, sigma in (("first", 25e3), ("second", 100e3))]
+    output = SimpleNamespace(table=tmp_path / "fits.csv", fig_classical=tmp_path / "f8.png",
+                             fig_magic=tmp_path / "f9.png")
+    run_script("fit_laws", input=SimpleNamespace(curves=[str(path) for path in curves]),
+               wildcards=SimpleNamespace(kind="direct_shear"), params=SimpleNamespace(seed=0),
+               output=output, log=[str(tmp_path / "log.txt")])
+    table = read_fits_table(output.table, identity=("target_normal_stress_pa",))
+    stress = table.groupby("curve")["target_normal_stress_pa"].first()
+    assert stress.to_dict() == {"first": 25e3, "second": 100e3}
+    assert set(table["fidelity"]) == {"draft"}
 
 
 # ---- the workflow scripts refuse them too --------------------------------------------------------
@@ -505,10 +587,10 @@ def run_script(name: str, **snakemake) -> None:
                    init_globals={"snakemake": SimpleNamespace(**snakemake)})
 
 
-def calibration_params(config, normal_stresses_kpa) -> SimpleNamespace:
+def calibration_params(config) -> SimpleNamespace:
     """The params of rule calibration_check (workflow/rules/calibration.smk)."""
     soil, calibration = config["soil"], config["calibration"]
-    return SimpleNamespace(normal_stresses_kpa=normal_stresses_kpa, cohesion_kpa=soil["cohesion_kpa"],
+    return SimpleNamespace(cohesion_kpa=soil["cohesion_kpa"],
                            friction_angle_deg=soil["friction_angle_deg"],
                            peak_window_mm=calibration["peak_window_mm"],
                            cohesion_tolerance=calibration["cohesion_tolerance"],
@@ -522,13 +604,14 @@ def calibration_params(config, normal_stresses_kpa) -> SimpleNamespace:
 def test_the_calibration_check_refuses_a_bad_curve_naming_it(tmp_path, config, root_logging, defect,
                                                              where):
     stresses = [25, 50, 75, 100]
-    curves = [write_curve(tmp_path, f"direct_shear_{sigma}kpa_seed1") for sigma in stresses]
+    curves = [write_curve(tmp_path, f"direct_shear_{sigma}kpa_seed1", normal_stress_pa=1e3 * sigma)
+              for sigma in stresses]
     defect(curves[2])
     output = SimpleNamespace(peaks=tmp_path / "peaks.csv", check=tmp_path / "check.json",
                              figure=tmp_path / "figure.png")
     with pytest.raises(ValueError, match=re.escape(f"{curves[2]}, {where}")):
         run_script("calibration_check", input=SimpleNamespace(curves=[str(path) for path in curves]),
-                   params=calibration_params(config, stresses), output=output,
+                   params=calibration_params(config), output=output,
                    log=[str(tmp_path / "log.txt")])
     assert not output.check.exists()
 
@@ -536,13 +619,9 @@ def test_the_calibration_check_refuses_a_bad_curve_naming_it(tmp_path, config, r
 def test_the_traction_study_refuses_tau_max_of_1e30(tmp_path, config, root_logging):
     fits = write_fits(tmp_path)
     set_cell(fits, 9, "tau_max_pa", "1e30")
-    summaries = []
-    for curve in FIT_CURVES:
-        summaries.append(tmp_path / f"{curve}.json")
-        summaries[-1].write_text(json.dumps({"grouser_height_m": 0.008, "curve_rows": ROWS}))
     params = {"vehicle": config["vehicle"], "slips": [0.2], "phases": 16, "fluctuation_limit": 0.1,
               "law": "magic_formula"}
     with pytest.raises(ValueError, match=re.escape(f"{fits}, row 9, column 'tau_max_pa'")):
-        run_script("traction_study", input=SimpleNamespace(fits=str(fits), summaries=[str(s) for s in summaries]),
+        run_script("traction_study", input=SimpleNamespace(fits=str(fits)),
                    params=SimpleNamespace(**params, get=params.get), output=SimpleNamespace(),
                    log=[str(tmp_path / "log.txt")])

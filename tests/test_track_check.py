@@ -96,7 +96,7 @@ def test_a_dem_series_equal_to_eq_4_compares_at_zero(tmp_path):
 
 
 def test_a_lambda_without_a_fit_is_refused_by_name():
-    fits = pd.DataFrame([{"curve": "grouser_shear_lambda0.6", "law": "magic_formula"}])
+    fits = pd.DataFrame([{"curve": "grouser_shear_lambda0.62", "grouser_ratio": 0.6, "law": "magic_formula"}])
     with pytest.raises(ValueError, match="lambda 0.62.*grouser.lambdas"):
         law_for_ratio(fits, "magic_formula", 0.62)
 

@@ -580,20 +580,3 @@ def test_no_recommendation_when_every_curve_fluctuates_too_much():
         traction.recommend_grouser_ratio(table, 0.0)
 
 
-@pytest.mark.parametrize(
-    ("name", "ratio"),
-    [
-        ("track_shear_lambda0.6", 0.6),
-        ("lambda_1.2", 1.2),
-        ("Lambda=1", 1.0),
-        ("lambda-0.45", 0.45),
-    ],
-)
-def test_grouser_ratio_is_read_from_the_curve_name(name, ratio):
-    assert traction.grouser_ratio_from_curve_name(name) == pytest.approx(ratio)
-
-
-@pytest.mark.parametrize("name", ["direct_shear_25kpa", "lambda0", "lambda_"])
-def test_curve_name_without_a_positive_ratio_is_rejected(name):
-    with pytest.raises(ValueError, match=rf"curve '{name}': no grouser ratio"):
-        traction.grouser_ratio_from_curve_name(name)

@@ -55,6 +55,15 @@ def test_laws_are_fitted_to_every_curve(tiny_study, kind, curves):
     fits = pd.read_csv(workdir / f"results/smoke/fits/{kind}_fits.csv")
     assert set(fits["curve"]) == curves
     assert set(fits["law"]) == {"janosi_hanamoto", "wong_peak", "wong_hump", "magic_formula"}
+    # what each scene was travels from its summary into the table (issue 30, point 3)
+    assert set(fits["fidelity"]) == {"smoke"} and set(fits["packing_seed"]) == {1}
+    if kind == "direct_shear":
+        assert sorted(set(fits["target_normal_stress_pa"])) == [25e3, 75e3]
+    else:
+        assert sorted(set(fits["grouser_ratio"])) == [0.4, 1.4]
+        assert (fits["grouser_height_m"] > 0).all()
+        assert fits["grouser_height_m"].to_numpy() == pytest.approx(
+            fits["grouser_ratio"].to_numpy() * fits["grouser_spacing_m"].to_numpy())
 
 
 def test_grouser_trend_and_traction_per_lambda(tiny_study):

@@ -4,6 +4,7 @@
 rule calibration_check:
     input:
         curves=direct_shear_curves(),
+        summaries=scene_summaries(direct_shear_curves()),
         package=package_sources("calibration", "curves", "laws", "figures", "io"),
     output:
         peaks=f"{RESULTS}/calibration/peaks.csv",
@@ -11,7 +12,6 @@ rule calibration_check:
         figure=report(f"{RESULTS}/figures/fig05_direct_shear_envelope.png",
                       caption="../report/fig05_direct_shear_envelope.rst", category="Calibration"),
     params:
-        normal_stresses_kpa=direct_shear_run_stresses_kpa(),
         cohesion_kpa=config["soil"]["cohesion_kpa"],
         friction_angle_deg=config["soil"]["friction_angle_deg"],
         peak_window_mm=config["calibration"]["peak_window_mm"],

@@ -55,8 +55,9 @@ def direct_shear_curves(wildcards=None):
     return [f"{RESULTS}/dem/direct_shear_{sigma}kpa_seed{seed}.csv" for sigma, seed in DIRECT_SHEAR_RUNS]
 
 
-def direct_shear_run_stresses_kpa():
-    return [NORMAL_STRESSES_KPA[sigma] for sigma, _ in DIRECT_SHEAR_RUNS]
+def scene_summaries(curves):
+    """The scene summary written beside each curve (``<name>.json``): what the scene was."""
+    return [curve.removesuffix(".csv") + ".json" for curve in curves]
 
 
 def grouser_shear_curves(wildcards=None):

@@ -69,11 +69,10 @@ rule run_grouser_shear:
 rule collect_direct_shear:
     input:
         curves=direct_shear_curves(),
+        summaries=scene_summaries(direct_shear_curves()),
         package=package_sources("curves", "laws", "io"),
     output:
         table=f"{RESULTS}/dem/direct_shear_curves.csv",
-    params:
-        normal_stresses_kpa=direct_shear_run_stresses_kpa(),
     resources:
         **ANALYSIS_RESOURCES,
     log:

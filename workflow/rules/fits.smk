@@ -11,6 +11,8 @@ wildcard_constraints:
 rule fit_laws:
     input:
         curves=lambda wildcards: CURVES_OF_KIND[wildcards.kind](),
+        # each curve's scene summary (what the scene was), written beside it by its run
+        summaries=lambda wildcards: scene_summaries(CURVES_OF_KIND[wildcards.kind]()),
         package=package_sources("laws", "fitting", "curves", "fit_figures", "io"),
     output:
         table=f"{RESULTS}/fits/{{kind}}_fits.csv",
@@ -34,7 +36,7 @@ rule grouser_trend:
     input:
         curves=grouser_shear_curves(),
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
-        summaries=expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json", ratio=GROUSER_RATIOS),
+        summaries=scene_summaries(grouser_shear_curves()),
         package=package_sources("curves", "figures", "fitting", "laws", "io"),
     output:
         table=f"{RESULTS}/fits/grouser_trend.csv",
@@ -42,7 +44,6 @@ rule grouser_trend:
                       caption="../report/fig07_grouser_shear_trend.rst", category="Shear-law fits",
                       subcategory="grouser_shear"),
     params:
-        ratios=list(GROUSER_RATIOS.values()),
         peak_window_mm=config["calibration"]["peak_window_mm"],
     resources:
         **ANALYSIS_RESOURCES,

@@ -75,7 +75,6 @@ rule influence_range:
 rule influence_traction:
     input:
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
-        summaries=expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json", ratio=GROUSER_RATIOS),
         influence_fit=INFLUENCE_FIT,
         package=package_sources("influence", "influence_figures", "curves", "fitting", "laws", "traction",
                                 "vehicle", "io"),

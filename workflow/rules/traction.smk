@@ -4,7 +4,6 @@
 rule traction_study:
     input:
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
-        summaries=expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json", ratio=GROUSER_RATIOS),
         package=package_sources("laws", "curves", "fitting", "traction", "traction_figures", "vehicle", "io"),
     output:
         table=f"{RESULTS}/traction/traction.csv",

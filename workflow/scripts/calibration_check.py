@@ -4,17 +4,19 @@ import logging
 import pandas as pd
 
 from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
-from dpnc.curves import peak_shear_stress
-from dpnc.curves import read_curve, summary_curve_rows
+from dpnc.curves import peak_shear_stress, read_curve, read_scene_summary
 from dpnc.figures import plot_direct_shear_calibration
 from dpnc.io import atomic_output, configure_logging, write_json
 
 configure_logging(snakemake.log[0])
 params = snakemake.params
 window = 1e-3 * params.peak_window_mm
-# as many rows as the scene's summary, written beside the curve by the same job, says
-curves = [read_curve(path, expected_rows=summary_curve_rows(path)) for path in snakemake.input.curves]
-sigmas = [1e3 * sigma for sigma in params.normal_stresses_kpa]
+# each scene's summary, written beside its curve by the same job, says its normal stress and
+# the rows it wrote
+summaries = [read_scene_summary(path, "direct_shear") for path in snakemake.input.curves]
+curves = [read_curve(path, expected_rows=summary["curve_rows"])
+          for path, summary in zip(snakemake.input.curves, summaries)]
+sigmas = [float(summary["target_normal_stress_pa"]) for summary in summaries]
 peaks = [peak_shear_stress(curve.shear_displacement, curve.shear_stress, window) for curve in curves]
 check = CalibrationCheck(fit=fit_mohr_coulomb(sigmas, [peak for peak, _ in peaks]),
                          target_cohesion=1e3 * params.cohesion_kpa,
@@ -23,7 +25,7 @@ check = CalibrationCheck(fit=fit_mohr_coulomb(sigmas, [peak for peak, _ in peaks
                          friction_angle_tolerance_deg=params.friction_angle_tolerance_deg)
 with atomic_output(snakemake.output.peaks) as temporary:
     pd.DataFrame({"curve": [curve.name for curve in curves],
-                  "normal_stress_kpa": params.normal_stresses_kpa,
+                  "normal_stress_kpa": [sigma / 1e3 for sigma in sigmas],
                   "peak_shear_stress_kpa": [peak / 1e3 for peak, _ in peaks],
                   "shear_displacement_at_peak_mm": [1e3 * j for _, j in peaks],
                   "mean_normal_stress_kpa": [curve.normal_stress.mean() / 1e3 for curve in curves]}

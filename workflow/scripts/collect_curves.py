@@ -3,16 +3,19 @@ import logging
 
 import pandas as pd
 
-from dpnc.curves import read_curve, summary_curve_rows
+from dpnc.curves import read_curve, read_scene_summary
 from dpnc.io import atomic_output, configure_logging
 
 configure_logging(snakemake.log[0])
 frames = []
-for path, sigma_kpa in zip(snakemake.input.curves, snakemake.params.normal_stresses_kpa):
-    # as many rows as the scene's summary, written beside the curve by the same job, says
-    curve = read_curve(path, expected_rows=summary_curve_rows(path))
+for path in snakemake.input.curves:
+    # the scene's summary, written beside the curve by the same job, says its normal stress,
+    # packing seed and the rows it wrote
+    summary = read_scene_summary(path, "direct_shear")
+    curve = read_curve(path, expected_rows=summary["curve_rows"])
     frame = pd.DataFrame(curve.columns)
-    frame.insert(0, "target_normal_stress_pa", 1e3 * sigma_kpa)
+    frame.insert(0, "packing_seed", summary["packing_seed"])
+    frame.insert(0, "target_normal_stress_pa", summary["target_normal_stress_pa"])
     frame.insert(0, "curve", curve.name)
     frames.append(frame)
 with atomic_output(snakemake.output.table) as temporary:

@@ -4,22 +4,23 @@ As in the paper, the three come from Wong's hump law (eq. 7) fitted to the curve
 tau_res = Kr tau_max and K_omega = Kw.  The peak and residual read off the raw curve (moving
 average) stand beside them.
 """
-import json
 import logging
 from pathlib import Path
 
 import pandas as pd
 
-from dpnc.curves import CurveFeatures, curve_features, read_curve, summary_curve_rows
+from dpnc.curves import CurveFeatures, curve_features, read_curve, read_scene_summary
 from dpnc.figures import plot_grouser_trend
 from dpnc.fitting import law_params_from_row, read_fits_table
 from dpnc.io import atomic_output, configure_logging
 
 configure_logging(snakemake.log[0])
 window = 1e-3 * snakemake.params.peak_window_mm
-# each curve has as many rows as its summary (the JSON beside it, an input too) says it wrote
-curves = [read_curve(path, expected_rows=summary_curve_rows(path)) for path in snakemake.input.curves]
-summaries = {Path(path).stem: json.loads(Path(path).read_text()) for path in snakemake.input.summaries}
+# each curve's scene summary (the JSON beside it, an input too) says what the scene was (its
+# lambda, grouser height and spacing) and how many rows it wrote
+summaries = {Path(path).stem: read_scene_summary(path, "grouser_shear") for path in snakemake.input.curves}
+curves = [read_curve(path, expected_rows=summaries[Path(path).stem]["curve_rows"])
+          for path in snakemake.input.curves]
 fits = read_fits_table(snakemake.input.fits, curves=[curve.name for curve in curves])
 hump = {row["curve"]: law_params_from_row(row)[1]
         for row in fits[fits["law"] == "wong_hump"].to_dict(orient="records")}
@@ -28,7 +29,8 @@ if unfitted:
     raise ValueError(f"{snakemake.input.fits}: no wong_hump row for curve(s) {', '.join(unfitted)} "
                      f"(accepted: a fits table of every grouser-shear curve)")
 rows, fitted_features = [], []
-for curve, ratio in zip(curves, snakemake.params.ratios):
+ratios = [float(summaries[curve.name]["grouser_ratio"]) for curve in curves]
+for curve, ratio in zip(curves, ratios):
     params = hump[curve.name]
     fitted = CurveFeatures(peak_shear_stress=params["tau_max"],
                            residual_shear_stress=params["Kr"] * params["tau_max"],
@@ -46,5 +48,5 @@ for curve, ratio in zip(curves, snakemake.params.ratios):
                  "curve_displacement_at_peak_m": raw.displacement_at_peak})
 with atomic_output(snakemake.output.table) as temporary:
     pd.DataFrame(rows).to_csv(temporary, index=False)
-plot_grouser_trend(curves, snakemake.params.ratios, fitted_features, window, snakemake.output.figure)
+plot_grouser_trend(curves, ratios, fitted_features, window, snakemake.output.figure)
 logging.info("grouser trend of %d curves written to %s", len(curves), snakemake.output.table)

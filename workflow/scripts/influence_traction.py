@@ -1,8 +1,7 @@
 """Snakemake script: dynamic traction per lambda with and without the shear influence range.
 
-Inputs: ``fits`` (the track-shear fits table), ``summaries`` (the track-shear DEM summaries,
-whose ``grouser_height_m`` scales each law to the vehicle) and ``influence_fit`` (JSON of
-rule influence_range). Params: ``vehicle``, ``slips``, ``phases``, ``law`` and
+Inputs: ``fits`` (the track-shear fits table, whose ``grouser_height_m`` of each scene scales
+its law to the vehicle) and ``influence_fit`` (JSON of rule influence_range). Params: ``vehicle``, ``slips``, ``phases``, ``law`` and
 ``model_grouser_height_mm``: l(j) is carried to the vehicle like the laws, by the ratio of the
 vehicle's grouser height to the model's (:meth:`dpnc.influence.InfluenceFit.scaled`).
 Outputs: ``table`` (CSV, :func:`dpnc.influence.influence_traction_table`) and ``figure``.
@@ -11,9 +10,8 @@ import json
 import logging
 from pathlib import Path
 
-from dpnc.fitting import read_fits_table
+from dpnc.fitting import read_fits_table, track_laws_from_fits
 from dpnc.influence import InfluenceFit, influence_traction_table
-from dpnc.traction import track_laws_from_fits
 from dpnc.influence_figures import plot_influence_traction
 from dpnc.io import atomic_output, configure_logging
 from dpnc.vehicle import Vehicle
@@ -21,10 +19,8 @@ from dpnc.vehicle import Vehicle
 configure_logging(snakemake.log[0])  # noqa: F821 (Snakemake injects the snakemake object)
 params = snakemake.params  # noqa: F821
 vehicle = Vehicle.from_config(params.vehicle)
-model_heights = {Path(path).stem: json.loads(Path(path).read_text())["grouser_height_m"]
-                 for path in snakemake.input.summaries}  # noqa: F821
-fits = read_fits_table(snakemake.input.fits, curves=model_heights)  # noqa: F821
-laws = track_laws_from_fits(fits, params.law, model_heights, vehicle.grouser_height)
+fits = read_fits_table(snakemake.input.fits, identity=("grouser_ratio", "grouser_height_m"))  # noqa: F821
+laws = track_laws_from_fits(fits, params.law, vehicle.grouser_height)
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
 scale = vehicle.grouser_height / (1e-3 * float(params.model_grouser_height_mm))
 influence = InfluenceFit.from_record(measured).scaled(scale)

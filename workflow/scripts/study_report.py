@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from dpnc.fitting import read_fits_table
 from dpnc.io import configure_logging
 from dpnc.report import ReportInputs, software_versions, write_report
 from dpnc.vehicle import Vehicle
@@ -39,8 +40,9 @@ def main(snakemake):
     inputs = ReportInputs(
         fidelity=params.fidelity,
         calibration=json.loads(Path(source.calibration).read_text()),
-        fits={"direct_shear": pd.read_csv(source.direct_shear_fits),
-              "grouser_shear": pd.read_csv(source.grouser_shear_fits)},
+        # the fits tables checked as every reader of them checks them (issue 26)
+        fits={"direct_shear": read_fits_table(source.direct_shear_fits),
+              "grouser_shear": read_fits_table(source.grouser_shear_fits, identity=("grouser_ratio",))},
         trend=pd.read_csv(source.trend),
         traction=pd.read_csv(source.traction),
         series=pd.read_csv(source.series),

@@ -19,7 +19,7 @@ from dpnc.track_check_figures import plot_track_check
 
 configure_logging(snakemake.log[0])  # noqa: F821 (Snakemake injects the snakemake object)
 params = snakemake.params  # noqa: F821
-fits = read_fits_table(snakemake.input.fits)  # noqa: F821
+fits = read_fits_table(snakemake.input.fits, identity=("grouser_ratio",))  # noqa: F821
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
 influence = InfluenceFit.from_record(measured)
 cohesion, friction_angle = soil_strength(params.soil)

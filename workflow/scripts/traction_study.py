@@ -2,11 +2,8 @@
 
 Inputs: ``snakemake.input.fits``, the track-shear fits table (CSV,
 :func:`dpnc.fitting.fits_table`: one row per curve and law, columns ``curve``, ``law`` and the
-law parameters). A curve's grouser ratio is its ``grouser_ratio`` column when present, else the
-``lambda<value>`` in its name (:func:`dpnc.traction.grouser_ratio_from_curve_name`).
-
-``snakemake.input.summaries``: the track-shear DEM summaries (JSON, same stem as the curve),
-whose ``grouser_height_m`` scales each fitted law to the vehicle's grouser height
+law parameters, with each scene's ``grouser_ratio`` and ``grouser_height_m``, from its summary);
+the model grouser height scales each fitted law to the vehicle's grouser height
 (:func:`dpnc.traction.full_scale_law`).
 
 Params: ``vehicle`` (the config's vehicle mapping), ``slips``, ``phases`` (per grouser period),
@@ -19,18 +16,15 @@ Outputs: ``table`` (CSV, :func:`dpnc.traction.traction_table`), ``series`` (CSV,
 ``fig_fluctuation`` (Fig. 13) and ``fig_traction_slip``. Every file is written atomically.
 """
 
-import json
 import logging
-from pathlib import Path
 
-from dpnc.fitting import read_fits_table
+from dpnc.fitting import read_fits_table, track_laws_from_fits
 from dpnc.io import atomic_output, configure_logging, write_json
 from dpnc.traction import (
     grouser_ratio_study,
     recommend_grouser_ratio,
     traction_series,
     traction_table,
-    track_laws_from_fits,
 )
 from dpnc.traction_figures import (
     plot_fluctuation_boxes,
@@ -46,12 +40,10 @@ def main(snakemake):
     params = snakemake.params
     vehicle = Vehicle.from_config(params.vehicle)
     law_name = params.get("law", "magic_formula") or "magic_formula"
-    # each curve's DEM summary (same file stem) gives its model grouser height
-    model_heights = {Path(path).stem: json.loads(Path(path).read_text())["grouser_height_m"]
-                     for path in snakemake.input.summaries}
-    # checked: a bad cell is refused naming the file, row and column (issue 26)
-    fits = read_fits_table(snakemake.input.fits, curves=model_heights)
-    curves = track_laws_from_fits(fits, law_name, model_heights, vehicle.grouser_height)
+    # checked: a bad cell is refused naming the file, row and column (issue 26); each curve's
+    # lambda and model grouser height are the table's (from the scene's summary)
+    fits = read_fits_table(snakemake.input.fits, identity=("grouser_ratio", "grouser_height_m"))
+    curves = track_laws_from_fits(fits, law_name, vehicle.grouser_height)
     logging.info(
         "traction of %s for %d curves (%s), slips %s",
         vehicle.name, len(curves), law_name, list(params.slips),
