@@ -281,6 +281,27 @@ def read_csv_cells(path: Path | str, required: Sequence[str] = ()) -> CsvCells:
     return CsvCells(path=path, text=text, header=header, rows=rows)
 
 
+def read_table(path: Path | str, required: Sequence[str] = ()) -> "pandas.DataFrame":
+    """A table the pipeline wrote (CSV) as :func:`pandas.read_csv` reads it, checked by
+    :func:`read_csv_cells` (shape, ``required`` columns) and refusing a cell that reads as NaN
+    or infinity (``nan``, ``inf``; a value a table does not have is an empty cell), naming the
+    file, the row and the column. For the study's own tables that no kind-specific reader
+    covers (traction, trend, fidelity and convergence tables)."""
+    import pandas
+
+    cells = read_csv_cells(path, required)
+    for row, values in cells.rows:
+        for name, cell in zip(cells.header, values):
+            try:
+                number = float(cell)
+            except ValueError:
+                continue
+            if not math.isfinite(number):
+                raise cells.error(row, name, f"{cell!r} is not a finite number",
+                                  "a finite number, or an empty cell for no value")
+    return pandas.read_csv(io.StringIO(cells.text))
+
+
 def _binary_error(path: Path, data: bytes, offset: int) -> ValueError:
     """The refusal of a byte that is not text, at its row and (past the header) column."""
     row = data.count(b"\n", 0, offset) + 1

@@ -21,7 +21,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dpnc.curves import DIRECT_SHEAR_COLUMNS, read_curve, read_scene_summary, summary_curve_rows
+from dpnc.curves import (DIRECT_SHEAR_COLUMNS, read_curve, read_scene_summary, read_table,
+                         summary_curve_rows)
 from dpnc.fitting import FITS_TAU_MAX_LIMIT_PA, fits_table, read_fits_table, track_laws_from_fits
 from dpnc.io import write_json
 from dpnc.track_check import read_track_series
@@ -541,6 +542,18 @@ def test_a_curve_without_its_summary_is_refused_naming_the_curve(tmp_path):
     curve.with_suffix(".json").unlink()
     with pytest.raises(ValueError, match=re.escape(f"{curve}: no scene summary beside it")):
         read_scene_summary(curve, "direct_shear")
+
+
+@pytest.mark.parametrize("cell", ["inf", "-Infinity", "nan"])
+def test_a_study_table_with_a_non_finite_cell_is_refused(tmp_path, cell):
+    """The report's other tables (traction, trend, fidelity, convergence): an empty cell is a
+    missing value, a NaN or an infinity written out is refused naming the cell."""
+    path = tmp_path / "traction.csv"
+    pd.DataFrame({"curve": ["a", "b"], "mean_n": [1.0, None], "fluctuation": [0.1, 0.2]}).to_csv(
+        path, index=False)
+    assert read_table(path, ("curve",))["mean_n"].isna().tolist() == [False, True]
+    set_cell(path, 3, "fluctuation", cell)
+    refusal(read_table, path, 3, "fluctuation", "is not a finite number")
 
 
 def test_json_outputs_are_strict_json(tmp_path):

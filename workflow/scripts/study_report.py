@@ -13,12 +13,10 @@ Outputs: ``html`` and ``figures`` (copies of the input figures next to it), writ
 by :func:`dpnc.report.write_report`.
 """
 
-import json
 import logging
 from pathlib import Path
 
-import pandas as pd
-
+from dpnc.curves import read_summary, read_table
 from dpnc.fitting import read_fits_table
 from dpnc.io import configure_logging
 from dpnc.report import ReportInputs, software_versions, write_report
@@ -30,7 +28,7 @@ def _convergence_tables(paths):
     ladders, extrapolation = map(Path, paths)
     if not (ladders.exists() and extrapolation.exists()):
         return None
-    return pd.read_csv(ladders), pd.read_csv(extrapolation)
+    return read_table(ladders), read_table(extrapolation)
 
 
 def main(snakemake):
@@ -39,25 +37,25 @@ def main(snakemake):
     history = params.calibration_history  # the automatic calibration's outputs, once it has run
     inputs = ReportInputs(
         fidelity=params.fidelity,
-        calibration=json.loads(Path(source.calibration).read_text()),
-        # the fits tables checked as every reader of them checks them (issue 26)
+        calibration=read_summary(source.calibration, {}),
+        # every table and JSON checked (issue 26): shape, finite numbers, strict JSON
         fits={"direct_shear": read_fits_table(source.direct_shear_fits),
               "grouser_shear": read_fits_table(source.grouser_shear_fits, identity=("grouser_ratio",))},
-        trend=pd.read_csv(source.trend),
-        traction=pd.read_csv(source.traction),
-        series=pd.read_csv(source.series),
-        recommendation=json.loads(Path(source.recommendation).read_text()),
+        trend=read_table(source.trend),
+        traction=read_table(source.traction),
+        series=read_table(source.series),
+        recommendation=read_summary(source.recommendation, {}),
         vehicle_grouser_ratio=Vehicle.from_config(params.vehicle).grouser_ratio,
         config=params.config,
         versions=software_versions(params.repository),
-        fidelity_presets=pd.read_csv(source.fidelity_presets),
-        fidelity_ladders=pd.read_csv(source.fidelity_ladders),
-        fidelity_seeds=pd.read_csv(source.fidelity_seeds),
-        fidelity_budget=json.loads(Path(source.fidelity_budget).read_text()),
+        fidelity_presets=read_table(source.fidelity_presets),
+        fidelity_ladders=read_table(source.fidelity_ladders),
+        fidelity_seeds=read_table(source.fidelity_seeds),
+        fidelity_budget=read_summary(source.fidelity_budget, {}),
         figure_paths=list(source.figures) + ([history["figure"]] if history else []),
-        calibration_trials=pd.read_csv(history["trials"]) if history else None,
+        calibration_trials=read_table(history["trials"]) if history else None,
         calibrated_set=params.calibrated_set,
-        track_check=pd.read_csv(source.track_check),
+        track_check=read_table(source.track_check),
         convergence=_convergence_tables(params.convergence_tables),
     )
     copies = write_report(inputs, snakemake.output.html)
