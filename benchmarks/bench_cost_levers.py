@@ -13,6 +13,7 @@ benchmark prints figures; it asserts nothing.
     .venv/bin/python benchmarks/bench_cost_levers.py --cases direct_shear_3.56727kpa --seeds 1 2 3 \\
         --levers today timestep0.8 monitor4 both --speed 0.1
 """
+
 from __future__ import annotations
 
 import argparse
@@ -87,14 +88,23 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
     if run.scene == "grouser_shear":
         bed_folder = workdir / lever / run.bed_name
         if not (bed_folder / "bed.yade.gz").exists():
-            _, bed_cpu = _run("grouser_bed.py.j2", run.bed_parameters(lever_config), bed_folder,
-                              ["bed.yade.gz", "summary.json"])
+            _, bed_cpu = _run(
+                "grouser_bed.py.j2",
+                run.bed_parameters(lever_config),
+                bed_folder,
+                ["bed.yade.gz", "summary.json"],
+            )
         bed_state = str(bed_folder / "bed.yade.gz")
-    files, cpu = _run(TEMPLATES[run.scene], run.parameters(lever_config, bed_state), folder,
-                      ["curve.csv", "summary.json"])
+    files, cpu = _run(
+        TEMPLATES[run.scene], run.parameters(lever_config, bed_state), folder, ["curve.csv", "summary.json"]
+    )
     summary = json.loads(files["summary.json"].read_text())
-    return {**measure(run, lever_config, read_curve(files["curve.csv"]), summary, cpu,
-                      summary["wall_time_s"], bed_cpu), "source": "run"}
+    return {
+        **measure(
+            run, lever_config, read_curve(files["curve.csv"]), summary, cpu, summary["wall_time_s"], bed_cpu
+        ),
+        "source": "run",
+    }
 
 
 def main() -> None:
@@ -108,25 +118,36 @@ def main() -> None:
     arguments = parser.parse_args()
     config = load_config(arguments.config)
     study = ConvergenceStudy.from_config(config)
-    runs = {(run.case_name, run.packing_seed): run for run in study.runs(config).values()
-            if math.isclose(run.shear_speed_m_s, arguments.speed)
-            and run.shear_local_damping == study.shear_local_damping}
+    runs = {
+        (run.case_name, run.packing_seed): run
+        for run in study.runs(config).values()
+        if math.isclose(run.shear_speed_m_s, arguments.speed)
+        and run.shear_local_damping == study.shear_local_damping
+    }
     missing = [case for case in arguments.cases if not any(key[0] == case for key in runs)]
     if missing:
-        parser.error(f"--cases: {', '.join(missing)} not in the convergence study at {arguments.speed:g} m/s "
-                     f"(cases: {', '.join(sorted({key[0] for key in runs}))})")
+        parser.error(
+            f"--cases: {', '.join(missing)} not in the convergence study at {arguments.speed:g} m/s "
+            f"(cases: {', '.join(sorted({key[0] for key in runs}))})"
+        )
     workdir = Path(arguments.workdir) if arguments.workdir else Path(tempfile.mkdtemp(prefix="bench_levers_"))
     print(f"runs in {workdir}; speed {arguments.speed:g} m/s, seeds {arguments.seeds}")
-    print(f"{'case':<28}{'lever':<13}{'CPU s/run':>10}{'bed CPU s':>10}{'speed-up':>9}"
-          + "".join(f"{q.split('_')[0] + '_' + q.split('_')[1]:>16}{'|d|/se':>8}" for q in QUANTITIES))
+    print(
+        f"{'case':<28}{'lever':<13}{'CPU s/run':>10}{'bed CPU s':>10}{'speed-up':>9}"
+        + "".join(f"{q.split('_')[0] + '_' + q.split('_')[1]:>16}{'|d|/se':>8}" for q in QUANTITIES)
+    )
     for case in arguments.cases:
         today = None
         for lever in arguments.levers:
             try:
-                values = [measure_lever(config, runs[(case, seed)], lever, workdir) for seed in arguments.seeds]
+                values = [
+                    measure_lever(config, runs[(case, seed)], lever, workdir) for seed in arguments.seeds
+                ]
             except SceneFailed as failure:
-                print(f"{case:<28}{lever:<13}failed: {failure.reason}: {failure.detail.splitlines()[-1]}",
-                      flush=True)
+                print(
+                    f"{case:<28}{lever:<13}failed: {failure.reason}: {failure.detail.splitlines()[-1]}",
+                    flush=True,
+                )
                 continue
             if lever == "today":
                 today = values
@@ -144,7 +165,9 @@ def main() -> None:
                     error = math.sqrt(sample.var(ddof=1) / sample.size + base.var(ddof=1) / base.size)
                     distance = abs(sample.mean() - base.mean()) / error if error > 0 else math.inf
                 cells.append(f"{cell:>16}{distance:>8.2f}")
-            print(f"{case:<28}{lever:<13}{cpu:>10.1f}{bed:>10.1f}{speed_up:>9.2f}" + "".join(cells), flush=True)
+            print(
+                f"{case:<28}{lever:<13}{cpu:>10.1f}{bed:>10.1f}{speed_up:>9.2f}" + "".join(cells), flush=True
+            )
 
 
 if __name__ == "__main__":

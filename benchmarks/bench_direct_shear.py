@@ -8,6 +8,7 @@ core per run, runs one after another.  A benchmark prints figures; it asserts no
     .venv/bin/python benchmarks/bench_direct_shear.py                      # every preset
     .venv/bin/python benchmarks/bench_direct_shear.py --fidelity draft standard --shear-distance-mm 2
 """
+
 from __future__ import annotations
 
 import argparse
@@ -24,8 +25,14 @@ from dpnc.runner import run_scene  # noqa: E402
 from dpnc.scenes import render_scene  # noqa: E402
 
 
-def measure(config: dict, fidelity: str, normal_stress_kpa: float, shear_distance_mm: float | None,
-            record_and_monitor: bool, workdir: Path) -> dict:
+def measure(
+    config: dict,
+    fidelity: str,
+    normal_stress_kpa: float,
+    shear_distance_mm: float | None,
+    record_and_monitor: bool,
+    workdir: Path,
+) -> dict:
     parameters = direct_shear_parameters(config, normal_stress_kpa, fidelity)
     if shear_distance_mm is not None:
         parameters["shear_distance_m"] = 1e-3 * shear_distance_mm
@@ -39,8 +46,9 @@ def measure(config: dict, fidelity: str, normal_stress_kpa: float, shear_distanc
     run_scene(script, outputs, workdir / f"{name}.log", timeout_s=6 * 3600, threads=1)
     summary = json.loads(outputs["summary.json"].read_text())
     summary["shear_distance_mm"] = 1e3 * parameters["shear_distance_m"]
-    summary["shear_particle_steps_per_s"] = (summary["particles"] * summary["shear_steps"]
-                                             / summary["shear_wall_time_s"])
+    summary["shear_particle_steps_per_s"] = (
+        summary["particles"] * summary["shear_steps"] / summary["shear_wall_time_s"]
+    )
     return summary
 
 
@@ -49,18 +57,23 @@ def main() -> None:
     parser.add_argument("--config", default=str(REPO / "config.yaml"))
     parser.add_argument("--fidelity", nargs="+", help="presets to measure (default: all)")
     parser.add_argument("--normal-stress-kpa", type=float, default=50.0)
-    parser.add_argument("--shear-distance-mm", type=float,
-                        help="shear this far instead of the preset's distance (a cheaper measure "
-                             "of the same rates)")
+    parser.add_argument(
+        "--shear-distance-mm",
+        type=float,
+        help="shear this far instead of the preset's distance (a cheaper measure of the same rates)",
+    )
     arguments = parser.parse_args()
     config = load_config(arguments.config)
     presets = arguments.fidelity or list(config["fidelity_presets"])
     unknown = sorted(set(presets) - set(config["fidelity_presets"]))
     if unknown:
-        parser.error(f"unknown fidelity {', '.join(unknown)} (accepted: "
-                     f"{', '.join(config['fidelity_presets'])})")
-    header = (f"{'fidelity':<10} {'recorder':<9} {'discs':>6} {'shear mm':>8} {'consol.':>8} "
-              f"{'shear':>8} {'wall s':>8} {'shear s':>8} {'part-steps/s':>13} {'cost':>7}")
+        parser.error(
+            f"unknown fidelity {', '.join(unknown)} (accepted: {', '.join(config['fidelity_presets'])})"
+        )
+    header = (
+        f"{'fidelity':<10} {'recorder':<9} {'discs':>6} {'shear mm':>8} {'consol.':>8} "
+        f"{'shear':>8} {'wall s':>8} {'shear s':>8} {'part-steps/s':>13} {'cost':>7}"
+    )
     print(header)
     print("-" * len(header))
     with tempfile.TemporaryDirectory(prefix="bench_direct_shear_") as scratch:
@@ -68,17 +81,25 @@ def main() -> None:
             rows = {}
             for record_and_monitor in (True, False):
                 rows[record_and_monitor] = row = measure(
-                    config, fidelity, arguments.normal_stress_kpa, arguments.shear_distance_mm,
-                    record_and_monitor, Path(scratch))
+                    config,
+                    fidelity,
+                    arguments.normal_stress_kpa,
+                    arguments.shear_distance_mm,
+                    record_and_monitor,
+                    Path(scratch),
+                )
                 cost = ""
                 if not record_and_monitor:
                     overhead = rows[True]["shear_wall_time_s"] / row["shear_wall_time_s"] - 1.0
                     cost = f"{100 * overhead:+.0f} %"
-                print(f"{fidelity:<10} {'on' if record_and_monitor else 'off':<9} "
-                      f"{row['particles']:>6} {row['shear_distance_mm']:>8.1f} "
-                      f"{row['consolidation_steps']:>8} {row['shear_steps']:>8} "
-                      f"{row['wall_time_s']:>8.1f} {row['shear_wall_time_s']:>8.1f} "
-                      f"{row['shear_particle_steps_per_s']:>13.3g} {cost:>7}", flush=True)
+                print(
+                    f"{fidelity:<10} {'on' if record_and_monitor else 'off':<9} "
+                    f"{row['particles']:>6} {row['shear_distance_mm']:>8.1f} "
+                    f"{row['consolidation_steps']:>8} {row['shear_steps']:>8} "
+                    f"{row['wall_time_s']:>8.1f} {row['shear_wall_time_s']:>8.1f} "
+                    f"{row['shear_particle_steps_per_s']:>13.3g} {cost:>7}",
+                    flush=True,
+                )
     print("cost: shear wall time with the recorder and health monitor on, relative to off")
 
 

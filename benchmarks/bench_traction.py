@@ -66,9 +66,7 @@ def main() -> None:
     parser.add_argument("--slips", type=int, default=100, help="slips (default 100)")
     parser.add_argument("--phases", type=int, default=256, help="phases per period (256)")
     parser.add_argument("--repeats", type=int, default=3, help="runs, best kept (default 3)")
-    parser.add_argument(
-        "--law", choices=sorted(LAW_PARAMS), action="append", help="law(s); default all"
-    )
+    parser.add_argument("--law", choices=sorted(LAW_PARAMS), action="append", help="law(s); default all")
     args = parser.parse_args()
 
     ratios = np.linspace(0.4, 1.4, args.ratios)

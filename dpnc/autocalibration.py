@@ -29,10 +29,11 @@ from __future__ import annotations
 import copy
 import math
 import resource
+from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -45,10 +46,25 @@ from dpnc.io import atomic_output
 
 # residual of a trial that failed: far outside any tolerance, so the search turns away from it
 FAILED_RESIDUAL = 50.0
-TRIAL_COLUMNS = ("trial", "stage", "fidelity", "status", "failure", "cohesion_kpa",
-                 "friction_angle_deg", "cohesion_error_relative", "friction_angle_error_deg",
-                 "cohesion_standard_error_kpa", "friction_angle_standard_error_deg", "objective",
-                 "within_goal", "resolved", "dem_runs", "cpu_time_s", "peak_stresses_kpa")
+TRIAL_COLUMNS = (
+    "trial",
+    "stage",
+    "fidelity",
+    "status",
+    "failure",
+    "cohesion_kpa",
+    "friction_angle_deg",
+    "cohesion_error_relative",
+    "friction_angle_error_deg",
+    "cohesion_standard_error_kpa",
+    "friction_angle_standard_error_deg",
+    "objective",
+    "within_goal",
+    "resolved",
+    "dem_runs",
+    "cpu_time_s",
+    "peak_stresses_kpa",
+)
 
 
 def _rounded(value: float) -> float:
@@ -65,11 +81,14 @@ class SearchSpace:
     upper: np.ndarray
 
     @classmethod
-    def from_config(cls, config: Mapping[str, Any]) -> "SearchSpace":
+    def from_config(cls, config: Mapping[str, Any]) -> SearchSpace:
         bounds = config["calibrate"]["parameters"]
         names = tuple(bounds)
-        return cls(names=names, lower=np.array([float(bounds[n][0]) for n in names]),
-                   upper=np.array([float(bounds[n][1]) for n in names]))
+        return cls(
+            names=names,
+            lower=np.array([float(bounds[n][0]) for n in names]),
+            upper=np.array([float(bounds[n][1]) for n in names]),
+        )
 
     def values(self, unit: Sequence[float]) -> dict[str, float]:
         """Parameters at a point of the unit cube, rounded as :func:`_rounded` (so that a
@@ -78,8 +97,9 @@ class SearchSpace:
         return {name: _rounded(value) for name, value in zip(self.names, point)}
 
     def unit(self, values: Mapping[str, float]) -> np.ndarray:
-        return np.array([(float(values[n]) - lo) / (hi - lo)
-                         for n, lo, hi in zip(self.names, self.lower, self.upper)])
+        return np.array(
+            [(float(values[n]) - lo) / (hi - lo) for n, lo, hi in zip(self.names, self.lower, self.upper)]
+        )
 
 
 @dataclass(frozen=True)
@@ -87,14 +107,14 @@ class TrialResult:
     """What one parameter set gave: c and phi of the Mohr-Coulomb line through its peaks, or the
     named reason it failed."""
 
-    cohesion: float = math.nan              # Pa
+    cohesion: float = math.nan  # Pa
     friction_angle_deg: float = math.nan
-    peak_stresses: tuple = ()               # Pa, the peaks the fit rests on, in the order of the runs
-    dem_runs: int = 0                       # DEM runs this trial ran (a resolve trial also pools
-                                            # the peaks of runs an earlier trial of its set ran)
+    peak_stresses: tuple = ()  # Pa, the peaks the fit rests on, in the order of the runs
+    dem_runs: int = 0  # DEM runs this trial ran (a resolve trial also pools
+    # the peaks of runs an earlier trial of its set ran)
     cpu_time_s: float = 0.0
     failure: str = ""
-    cohesion_standard_error: float = math.nan          # Pa, of the fit (its peaks' scatter)
+    cohesion_standard_error: float = math.nan  # Pa, of the fit (its peaks' scatter)
     friction_angle_standard_error_deg: float = math.nan
 
 
@@ -104,15 +124,17 @@ class Goal:
 
     cohesion: float
     friction_angle_deg: float
-    cohesion_tolerance: float       # relative
+    cohesion_tolerance: float  # relative
     friction_angle_tolerance_deg: float
 
     @classmethod
-    def from_config(cls, config: Mapping[str, Any]) -> "Goal":
-        return cls(cohesion=1e3 * float(config["soil"]["cohesion_kpa"]),
-                   friction_angle_deg=float(config["soil"]["friction_angle_deg"]),
-                   cohesion_tolerance=float(config["calibrate"]["cohesion_tolerance"]),
-                   friction_angle_tolerance_deg=float(config["calibrate"]["friction_angle_tolerance_deg"]))
+    def from_config(cls, config: Mapping[str, Any]) -> Goal:
+        return cls(
+            cohesion=1e3 * float(config["soil"]["cohesion_kpa"]),
+            friction_angle_deg=float(config["soil"]["friction_angle_deg"]),
+            cohesion_tolerance=float(config["calibrate"]["cohesion_tolerance"]),
+            friction_angle_tolerance_deg=float(config["calibrate"]["friction_angle_tolerance_deg"]),
+        )
 
     def runs_to_resolve(self, result: TrialResult) -> float:
         """DEM runs a trial would need for its standard errors to be half the tolerances (so
@@ -122,9 +144,11 @@ class Goal:
         runs = fitted_runs(result)
         if result.failure or not runs:
             return math.nan
-        ratio = max(result.cohesion_standard_error / (0.5 * self.cohesion_tolerance * self.cohesion),
-                    result.friction_angle_standard_error_deg / (0.5 * self.friction_angle_tolerance_deg))
-        return runs * ratio ** 2
+        ratio = max(
+            result.cohesion_standard_error / (0.5 * self.cohesion_tolerance * self.cohesion),
+            result.friction_angle_standard_error_deg / (0.5 * self.friction_angle_tolerance_deg),
+        )
+        return runs * ratio**2
 
     def resolves(self, result: TrialResult) -> bool:
         """Whether the trial's standard errors are within half the tolerances."""
@@ -133,8 +157,12 @@ class Goal:
     def residuals(self, result: TrialResult) -> np.ndarray:
         if result.failure:
             return np.array([FAILED_RESIDUAL, FAILED_RESIDUAL])
-        return np.array([(result.cohesion - self.cohesion) / (self.cohesion_tolerance * self.cohesion),
-                         (result.friction_angle_deg - self.friction_angle_deg) / self.friction_angle_tolerance_deg])
+        return np.array(
+            [
+                (result.cohesion - self.cohesion) / (self.cohesion_tolerance * self.cohesion),
+                (result.friction_angle_deg - self.friction_angle_deg) / self.friction_angle_tolerance_deg,
+            ]
+        )
 
 
 def fitted_runs(result: TrialResult) -> int:
@@ -155,15 +183,17 @@ class TrialLog:
     rows: list[dict] = field(default_factory=list)
 
     @classmethod
-    def open(cls, path: Path | str, space: SearchSpace) -> "TrialLog":
+    def open(cls, path: Path | str, space: SearchSpace) -> TrialLog:
         path = Path(path)
         log = cls(path=path, space=space)
         if path.is_file() and path.stat().st_size > 0:
             table = pd.read_csv(path, keep_default_na=False, na_values=[""])
             missing = [name for name in space.names if name not in table.columns]
             if missing:
-                raise ValueError(f"{path}: the recorded trials lack the searched parameter(s) "
-                                 f"{', '.join(missing)}; move the file away to start a new calibration")
+                raise ValueError(
+                    f"{path}: the recorded trials lack the searched parameter(s) "
+                    f"{', '.join(missing)}; move the file away to start a new calibration"
+                )
             log.rows = table.to_dict(orient="records")
         return log
 
@@ -173,28 +203,40 @@ class TrialLog:
     def rows_of(self, fidelity: str, values: Mapping[str, float], stage: str | None = None) -> list[dict]:
         """The recorded trials of this set at this fidelity, in order (of one stage, or of any)."""
         key = self._key(fidelity, values)
-        return [row for row in self.rows
-                if (stage is None or row["stage"] == stage) and self._key(row["fidelity"], row) == key]
+        return [
+            row
+            for row in self.rows
+            if (stage is None or row["stage"] == stage) and self._key(row["fidelity"], row) == key
+        ]
 
     def find(self, fidelity: str, values: Mapping[str, float]) -> dict | None:
         """The first recorded trial of this set at this fidelity (whatever stage ran it), if any."""
         return next(iter(self.rows_of(fidelity, values)), None)
 
-    def record(self, stage: str, fidelity: str, values: Mapping[str, float], result: TrialResult,
-               goal: Goal) -> dict:
+    def record(
+        self, stage: str, fidelity: str, values: Mapping[str, float], result: TrialResult, goal: Goal
+    ) -> dict:
         residuals = goal.residuals(result)
-        row = {"trial": len(self.rows) + 1, "stage": stage, "fidelity": fidelity, **values,
-               "status": "failed" if result.failure else "ok", "failure": result.failure,
-               "cohesion_kpa": result.cohesion / 1e3, "friction_angle_deg": result.friction_angle_deg,
-               "cohesion_error_relative": (result.cohesion - goal.cohesion) / goal.cohesion,
-               "friction_angle_error_deg": result.friction_angle_deg - goal.friction_angle_deg,
-               "cohesion_standard_error_kpa": result.cohesion_standard_error / 1e3,
-               "friction_angle_standard_error_deg": result.friction_angle_standard_error_deg,
-               "objective": float(np.sum(residuals ** 2)),
-               "within_goal": bool(not result.failure and np.all(np.abs(residuals) <= 1.0)),
-               "resolved": goal.resolves(result),
-               "dem_runs": result.dem_runs, "cpu_time_s": result.cpu_time_s,
-               "peak_stresses_kpa": ";".join(f"{tau / 1e3:.4f}" for tau in result.peak_stresses)}
+        row = {
+            "trial": len(self.rows) + 1,
+            "stage": stage,
+            "fidelity": fidelity,
+            **values,
+            "status": "failed" if result.failure else "ok",
+            "failure": result.failure,
+            "cohesion_kpa": result.cohesion / 1e3,
+            "friction_angle_deg": result.friction_angle_deg,
+            "cohesion_error_relative": (result.cohesion - goal.cohesion) / goal.cohesion,
+            "friction_angle_error_deg": result.friction_angle_deg - goal.friction_angle_deg,
+            "cohesion_standard_error_kpa": result.cohesion_standard_error / 1e3,
+            "friction_angle_standard_error_deg": result.friction_angle_standard_error_deg,
+            "objective": float(np.sum(residuals**2)),
+            "within_goal": bool(not result.failure and np.all(np.abs(residuals) <= 1.0)),
+            "resolved": goal.resolves(result),
+            "dem_runs": result.dem_runs,
+            "cpu_time_s": result.cpu_time_s,
+            "peak_stresses_kpa": ";".join(f"{tau / 1e3:.4f}" for tau in result.peak_stresses),
+        }
         self.rows.append(row)
         self.write(self.path)
         return row
@@ -213,12 +255,16 @@ def trial_result(row: Mapping[str, Any]) -> TrialResult:
     failure = row["failure"] if isinstance(row["failure"], str) else ""
     peaks = tuple(1e3 * float(p) for p in str(row["peak_stresses_kpa"]).split(";") if p not in ("", "nan"))
     # (a table written before the standard errors were recorded lacks them)
-    return TrialResult(cohesion=1e3 * float(row["cohesion_kpa"]),
-                       friction_angle_deg=float(row["friction_angle_deg"]),
-                       cohesion_standard_error=1e3 * float(row.get("cohesion_standard_error_kpa", math.nan)),
-                       friction_angle_standard_error_deg=float(row.get("friction_angle_standard_error_deg", math.nan)),
-                       peak_stresses=peaks,
-                       dem_runs=int(row["dem_runs"]), cpu_time_s=float(row["cpu_time_s"]), failure=failure)
+    return TrialResult(
+        cohesion=1e3 * float(row["cohesion_kpa"]),
+        friction_angle_deg=float(row["friction_angle_deg"]),
+        cohesion_standard_error=1e3 * float(row.get("cohesion_standard_error_kpa", math.nan)),
+        friction_angle_standard_error_deg=float(row.get("friction_angle_standard_error_deg", math.nan)),
+        peak_stresses=peaks,
+        dem_runs=int(row["dem_runs"]),
+        cpu_time_s=float(row["cpu_time_s"]),
+        failure=failure,
+    )
 
 
 # evaluate(fidelity, values) -> the trial's result; the resolve stage also passes
@@ -232,25 +278,37 @@ class CalibrationPlan:
     confirm_fidelity: str
     explore_trials: int
     confirm_candidates: int
-    confirm_trials: int          # trials at the confirm fidelity, candidates included
+    confirm_trials: int  # trials at the confirm fidelity, candidates included
     finite_difference_step: float  # in the unit cube of the bounds
-    resolve_runs: int = 0        # DEM runs the resolve stage may add to the best confirmed set
+    resolve_runs: int = 0  # DEM runs the resolve stage may add to the best confirmed set
 
     @classmethod
-    def from_config(cls, config: Mapping[str, Any]) -> "CalibrationPlan":
+    def from_config(cls, config: Mapping[str, Any]) -> CalibrationPlan:
         settings = config["calibrate"]
-        return cls(explore_fidelity=settings["explore_fidelity"],
-                   confirm_fidelity=settings["confirm_fidelity"] or config["fidelity"],
-                   explore_trials=int(settings["explore_trials"]),
-                   confirm_candidates=int(settings["confirm_candidates"]),
-                   confirm_trials=int(settings["confirm_trials"]),
-                   finite_difference_step=float(settings["finite_difference_step"]),
-                   resolve_runs=int(settings.get("resolve_runs") or 0))
+        return cls(
+            explore_fidelity=settings["explore_fidelity"],
+            confirm_fidelity=settings["confirm_fidelity"] or config["fidelity"],
+            explore_trials=int(settings["explore_trials"]),
+            confirm_candidates=int(settings["confirm_candidates"]),
+            confirm_trials=int(settings["confirm_trials"]),
+            finite_difference_step=float(settings["finite_difference_step"]),
+            resolve_runs=int(settings.get("resolve_runs") or 0),
+        )
 
 
-def _search(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, stage: str,
-            fidelity: str, start: np.ndarray, budget: int, step: float, progress,
-            jacobian: np.ndarray | None = None) -> None:
+def _search(
+    space: SearchSpace,
+    goal: Goal,
+    log: TrialLog,
+    evaluate: Evaluate,
+    stage: str,
+    fidelity: str,
+    start: np.ndarray,
+    budget: int,
+    step: float,
+    progress,
+    jacobian: np.ndarray | None = None,
+) -> None:
     """Least squares from ``start`` until it converges or ``budget`` new trials of ``stage`` ran
     (recorded trials are read back, not rerun, and count against the budget).  Without
     ``jacobian`` it is estimated by finite differences (n trials per iteration); with one (the
@@ -274,10 +332,17 @@ def _search(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, s
     if budget <= 0:
         return
     try:
-        least_squares(residuals, np.clip(start, 0.0, 1.0),
-                      jac=(lambda unit: jacobian) if jacobian is not None else
-                      (lambda unit: forward_differences(residuals, unit, step)),
-                      bounds=(0.0, 1.0), method="trf", x_scale=1.0, max_nfev=10 * budget)
+        least_squares(
+            residuals,
+            np.clip(start, 0.0, 1.0),
+            jac=(lambda unit: jacobian)
+            if jacobian is not None
+            else (lambda unit: forward_differences(residuals, unit, step)),
+            bounds=(0.0, 1.0),
+            method="trf",
+            x_scale=1.0,
+            max_nfev=10 * budget,
+        )
     except BudgetExhausted:
         pass
 
@@ -318,41 +383,89 @@ def best_trials(log: TrialLog, stage: str, count: int) -> list[dict]:
     return sorted(_clean_trials(log, stage), key=lambda row: row["objective"])[:count]
 
 
-def run_calibration(config: Mapping[str, Any], evaluate: Evaluate, log: TrialLog,
-                    progress=lambda row: None) -> dict:
+def run_calibration(
+    config: Mapping[str, Any], evaluate: Evaluate, log: TrialLog, progress=lambda row: None
+) -> dict:
     """Explore, confirm and refine (see the module docstring); return the best confirmed trial's
     row (``None`` if no confirm trial ran cleanly)."""
-    space, goal, plan = SearchSpace.from_config(config), Goal.from_config(config), CalibrationPlan.from_config(config)
+    space, goal, plan = (
+        SearchSpace.from_config(config),
+        Goal.from_config(config),
+        CalibrationPlan.from_config(config),
+    )
     start = space.unit({name: config["dem_soil"][name] for name in space.names})
-    _search(space, goal, log, evaluate, "explore", plan.explore_fidelity, start, plan.explore_trials,
-            plan.finite_difference_step, progress)
+    _search(
+        space,
+        goal,
+        log,
+        evaluate,
+        "explore",
+        plan.explore_fidelity,
+        start,
+        plan.explore_trials,
+        plan.finite_difference_step,
+        progress,
+    )
     candidates = best_trials(log, "explore", plan.confirm_candidates)
     if not candidates:
         candidates = [{name: config["dem_soil"][name] for name in space.names}]
     for candidate in candidates:
         values = {name: float(candidate[name]) for name in space.names}
         if log.find(plan.confirm_fidelity, values) is None:
-            progress(log.record("confirm", plan.confirm_fidelity, values,
-                                evaluate(plan.confirm_fidelity, values), goal))
+            progress(
+                log.record(
+                    "confirm", plan.confirm_fidelity, values, evaluate(plan.confirm_fidelity, values), goal
+                )
+            )
     confirmed = best_trials(log, "confirm", 1)
     if confirmed and plan.confirm_trials > len(candidates):
         # the fidelities differ mostly by an offset: refine at the confirm fidelity with the
         # sensitivities learnt while exploring, one trial per step
-        _search(space, goal, log, evaluate, "refine", plan.confirm_fidelity,
-                space.unit(confirmed[0]), plan.confirm_trials - len(candidates),
-                plan.finite_difference_step, progress,
-                jacobian=affine_jacobian(log, space, goal, "explore"))
-    final = [row for row in log.rows if row["stage"] in ("confirm", "refine")
-             and row["fidelity"] == plan.confirm_fidelity and row["status"] == "ok"]
+        _search(
+            space,
+            goal,
+            log,
+            evaluate,
+            "refine",
+            plan.confirm_fidelity,
+            space.unit(confirmed[0]),
+            plan.confirm_trials - len(candidates),
+            plan.finite_difference_step,
+            progress,
+            jacobian=affine_jacobian(log, space, goal, "explore"),
+        )
+    final = [
+        row
+        for row in log.rows
+        if row["stage"] in ("confirm", "refine")
+        and row["fidelity"] == plan.confirm_fidelity
+        and row["status"] == "ok"
+    ]
     best = min(final, key=lambda row: row["objective"]) if final else None
     if best is not None and plan.resolve_runs > 0:
-        best = _resolve(space, goal, log, evaluate, best, plan.resolve_runs,
-                        len(config["direct_shear"]["normal_stresses_kpa"]), progress)
+        best = _resolve(
+            space,
+            goal,
+            log,
+            evaluate,
+            best,
+            plan.resolve_runs,
+            len(config["direct_shear"]["normal_stresses_kpa"]),
+            progress,
+        )
     return best
 
 
-def _resolve(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, confirmed: dict,
-             budget_runs: int, runs_per_packing: int, progress) -> dict:
+def _resolve(
+    space: SearchSpace,
+    goal: Goal,
+    log: TrialLog,
+    evaluate: Evaluate,
+    confirmed: dict,
+    budget_runs: int,
+    runs_per_packing: int,
+    progress,
+) -> dict:
     """The resolve stage: the ``confirmed`` set on more packings (``evaluate(fidelity, values,
     extra_packings=k)`` pools the peaks of its runs on k packings beyond its own), each step
     adding what its latest standard errors say it still needs, until they are half the
@@ -377,8 +490,13 @@ def _resolve(space: SearchSpace, goal: Goal, log: TrialLog, evaluate: Evaluate, 
         packings = min(math.ceil(missing / runs_per_packing), budget_runs // runs_per_packing)
         if own_runs + packings * runs_per_packing <= fitted_runs(result):
             break  # the budget is spent
-        latest = log.record("resolve", confirmed["fidelity"], values,
-                            evaluate(confirmed["fidelity"], values, extra_packings=packings), goal)
+        latest = log.record(
+            "resolve",
+            confirmed["fidelity"],
+            values,
+            evaluate(confirmed["fidelity"], values, extra_packings=packings),
+            goal,
+        )
         progress(latest)
     return clean
 
@@ -407,8 +525,9 @@ class DirectShearTrials:
     read back rather than run again (an interrupted trial, or a resolve step pooling the runs
     before it); ``dem_runs`` counts the runs that ran."""
 
-    def __init__(self, config: Mapping[str, Any], workdir: Path | str, workers: int = 1,
-                 timeout_s: float = 3600.0):
+    def __init__(
+        self, config: Mapping[str, Any], workdir: Path | str, workers: int = 1, timeout_s: float = 3600.0
+    ):
         self.config = config
         self.workdir = Path(workdir)
         self.workers = max(1, int(workers))
@@ -434,16 +553,23 @@ class DirectShearTrials:
             sigma, seed = case
             name = f"direct_shear_{sigma:g}kpa_seed{seed}"
             scene = folder / f"{name}.py"
-            text = render_scene("direct_shear.py.j2", direct_shear_parameters(
-                trial_config, sigma, fidelity=fidelity, packing_seed=seed))
+            text = render_scene(
+                "direct_shear.py.j2",
+                direct_shear_parameters(trial_config, sigma, fidelity=fidelity, packing_seed=seed),
+            )
             curve, summary = folder / f"{name}.csv", folder / f"{name}.json"
-            ran = not (curve.is_file() and summary.is_file() and scene.is_file()
-                       and scene.read_text() == text)
+            ran = not (
+                curve.is_file() and summary.is_file() and scene.is_file() and scene.read_text() == text
+            )
             if ran:
                 started.append(name)
                 scene.write_text(text)
-                run_scene(scene, {"curve.csv": curve, "summary.json": summary},
-                          folder / f"{name}.log", timeout_s=self.timeout_s)
+                run_scene(
+                    scene,
+                    {"curve.csv": curve, "summary.json": summary},
+                    folder / f"{name}.log",
+                    timeout_s=self.timeout_s,
+                )
             data = read_curve(curve)
             return peak_shear_stress(data.shear_displacement, data.shear_stress, window)[0]
 
@@ -451,18 +577,24 @@ class DirectShearTrials:
             with ThreadPoolExecutor(max_workers=self.workers) as pool:
                 peaks = list(pool.map(run, runs))
         except SceneFailed as failure:
-            return TrialResult(dem_runs=len(started), failure=failure.reason,
-                               cpu_time_s=_children_cpu_time() - cpu_at_start)
+            return TrialResult(
+                dem_runs=len(started), failure=failure.reason, cpu_time_s=_children_cpu_time() - cpu_at_start
+            )
         fit = fit_mohr_coulomb([1e3 * sigma for sigma, _ in runs], peaks)
-        return TrialResult(cohesion=fit.cohesion, friction_angle_deg=fit.friction_angle_deg,
-                           cohesion_standard_error=fit.cohesion_standard_error,
-                           friction_angle_standard_error_deg=fit.friction_angle_standard_error_deg,
-                           peak_stresses=tuple(peaks), dem_runs=len(started),
-                           cpu_time_s=_children_cpu_time() - cpu_at_start)
+        return TrialResult(
+            cohesion=fit.cohesion,
+            friction_angle_deg=fit.friction_angle_deg,
+            cohesion_standard_error=fit.cohesion_standard_error,
+            friction_angle_standard_error_deg=fit.friction_angle_standard_error_deg,
+            peak_stresses=tuple(peaks),
+            dem_runs=len(started),
+            cpu_time_s=_children_cpu_time() - cpu_at_start,
+        )
 
 
-def write_calibrated_set(path: Path | str, config: Mapping[str, Any], best: Mapping[str, Any] | None,
-                         space: SearchSpace) -> dict:
+def write_calibrated_set(
+    path: Path | str, config: Mapping[str, Any], best: Mapping[str, Any] | None, space: SearchSpace
+) -> dict:
     """The file the study reads (``dem_soil`` values of the best confirmed trial) with where they
     came from; ``dem_soil`` is empty when no confirmed trial ran cleanly."""
     document = {
@@ -472,10 +604,13 @@ def write_calibrated_set(path: Path | str, config: Mapping[str, Any], best: Mapp
         "cohesion_kpa": None if best is None else float(best["cohesion_kpa"]),
         "friction_angle_deg": None if best is None else float(best["friction_angle_deg"]),
         "within_goal": bool(best is not None and best["within_goal"]),
-        "resolved": bool(best is not None and isinstance(best.get("resolved"), (bool, np.bool_))
-                         and best["resolved"]),
-        "goal": {"cohesion_tolerance": config["calibrate"]["cohesion_tolerance"],
-                 "friction_angle_tolerance_deg": config["calibrate"]["friction_angle_tolerance_deg"]},
+        "resolved": bool(
+            best is not None and isinstance(best.get("resolved"), (bool, np.bool_)) and best["resolved"]
+        ),
+        "goal": {
+            "cohesion_tolerance": config["calibrate"]["cohesion_tolerance"],
+            "friction_angle_tolerance_deg": config["calibrate"]["friction_angle_tolerance_deg"],
+        },
     }
     with atomic_output(path) as temporary:
         temporary.write_text(yaml.safe_dump(document, sort_keys=False))

@@ -12,19 +12,18 @@ from dataclasses import dataclass
 import numpy as np
 
 
-
 @dataclass(frozen=True)
 class MohrCoulombFit:
     """A least-squares line tau = c + sigma tan(phi) through peak stresses (SI, phi in degrees)."""
 
-    cohesion: float               # Pa
+    cohesion: float  # Pa
     friction_angle_deg: float
     r2: float
-    normal_stresses: tuple        # Pa
-    peak_stresses: tuple          # Pa
+    normal_stresses: tuple  # Pa
+    peak_stresses: tuple  # Pa
     # the fit's standard errors, from the scatter of the peaks about the line (nan with no more
     # peaks than the line's two unknowns): how finely these peaks resolve c and phi
-    cohesion_standard_error: float = float("nan")          # Pa
+    cohesion_standard_error: float = float("nan")  # Pa
     friction_angle_standard_error_deg: float = float("nan")
 
     def shear_strength(self, normal_stress):
@@ -45,13 +44,18 @@ def fit_mohr_coulomb(normal_stresses, peak_stresses) -> MohrCoulombFit:
     slope, intercept = np.polyfit(sigma, tau, 1)
     residual = tau - (intercept + slope * sigma)
     spread = np.sum((tau - tau.mean()) ** 2)
-    r2 = 1.0 - np.sum(residual ** 2) / spread if spread > 0 else float("nan")
+    r2 = 1.0 - np.sum(residual**2) / spread if spread > 0 else float("nan")
     cohesion_error, slope_error = _line_standard_errors(sigma, residual)
-    return MohrCoulombFit(cohesion=float(intercept), friction_angle_deg=float(np.degrees(np.arctan(slope))),
-                          r2=float(r2), normal_stresses=tuple(map(float, sigma)),
-                          peak_stresses=tuple(map(float, tau)), cohesion_standard_error=cohesion_error,
-                          # d(phi)/d(slope) = 1 / (1 + slope^2)
-                          friction_angle_standard_error_deg=float(np.degrees(slope_error / (1.0 + slope ** 2))))
+    return MohrCoulombFit(
+        cohesion=float(intercept),
+        friction_angle_deg=float(np.degrees(np.arctan(slope))),
+        r2=float(r2),
+        normal_stresses=tuple(map(float, sigma)),
+        peak_stresses=tuple(map(float, tau)),
+        cohesion_standard_error=cohesion_error,
+        # d(phi)/d(slope) = 1 / (1 + slope^2)
+        friction_angle_standard_error_deg=float(np.degrees(slope_error / (1.0 + slope**2))),
+    )
 
 
 def _line_standard_errors(sigma: np.ndarray, residual: np.ndarray) -> tuple[float, float]:
@@ -60,10 +64,12 @@ def _line_standard_errors(sigma: np.ndarray, residual: np.ndarray) -> tuple[floa
     freedom = sigma.size - 2
     if freedom < 1:
         return float("nan"), float("nan")
-    variance = np.sum(residual ** 2) / freedom
+    variance = np.sum(residual**2) / freedom
     spread = np.sum((sigma - sigma.mean()) ** 2)
-    return (float(np.sqrt(variance * (1.0 / sigma.size + sigma.mean() ** 2 / spread))),
-            float(np.sqrt(variance / spread)))
+    return (
+        float(np.sqrt(variance * (1.0 / sigma.size + sigma.mean() ** 2 / spread))),
+        float(np.sqrt(variance / spread)),
+    )
 
 
 @dataclass(frozen=True)
@@ -71,9 +77,9 @@ class CalibrationCheck:
     """A Mohr-Coulomb fit against its target, with the errors and whether they are in tolerance."""
 
     fit: MohrCoulombFit
-    target_cohesion: float            # Pa
+    target_cohesion: float  # Pa
     target_friction_angle_deg: float
-    cohesion_tolerance: float         # relative
+    cohesion_tolerance: float  # relative
     friction_angle_tolerance_deg: float
 
     @property
@@ -88,8 +94,10 @@ class CalibrationCheck:
 
     @property
     def within_tolerance(self) -> bool:
-        return (abs(self.cohesion_error) <= self.cohesion_tolerance
-                and abs(self.friction_angle_error_deg) <= self.friction_angle_tolerance_deg)
+        return (
+            abs(self.cohesion_error) <= self.cohesion_tolerance
+            and abs(self.friction_angle_error_deg) <= self.friction_angle_tolerance_deg
+        )
 
     def as_dict(self) -> dict:
         return {

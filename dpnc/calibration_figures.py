@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 import os
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import matplotlib
 
@@ -13,18 +14,36 @@ import pandas as pd  # noqa: E402
 
 from dpnc.io import atomic_output  # noqa: E402
 
-STAGE_STYLES = {"explore": ("tab:blue", "o"), "confirm": ("tab:orange", "s"), "refine": ("tab:green", "D"),
-                "resolve": ("tab:red", "^")}
+STAGE_STYLES = {
+    "explore": ("tab:blue", "o"),
+    "confirm": ("tab:orange", "s"),
+    "refine": ("tab:green", "D"),
+    "resolve": ("tab:red", "^"),
+}
 
 
-def plot_calibration_history(trials: pd.DataFrame, config: Mapping[str, Any], path: os.PathLike | str) -> None:
+def plot_calibration_history(
+    trials: pd.DataFrame, config: Mapping[str, Any], path: os.PathLike | str
+) -> None:
     """c and phi of every trial against its number, coloured by stage, with the goal bands."""
     soil, goal = config["soil"], config["calibrate"]
     figure, (cohesion_axes, friction_axes) = plt.subplots(1, 2, figsize=(11, 4))
-    targets = ((cohesion_axes, "cohesion_kpa", soil["cohesion_kpa"],
-                goal["cohesion_tolerance"] * soil["cohesion_kpa"], "cohesion c (kPa)"),
-               (friction_axes, "friction_angle_deg", soil["friction_angle_deg"],
-                goal["friction_angle_tolerance_deg"], "friction angle phi (deg)"))
+    targets = (
+        (
+            cohesion_axes,
+            "cohesion_kpa",
+            soil["cohesion_kpa"],
+            goal["cohesion_tolerance"] * soil["cohesion_kpa"],
+            "cohesion c (kPa)",
+        ),
+        (
+            friction_axes,
+            "friction_angle_deg",
+            soil["friction_angle_deg"],
+            goal["friction_angle_tolerance_deg"],
+            "friction angle phi (deg)",
+        ),
+    )
     ok = trials[trials["status"] == "ok"]
     failed = trials[trials["status"] != "ok"]
     for axes, column, target, band, label in targets:
@@ -32,7 +51,13 @@ def plot_calibration_history(trials: pd.DataFrame, config: Mapping[str, Any], pa
         axes.axhline(target, color="k", linewidth=0.8, label="target")
         for stage, rows in ok.groupby("stage", sort=False):
             color, marker = STAGE_STYLES.get(stage, ("0.4", "x"))
-            axes.plot(rows["trial"], rows[column], marker, color=color, label=f"{stage} ({rows['fidelity'].iloc[0]})")
+            axes.plot(
+                rows["trial"],
+                rows[column],
+                marker,
+                color=color,
+                label=f"{stage} ({rows['fidelity'].iloc[0]})",
+            )
         if not failed.empty:
             axes.plot(failed["trial"], [axes.get_ylim()[0]] * len(failed), "rx", label="failed")
         axes.set_xlabel("trial")

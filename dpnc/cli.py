@@ -65,29 +65,39 @@ def _dumps(report: Any) -> str:
 def _number_type(convert, accepts, description: str):
     """An argparse type: ``convert`` the text, then refuse it unless ``accepts(value)``; the
     message names what is accepted (``description``)."""
+
     def parse(text: str):
         try:
             value = convert(text)
         except ValueError:
-            raise argparse.ArgumentTypeError(f"must be {description}, got {text!r}")
+            raise argparse.ArgumentTypeError(f"must be {description}, got {text!r}") from None
         if not accepts(value):
             raise argparse.ArgumentTypeError(f"must be {description}, got {text!r}")
         return value
+
     return parse
 
 
 _slip = _number_type(float, lambda value: 0.0 <= value <= 1.0, "a slip, a number in [0, 1]")
 # the config schema's ranges of traction.phases_per_period and grouser.lambdas
-_phases = _number_type(int, lambda value: 8 <= value <= 100_000,
-                       "an integer in [8, 100000] (the range of traction.phases_per_period)")
-_grouser_ratio = _number_type(float, lambda value: math.isfinite(value) and 0.1 <= value <= 5.0,
-                              "a grouser ratio h/b in [0.1, 5] (the range of grouser.lambdas)")
+_phases = _number_type(
+    int,
+    lambda value: 8 <= value <= 100_000,
+    "an integer in [8, 100000] (the range of traction.phases_per_period)",
+)
+_grouser_ratio = _number_type(
+    float,
+    lambda value: math.isfinite(value) and 0.1 <= value <= 5.0,
+    "a grouser ratio h/b in [0.1, 5] (the range of grouser.lambdas)",
+)
 
 
-_damping = _number_type(float, lambda value: math.isfinite(value) and 0.0 <= value < 1.0,
-                        "a local damping in [0, 1)")
-_positive_speed = _number_type(float, lambda value: math.isfinite(value) and 0.0 < value <= 1.0,
-                               "a shear speed in (0, 1] m/s")
+_damping = _number_type(
+    float, lambda value: math.isfinite(value) and 0.0 <= value < 1.0, "a local damping in [0, 1)"
+)
+_positive_speed = _number_type(
+    float, lambda value: math.isfinite(value) and 0.0 < value <= 1.0, "a shear speed in (0, 1] m/s"
+)
 
 
 def _parameter(text: str) -> tuple[str, str]:
@@ -111,9 +121,7 @@ def build_parser() -> argparse.ArgumentParser:
             "grouser period (eq. 4) of the config's vehicle, for a shear law given here."
         ),
     )
-    what_if.add_argument(
-        "--law", required=True, metavar="NAME", help=f"shear law: {', '.join(sorted(LAWS))}"
-    )
+    what_if.add_argument("--law", required=True, metavar="NAME", help=f"shear law: {', '.join(sorted(LAWS))}")
     what_if.add_argument(
         "--param",
         action="append",
@@ -149,12 +157,17 @@ def build_parser() -> argparse.ArgumentParser:
         ),
     )
     track.add_argument(
-        "series", nargs="+", type=Path, metavar="SERIES.csv",
+        "series",
+        nargs="+",
+        type=Path,
+        metavar="SERIES.csv",
         help="a track-check series (results/<fidelity>/dem/track_check/lambda<l>_slip<i>.csv); "
-             "its summary is the .json beside it",
+        "its summary is the .json beside it",
     )
     track.add_argument(
-        "--config", default="config.yaml", type=Path,
+        "--config",
+        default="config.yaml",
+        type=Path,
         help="study config whose soil gives c and phi (default config.yaml)",
     )
     track.add_argument("--json", action="store_true", help="print JSON (SI units)")
@@ -165,18 +178,26 @@ def build_parser() -> argparse.ArgumentParser:
         help="where the convergence study stands; its missing runs; its tables so far",
         description="The convergence study's runs per speed: planned, recorded, missing (issue 27).",
     )
-    convergence.add_argument("--config", default="config.yaml", type=Path,
-                             help="study config (default config.yaml)")
-    convergence.add_argument("--missing", action="store_true",
-                             help="print the record targets of the runs that have no record yet")
-    convergence.add_argument("--speed", type=_positive_speed, metavar="M_S",
-                             help="only the runs at this shear speed, m/s")
-    convergence.add_argument("--damping", type=_damping, metavar="D",
-                             help="only the runs at this local damping while shearing")
-    convergence.add_argument("--case", metavar="NAME",
-                             help="only the runs of this case, e.g. direct_shear_25kpa or grouser_shear_lambda0.62")
-    convergence.add_argument("--tables", action="store_true",
-                             help="rewrite validation/convergence's tables from its records")
+    convergence.add_argument(
+        "--config", default="config.yaml", type=Path, help="study config (default config.yaml)"
+    )
+    convergence.add_argument(
+        "--missing", action="store_true", help="print the record targets of the runs that have no record yet"
+    )
+    convergence.add_argument(
+        "--speed", type=_positive_speed, metavar="M_S", help="only the runs at this shear speed, m/s"
+    )
+    convergence.add_argument(
+        "--damping", type=_damping, metavar="D", help="only the runs at this local damping while shearing"
+    )
+    convergence.add_argument(
+        "--case",
+        metavar="NAME",
+        help="only the runs of this case, e.g. direct_shear_25kpa or grouser_shear_lambda0.62",
+    )
+    convergence.add_argument(
+        "--tables", action="store_true", help="rewrite validation/convergence's tables from its records"
+    )
     convergence.set_defaults(handler=_convergence_command, command_parser=convergence)
     return parser
 
@@ -193,9 +214,7 @@ def _read_config(path: Path, parser: argparse.ArgumentParser, section: str = "ve
     return config
 
 
-def _default_tau_max(
-    config: Mapping[str, Any], vehicle: Vehicle, parser: argparse.ArgumentParser
-) -> float:
+def _default_tau_max(config: Mapping[str, Any], vehicle: Vehicle, parser: argparse.ArgumentParser) -> float:
     """Coulomb strength at the mean ground pressure from config ``soil``, Pa."""
     try:
         cohesion, friction_angle = soil_strength(config.get("soil"))
@@ -233,8 +252,7 @@ def _law_parameters(
     missing = [name for name in spec.parameter_names if name not in given]
     if missing:
         parser.error(
-            f"--param: {args.law} needs {', '.join(missing)} "
-            f"(all of {', '.join(spec.parameter_names)})"
+            f"--param: {args.law} needs {', '.join(missing)} (all of {', '.join(spec.parameter_names)})"
         )
     params = {}
     for parameter in spec.parameters:
@@ -311,8 +329,16 @@ def _json_report(
     table: pd.DataFrame,
 ) -> str:
     columns = [
-        "slip", "static_n", "mean_n", "min_n", "max_n", "q1_n", "median_n", "q3_n",
-        "fluctuation", "ratio",
+        "slip",
+        "static_n",
+        "mean_n",
+        "min_n",
+        "max_n",
+        "q1_n",
+        "median_n",
+        "q3_n",
+        "fluctuation",
+        "ratio",
     ]
     report = {
         "vehicle": {
@@ -352,7 +378,9 @@ def _traction_command(args: argparse.Namespace, parser: argparse.ArgumentParser)
     return 0
 
 
-def _soil_strength(config: Mapping[str, Any], path: Path, parser: argparse.ArgumentParser) -> tuple[float, float]:
+def _soil_strength(
+    config: Mapping[str, Any], path: Path, parser: argparse.ArgumentParser
+) -> tuple[float, float]:
     """c (Pa) and phi (rad) from config ``soil``, checked against the study schema's soil."""
     problems = section_problems(config, "soil")
     if problems:
@@ -368,29 +396,47 @@ def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentPars
         summary = curve.with_suffix(".json")
         for path in (curve, summary):
             if not path.is_file():
-                parser.error(f"{str(curve)!r}: no such file {str(path)!r} "
-                             "(a track-check series and the summary JSON beside it)")
+                parser.error(
+                    f"{str(curve)!r}: no such file {str(path)!r} "
+                    "(a track-check series and the summary JSON beside it)"
+                )
         try:
             series = read_track_series(curve, summary)
         except (ValueError, KeyError) as error:
             parser.error(f"{str(curve)!r} is not a track-check series: {error}")
-        rows.append({"series": str(curve), "grouser_ratio": series.ratio, "slip": series.slip,
-                     "spacing_m": series.spacing, "pitches_in_contact": series.pitches_in_contact,
-                     **dem_statistics(series, cohesion, friction_angle)})
+        rows.append(
+            {
+                "series": str(curve),
+                "grouser_ratio": series.ratio,
+                "slip": series.slip,
+                "spacing_m": series.spacing,
+                "pitches_in_contact": series.pitches_in_contact,
+                **dem_statistics(series, cohesion, friction_angle),
+            }
+        )
     if args.json:
-        print(_dumps({"cohesion_pa": cohesion, "friction_angle_deg": math.degrees(friction_angle),
-                      "rows": rows}))
+        print(
+            _dumps(
+                {"cohesion_pa": cohesion, "friction_angle_deg": math.degrees(friction_angle), "rows": rows}
+            )
+        )
         return 0
-    print(f"c = {cohesion:g} Pa, phi = {math.degrees(friction_angle):g} deg ({args.config}); "
-          "forces in N per disc layer, lengths in mm")
-    print(f"{'lambda':>7}{'slip':>6}{'b':>7}{'periods':>8}{'p':>9}{'period':>15}{'mean':>8}"
-          f"{'cycle max':>10}{'max':>8}{'limit':>8}  series")
+    print(
+        f"c = {cohesion:g} Pa, phi = {math.degrees(friction_angle):g} deg ({args.config}); "
+        "forces in N per disc layer, lengths in mm"
+    )
+    print(
+        f"{'lambda':>7}{'slip':>6}{'b':>7}{'periods':>8}{'p':>9}{'period':>15}{'mean':>8}"
+        f"{'cycle max':>10}{'max':>8}{'limit':>8}  series"
+    )
     for row in rows:
         period = f"{1e3 * row['dem_period_m']:.1f} +- {1e3 * row['dem_period_scatter_m']:.1f}"
-        print(f"{row['grouser_ratio']:>7.3g}{row['slip']:>6.3g}{1e3 * row['spacing_m']:>7.1f}"
-              f"{row['dem_steady_periods']:>8d}{row['dem_periodicity_p']:>9.2g}{period:>15}"
-              f"{row['dem_mean_n']:>8.3f}{row['dem_cycle_max_n']:>10.3f}{row['dem_max_n']:>8.3f}"
-              f"{row['coulomb_limit_n']:>8.3f}  {row['series']}")
+        print(
+            f"{row['grouser_ratio']:>7.3g}{row['slip']:>6.3g}{1e3 * row['spacing_m']:>7.1f}"
+            f"{row['dem_steady_periods']:>8d}{row['dem_periodicity_p']:>9.2g}{period:>15}"
+            f"{row['dem_mean_n']:>8.3f}{row['dem_cycle_max_n']:>10.3f}{row['dem_max_n']:>8.3f}"
+            f"{row['coulomb_limit_n']:>8.3f}  {row['series']}"
+        )
     return 0
 
 
@@ -404,26 +450,43 @@ def _convergence_command(args: argparse.Namespace, parser: argparse.ArgumentPars
         parser.error(f"--config: {error}")
     study = ConvergenceStudy.from_config(config)
     runs = study.runs(config)
-    filters = (("--speed", args.speed, lambda run: math.isclose(run.shear_speed_m_s, args.speed),
-                f"speeds {', '.join(f'{speed:g}' for speed in study.speeds_m_s)}, damping ladder "
-                f"{study.damping_ladder_speed_m_s:g}"),
-               ("--damping", args.damping, lambda run: math.isclose(run.shear_local_damping, args.damping, abs_tol=1e-12),
-                f"{study.shear_local_damping:g} and the damping ladder "
-                f"{', '.join(f'{level:g}' for level in study.damping_ladder)}"),
-               ("--case", args.case, lambda run: run.case_name == args.case,
-                ", ".join(dict.fromkeys(run.case_name for run in runs.values()))))
+    filters = (
+        (
+            "--speed",
+            args.speed,
+            lambda run: math.isclose(run.shear_speed_m_s, args.speed),
+            f"speeds {', '.join(f'{speed:g}' for speed in study.speeds_m_s)}, damping ladder "
+            f"{study.damping_ladder_speed_m_s:g}",
+        ),
+        (
+            "--damping",
+            args.damping,
+            lambda run: math.isclose(run.shear_local_damping, args.damping, abs_tol=1e-12),
+            f"{study.shear_local_damping:g} and the damping ladder "
+            f"{', '.join(f'{level:g}' for level in study.damping_ladder)}",
+        ),
+        (
+            "--case",
+            args.case,
+            lambda run: run.case_name == args.case,
+            ", ".join(dict.fromkeys(run.case_name for run in runs.values())),
+        ),
+    )
     for option, value, keep, accepted in filters:
         if value is None:
             continue
         runs = {name: run for name, run in runs.items() if keep(run)}
         if not runs:
-            parser.error(f"{option}: no run of the study (with the other options) has {value!r} "
-                         f"(accepted: {accepted})")
+            parser.error(
+                f"{option}: no run of the study (with the other options) has {value!r} (accepted: {accepted})"
+            )
     records = RECORDS_FOLDER / "runs"
     missing = missing_runs(runs, records, config)
     if args.tables:
         paths = sorted(records.glob("*.json"))
-        write_convergence_tables(config, paths, RECORDS_FOLDER / "ladders.csv", RECORDS_FOLDER / "extrapolation.csv")
+        write_convergence_tables(
+            config, paths, RECORDS_FOLDER / "ladders.csv", RECORDS_FOLDER / "extrapolation.csv"
+        )
         print(f"wrote {RECORDS_FOLDER}/ladders.csv and extrapolation.csv from {len(paths)} records")
         return 0
     if args.missing:
@@ -435,10 +498,20 @@ def _convergence_command(args: argparse.Namespace, parser: argparse.ArgumentPars
     for speed in sorted({run.shear_speed_m_s for run in runs.values()}, reverse=True):
         at_speed = [name for name, run in runs.items() if run.shear_speed_m_s == speed]
         left = [name for name in at_speed if name in missing]
-        hours = sum(estimated_shear_wall_time_s(config, preset["radius_scale"], preset["shear_distance_mm"],
-                                                runs[name].shear_ramp_mm, speed,
-                                                scene_area_m2(config, runs[name].scene))
-                    for name in left) / 3600
+        hours = (
+            sum(
+                estimated_shear_wall_time_s(
+                    config,
+                    preset["radius_scale"],
+                    preset["shear_distance_mm"],
+                    runs[name].shear_ramp_mm,
+                    speed,
+                    scene_area_m2(config, runs[name].scene),
+                )
+                for name in left
+            )
+            / 3600
+        )
         print(f"{speed:>10g}{len(at_speed):>6}{len(at_speed) - len(left):>10}{len(left):>9}{hours:>14.2f}")
     return 0
 

@@ -9,9 +9,10 @@ from __future__ import annotations
 
 import functools
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import jsonschema
 import yaml
@@ -74,66 +75,91 @@ def _describe(error: jsonschema.ValidationError) -> str:
     if error.validator == "required":
         missing = error.message.split("'")[1]
         child = error.schema.get("properties", {}).get(missing, {})
-        return (f"missing config key '{_key_name([*error.absolute_path, missing])}' "
-                f"(accepted: {_accepted(child)})")
+        return (
+            f"missing config key '{_key_name([*error.absolute_path, missing])}' "
+            f"(accepted: {_accepted(child)})"
+        )
     if error.validator == "additionalProperties":
         known = sorted(error.schema.get("properties", {}))
         unknown = sorted(set(error.instance) - set(known))
         where = f" under '{key}'" if error.absolute_path else ""
-        return (f"unknown config key{'s' if len(unknown) > 1 else ''} "
-                f"{', '.join(repr(name) for name in unknown)}{where} "
-                f"(accepted keys: {', '.join(known)})")
+        return (
+            f"unknown config key{'s' if len(unknown) > 1 else ''} "
+            f"{', '.join(repr(name) for name in unknown)}{where} "
+            f"(accepted keys: {', '.join(known)})"
+        )
     if "propertyNames" in error.schema_path:
-        return (f"config key '{key}': the name {error.instance!r} is not accepted "
-                f"(accepted: {_accepted(error.schema)})")
+        return (
+            f"config key '{key}': the name {error.instance!r} is not accepted "
+            f"(accepted: {_accepted(error.schema)})"
+        )
     if error.validator in ("minItems", "maxItems", "uniqueItems", "minProperties"):
         return f"config key '{key}': {error.message} ({_accepted(error.schema)})"
-    return (f"config key '{key}': {error.instance!r} is not accepted "
-            f"(accepted: {_accepted(error.schema)})")
+    return f"config key '{key}': {error.instance!r} is not accepted (accepted: {_accepted(error.schema)})"
 
 
 def section_problems(config: Mapping[str, Any], section: str) -> list[str]:
     """The schema's problems with one top-level ``section`` of a config that need not be whole
     (a tool that reads only that section); [] when it holds."""
-    section_schema = {"type": "object", "required": [section],
-                      "properties": {section: load_schema()["properties"][section]}}
+    section_schema = {
+        "type": "object",
+        "required": [section],
+        "properties": {section: load_schema()["properties"][section]},
+    }
     return _schema_problems(config, section_schema)
 
 
 def _schema_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) -> list[str]:
     """``config``'s violations of ``schema``, described, in the order of their keys."""
     validator = jsonschema.Draft202012Validator(schema)
-    return [_describe(error) for error in
-            sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))]
+    return [
+        _describe(error)
+        for error in sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
+    ]
 
 
 def _non_finite_problems(value: Any, path: tuple = ()) -> list[str]:
     """NaN and +-inf anywhere in ``value``, by key (JSON Schema's bounds let NaN through)."""
     if isinstance(value, Mapping):
-        return [problem for key, item in value.items() for problem in _non_finite_problems(item, (*path, key))]
+        return [
+            problem for key, item in value.items() for problem in _non_finite_problems(item, (*path, key))
+        ]
     if isinstance(value, (list, tuple)):
-        return [problem for index, item in enumerate(value)
-                for problem in _non_finite_problems(item, (*path, index))]
+        return [
+            problem
+            for index, item in enumerate(value)
+            for problem in _non_finite_problems(item, (*path, index))
+        ]
     if isinstance(value, float) and not math.isfinite(value):
         return [f"config key '{_key_name(path)}': {value!r} is not accepted (accepted: a finite number)"]
     return []
 
 
 # Config lists whose values name files and wildcards (format_wildcard): no two may name the same.
-WILDCARD_LISTS = (("direct_shear", "normal_stresses_kpa"), ("grouser", "lambdas"),
-                  ("track_check", "lambdas"), ("track_check", "slips"),
-                  ("influence_range", "snapshot_displacements_mm"),
-                  ("convergence", "direct_shear_normal_stresses_kpa"), ("convergence", "grouser_lambdas"),
-                  ("convergence", "shear_speeds_m_s"), ("convergence", "damping_ladder"))
+WILDCARD_LISTS = (
+    ("direct_shear", "normal_stresses_kpa"),
+    ("grouser", "lambdas"),
+    ("track_check", "lambdas"),
+    ("track_check", "slips"),
+    ("influence_range", "snapshot_displacements_mm"),
+    ("convergence", "direct_shear_normal_stresses_kpa"),
+    ("convergence", "grouser_lambdas"),
+    ("convergence", "shear_speeds_m_s"),
+    ("convergence", "damping_ladder"),
+)
 
 
 NORMAL_STRESS_RANGE_KPA = (0.1, 1000.0)  # the schema's range of every normal stress
 
 # Single values that become part of file names (the fidelity and convergence studies name a run
 # by its knobs): each needs a file name at all.
-WILDCARD_SCALARS = (("dem_soil", "local_damping"), ("dem_soil", "timestep_safety"),
-                    ("convergence", "shear_ramp_mm"), ("convergence", "shear_local_damping"),
-                    ("convergence", "damping_ladder_speed_m_s"))
+WILDCARD_SCALARS = (
+    ("dem_soil", "local_damping"),
+    ("dem_soil", "timestep_safety"),
+    ("convergence", "shear_ramp_mm"),
+    ("convergence", "shear_local_damping"),
+    ("convergence", "damping_ladder_speed_m_s"),
+)
 PRESET_WILDCARDS = ("radius_scale", "shear_speed_m_s", "shear_distance_mm", "record_interval_mm")
 
 
@@ -141,8 +167,10 @@ def _file_name_problem(key: str, value: Any) -> str | None:
     try:
         format_wildcard(value)
     except ValueError as error:
-        return (f"config key '{key}': {error} (accepted: a value that 6 significant digits write "
-                f"without an exponent, 1e-4 to 1e6, or 0)")
+        return (
+            f"config key '{key}': {error} (accepted: a value that 6 significant digits write "
+            f"without an exponent, 1e-4 to 1e6, or 0)"
+        )
     return None
 
 
@@ -150,11 +178,17 @@ def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
     """Each value of a WILDCARD_LISTS list has a file name of its own, and one at all; so has
     every WILDCARD_SCALARS value and every preset's knob."""
     scalars = [(f"{section}.{name}", config[section][name]) for section, name in WILDCARD_SCALARS]
-    scalars += [(f"fidelity_presets.{preset}.{knob}", levels[knob])
-                for preset, levels in config["fidelity_presets"].items() for knob in PRESET_WILDCARDS]
-    scalars += [(f"fidelity_study.ladders.{knob}[{index}]", value)
-                for knob, values in config["fidelity_study"]["ladders"].items() if knob != "precision"
-                for index, value in enumerate(values)]
+    scalars += [
+        (f"fidelity_presets.{preset}.{knob}", levels[knob])
+        for preset, levels in config["fidelity_presets"].items()
+        for knob in PRESET_WILDCARDS
+    ]
+    scalars += [
+        (f"fidelity_study.ladders.{knob}[{index}]", value)
+        for knob, values in config["fidelity_study"]["ladders"].items()
+        if knob != "precision"
+        for index, value in enumerate(values)
+    ]
     problems = [problem for key, value in scalars if (problem := _file_name_problem(key, value))]
     for section, name in WILDCARD_LISTS:
         seen: dict[str, tuple[int, Any]] = {}
@@ -168,10 +202,12 @@ def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
             text = format_wildcard(value)
             if text in seen:
                 other, other_value = seen[text]
-                problems.append(f"config key '{key}': {value!r} and {section}.{name}[{other}] = "
-                                f"{other_value!r} are both written {text!r} in file names, so one "
-                                f"case would be dropped (accepted: values that differ in their "
-                                f"first 6 significant digits)")
+                problems.append(
+                    f"config key '{key}': {value!r} and {section}.{name}[{other}] = "
+                    f"{other_value!r} are both written {text!r} in file names, so one "
+                    f"case would be dropped (accepted: values that differ in their "
+                    f"first 6 significant digits)"
+                )
             else:
                 seen[text] = (index, value)
     return problems
@@ -183,68 +219,89 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
     schema = load_schema() if schema is None else schema
     non_finite = _non_finite_problems(config)
     named = tuple(problem.split(":")[0] + ":" for problem in non_finite)  # "config key '...':"
-    problems = non_finite + [problem for problem in _schema_problems(config, schema)
-                             if not problem.startswith(named)]
+    problems = non_finite + [
+        problem for problem in _schema_problems(config, schema) if not problem.startswith(named)
+    ]
     if problems:
         return problems
     problems += _wildcard_problems(config)
     presets = config["fidelity_presets"]
     if config["fidelity"] not in presets:
-        problems.append(f"config key 'fidelity': {config['fidelity']!r} is not a preset "
-                        f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
+        problems.append(
+            f"config key 'fidelity': {config['fidelity']!r} is not a preset "
+            f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)"
+        )
     shear = config["direct_shear"]
     if shear["radius_min_mm"] > shear["radius_max_mm"]:
-        problems.append(f"config key 'direct_shear.radius_min_mm': {shear['radius_min_mm']!r} "
-                        f"is above radius_max_mm = {shear['radius_max_mm']!r} "
-                        f"(accepted: 0 < radius_min_mm <= radius_max_mm)")
+        problems.append(
+            f"config key 'direct_shear.radius_min_mm': {shear['radius_min_mm']!r} "
+            f"is above radius_max_mm = {shear['radius_max_mm']!r} "
+            f"(accepted: 0 < radius_min_mm <= radius_max_mm)"
+        )
     grouser = config["grouser"]
     if grouser["bed_depth_mm"] <= grouser["model_height_mm"]:
-        problems.append(f"config key 'grouser.bed_depth_mm': {grouser['bed_depth_mm']!r} is not "
-                        f"deeper than model_height_mm = {grouser['model_height_mm']!r} (accepted: "
-                        f"bed_depth_mm > model_height_mm, so the grousers stay in the bed)")
+        problems.append(
+            f"config key 'grouser.bed_depth_mm': {grouser['bed_depth_mm']!r} is not "
+            f"deeper than model_height_mm = {grouser['model_height_mm']!r} (accepted: "
+            f"bed_depth_mm > model_height_mm, so the grousers stay in the bed)"
+        )
     for index, ratio in enumerate(grouser["lambdas"]):
         problems += _grouser_ratio_problems(f"grouser.lambdas[{index}]", ratio, grouser)
     study = config["fidelity_study"]
     problems += _grouser_ratio_problems("fidelity_study.grouser_lambda", study["grouser_lambda"], grouser)
-    for key, name in [("base_preset", study["base_preset"]),
-                      *((f"presets[{index}]", name) for index, name in enumerate(study["presets"]))]:
+    for key, name in [
+        ("base_preset", study["base_preset"]),
+        *((f"presets[{index}]", name) for index, name in enumerate(study["presets"])),
+    ]:
         if name not in presets:
-            problems.append(f"config key 'fidelity_study.{key}': {name!r} is not a preset "
-                            f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
+            problems.append(
+                f"config key 'fidelity_study.{key}': {name!r} is not a preset "
+                f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)"
+            )
     problems += _calibrate_problems(config, schema)
     problems += _convergence_problems(config)
     check = config["track_check"]
     if isinstance(check["steady_periods"], list) and len(check["steady_periods"]) != len(check["lambdas"]):
-        problems.append(f"config key 'track_check.steady_periods': {check['steady_periods']!r} has "
-                        f"{len(check['steady_periods'])} entries for {len(check['lambdas'])} lambdas "
-                        f"(accepted: one integer for every lambda, or one entry per lambda of "
-                        f"track_check.lambdas = {check['lambdas']!r}, in their order)")
+        problems.append(
+            f"config key 'track_check.steady_periods': {check['steady_periods']!r} has "
+            f"{len(check['steady_periods'])} entries for {len(check['lambdas'])} lambdas "
+            f"(accepted: one integer for every lambda, or one entry per lambda of "
+            f"track_check.lambdas = {check['lambdas']!r}, in their order)"
+        )
     for index, ratio in enumerate(check["lambdas"]):
         if not any(_same_ratio(ratio, swept) for swept in grouser["lambdas"]):
-            problems.append(f"config key 'track_check.lambdas[{index}]': {ratio!r} is not one of "
-                            f"grouser.lambdas (accepted: a lambda of the grouser sweep, whose fitted "
-                            f"law the check compares; add {ratio!r} to grouser.lambdas)")
+            problems.append(
+                f"config key 'track_check.lambdas[{index}]': {ratio!r} is not one of "
+                f"grouser.lambdas (accepted: a lambda of the grouser sweep, whose fitted "
+                f"law the check compares; add {ratio!r} to grouser.lambdas)"
+            )
         elif (problem := _track_pitches(config, ratio)[1]) is not None:
             problems.append(problem)
     ramp = config["dem_soil"]["shear_ramp_mm"]
     for name, preset in sorted(presets.items()):
         if ramp > 0 and ramp >= preset["shear_distance_mm"]:
-            problems.append(f"config key 'dem_soil.shear_ramp_mm': {ramp!r} is not shorter than "
-                            f"fidelity_presets.{name}.shear_distance_mm = {preset['shear_distance_mm']!r} "
-                            f"(accepted: a ramp shorter than every preset's shear distance)")
+            problems.append(
+                f"config key 'dem_soil.shear_ramp_mm': {ramp!r} is not shorter than "
+                f"fidelity_presets.{name}.shear_distance_mm = {preset['shear_distance_mm']!r} "
+                f"(accepted: a ramp shorter than every preset's shear distance)"
+            )
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] < vehicle["mass_t"] and config["grouser"]["normal_stress_kpa"] is None:
         pressure_kpa = 1e-3 * grouser_normal_stress(config)
         if not NORMAL_STRESS_RANGE_KPA[0] <= pressure_kpa <= NORMAL_STRESS_RANGE_KPA[1]:
-            problems.append(f"config key 'vehicle': its mean ground pressure {pressure_kpa:.6g} kPa (the "
-                            f"grouser scenes' normal stress, from mass_t, displaced_mass_t, "
-                            f"track_length_m, track_width_m and track_count) is outside "
-                            f"[{NORMAL_STRESS_RANGE_KPA[0]:g}, {NORMAL_STRESS_RANGE_KPA[1]:g}] kPa (accepted: "
-                            f"a vehicle whose pressure a DEM scene can hold, or grouser.normal_stress_kpa set)")
+            problems.append(
+                f"config key 'vehicle': its mean ground pressure {pressure_kpa:.6g} kPa (the "
+                f"grouser scenes' normal stress, from mass_t, displaced_mass_t, "
+                f"track_length_m, track_width_m and track_count) is outside "
+                f"[{NORMAL_STRESS_RANGE_KPA[0]:g}, {NORMAL_STRESS_RANGE_KPA[1]:g}] kPa (accepted: "
+                f"a vehicle whose pressure a DEM scene can hold, or grouser.normal_stress_kpa set)"
+            )
     if vehicle["displaced_mass_t"] >= vehicle["mass_t"]:
-        problems.append(f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
-                        f"is not below mass_t = {vehicle['mass_t']!r} (accepted: 0 < "
-                        f"displaced_mass_t < mass_t, so that the vehicle rests on the seabed)")
+        problems.append(
+            f"config key 'vehicle.displaced_mass_t': {vehicle['displaced_mass_t']!r} "
+            f"is not below mass_t = {vehicle['mass_t']!r} (accepted: 0 < "
+            f"displaced_mass_t < mass_t, so that the vehicle rests on the seabed)"
+        )
     return problems
 
 
@@ -257,22 +314,31 @@ def _calibrate_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) ->
     for name, (lower, upper) in settings["parameters"].items():
         key = f"calibrate.parameters.{name}"
         if not lower < upper:
-            problems.append(f"config key '{key}': [{lower!r}, {upper!r}] is not an interval "
-                            f"(accepted: [lower, upper] with lower < upper)")
+            problems.append(
+                f"config key '{key}': [{lower!r}, {upper!r}] is not an interval "
+                f"(accepted: [lower, upper] with lower < upper)"
+            )
         validator = jsonschema.Draft202012Validator(soil_schema[name])
         for bound in (lower, upper):
             if not validator.is_valid(bound):
-                problems.append(f"config key '{key}': bound {bound!r} is outside dem_soil.{name}'s "
-                                f"range (accepted: {_accepted(soil_schema[name])})")
+                problems.append(
+                    f"config key '{key}': bound {bound!r} is outside dem_soil.{name}'s "
+                    f"range (accepted: {_accepted(soil_schema[name])})"
+                )
     for key in ("explore_fidelity", "confirm_fidelity"):
         name = settings[key]
         if name is not None and name not in presets:
-            problems.append(f"config key 'calibrate.{key}': {name!r} is not a preset "
-                            f"(accepted: one of {', '.join(sorted(presets))}{', or null' if key == 'confirm_fidelity' else ''})")
+            problems.append(
+                f"config key 'calibrate.{key}': {name!r} is not a preset "
+                f"(accepted: one of {', '.join(sorted(presets))}"
+                f"{', or null' if key == 'confirm_fidelity' else ''})"
+            )
     if settings["confirm_candidates"] > settings["confirm_trials"]:
-        problems.append(f"config key 'calibrate.confirm_trials': {settings['confirm_trials']!r} is below "
-                        f"confirm_candidates = {settings['confirm_candidates']!r} (accepted: "
-                        f"confirm_trials >= confirm_candidates)")
+        problems.append(
+            f"config key 'calibrate.confirm_trials': {settings['confirm_trials']!r} is below "
+            f"confirm_candidates = {settings['confirm_candidates']!r} (accepted: "
+            f"confirm_trials >= confirm_candidates)"
+        )
     return problems
 
 
@@ -292,30 +358,47 @@ def scene_area_m2(config: Mapping[str, Any], scene: str) -> float:
     return 1e-6 * config["grouser"]["bed_length_mm"] * config["grouser"]["bed_depth_mm"]
 
 
-def estimated_timestep_s(radius_min_m: float, radius_max_m: float, particle_density_kg_m3: float,
-                         young_modulus_pa: float, timestep_safety: float) -> float:
+def estimated_timestep_s(
+    radius_min_m: float,
+    radius_max_m: float,
+    particle_density_kg_m3: float,
+    young_modulus_pa: float,
+    timestep_safety: float,
+) -> float:
     """The time step a scene will take: TIMESTEP_FRACTION_OF_DISC_ESTIMATE of the lightest
     disc's sqrt(m / kn) (thickness the mean diameter), times the safety factor."""
-    disc_estimate = math.sqrt(particle_density_kg_m3 * math.pi * radius_min_m * (radius_min_m + radius_max_m)
-                              / young_modulus_pa)
+    disc_estimate = math.sqrt(
+        particle_density_kg_m3 * math.pi * radius_min_m * (radius_min_m + radius_max_m) / young_modulus_pa
+    )
     return TIMESTEP_FRACTION_OF_DISC_ESTIMATE * timestep_safety * disc_estimate
 
 
 def estimated_particles(radius_min_m: float, radius_max_m: float, area_m2: float) -> float:
     """Discs that pack ``area_m2`` at PACKING_FRACTION (the templates' particle_count)."""
-    disc_area = math.pi * (radius_min_m ** 2 + radius_min_m * radius_max_m + radius_max_m ** 2) / 3.0
+    disc_area = math.pi * (radius_min_m**2 + radius_min_m * radius_max_m + radius_max_m**2) / 3.0
     return PACKING_FRACTION * area_m2 / disc_area
 
 
-def estimated_shear_wall_time_s(config: Mapping[str, Any], radius_scale: float, shear_distance_mm: float,
-                                shear_ramp_mm: float, shear_speed_m_s: float, area_m2: float) -> float:
+def estimated_shear_wall_time_s(
+    config: Mapping[str, Any],
+    radius_scale: float,
+    shear_distance_mm: float,
+    shear_ramp_mm: float,
+    shear_speed_m_s: float,
+    area_m2: float,
+) -> float:
     """Seconds of wall time for one core to shear a packing of ``area_m2`` (the scene's box or
     bed) by ``shear_distance_mm`` at ``shear_speed_m_s`` after a ramp of ``shear_ramp_mm``."""
     shear, soil = config["direct_shear"], config["dem_soil"]
     radius_min = 1e-3 * shear["radius_min_mm"] * radius_scale
     radius_max = 1e-3 * shear["radius_max_mm"] * radius_scale
-    timestep = estimated_timestep_s(radius_min, radius_max, shear["particle_density_kg_m3"],
-                                    1e6 * soil["young_modulus_mpa"], soil["timestep_safety"])
+    timestep = estimated_timestep_s(
+        radius_min,
+        radius_max,
+        shear["particle_density_kg_m3"],
+        1e6 * soil["young_modulus_mpa"],
+        soil["timestep_safety"],
+    )
     # the constant-acceleration ramp takes as long as twice its length at full speed
     duration = 1e-3 * (shear_distance_mm + shear_ramp_mm) / shear_speed_m_s
     return duration / timestep * estimated_particles(radius_min, radius_max, area_m2) / PARTICLE_STEPS_PER_S
@@ -328,39 +411,61 @@ def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
     study, presets = config["convergence"], config["fidelity_presets"]
     base = study["base_preset"]
     if base not in presets:
-        problems.append(f"config key 'convergence.base_preset': {base!r} is not a preset "
-                        f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)")
+        problems.append(
+            f"config key 'convergence.base_preset': {base!r} is not a preset "
+            f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)"
+        )
     elif study["shear_ramp_mm"] >= presets[base]["shear_distance_mm"]:
-        problems.append(f"config key 'convergence.shear_ramp_mm': {study['shear_ramp_mm']!r} is not "
-                        f"shorter than fidelity_presets.{base}.shear_distance_mm = "
-                        f"{presets[base]['shear_distance_mm']!r} (accepted: 0 <= shear_ramp_mm < the "
-                        f"base preset's shear distance)")
+        problems.append(
+            f"config key 'convergence.shear_ramp_mm': {study['shear_ramp_mm']!r} is not "
+            f"shorter than fidelity_presets.{base}.shear_distance_mm = "
+            f"{presets[base]['shear_distance_mm']!r} (accepted: 0 <= shear_ramp_mm < the "
+            f"base preset's shear distance)"
+        )
     for key, order in (("shear_speeds_m_s", "fastest first"), ("damping_ladder", "most damped first")):
         values = study[key]
         if any(later >= earlier for earlier, later in zip(values, values[1:])):
-            problems.append(f"config key 'convergence.{key}': {values!r} is not in falling order "
-                            f"(accepted: {order}, each below the one before)")
+            problems.append(
+                f"config key 'convergence.{key}': {values!r} is not in falling order "
+                f"(accepted: {order}, each below the one before)"
+            )
     grouser = config["grouser"]
     for index, ratio in enumerate(study["grouser_lambdas"]):
         problems += _grouser_ratio_problems(f"convergence.grouser_lambdas[{index}]", ratio, grouser)
     if base in presets and not problems:
         preset = presets[base]
-        areas = ([scene_area_m2(config, "direct_shear")] * bool(study["direct_shear_normal_stresses_kpa"])
-                 + [scene_area_m2(config, "grouser_shear")] * bool(study["grouser_lambdas"]))
+        areas = [scene_area_m2(config, "direct_shear")] * bool(study["direct_shear_normal_stresses_kpa"]) + [
+            scene_area_m2(config, "grouser_shear")
+        ] * bool(study["grouser_lambdas"])
         timeout_s = 60.0 * config["dem_run"]["timeout_min"]
-        for key, speeds in (("shear_speeds_m_s", study["shear_speeds_m_s"]),
-                            ("damping_ladder_speed_m_s", [study["damping_ladder_speed_m_s"]])):
+        for key, speeds in (
+            ("shear_speeds_m_s", study["shear_speeds_m_s"]),
+            ("damping_ladder_speed_m_s", [study["damping_ladder_speed_m_s"]]),
+        ):
             for index, speed in enumerate(speeds):
-                needed = max((estimated_shear_wall_time_s(config, preset["radius_scale"],
-                                                          preset["shear_distance_mm"], study["shear_ramp_mm"],
-                                                          speed, area) for area in areas), default=0.0)
+                needed = max(
+                    (
+                        estimated_shear_wall_time_s(
+                            config,
+                            preset["radius_scale"],
+                            preset["shear_distance_mm"],
+                            study["shear_ramp_mm"],
+                            speed,
+                            area,
+                        )
+                        for area in areas
+                    ),
+                    default=0.0,
+                )
                 if needed > timeout_s:
                     name = f"{key}[{index}]" if key == "shear_speeds_m_s" else key
-                    problems.append(f"config key 'convergence.{name}': {speed!r} m/s needs about "
-                                    f"{needed / 60:.0f} min of shear, beyond dem_run.timeout_min = "
-                                    f"{config['dem_run']['timeout_min']!r} (accepted: a speed whose "
-                                    f"run fits the timeout; raise dem_run.timeout_min or shorten "
-                                    f"fidelity_presets.{base}.shear_distance_mm)")
+                    problems.append(
+                        f"config key 'convergence.{name}': {speed!r} m/s needs about "
+                        f"{needed / 60:.0f} min of shear, beyond dem_run.timeout_min = "
+                        f"{config['dem_run']['timeout_min']!r} (accepted: a speed whose "
+                        f"run fits the timeout; raise dem_run.timeout_min or shorten "
+                        f"fidelity_presets.{base}.shear_distance_mm)"
+                    )
     return problems
 
 
@@ -375,16 +480,20 @@ def _grouser_ratio_problems(key: str, ratio: float, grouser: Mapping[str, Any]) 
     problems = []
     spacing = grouser["model_height_mm"] / ratio
     if grouser["bed_length_mm"] / spacing < 1.5:
-        problems.append(f"config key '{key}': {ratio!r} gives a pitch of "
-                        f"{spacing:.3g} mm, too long for bed_length_mm = "
-                        f"{grouser['bed_length_mm']!r} (accepted: model_height_mm / lambda "
-                        f"<= bed_length_mm / 1.5, so the bed holds two pitches; lengthen the "
-                        f"bed or raise lambda)")
+        problems.append(
+            f"config key '{key}': {ratio!r} gives a pitch of "
+            f"{spacing:.3g} mm, too long for bed_length_mm = "
+            f"{grouser['bed_length_mm']!r} (accepted: model_height_mm / lambda "
+            f"<= bed_length_mm / 1.5, so the bed holds two pitches; lengthen the "
+            f"bed or raise lambda)"
+        )
     if spacing <= grouser["grouser_thickness_mm"]:
-        problems.append(f"config key '{key}': {ratio!r} gives a pitch of "
-                        f"{spacing:.3g} mm, no wider than grouser_thickness_mm = "
-                        f"{grouser['grouser_thickness_mm']!r} (accepted: lambda < "
-                        f"model_height_mm / grouser_thickness_mm)")
+        problems.append(
+            f"config key '{key}': {ratio!r} gives a pitch of "
+            f"{spacing:.3g} mm, no wider than grouser_thickness_mm = "
+            f"{grouser['grouser_thickness_mm']!r} (accepted: lambda < "
+            f"model_height_mm / grouser_thickness_mm)"
+        )
     return problems
 
 
@@ -405,8 +514,11 @@ class _UniqueKeyLoader(yaml.SafeLoader):
             key = self.construct_object(key_node, deep=deep)
             if key in seen:
                 raise yaml.constructor.ConstructorError(
-                    "while reading a mapping", node.start_mark,
-                    f"found the key {key!r} a second time (first on line {seen[key] + 1})", key_node.start_mark)
+                    "while reading a mapping",
+                    node.start_mark,
+                    f"found the key {key!r} a second time (first on line {seen[key] + 1})",
+                    key_node.start_mark,
+                )
             seen[key] = key_node.start_mark.line
         return super().construct_mapping(node, deep=deep)
 
@@ -439,18 +551,21 @@ class FidelityPreset:
 
     name: str
     radius_scale: float
-    shear_speed: float        # m/s
-    shear_distance: float     # m
-    record_interval: float    # m
+    shear_speed: float  # m/s
+    shear_distance: float  # m
+    record_interval: float  # m
 
     @classmethod
-    def from_config(cls, config: Mapping[str, Any], name: str | None = None) -> "FidelityPreset":
+    def from_config(cls, config: Mapping[str, Any], name: str | None = None) -> FidelityPreset:
         name = config["fidelity"] if name is None else name
         preset = config["fidelity_presets"][name]
-        return cls(name=name, radius_scale=float(preset["radius_scale"]),
-                   shear_speed=float(preset["shear_speed_m_s"]),
-                   shear_distance=1e-3 * float(preset["shear_distance_mm"]),
-                   record_interval=1e-3 * float(preset["record_interval_mm"]))
+        return cls(
+            name=name,
+            radius_scale=float(preset["radius_scale"]),
+            shear_speed=float(preset["shear_speed_m_s"]),
+            shear_distance=1e-3 * float(preset["shear_distance_mm"]),
+            record_interval=1e-3 * float(preset["record_interval_mm"]),
+        )
 
 
 def format_wildcard(value: float) -> str:
@@ -491,16 +606,18 @@ identity travels with its results) and change nothing in it: the bed's packing s
 the bed's own parameters."""
 
 
-def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
-                            fidelity: str | None = None,
-                            packing_seed: int | None = None) -> dict[str, Any]:
+def direct_shear_parameters(
+    config: Mapping[str, Any],
+    normal_stress_kpa: float,
+    fidelity: str | None = None,
+    packing_seed: int | None = None,
+) -> dict[str, Any]:
     """Template parameters (SI) of the direct-shear scene at one normal stress and packing
     seed (default: the first of ``direct_shear.packing_seeds``)."""
     preset = FidelityPreset.from_config(config, fidelity)
     shear = config["direct_shear"]
     return {
-        "description": f"direct shear at {format_wildcard(normal_stress_kpa)} kPa, "
-                       f"fidelity {preset.name}",
+        "description": f"direct shear at {format_wildcard(normal_stress_kpa)} kPa, fidelity {preset.name}",
         "fidelity": preset.name,
         "box_length_m": 1e-3 * float(shear["box_length_mm"]),
         "box_height_m": 1e-3 * float(shear["box_height_mm"]),
@@ -522,29 +639,38 @@ def direct_shear_parameters(config: Mapping[str, Any], normal_stress_kpa: float,
 class GrouserGeometry:
     """Grousers of one lambda at model scale: whole pitches fill the periodic bed (SI)."""
 
-    ratio: float        # lambda = h / b
-    height: float       # m
-    spacing: float      # m
-    count: int          # pitches in the bed's period
+    ratio: float  # lambda = h / b
+    height: float  # m
+    spacing: float  # m
+    count: int  # pitches in the bed's period
     thickness: float = 0.0  # m, of one grouser along the track
 
     @classmethod
-    def for_ratio(cls, ratio: float, target_height: float, bed_length: float,
-                  thickness: float = 0.0) -> "GrouserGeometry":
+    def for_ratio(
+        cls, ratio: float, target_height: float, bed_length: float, thickness: float = 0.0
+    ) -> GrouserGeometry:
         """The pitch count nearest to bed_length * lambda / target_height (at least two: the
         periodic cell takes no body longer than half its period); the height is then adjusted,
         lambda kept exactly."""
         count = max(2, int(round(bed_length * ratio / target_height)))
         spacing = bed_length / count
-        return cls(ratio=float(ratio), height=ratio * spacing, spacing=spacing, count=count,
-                   thickness=float(thickness))
+        return cls(
+            ratio=float(ratio),
+            height=ratio * spacing,
+            spacing=spacing,
+            count=count,
+            thickness=float(thickness),
+        )
 
 
 def grouser_geometry(config: Mapping[str, Any], ratio: float) -> GrouserGeometry:
     grouser = config["grouser"]
-    return GrouserGeometry.for_ratio(ratio, 1e-3 * grouser["model_height_mm"],
-                                     1e-3 * grouser["bed_length_mm"],
-                                     1e-3 * float(grouser["grouser_thickness_mm"]))
+    return GrouserGeometry.for_ratio(
+        ratio,
+        1e-3 * grouser["model_height_mm"],
+        1e-3 * grouser["bed_length_mm"],
+        1e-3 * float(grouser["grouser_thickness_mm"]),
+    )
 
 
 def grouser_normal_stress(config: Mapping[str, Any]) -> float:
@@ -586,8 +712,9 @@ def grouser_bed_parameters(config: Mapping[str, Any], fidelity: str | None = Non
     }
 
 
-def grouser_shear_parameters(config: Mapping[str, Any], ratio: float, bed_state: str,
-                             fidelity: str | None = None) -> dict[str, Any]:
+def grouser_shear_parameters(
+    config: Mapping[str, Any], ratio: float, bed_state: str, fidelity: str | None = None
+) -> dict[str, Any]:
     """Template parameters (SI) of the grouser track-shear scene at one lambda."""
     preset = FidelityPreset.from_config(config, fidelity)
     geometry = grouser_geometry(config, ratio)
@@ -624,9 +751,11 @@ def _track_pitches(config: Mapping[str, Any], ratio: float) -> tuple[int, str | 
     low, high = TRACK_CHECK_PITCHES
     if low <= pitches <= high:
         return pitches, None
-    return pitches, (f"config key 'track_check.contact_length_mm': {length * 1e3:g} mm is {pitches} "
-                     f"pitch(es) of {spacing * 1e3:.3g} mm at lambda {ratio:g} (accepted: a length "
-                     f"of {low} to {high} pitches at every lambda of track_check.lambdas)")
+    return pitches, (
+        f"config key 'track_check.contact_length_mm': {length * 1e3:g} mm is {pitches} "
+        f"pitch(es) of {spacing * 1e3:.3g} mm at lambda {ratio:g} (accepted: a length "
+        f"of {low} to {high} pitches at every lambda of track_check.lambdas)"
+    )
 
 
 def track_pitches_in_contact(config: Mapping[str, Any], ratio: float) -> int:
@@ -649,8 +778,10 @@ def track_steady_periods(config: Mapping[str, Any], ratio: float) -> int:
     for index, checked in enumerate(check["lambdas"]):
         if _same_ratio(ratio, checked):
             return int(periods[index])
-    raise ConfigError(f"lambda {ratio:g} is not one of track_check.lambdas ({check['lambdas']!r}), "
-                      f"so config key 'track_check.steady_periods' has no entry for it")
+    raise ConfigError(
+        f"lambda {ratio:g} is not one of track_check.lambdas ({check['lambdas']!r}), "
+        f"so config key 'track_check.steady_periods' has no entry for it"
+    )
 
 
 def _track_periods(config: Mapping[str, Any], ratio: float) -> int:
@@ -662,8 +793,11 @@ def track_check_bed_length(config: Mapping[str, Any], ratio: float, slip: float)
     free bed at each end, and the (1 - i) b the track advances per entering grouser."""
     check = config["track_check"]
     spacing = grouser_geometry(config, ratio).spacing
-    return spacing * (2 * int(check["margin_pitches"]) + track_pitches_in_contact(config, ratio)
-                      + (_track_periods(config, ratio) - 1) * (1.0 - float(slip)))
+    return spacing * (
+        2 * int(check["margin_pitches"])
+        + track_pitches_in_contact(config, ratio)
+        + (_track_periods(config, ratio) - 1) * (1.0 - float(slip))
+    )
 
 
 def track_blade_positions(config: Mapping[str, Any], ratio: float, slip: float) -> list[float]:
@@ -676,29 +810,35 @@ def track_blade_positions(config: Mapping[str, Any], ratio: float, slip: float) 
     pitches = track_pitches_in_contact(config, ratio)
     front = (int(check["margin_pitches"]) + pitches) * spacing
     initial = [front - slot * spacing for slot in range(pitches)]
-    later = [front + period * (1.0 - float(slip)) * spacing for period in range(1, _track_periods(config, ratio))]
+    later = [
+        front + period * (1.0 - float(slip)) * spacing for period in range(1, _track_periods(config, ratio))
+    ]
     return initial + later
 
 
-def track_check_bed_parameters(config: Mapping[str, Any], ratio: float, slip: float,
-                               fidelity: str | None = None) -> dict[str, Any]:
+def track_check_bed_parameters(
+    config: Mapping[str, Any], ratio: float, slip: float, fidelity: str | None = None
+) -> dict[str, Any]:
     """Template parameters (SI) of the track check's bed at one lambda and slip: the grouser-bed
     scene in a longer cell, consolidated with the run's grousers in place."""
     geometry = grouser_geometry(config, ratio)
     parameters = grouser_bed_parameters(config, fidelity)
-    parameters.update({
-        "description": f"track-check bed at lambda {format_wildcard(ratio)}, slip "
-                       f"{format_wildcard(slip)}, fidelity {FidelityPreset.from_config(config, fidelity).name}",
-        "bed_length_m": track_check_bed_length(config, ratio, slip),
-        "blade_positions_m": track_blade_positions(config, ratio, slip),
-        "blade_height_m": geometry.height,
-        "blade_thickness_m": geometry.thickness,
-    })
+    parameters.update(
+        {
+            "description": f"track-check bed at lambda {format_wildcard(ratio)}, slip "
+            f"{format_wildcard(slip)}, fidelity {FidelityPreset.from_config(config, fidelity).name}",
+            "bed_length_m": track_check_bed_length(config, ratio, slip),
+            "blade_positions_m": track_blade_positions(config, ratio, slip),
+            "blade_height_m": geometry.height,
+            "blade_thickness_m": geometry.thickness,
+        }
+    )
     return parameters
 
 
-def track_check_parameters(config: Mapping[str, Any], ratio: float, slip: float, bed_state: str,
-                           fidelity: str | None = None) -> dict[str, Any]:
+def track_check_parameters(
+    config: Mapping[str, Any], ratio: float, slip: float, bed_state: str, fidelity: str | None = None
+) -> dict[str, Any]:
     """Template parameters (SI) of the track check at one lambda and slip: the grousers of the
     grouser sweep's case at that lambda, sliding at the fidelity's shear speed."""
     preset = FidelityPreset.from_config(config, fidelity)
@@ -706,7 +846,7 @@ def track_check_parameters(config: Mapping[str, Any], ratio: float, slip: float,
     check = config["track_check"]
     return {
         "description": f"track check at lambda {format_wildcard(ratio)}, slip "
-                       f"{format_wildcard(slip)}, fidelity {preset.name}",
+        f"{format_wildcard(slip)}, fidelity {preset.name}",
         "bed_state": str(bed_state),
         "grouser_ratio": geometry.ratio,
         "grouser_height_m": geometry.height,
@@ -754,16 +894,20 @@ def influence_range_parameters(config: Mapping[str, Any], fidelity: str | None =
     snapshots = influence_snapshot_displacements(config, fidelity)
     if not snapshots:
         preset = FidelityPreset.from_config(config, fidelity)
-        raise ConfigError(f"config key 'influence_range.snapshot_displacements_mm': none of "
-                          f"{influence['snapshot_displacements_mm']!r} mm is reached by fidelity "
-                          f"{preset.name!r} (shear_distance_mm = {1e3 * preset.shear_distance:g})")
-    parameters.update({
-        "description": f"shear influence range, {influence['box_length_mm']:g} x "
-                       f"{influence['box_height_mm']:g} mm at "
-                       f"{1e-3 * parameters['normal_stress_pa']:.4g} kPa, fidelity "
-                       f"{FidelityPreset.from_config(config, fidelity).name}",
-        "box_length_m": 1e-3 * float(influence["box_length_mm"]),
-        "box_height_m": 1e-3 * float(influence["box_height_mm"]),
-        "snapshot_displacements_m": snapshots,
-    })
+        raise ConfigError(
+            f"config key 'influence_range.snapshot_displacements_mm': none of "
+            f"{influence['snapshot_displacements_mm']!r} mm is reached by fidelity "
+            f"{preset.name!r} (shear_distance_mm = {1e3 * preset.shear_distance:g})"
+        )
+    parameters.update(
+        {
+            "description": f"shear influence range, {influence['box_length_mm']:g} x "
+            f"{influence['box_height_mm']:g} mm at "
+            f"{1e-3 * parameters['normal_stress_pa']:.4g} kPa, fidelity "
+            f"{FidelityPreset.from_config(config, fidelity).name}",
+            "box_length_m": 1e-3 * float(influence["box_length_mm"]),
+            "box_height_m": 1e-3 * float(influence["box_height_mm"]),
+            "snapshot_displacements_m": snapshots,
+        }
+    )
     return parameters

@@ -23,21 +23,29 @@ ladder; ``q0`` is the quasi-static estimate, its uncertainty the scatter of ``q0
 bootstrap resamples of the seeds.  The check of the extrapolation: fitted to every rung but the
 slowest, does it predict the slowest run's seed mean within that rung's seed scatter?
 """
+
 from __future__ import annotations
 
 import hashlib
 import json
 import math
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from dpnc.config import (LABEL_PARAMETERS, direct_shear_parameters, format_wildcard,
-                         grouser_bed_parameters, grouser_geometry, grouser_normal_stress,
-                         grouser_shear_parameters)
+from dpnc.config import (
+    LABEL_PARAMETERS,
+    direct_shear_parameters,
+    format_wildcard,
+    grouser_bed_parameters,
+    grouser_geometry,
+    grouser_normal_stress,
+    grouser_shear_parameters,
+)
 from dpnc.fidelity import inertial_number, mean_disc_diameter_m
 
 SCENES = ("direct_shear", "grouser_shear")
@@ -51,8 +59,8 @@ MINIMUM_RUNGS = 3
 class ConvergenceRun:
     """Every knob of one run of the convergence study (units in the names, as in the config)."""
 
-    scene: str                  # "direct_shear" or "grouser_shear"
-    case: float                 # normal stress, kPa (direct shear) or lambda (grouser scene)
+    scene: str  # "direct_shear" or "grouser_shear"
+    case: float  # normal stress, kPa (direct shear) or lambda (grouser scene)
     radius_scale: float
     shear_distance_mm: float
     record_interval_mm: float
@@ -71,11 +79,13 @@ class ConvergenceRun:
     @property
     def name(self) -> str:
         """The run in file names, e.g. ``direct_shear_25kpa_r2_j5_rec0.05_ramp0.5_v0.1_d0_s1``."""
-        return (f"{self.case_name}_r{format_wildcard(self.radius_scale)}"
-                f"_j{format_wildcard(self.shear_distance_mm)}"
-                f"_rec{format_wildcard(self.record_interval_mm)}"
-                f"_ramp{format_wildcard(self.shear_ramp_mm)}_v{format_wildcard(self.shear_speed_m_s)}"
-                f"_d{format_wildcard(self.shear_local_damping)}_s{self.packing_seed}")
+        return (
+            f"{self.case_name}_r{format_wildcard(self.radius_scale)}"
+            f"_j{format_wildcard(self.shear_distance_mm)}"
+            f"_rec{format_wildcard(self.record_interval_mm)}"
+            f"_ramp{format_wildcard(self.shear_ramp_mm)}_v{format_wildcard(self.shear_speed_m_s)}"
+            f"_d{format_wildcard(self.shear_local_damping)}_s{self.packing_seed}"
+        )
 
     @property
     def bed_name(self) -> str:
@@ -85,14 +95,24 @@ class ConvergenceRun:
     def scene_config(self, config: Mapping[str, Any]) -> dict:
         """A copy of ``config`` whose fidelity preset, shear knobs and packing seed are this
         run's; the consolidation's damping and time step stay the config's."""
-        level = {**config, "fidelity": "convergence",
-                 "fidelity_presets": {"convergence": {
-                     "radius_scale": self.radius_scale, "shear_speed_m_s": self.shear_speed_m_s,
-                     "shear_distance_mm": self.shear_distance_mm,
-                     "record_interval_mm": self.record_interval_mm}},
-                 "dem_soil": {**config["dem_soil"], "shear_local_damping": self.shear_local_damping,
-                              "shear_ramp_mm": self.shear_ramp_mm},
-                 "direct_shear": {**config["direct_shear"], "packing_seeds": [self.packing_seed]}}
+        level = {
+            **config,
+            "fidelity": "convergence",
+            "fidelity_presets": {
+                "convergence": {
+                    "radius_scale": self.radius_scale,
+                    "shear_speed_m_s": self.shear_speed_m_s,
+                    "shear_distance_mm": self.shear_distance_mm,
+                    "record_interval_mm": self.record_interval_mm,
+                }
+            },
+            "dem_soil": {
+                **config["dem_soil"],
+                "shear_local_damping": self.shear_local_damping,
+                "shear_ramp_mm": self.shear_ramp_mm,
+            },
+            "direct_shear": {**config["direct_shear"], "packing_seeds": [self.packing_seed]},
+        }
         return level
 
     def parameters(self, config: Mapping[str, Any], bed_state: str | None = None) -> dict[str, Any]:
@@ -107,10 +127,14 @@ class ConvergenceRun:
         parameters, the bed's too for a grouser run, output names and paths left out): a record
         whose digest differs from the plan's came from another soil, geometry or code of the
         scene's parameters, and does not count."""
+
         def scene_only(parameters: Mapping[str, Any]) -> dict[str, Any]:
-            return {key: value for key, value in parameters.items()
-                    if key not in ("bed_state", "output_csv", "output_summary", "output_state",
-                                   *LABEL_PARAMETERS)}
+            return {
+                key: value
+                for key, value in parameters.items()
+                if key not in ("bed_state", "output_csv", "output_summary", "output_state", *LABEL_PARAMETERS)
+            }
+
         made = {"scene": self.scene, "parameters": scene_only(self.parameters(config, "bed"))}
         if self.scene == "grouser_shear":
             made["bed"] = scene_only(self.bed_parameters(config))
@@ -131,52 +155,71 @@ class ConvergenceRun:
         return grouser_geometry(config, self.case).height
 
     def inertial_number(self, config: Mapping[str, Any]) -> float:
-        return inertial_number(self.shear_speed_m_s, mean_disc_diameter_m(config, self.radius_scale),
-                               float(config["direct_shear"]["particle_density_kg_m3"]),
-                               self.normal_stress_pa(config), self.shear_zone_height_m(config))
+        return inertial_number(
+            self.shear_speed_m_s,
+            mean_disc_diameter_m(config, self.radius_scale),
+            float(config["direct_shear"]["particle_density_kg_m3"]),
+            self.normal_stress_pa(config),
+            self.shear_zone_height_m(config),
+        )
 
 
 @dataclass(frozen=True)
 class ConvergenceStudy:
     """The runs of the convergence study, from the config's ``convergence`` section."""
 
-    cases: tuple[tuple[str, float], ...]      # (scene, normal stress kPa or lambda)
-    speeds_m_s: tuple[float, ...]              # fastest first
+    cases: tuple[tuple[str, float], ...]  # (scene, normal stress kPa or lambda)
+    speeds_m_s: tuple[float, ...]  # fastest first
     target_inertial_number: float
     shear_local_damping: float
-    damping_ladder: tuple[float, ...]          # most damped first
+    damping_ladder: tuple[float, ...]  # most damped first
     damping_ladder_speed_m_s: float
     seeds: tuple[int, ...]
-    base: ConvergenceRun                       # the discs, distances and ramp of every run
+    base: ConvergenceRun  # the discs, distances and ramp of every run
 
     @classmethod
-    def from_config(cls, config: Mapping[str, Any]) -> "ConvergenceStudy":
+    def from_config(cls, config: Mapping[str, Any]) -> ConvergenceStudy:
         study = config["convergence"]
         preset = config["fidelity_presets"][study["base_preset"]]
         grouser_stress_kpa = 1e-3 * grouser_normal_stress(config)
-        stresses = [grouser_stress_kpa if stress is None else float(stress)
-                    for stress in study["direct_shear_normal_stresses_kpa"]]
-        cases = ([("direct_shear", stress) for stress in stresses]
-                 + [("grouser_shear", float(ratio)) for ratio in study["grouser_lambdas"]])
+        stresses = [
+            grouser_stress_kpa if stress is None else float(stress)
+            for stress in study["direct_shear_normal_stresses_kpa"]
+        ]
+        cases = [("direct_shear", stress) for stress in stresses] + [
+            ("grouser_shear", float(ratio)) for ratio in study["grouser_lambdas"]
+        ]
         base = ConvergenceRun(
-            scene="direct_shear", case=stresses[0] if stresses else 0.0,
+            scene="direct_shear",
+            case=stresses[0] if stresses else 0.0,
             radius_scale=float(preset["radius_scale"]),
             shear_distance_mm=float(preset["shear_distance_mm"]),
             record_interval_mm=float(preset["record_interval_mm"]),
             shear_ramp_mm=float(study["shear_ramp_mm"]),
             shear_speed_m_s=float(study["shear_speeds_m_s"][0]),
             shear_local_damping=float(study["shear_local_damping"]),
-            packing_seed=int(study["packing_seeds"][0]))
-        return cls(cases=tuple(cases), speeds_m_s=tuple(float(v) for v in study["shear_speeds_m_s"]),
-                   target_inertial_number=float(study["target_inertial_number"]),
-                   shear_local_damping=float(study["shear_local_damping"]),
-                   damping_ladder=tuple(float(d) for d in study["damping_ladder"]),
-                   damping_ladder_speed_m_s=float(study["damping_ladder_speed_m_s"]),
-                   seeds=tuple(int(s) for s in study["packing_seeds"]), base=base)
+            packing_seed=int(study["packing_seeds"][0]),
+        )
+        return cls(
+            cases=tuple(cases),
+            speeds_m_s=tuple(float(v) for v in study["shear_speeds_m_s"]),
+            target_inertial_number=float(study["target_inertial_number"]),
+            shear_local_damping=float(study["shear_local_damping"]),
+            damping_ladder=tuple(float(d) for d in study["damping_ladder"]),
+            damping_ladder_speed_m_s=float(study["damping_ladder_speed_m_s"]),
+            seeds=tuple(int(s) for s in study["packing_seeds"]),
+            base=base,
+        )
 
     def _run(self, scene: str, case: float, speed: float, damping: float, seed: int) -> ConvergenceRun:
-        return replace(self.base, scene=scene, case=case, shear_speed_m_s=speed,
-                       shear_local_damping=damping, packing_seed=seed)
+        return replace(
+            self.base,
+            scene=scene,
+            case=case,
+            shear_speed_m_s=speed,
+            shear_local_damping=damping,
+            packing_seed=seed,
+        )
 
     def speed_ladder(self, config: Mapping[str, Any], scene: str, case: float) -> list[float]:
         """The speeds a case runs at: fastest first, down to the first whose inertial number
@@ -185,8 +228,10 @@ class ConvergenceStudy:
         speeds = []
         for speed in self.speeds_m_s:
             speeds.append(speed)
-            reached = self._run(scene, case, speed, self.shear_local_damping, self.seeds[0]).inertial_number(
-                config) <= self.target_inertial_number
+            reached = (
+                self._run(scene, case, speed, self.shear_local_damping, self.seeds[0]).inertial_number(config)
+                <= self.target_inertial_number
+            )
             if reached and len(speeds) >= MINIMUM_RUNGS:
                 break
         return speeds
@@ -197,10 +242,12 @@ class ConvergenceStudy:
         for scene, case in self.cases:
             ladders[(scene, case, "speed")] = [
                 [self._run(scene, case, speed, self.shear_local_damping, seed) for seed in self.seeds]
-                for speed in self.speed_ladder(config, scene, case)]
+                for speed in self.speed_ladder(config, scene, case)
+            ]
             ladders[(scene, case, "damping")] = [
                 [self._run(scene, case, self.damping_ladder_speed_m_s, damping, seed) for seed in self.seeds]
-                for damping in self.damping_ladder]
+                for damping in self.damping_ladder
+            ]
         return ladders
 
     def runs(self, config: Mapping[str, Any]) -> dict[str, ConvergenceRun]:
@@ -208,9 +255,16 @@ class ConvergenceStudy:
         fastest first, then by seed, so that an interrupted study has its fast rungs on
         every seed before its slow ones."""
         runs = {run.name: run for ladder in self.ladders(config).values() for rung in ladder for run in rung}
-        ordered = sorted(runs.values(), key=lambda run: (-run.shear_speed_m_s, run.packing_seed,
-                                                         SCENES.index(run.scene), run.case,
-                                                         -run.shear_local_damping))
+        ordered = sorted(
+            runs.values(),
+            key=lambda run: (
+                -run.shear_speed_m_s,
+                run.packing_seed,
+                SCENES.index(run.scene),
+                run.case,
+                -run.shear_local_damping,
+            ),
+        )
         return {run.name: run for run in ordered}
 
     def beds(self, config: Mapping[str, Any]) -> dict[str, ConvergenceRun]:
@@ -219,6 +273,7 @@ class ConvergenceStudy:
 
 
 # ---- records -------------------------------------------------------------------------------
+
 
 def record_matches(path: Path | str, run: ConvergenceRun, config: Mapping[str, Any]) -> bool:
     """Whether the record at ``path`` exists and is of ``run`` as the config makes it now (the
@@ -229,16 +284,24 @@ def record_matches(path: Path | str, run: ConvergenceRun, config: Mapping[str, A
     return json.loads(path.read_text()).get("scene_digest") == run.scene_digest(config)
 
 
-def missing_runs(runs: Mapping[str, ConvergenceRun], records_folder: Path | str,
-                 config: Mapping[str, Any]) -> list[str]:
+def missing_runs(
+    runs: Mapping[str, ConvergenceRun], records_folder: Path | str, config: Mapping[str, Any]
+) -> list[str]:
     """The names of the runs that have no record in ``records_folder`` yet, or one of another
     scene (soil, geometry, ...: :func:`record_matches`), in the plan's order."""
     folder = Path(records_folder)
     return [name for name, run in runs.items() if not record_matches(folder / f"{name}.json", run, config)]
 
 
-def measure(run: ConvergenceRun, config: Mapping[str, Any], curve, summary: Mapping[str, Any],
-            cpu_time_s: float, wall_time_s: float, bed_cpu_time_s: float = 0.0) -> dict[str, Any]:
+def measure(
+    run: ConvergenceRun,
+    config: Mapping[str, Any],
+    curve,
+    summary: Mapping[str, Any],
+    cpu_time_s: float,
+    wall_time_s: float,
+    bed_cpu_time_s: float = 0.0,
+) -> dict[str, Any]:
     """A finished run's record figures: tau_max, tau_res = Kr tau_max and K_omega = Kw of Wong's
     hump law fitted to the curve, the moving-average peak the calibration reads, the moving
     side's reading above the stationary side's, the normal stress's largest drift, the cost."""
@@ -264,15 +327,28 @@ def measure(run: ConvergenceRun, config: Mapping[str, Any], curve, summary: Mapp
     }
 
 
-def record(run: ConvergenceRun, config: Mapping[str, Any], figures: Mapping[str, Any] | None,
-           failure: Mapping[str, str] | None, commit: str, config_digest: str, date: str) -> dict[str, Any]:
+def record(
+    run: ConvergenceRun,
+    config: Mapping[str, Any],
+    figures: Mapping[str, Any] | None,
+    failure: Mapping[str, str] | None,
+    commit: str,
+    config_digest: str,
+    date: str,
+) -> dict[str, Any]:
     """The JSON record of one run: its knobs, its figures (or the named failure), provenance."""
-    return {"run": run.name, "knobs": asdict(run), "scene_digest": run.scene_digest(config),
-            "normal_stress_pa": run.normal_stress_pa(config),
-            "inertial_number": run.inertial_number(config),
-            "figures": None if figures is None else dict(figures),
-            "failure": None if failure is None else dict(failure),
-            "commit": commit, "config": config_digest, "date": date}
+    return {
+        "run": run.name,
+        "knobs": asdict(run),
+        "scene_digest": run.scene_digest(config),
+        "normal_stress_pa": run.normal_stress_pa(config),
+        "inertial_number": run.inertial_number(config),
+        "figures": None if figures is None else dict(figures),
+        "failure": None if failure is None else dict(failure),
+        "commit": commit,
+        "config": config_digest,
+        "date": date,
+    }
 
 
 def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
@@ -282,16 +358,22 @@ def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
     for path in paths:
         document = json.loads(Path(path).read_text())
         figures = document["figures"] or {}
-        rows.append({"run": document["run"], **document["knobs"],
-                     "inertial_number": document["inertial_number"],
-                     **{quantity: figures.get(quantity, math.nan) for quantity in QUANTITIES},
-                     "cpu_time_s": figures.get("cpu_time_s", math.nan),
-                     "failure": (document["failure"] or {}).get("reason", ""),
-                     "commit": document["commit"]})
+        rows.append(
+            {
+                "run": document["run"],
+                **document["knobs"],
+                "inertial_number": document["inertial_number"],
+                **{quantity: figures.get(quantity, math.nan) for quantity in QUANTITIES},
+                "cpu_time_s": figures.get("cpu_time_s", math.nan),
+                "failure": (document["failure"] or {}).get("reason", ""),
+                "commit": document["commit"],
+            }
+        )
     return pd.DataFrame(rows)
 
 
 # ---- tables --------------------------------------------------------------------------------
+
 
 def _indexed(records: pd.DataFrame) -> pd.DataFrame:
     return records.set_index("run") if not records.empty else pd.DataFrame()
@@ -308,19 +390,31 @@ def ladder_table(study: ConvergenceStudy, config: Mapping[str, Any], records: pd
     seeds still missing (no record yet) or failed."""
     by_name = _indexed(records)
     rows = []
-    for (scene, case, ladder), rungs in study.ladders(config).items():
+    for (scene, _case, ladder), rungs in study.ladders(config).items():
         for rung in rungs:
             first = rung[0]
             present = [run for run in rung if run.name in by_name.index]
             ran = _ran(rung, by_name)
-            row = {"scene": scene, "case": first.case_name, "ladder": ladder,
-                   "shear_speed_m_s": first.shear_speed_m_s,
-                   "shear_local_damping": first.shear_local_damping,
-                   "inertial_number": first.inertial_number(config),
-                   "seeds_ran": len(ran), "seeds_failed": len(present) - len(ran),
-                   "seeds_missing": len(rung) - len(present),
-                   "failures": "; ".join(sorted({by_name.loc[run.name, "failure"] for run in present
-                                                 if by_name.loc[run.name, "failure"]}))}
+            row = {
+                "scene": scene,
+                "case": first.case_name,
+                "ladder": ladder,
+                "shear_speed_m_s": first.shear_speed_m_s,
+                "shear_local_damping": first.shear_local_damping,
+                "inertial_number": first.inertial_number(config),
+                "seeds_ran": len(ran),
+                "seeds_failed": len(present) - len(ran),
+                "seeds_missing": len(rung) - len(present),
+                "failures": "; ".join(
+                    sorted(
+                        {
+                            by_name.loc[run.name, "failure"]
+                            for run in present
+                            if by_name.loc[run.name, "failure"]
+                        }
+                    )
+                ),
+            }
             for quantity in QUANTITIES:
                 values = np.array([by_name.loc[run.name, quantity] for run in ran], dtype=float)
                 row[f"{quantity}_mean"] = float(values.mean()) if values.size else math.nan
@@ -336,7 +430,7 @@ def rate_law(inertial: np.ndarray, q0: float, a: float, n: float) -> np.ndarray:
     return q0 + a * np.power(inertial, n)
 
 
-EXPONENT_BOUNDS = (0.25, 2.0)   # n of the rate law; with three rungs n is fixed at 1
+EXPONENT_BOUNDS = (0.25, 2.0)  # n of the rate law; with three rungs n is fixed at 1
 
 
 def fit_rate_law(inertial: Sequence[float], values: Sequence[float]) -> tuple[float, float, float]:
@@ -351,7 +445,7 @@ def fit_rate_law(inertial: Sequence[float], values: Sequence[float]) -> tuple[fl
     # least squares of y = q0 + a x^n for every n at once (closed form of a straight line in x^n)
     powers = np.power(x[np.newaxis, :], exponents[:, np.newaxis])
     centred = powers - powers.mean(axis=1, keepdims=True)
-    spread = np.sum(centred ** 2, axis=1)
+    spread = np.sum(centred**2, axis=1)
     slopes = np.where(spread > 0, centred @ (y - y.mean()) / np.where(spread > 0, spread, 1.0), 0.0)
     intercepts = y.mean() - slopes * powers.mean(axis=1)
     residuals = np.sum((intercepts[:, np.newaxis] + slopes[:, np.newaxis] * powers - y) ** 2, axis=1)
@@ -359,8 +453,9 @@ def fit_rate_law(inertial: Sequence[float], values: Sequence[float]) -> tuple[fl
     return float(intercepts[best]), float(slopes[best]), float(exponents[best])
 
 
-def extrapolate(inertial: Sequence[float], per_seed: Sequence[Sequence[float]], resamples: int = 400,
-                seed: int = 0) -> dict[str, float]:
+def extrapolate(
+    inertial: Sequence[float], per_seed: Sequence[Sequence[float]], resamples: int = 400, seed: int = 0
+) -> dict[str, float]:
     """The quasi-static estimate q0 of one quantity on one speed ladder: the rate law fitted to
     the seed means of the rungs; its uncertainty the standard deviation of q0 over bootstrap
     resamples of each rung's seeds."""
@@ -374,27 +469,35 @@ def extrapolate(inertial: Sequence[float], per_seed: Sequence[Sequence[float]], 
     return {"q0": q0, "a": a, "n": n, "q0_std": float(np.std(boot, ddof=1)) if resamples > 1 else math.nan}
 
 
-def extrapolation_table(study: ConvergenceStudy, config: Mapping[str, Any], records: pd.DataFrame) -> pd.DataFrame:
+def extrapolation_table(
+    study: ConvergenceStudy, config: Mapping[str, Any], records: pd.DataFrame
+) -> pd.DataFrame:
     """One row per case and quantity of the speed ladders: q0 and its uncertainty from every
     rung that ran on at least two seeds, and the check -- the rate law fitted without the
     slowest such rung predicts it within that rung's seed scatter (one standard deviation,
     plus the prediction's own bootstrap uncertainty)."""
     by_name = _indexed(records)
     rows = []
-    for (scene, case, ladder), rungs in study.ladders(config).items():
+    for (scene, _case, ladder), rungs in study.ladders(config).items():
         if ladder != "speed":
             continue
         inertial, per_seed = [], []
         for rung in rungs:
             ran = _ran(rung, by_name)
-            values = {quantity: [float(by_name.loc[run.name, quantity]) for run in ran]
-                      for quantity in QUANTITIES}
+            values = {
+                quantity: [float(by_name.loc[run.name, quantity]) for run in ran] for quantity in QUANTITIES
+            }
             if len(values[QUANTITIES[0]]) >= 2:
                 inertial.append(rung[0].inertial_number(config))
                 per_seed.append(values)
         for quantity in QUANTITIES:
-            row = {"scene": scene, "case": rungs[0][0].case_name, "quantity": quantity,
-                   "rungs": len(inertial), "least_inertial_number": min(inertial) if inertial else math.nan}
+            row = {
+                "scene": scene,
+                "case": rungs[0][0].case_name,
+                "quantity": quantity,
+                "rungs": len(inertial),
+                "least_inertial_number": min(inertial) if inertial else math.nan,
+            }
             series = [values[quantity] for values in per_seed]
             if len(inertial) >= 2:
                 fit = extrapolate(inertial, series)
@@ -406,17 +509,23 @@ def extrapolation_table(study: ConvergenceStudy, config: Mapping[str, Any], reco
                 predicted = float(rate_law(np.array(inertial[held_out]), fit["q0"], fit["a"], fit["n"]))
                 measured = float(np.mean(series[held_out]))
                 scatter = float(np.std(series[held_out], ddof=1))
-                row.update(slowest_predicted=predicted, slowest_measured=measured,
-                           slowest_scatter=scatter,
-                           prediction_within_scatter=bool(abs(predicted - measured)
-                                                          <= scatter + fit["q0_std"]))
+                row.update(
+                    slowest_predicted=predicted,
+                    slowest_measured=measured,
+                    slowest_scatter=scatter,
+                    prediction_within_scatter=bool(abs(predicted - measured) <= scatter + fit["q0_std"]),
+                )
             rows.append(row)
     return pd.DataFrame(rows)
 
 
-def write_convergence_tables(config: Mapping[str, Any], record_paths: Iterable[Path | str],
-                             ladders_path: Path | str, extrapolation_path: Path | str,
-                             figure_path: Path | str | None = None) -> tuple[pd.DataFrame, pd.DataFrame]:
+def write_convergence_tables(
+    config: Mapping[str, Any],
+    record_paths: Iterable[Path | str],
+    ladders_path: Path | str,
+    extrapolation_path: Path | str,
+    figure_path: Path | str | None = None,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
     """The ladder and extrapolation tables (CSV) and the figure, from the records that exist."""
     import logging
 
@@ -424,8 +533,11 @@ def write_convergence_tables(config: Mapping[str, Any], record_paths: Iterable[P
 
     study = ConvergenceStudy.from_config(config)
     planned = study.runs(config)
-    records = read_records(path for path in record_paths if Path(path).stem in planned
-                           and record_matches(path, planned[Path(path).stem], config))
+    records = read_records(
+        path
+        for path in record_paths
+        if Path(path).stem in planned and record_matches(path, planned[Path(path).stem], config)
+    )
     ladders = ladder_table(study, config, records)
     extrapolation = extrapolation_table(study, config, records)
     for table, path in ((ladders, ladders_path), (extrapolation, extrapolation_path)):
@@ -433,6 +545,7 @@ def write_convergence_tables(config: Mapping[str, Any], record_paths: Iterable[P
             table.to_csv(temporary, index=False, float_format="%.6g")
     if figure_path is not None:
         from dpnc.convergence_figures import plot_convergence
+
         plot_convergence(ladders, extrapolation, figure_path)
     missing = int(ladders["seeds_missing"].sum()) if not ladders.empty else 0
     logging.info("convergence: %d records, %d runs of the plan still missing", len(records), missing)

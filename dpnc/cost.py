@@ -31,14 +31,23 @@ import os
 import re
 import resource
 import time
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterable, Mapping, Sequence
+from typing import Any
 
-from dpnc.config import (ConfigError, direct_shear_parameters, estimated_particles, estimated_timestep_s,
-                         format_wildcard, grouser_bed_parameters, grouser_shear_parameters,
-                         influence_range_parameters,
-                         track_check_bed_parameters, track_check_parameters)
+from dpnc.config import (
+    ConfigError,
+    direct_shear_parameters,
+    estimated_particles,
+    estimated_timestep_s,
+    format_wildcard,
+    grouser_bed_parameters,
+    grouser_shear_parameters,
+    influence_range_parameters,
+    track_check_bed_parameters,
+    track_check_parameters,
+)
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 
@@ -79,12 +88,24 @@ TRACK_SETTLE_TIME_S = 0.011
 RENDER_CPU_S = 1.5
 ANALYSIS_CPU_S = 6.0
 
-KINDS = ("direct_shear", "grouser_bed", "grouser_shear", "influence_range", "track_bed",
-         "track_check", "calibration")
-KIND_NAMES = {"direct_shear": "direct shear", "grouser_bed": "grouser bed",
-              "grouser_shear": "grouser shear", "influence_range": "influence range",
-              "track_bed": "track-check bed", "track_check": "track check",
-              "calibration": "calibration trials"}
+KINDS = (
+    "direct_shear",
+    "grouser_bed",
+    "grouser_shear",
+    "influence_range",
+    "track_bed",
+    "track_check",
+    "calibration",
+)
+KIND_NAMES = {
+    "direct_shear": "direct shear",
+    "grouser_bed": "grouser bed",
+    "grouser_shear": "grouser shear",
+    "influence_range": "influence range",
+    "track_bed": "track-check bed",
+    "track_check": "track check",
+    "calibration": "calibration trials",
+}
 
 
 def precision_factor(kind: str, precision: str = "double") -> float:
@@ -100,8 +121,8 @@ class SceneWork:
     kind: str
     particles: float
     timestep_s: float
-    settle_time_s: float     # consolidation, insertion and settling
-    shear_time_s: float      # the shear or the track's slide
+    settle_time_s: float  # consolidation, insertion and settling
+    shear_time_s: float  # the shear or the track's slide
     precision: str = "double"
 
     @property
@@ -121,9 +142,13 @@ def modelled_cpu_s(work: float, ratio: float = 1.0) -> float:
 
 def _timestep(parameters: Mapping[str, Any]) -> float:
     """The time step the scene will take (dpnc.config.estimated_timestep_s)."""
-    return estimated_timestep_s(float(parameters["radius_min_m"]), float(parameters["radius_max_m"]),
-                                float(parameters["particle_density_kg_m3"]),
-                                float(parameters["young_modulus_pa"]), float(parameters["timestep_safety"]))
+    return estimated_timestep_s(
+        float(parameters["radius_min_m"]),
+        float(parameters["radius_max_m"]),
+        float(parameters["particle_density_kg_m3"]),
+        float(parameters["young_modulus_pa"]),
+        float(parameters["timestep_safety"]),
+    )
 
 
 def _particles(parameters: Mapping[str, Any], area_m2: float) -> float:
@@ -132,14 +157,19 @@ def _particles(parameters: Mapping[str, Any], area_m2: float) -> float:
 
 def consolidation_time_s(normal_stress_pa: float, height_m: float) -> float:
     """Simulated s to consolidate a packing of ``height_m`` to ``normal_stress_pa``."""
-    return ((CONSOLIDATION_TIME_S + CONSOLIDATION_TIME_KPA_S / (1e-3 * float(normal_stress_pa)))
-            * float(height_m) / CONSOLIDATION_HEIGHT_M)
+    return (
+        (CONSOLIDATION_TIME_S + CONSOLIDATION_TIME_KPA_S / (1e-3 * float(normal_stress_pa)))
+        * float(height_m)
+        / CONSOLIDATION_HEIGHT_M
+    )
 
 
 def grouser_settle_time_s(ratio: float, height_m: float) -> float:
     """Simulated s of the grouser scene before it shears: insertion, then settling."""
-    settle = max(0.5 * GROUSER_SETTLE_TIME_S,
-                 GROUSER_SETTLE_TIME_S + GROUSER_SETTLE_TIME_PER_LAMBDA_S * (float(ratio) - 0.4))
+    settle = max(
+        0.5 * GROUSER_SETTLE_TIME_S,
+        GROUSER_SETTLE_TIME_S + GROUSER_SETTLE_TIME_PER_LAMBDA_S * (float(ratio) - 0.4),
+    )
     return float(height_m) / GROUSER_INSERTION_SPEED_M_S + settle
 
 
@@ -147,12 +177,14 @@ def track_bed_length_m(parameters: Mapping[str, Any]) -> float:
     """The track check's bed from its run's parameters (dpnc.config.track_check_bed_length)."""
     pitches = int(parameters["pitches_in_contact"])
     periods = pitches + int(parameters["steady_periods"])
-    return float(parameters["grouser_spacing_m"]) * (2 * int(parameters["margin_pitches"]) + pitches
-                                                     + (periods - 1) * (1.0 - float(parameters["slip"])))
+    return float(parameters["grouser_spacing_m"]) * (
+        2 * int(parameters["margin_pitches"]) + pitches + (periods - 1) * (1.0 - float(parameters["slip"]))
+    )
 
 
-def work_from_parameters(template: str, parameters: Mapping[str, Any], bed_depth_m: float,
-                         precision: str = "double") -> SceneWork:
+def work_from_parameters(
+    template: str, parameters: Mapping[str, Any], bed_depth_m: float, precision: str = "double"
+) -> SceneWork:
     """The work of a scene from its template's name and parameters (SI, as the render rules pass
     them); ``bed_depth_m``: the grouser beds' depth (grouser.bed_depth_mm), which the grouser and
     track-check scenes read from their saved bed."""
@@ -165,10 +197,17 @@ def work_from_parameters(template: str, parameters: Mapping[str, Any], bed_depth
         kind = "influence_range" if parameters.get("snapshot_displacements_m") else "direct_shear"
         height = float(parameters["box_height_m"])
         area = float(parameters["box_length_m"]) * height
-        shear = ((float(parameters["shear_distance_m"]) + float(parameters.get("shear_ramp_m", 0.0)))
-                 / float(parameters["shear_speed_m_s"]))
-        return SceneWork(kind, _particles(parameters, area), timestep, consolidation_time_s(stress, height),
-                         shear, precision)
+        shear = (float(parameters["shear_distance_m"]) + float(parameters.get("shear_ramp_m", 0.0))) / float(
+            parameters["shear_speed_m_s"]
+        )
+        return SceneWork(
+            kind,
+            _particles(parameters, area),
+            timestep,
+            consolidation_time_s(stress, height),
+            shear,
+            precision,
+        )
     if name.startswith("grouser_bed"):
         depth = float(parameters["bed_depth_m"])
         area = float(parameters["bed_length_m"]) * depth
@@ -179,31 +218,43 @@ def work_from_parameters(template: str, parameters: Mapping[str, Any], bed_depth
         return SceneWork(kind, _particles(parameters, area), timestep, settle, 0.0, precision)
     if name.startswith("grouser_shear"):
         area = float(parameters["grouser_spacing_m"]) * int(parameters["grouser_count"]) * bed_depth_m
-        shear = ((float(parameters["shear_distance_m"]) + float(parameters.get("shear_ramp_m", 0.0)))
-                 / float(parameters["shear_speed_m_s"]))
-        return SceneWork("grouser_shear", _particles(parameters, area), timestep,
-                         grouser_settle_time_s(parameters["grouser_ratio"], parameters["grouser_height_m"]),
-                         shear, precision)
+        shear = (float(parameters["shear_distance_m"]) + float(parameters.get("shear_ramp_m", 0.0))) / float(
+            parameters["shear_speed_m_s"]
+        )
+        return SceneWork(
+            "grouser_shear",
+            _particles(parameters, area),
+            timestep,
+            grouser_settle_time_s(parameters["grouser_ratio"], parameters["grouser_height_m"]),
+            shear,
+            precision,
+        )
     if name.startswith("track_check"):
         periods = int(parameters["pitches_in_contact"]) + int(parameters["steady_periods"])
-        slide = (periods * float(parameters["grouser_spacing_m"]) * float(parameters["slip"])
-                 / float(parameters["slip_speed_m_s"]))
+        slide = (
+            periods
+            * float(parameters["grouser_spacing_m"])
+            * float(parameters["slip"])
+            / float(parameters["slip_speed_m_s"])
+        )
         area = track_bed_length_m(parameters) * bed_depth_m
-        return SceneWork("track_check", _particles(parameters, area), timestep, TRACK_SETTLE_TIME_S,
-                         slide, precision)
+        return SceneWork(
+            "track_check", _particles(parameters, area), timestep, TRACK_SETTLE_TIME_S, slide, precision
+        )
     raise ValueError(f"no cost model for template {template!r}")
 
 
 # ---- measured runs ----------------------------------------------------------------------------
+
 
 @dataclass(frozen=True)
 class MeasuredRun:
     """A DEM run whose CPU time was measured, with its modelled work."""
 
     kind: str
-    work: float      # particle-steps (times the precision's factor)
+    work: float  # particle-steps (times the precision's factor)
     cpu_s: float
-    source: str      # "this machine", "records"
+    source: str  # "this machine", "records"
     label: str = ""
 
     @property
@@ -224,16 +275,27 @@ RECORDED_COSTS = Path(__file__).resolve().parent.parent / "validation" / "costs.
 
 def _recorded_costs(path: Path = RECORDED_COSTS) -> tuple[tuple[str, str, int, int, float, str], ...]:
     with open(path, newline="") as stream:
-        return tuple((row["scene_kind"], row["run"], int(row["particles"]), int(row["steps"]),
-                      float(row["cpu_time_s"]), row["source"]) for row in csv.DictReader(stream))
+        return tuple(
+            (
+                row["scene_kind"],
+                row["run"],
+                int(row["particles"]),
+                int(row["steps"]),
+                float(row["cpu_time_s"]),
+                row["source"],
+            )
+            for row in csv.DictReader(stream)
+        )
 
 
 RECORDED_RUNS = _recorded_costs()
 
 
 def recorded_runs() -> list[MeasuredRun]:
-    return [MeasuredRun(kind, particles * steps, cpu, "records", f"{label} ({source})")
-            for kind, label, particles, steps, cpu, source in RECORDED_RUNS]
+    return [
+        MeasuredRun(kind, particles * steps, cpu, "records", f"{label} ({source})")
+        for kind, label, particles, steps, cpu, source in RECORDED_RUNS
+    ]
 
 
 # Snakemake's benchmark samples a job's CPU time every 0.5 s for its first 15 s, then every 30 s:
@@ -319,8 +381,14 @@ def measured_job_cpu_s(log_path: Path | str | None, benchmark_path: Path | str |
 def kind_of_run_name(name: str) -> str | None:
     """The scene kind of a DEM job from its benchmark's name (``run_grouser_bed_r2_s1``)."""
     name = name.removeprefix("run_")
-    for kind in ("direct_shear", "grouser_bed", "grouser_shear", "influence_range", "track_bed",
-                 "track_check"):
+    for kind in (
+        "direct_shear",
+        "grouser_bed",
+        "grouser_shear",
+        "influence_range",
+        "track_bed",
+        "track_check",
+    ):
         if name.startswith(kind):
             return kind
     return None
@@ -348,8 +416,9 @@ def work_from_summary(kind: str, summary: Mapping[str, Any], precision: str = "d
     return float(summary["particles"]) * steps * precision_factor(kind, precision)
 
 
-def local_runs(results: Path | str = "results",
-               specs: Mapping[str, SceneWork] | None = None) -> list[MeasuredRun]:
+def local_runs(
+    results: Path | str = "results", specs: Mapping[str, SceneWork] | None = None
+) -> list[MeasuredRun]:
     """The DEM runs finished under ``results`` (this machine): every benchmark of a run with a
     measured cost and a summary; its work from ``specs`` (benchmark path -> the work the model
     gives the job, for the jobs of the current run's DAG) or else from the summary's steps."""
@@ -414,15 +483,19 @@ def convergence_records(config: Mapping[str, Any], folder: Path | str | None = N
             if not figures:
                 continue  # a failed run: stopped short, its cost is not a whole run's
             template = f"{run.scene}.py.j2"
-            work = work_from_parameters(template, run.parameters(run_config, "bed"),
-                                        1e-3 * float(run_config["grouser"]["bed_depth_mm"]))
+            work = work_from_parameters(
+                template,
+                run.parameters(run_config, "bed"),
+                1e-3 * float(run_config["grouser"]["bed_depth_mm"]),
+            )
             cpu = benchmark_cpu_s(float(figures.get("wall_time_s") or 0.0), float(figures["cpu_time_s"]))
             found.append(MeasuredRun(work.kind, work.work, cpu, "records", str(path)))
             bed_cpu = float(figures.get("bed_cpu_time_s") or 0.0)
             if run.scene == "grouser_shear" and bed_cpu > 0:
                 bed = work_from_parameters("grouser_bed.py.j2", run.bed_parameters(run_config), 0.0)
-                beds[(name, run.bed_name)] = MeasuredRun("grouser_bed", bed.work, bed_cpu, "records",
-                                                         f"{path.parent}/{run.bed_name}")
+                beds[(name, run.bed_name)] = MeasuredRun(
+                    "grouser_bed", bed.work, bed_cpu, "records", f"{path.parent}/{run.bed_name}"
+                )
         except Exception:  # noqa: BLE001  (a record this reader does not understand is skipped)
             continue
     return found + list(beds.values())
@@ -442,8 +515,9 @@ def _nearest_ratio(runs: Sequence[MeasuredRun], work: float) -> float:
     distances = sorted((abs(math.log(max(run.work, 1.0)) - scale), run.ratio) for run in runs)
     distances = distances[:NEAREST_RUNS]
     weights = [1.0 / (1.0 + (distance / NEAREST_WEIGHT_LOG) ** 2) for distance, _ in distances]
-    return math.exp(sum(weight * math.log(ratio) for weight, (_, ratio) in zip(weights, distances))
-                    / sum(weights))
+    return math.exp(
+        sum(weight * math.log(ratio) for weight, (_, ratio) in zip(weights, distances)) / sum(weights)
+    )
 
 
 @dataclass
@@ -491,13 +565,14 @@ class CostModel:
         self.local.append(run)
 
 
-def load_cost_model(config: Mapping[str, Any], results: Path | str = "results",
-                    specs: Mapping[str, SceneWork] | None = None) -> CostModel:
-    return CostModel(local=local_runs(results, specs),
-                     records=recorded_runs() + convergence_records(config))
+def load_cost_model(
+    config: Mapping[str, Any], results: Path | str = "results", specs: Mapping[str, SceneWork] | None = None
+) -> CostModel:
+    return CostModel(local=local_runs(results, specs), records=recorded_runs() + convergence_records(config))
 
 
 # ---- plans ----------------------------------------------------------------------------------
+
 
 @dataclass
 class PlannedRun:
@@ -505,12 +580,12 @@ class PlannedRun:
 
     key: Any
     label: str
-    group: str                    # "" (the study), "fidelity study", "convergence study", ...
+    group: str  # "" (the study), "fidelity study", "convergence study", ...
     kind: str
     works: list[SceneWork]
     threads: int = 1
     deps: set = field(default_factory=set)
-    cpu_s: float = 0.0            # the estimate
+    cpu_s: float = 0.0  # the estimate
     source: str = ""
 
     @property
@@ -529,8 +604,9 @@ def estimate(runs: Iterable[PlannedRun], model: CostModel) -> list[PlannedRun]:
     return runs
 
 
-def schedule_wall_s(runs: Sequence[PlannedRun], slots: int,
-                    running: Mapping[Any, float] | None = None) -> float:
+def schedule_wall_s(
+    runs: Sequence[PlannedRun], slots: int, running: Mapping[Any, float] | None = None
+) -> float:
     """Wall s for ``runs`` (their estimates; dependencies among them kept) on ``slots`` cores or
     cluster jobs, the longest ready run started first; a run of t threads holds min(t, slots)
     slots for cpu / min(t, slots) s. ``running``: keys of runs already running -> CPU s they have
@@ -566,8 +642,7 @@ def schedule_wall_s(runs: Sequence[PlannedRun], slots: int,
     return clock
 
 
-def study_runs(config: Mapping[str, Any], fidelity: str,
-               results: Path | str = "results") -> list[PlannedRun]:
+def study_runs(config: Mapping[str, Any], fidelity: str, results: Path | str = "results") -> list[PlannedRun]:
     """The DEM runs of the study without the fidelity study (the target
     without_fidelity_study) at ``fidelity``, those whose summaries are under ``results`` left
     out: direct shear, the grouser bed and shear, the influence scene, the track check."""
@@ -583,12 +658,19 @@ def study_runs(config: Mapping[str, Any], fidelity: str,
 
     for sigma in config["direct_shear"]["normal_stresses_kpa"]:
         for seed in config["direct_shear"]["packing_seeds"]:
-            add(f"direct_shear_{format_wildcard(sigma)}kpa_seed{seed}", "direct_shear.py.j2",
-                direct_shear_parameters(level, sigma, packing_seed=int(seed)))
+            add(
+                f"direct_shear_{format_wildcard(sigma)}kpa_seed{seed}",
+                "direct_shear.py.j2",
+                direct_shear_parameters(level, sigma, packing_seed=int(seed)),
+            )
     add("grouser_bed", "grouser_bed.py.j2", grouser_bed_parameters(level))
     for ratio in config["grouser"]["lambdas"]:
-        add(f"grouser_shear_lambda{format_wildcard(ratio)}", "grouser_shear.py.j2",
-            grouser_shear_parameters(level, ratio, "bed"), deps=["grouser_bed"])
+        add(
+            f"grouser_shear_lambda{format_wildcard(ratio)}",
+            "grouser_shear.py.j2",
+            grouser_shear_parameters(level, ratio, "bed"),
+            deps=["grouser_bed"],
+        )
     try:
         add("influence_range", "direct_shear.py.j2", influence_range_parameters(level))
     except ConfigError:
@@ -596,10 +678,15 @@ def study_runs(config: Mapping[str, Any], fidelity: str,
     for ratio in config["track_check"]["lambdas"]:
         for slip in config["track_check"]["slips"]:
             case = f"lambda{format_wildcard(ratio)}_slip{format_wildcard(slip)}"
-            add(f"track_check/bed_{case}", "grouser_bed.py.j2",
-                track_check_bed_parameters(level, ratio, slip))
-            add(f"track_check/{case}", "track_check.py.j2",
-                track_check_parameters(level, ratio, slip, "bed"), deps=[f"track_check/bed_{case}"])
+            add(
+                f"track_check/bed_{case}", "grouser_bed.py.j2", track_check_bed_parameters(level, ratio, slip)
+            )
+            add(
+                f"track_check/{case}",
+                "track_check.py.j2",
+                track_check_parameters(level, ratio, slip, "bed"),
+                deps=[f"track_check/bed_{case}"],
+            )
     return runs
 
 
@@ -626,9 +713,13 @@ def calibration_works(config: Mapping[str, Any], trial_table: Path | str | None 
 
     def trial(fidelity):
         level = {**config, "fidelity": fidelity}
-        return [work_from_parameters("direct_shear.py.j2",
-                                     direct_shear_parameters(level, sigma, packing_seed=int(seed)), depth)
-                for sigma in stresses for seed in seeds]
+        return [
+            work_from_parameters(
+                "direct_shear.py.j2", direct_shear_parameters(level, sigma, packing_seed=int(seed)), depth
+            )
+            for sigma in stresses
+            for seed in seeds
+        ]
 
     explore = max(0, int(settings["explore_trials"]) - done.get("explore", 0))
     works = trial(settings["explore_fidelity"]) * explore
@@ -640,6 +731,7 @@ def calibration_works(config: Mapping[str, Any], trial_table: Path | str | None 
 
 
 # ---- what is printed --------------------------------------------------------------------------
+
 
 def format_cpu(seconds: float) -> str:
     """CPU time: "45 s", "3.8 min", "12 min", "3.4 h"."""
@@ -693,8 +785,13 @@ class FirstResult:
     runs: list[PlannedRun]
 
 
-def cheapest_first_result(config: Mapping[str, Any], model: CostModel, slots: int,
-                          results: Path | str = "results", prefix: str | None = None) -> FirstResult | None:
+def cheapest_first_result(
+    config: Mapping[str, Any],
+    model: CostModel,
+    slots: int,
+    results: Path | str = "results",
+    prefix: str | None = None,
+) -> FirstResult | None:
     """The study without the fidelity study at the preset whose missing runs cost least;
     ``prefix``: the command's start (default ``snakemake -j<slots>``)."""
     best = None
@@ -713,14 +810,22 @@ def cheapest_first_result(config: Mapping[str, Any], model: CostModel, slots: in
     return FirstResult(command, "every figure but the fidelity study's, no report", runs)
 
 
-def plan_block(runs: Sequence[PlannedRun], slots: int, other_jobs: Mapping[str, int] | None = None,
-               first: FirstResult | None = None, done_before: int = 0, cluster: bool = False) -> str:
+def plan_block(
+    runs: Sequence[PlannedRun],
+    slots: int,
+    other_jobs: Mapping[str, int] | None = None,
+    first: FirstResult | None = None,
+    done_before: int = 0,
+    cluster: bool = False,
+) -> str:
     """The block a run prints before its first job: the DEM runs by scene kind, their CPU time
     and the wall time on ``slots`` cores or cluster jobs, where the costs come from, and the
     cheapest way to a first result."""
     where = "cluster jobs" if cluster else "cores"
-    lines = [f"DEM runs of this run, estimated before they start (dpnc.cost; docs/cost.md): "
-             f"{len(runs)} to run{f', {done_before} done before' if done_before else ''}"]
+    lines = [
+        f"DEM runs of this run, estimated before they start (dpnc.cost; docs/cost.md): "
+        f"{len(runs)} to run{f', {done_before} done before' if done_before else ''}"
+    ]
     if runs:
         rows: dict[str, list[PlannedRun]] = {}
         for run in runs:
@@ -731,19 +836,26 @@ def plan_block(runs: Sequence[PlannedRun], slots: int, other_jobs: Mapping[str, 
             longest = max(members, key=lambda run: run.cpu_s)
             sources = sorted({run.source for run in members})
             cpu = format_cpu(sum(run.cpu_s for run in members))
-            lines.append(f"  {row:{width}}  {len(members):4d}  {cpu:>8}  "
-                         f"{format_cpu(longest.cpu_s):>8}  {', '.join(sources)}")
+            lines.append(
+                f"  {row:{width}}  {len(members):4d}  {cpu:>8}  "
+                f"{format_cpu(longest.cpu_s):>8}  {', '.join(sources)}"
+            )
         cpu = sum(run.cpu_s for run in runs)
         wall = schedule_wall_s(runs, slots)
-        lines.append(f"  {'total':{width}}  {len(runs):4d}  {format_cpu(cpu):>8}  CPU time; about "
-                     f"{format_wall(wall)} of wall time with {slots_phrase(slots)} ({slots} {where})")
+        lines.append(
+            f"  {'total':{width}}  {len(runs):4d}  {format_cpu(cpu):>8}  CPU time; about "
+            f"{format_wall(wall)} of wall time with {slots_phrase(slots)} ({slots} {where})"
+        )
         if other_jobs and sum(other_jobs.values()):
             count = sum(other_jobs.values())
-            allowance = (RENDER_CPU_S * other_jobs.get("render", 0)
-                         + ANALYSIS_CPU_S * other_jobs.get("analysis", 0))
+            allowance = RENDER_CPU_S * other_jobs.get("render", 0) + ANALYSIS_CPU_S * other_jobs.get(
+                "analysis", 0
+            )
             jobs = f"{count} other job{'s' if count != 1 else ''}"
-            lines.append(f"  and {jobs} (renderings, fits, figures, the report): some "
-                         f"{format_cpu(allowance)} of CPU (an allowance, not a measurement)")
+            lines.append(
+                f"  and {jobs} (renderings, fits, figures, the report): some "
+                f"{format_cpu(allowance)} of CPU (an allowance, not a measurement)"
+            )
         used = sorted({run.source for run in runs})
         notes = "; ".join(f"{source}: {SOURCE_NOTES.get(source, source)}" for source in used)
         lines.append(f"  costs from: {notes}; scaled by discs x steps")
@@ -754,9 +866,11 @@ def plan_block(runs: Sequence[PlannedRun], slots: int, other_jobs: Mapping[str, 
         if not count:
             lines.append(f"  cheapest first result: {first.command} ({first.what}): no DEM run left")
             return "\n".join(lines)
-        lines.append(f"  cheapest first result: {first.command} ({first.what}): {count} DEM "
-                     f"run{'s' if count != 1 else ''}, {format_cpu(cpu)} CPU, about {wall} with "
-                     f"{slots_phrase(slots)}")
+        lines.append(
+            f"  cheapest first result: {first.command} ({first.what}): {count} DEM "
+            f"run{'s' if count != 1 else ''}, {format_cpu(cpu)} CPU, about {wall} with "
+            f"{slots_phrase(slots)}"
+        )
     return "\n".join(lines)
 
 
@@ -768,8 +882,8 @@ class StudyProgress:
     runs: list[PlannedRun]
     model: CostModel
     slots: int
-    started: dict = field(default_factory=dict)      # key -> time the job started
-    finished: dict = field(default_factory=dict)     # key -> measured CPU s (None: failed)
+    started: dict = field(default_factory=dict)  # key -> time the job started
+    finished: dict = field(default_factory=dict)  # key -> measured CPU s (None: failed)
     first_estimates: dict = field(default_factory=dict)
 
     def __post_init__(self):
@@ -780,8 +894,7 @@ class StudyProgress:
         if key in self.by_key:
             self.started.setdefault(key, time.time() if when is None else when)
 
-    def finish(self, key, cpu_s: float | None, failed: bool = False,
-               now: float | None = None) -> str | None:
+    def finish(self, key, cpu_s: float | None, failed: bool = False, now: float | None = None) -> str | None:
         """Record a finished (or failed) run and return its progress line; None if the job is
         not one of the plan's DEM runs."""
         run = self.by_key.get(key)
@@ -796,14 +909,22 @@ class StudyProgress:
         left_runs = estimate([r for r in self.runs if r.key not in self.finished], self.model)
         done_cpu = sum(self.finished.values())
         left_cpu = sum(r.cpu_s for r in left_runs)
-        running = {r.key: max(0.05 * r.cpu_s, r.cpu_s - max(0.0, now - self.started[r.key]))
-                   for r in left_runs if r.key in self.started}
+        running = {
+            r.key: max(0.05 * r.cpu_s, r.cpu_s - max(0.0, now - self.started[r.key]))
+            for r in left_runs
+            if r.key in self.started
+        }
         wall = schedule_wall_s(left_runs, self.slots, running)
         first = sum(self.first_estimates[k] for k in self.finished)
         factor = f"; the finished runs took {done_cpu / first:.2f} x their estimates" if first > 0 else ""
         finish = time.strftime("%a %H:%M", time.localtime(now + wall))
-        verdict = ("failed" if failed else
-                   f"{format_cpu(measured)} CPU, estimated {format_cpu(self.first_estimates[key])}")
-        return (f"DEM progress: {len(self.finished)} of {len(self.runs)} runs done ({run.label}: {verdict}); "
-                f"CPU time {format_cpu(done_cpu)} done, about {format_cpu(left_cpu)} left{factor}; "
-                f"finish about {finish} ({format_wall(wall)} from now with {slots_phrase(self.slots)})")
+        verdict = (
+            "failed"
+            if failed
+            else f"{format_cpu(measured)} CPU, estimated {format_cpu(self.first_estimates[key])}"
+        )
+        return (
+            f"DEM progress: {len(self.finished)} of {len(self.runs)} runs done ({run.label}: {verdict}); "
+            f"CPU time {format_cpu(done_cpu)} done, about {format_cpu(left_cpu)} left{factor}; "
+            f"finish about {finish} ({format_wall(wall)} from now with {slots_phrase(self.slots)})"
+        )

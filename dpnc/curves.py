@@ -21,12 +21,21 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pandas as pd
 
 from dpnc.laws import ParameterRange
 
 DIRECT_SHEAR_COLUMNS = (
-    "shear_displacement_m", "shear_stress_pa", "shear_stress_moving_half_pa", "normal_stress_pa",
-    "dilation_m", "unbalanced_force", "kinetic_energy_j", "intact_bonds", "time_s", "iteration",
+    "shear_displacement_m",
+    "shear_stress_pa",
+    "shear_stress_moving_half_pa",
+    "normal_stress_pa",
+    "dilation_m",
+    "unbalanced_force",
+    "kinetic_energy_j",
+    "intact_bonds",
+    "time_s",
+    "iteration",
 )
 
 
@@ -53,17 +62,20 @@ class ShearCurve:
         return self.columns["normal_stress_pa"]
 
 
-def read_curve(path: Path | str, required=("shear_displacement_m", "shear_stress_pa"),
-               expected_rows: int | None = None) -> ShearCurve:
+def read_curve(
+    path: Path | str, required=("shear_displacement_m", "shear_stress_pa"), expected_rows: int | None = None
+) -> ShearCurve:
     """Read a scene's curve CSV, checked by :func:`read_numeric_csv` (rows in increasing
     ``shear_displacement_m``); ``expected_rows``, when given, is the row count the scene wrote
     (its summary's ``curve_rows``: :func:`summary_curve_rows`). A bad file raises ValueError
     naming the file, the row and the column."""
     path = Path(path)
-    cells, table = read_numeric_csv(path, required, order=("shear_displacement_m",),
-                                    expected_rows=expected_rows)
-    return ShearCurve(name=path.stem,
-                      columns={name: table[:, index] for index, name in enumerate(cells.header)})
+    cells, table = read_numeric_csv(
+        path, required, order=("shear_displacement_m",), expected_rows=expected_rows
+    )
+    return ShearCurve(
+        name=path.stem, columns={name: table[:, index] for index, name in enumerate(cells.header)}
+    )
 
 
 def summary_beside(curve_path: Path | str) -> Path | None:
@@ -90,8 +102,9 @@ def summary_curve_rows(curve_path: Path | str, summary_path: Path | str | None =
     if rows is None:
         return None
     if isinstance(rows, bool) or not isinstance(rows, (int, float)) or not _is_whole(rows) or rows < 0:
-        raise ValueError(f"{summary_path}, key 'curve_rows': {rows!r} is not a row count "
-                         f"(accepted: a whole number >= 0)")
+        raise ValueError(
+            f"{summary_path}, key 'curve_rows': {rows!r} is not a row count (accepted: a whole number >= 0)"
+        )
     return int(rows)
 
 
@@ -117,8 +130,11 @@ def _whole_at_least(least: int) -> SummaryKey:
     return SummaryKey(lambda value: value >= least and _is_whole(value), f"a whole number >= {least}")
 
 
-PRESET_NAME = SummaryKey(lambda value: re.fullmatch(r"[A-Za-z0-9_-]{1,64}", value) is not None,
-                         "a fidelity preset's name (letters, digits, _ and -)", name=True)
+PRESET_NAME = SummaryKey(
+    lambda value: re.fullmatch(r"[A-Za-z0-9_-]{1,64}", value) is not None,
+    "a fidelity preset's name (letters, digits, _ and -)",
+    name=True,
+)
 # What each scene's summary says it is (templates/direct_shear.py.j2, grouser_shear.py.j2): the
 # scene's identity travels from the run to the report in these keys, never in a file name.
 SCENE_SUMMARY_KEYS: dict[str, dict[str, SummaryKey]] = {
@@ -144,11 +160,15 @@ SCENE_SUMMARY_KEYS: dict[str, dict[str, SummaryKey]] = {
 def _non_finite_keys(value: Any, where: str = "") -> list[str]:
     """The key paths (``a.b[2]``) of the NaN and +-inf numbers in a parsed JSON document."""
     if isinstance(value, dict):
-        return [found for key, item in value.items()
-                for found in _non_finite_keys(item, f"{where}.{key}" if where else str(key))]
+        return [
+            found
+            for key, item in value.items()
+            for found in _non_finite_keys(item, f"{where}.{key}" if where else str(key))
+        ]
     if isinstance(value, list):
-        return [found for index, item in enumerate(value)
-                for found in _non_finite_keys(item, f"{where}[{index}]")]
+        return [
+            found for index, item in enumerate(value) for found in _non_finite_keys(item, f"{where}[{index}]")
+        ]
     return [where] if isinstance(value, float) and not math.isfinite(value) else []
 
 
@@ -163,32 +183,42 @@ def read_summary(path: Path | str, keys: Mapping[str, SummaryKey]) -> dict[str, 
     try:
         summary = json.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, ValueError) as error:
-        raise ValueError(f"{path}: not a JSON summary ({error}) (accepted: the scene's "
-                         f"summary.json, strict JSON)") from None
+        raise ValueError(
+            f"{path}: not a JSON summary ({error}) (accepted: the scene's summary.json, strict JSON)"
+        ) from None
     if not isinstance(summary, dict):
-        raise ValueError(f"{path}: a JSON {type(summary).__name__}, not an object "
-                         f"(accepted: the scene's summary.json)")
+        raise ValueError(
+            f"{path}: a JSON {type(summary).__name__}, not an object (accepted: the scene's summary.json)"
+        )
     for key, check in keys.items():
         if key not in summary:
-            raise ValueError(f"{path}, key {key!r}: missing (accepted: the scene's summary.json, "
-                             f"which has it: rerun the scene if it predates the key)")
+            raise ValueError(
+                f"{path}, key {key!r}: missing (accepted: the scene's summary.json, "
+                f"which has it: rerun the scene if it predates the key)"
+            )
         value = summary[key]
         if check.name:
             well_typed = isinstance(value, str)
         else:
-            well_typed = (not isinstance(value, bool) and isinstance(value, (int, float))
-                          and math.isfinite(value))
+            well_typed = (
+                not isinstance(value, bool) and isinstance(value, (int, float)) and math.isfinite(value)
+            )
         if not well_typed:
-            raise ValueError(f"{path}, key {key!r}: {value!r} is not "
-                             f"{'text' if check.name else 'a finite number'} (accepted: {check.accepted})")
+            raise ValueError(
+                f"{path}, key {key!r}: {value!r} is not "
+                f"{'text' if check.name else 'a finite number'} (accepted: {check.accepted})"
+            )
         if not check.holds(value):
-            raise ValueError(f"{path}, key {key!r}: {value!r} is outside its physical range "
-                             f"(accepted: {check.accepted})")
+            raise ValueError(
+                f"{path}, key {key!r}: {value!r} is outside its physical range (accepted: {check.accepted})"
+            )
     non_finite = _non_finite_keys(summary)
     if non_finite:
-        raise ValueError(f"{path}, key {non_finite[0]!r}: NaN or infinity is not a finite number "
-                         f"(accepted: a finite number, or null where the scene has no value: JSON "
-                         f"cannot hold NaN)")
+        raise ValueError(
+            f"{path}, key {non_finite[0]!r}: NaN or infinity is not a finite number "
+            f"(accepted: a finite number, or null where the scene has no value: JSON "
+            f"cannot hold NaN)"
+        )
     return summary
 
 
@@ -198,8 +228,10 @@ def read_scene_summary(curve_path: Path | str, scene: str) -> dict[str, Any]:
     curve where there is none."""
     summary_path = summary_beside(curve_path)
     if summary_path is None:
-        raise ValueError(f"{curve_path}: no scene summary beside it (accepted: the curve's "
-                         f"<name>.json, or summary.json in a run folder)")
+        raise ValueError(
+            f"{curve_path}: no scene summary beside it (accepted: the curve's "
+            f"<name>.json, or summary.json in a run folder)"
+        )
     return read_summary(summary_path, SCENE_SUMMARY_KEYS[scene])
 
 
@@ -208,12 +240,16 @@ def read_scene_summary(curve_path: Path | str, scene: str) -> dict[str, Any]:
 # row 1, the first record row 2.
 
 
-def table_error(path: Path | str, row: int | None, column: str | None, problem: str,
-                accepted: str) -> ValueError:
+def table_error(
+    path: Path | str, row: int | None, column: str | None, problem: str, accepted: str
+) -> ValueError:
     """``<file>, row <n>, column '<name>': <problem> (accepted: <accepted>)``, without the row or
     the column where the defect has none."""
-    where = str(path) + ("" if row is None else f", row {row}") + (
-        "" if column is None else f", column {column!r}")
+    where = (
+        str(path)
+        + ("" if row is None else f", row {row}")
+        + ("" if column is None else f", column {column!r}")
+    )
     return ValueError(f"{where}: {problem} (accepted: {accepted})")
 
 
@@ -249,46 +285,68 @@ def read_csv_cells(path: Path | str, required: Sequence[str] = ()) -> CsvCells:
     try:
         lines = [(reader.line_num, tuple(cells)) for cells in reader]
     except csv.Error as error:
-        raise table_error(path, reader.line_num + 1, None, f"not CSV: {error}",
-                          "comma-separated cells, quoted where they hold a comma") from None
+        raise table_error(
+            path,
+            reader.line_num + 1,
+            None,
+            f"not CSV: {error}",
+            "comma-separated cells, quoted where they hold a comma",
+        ) from None
     if not lines or not lines[0][1]:
         raise table_error(path, 1, None, "no header", "a first row naming the columns")
     header = lines[0][1]
     for index, name in enumerate(header):
         if not name.strip():
-            raise table_error(path, 1, None, f"column {index + 1} has no name",
-                              "a name for every column")
+            raise table_error(path, 1, None, f"column {index + 1} has no name", "a name for every column")
         if name in header[:index]:
-            raise table_error(path, 1, name, f"named twice, as columns {header.index(name) + 1} "
-                              f"and {index + 1}", "each column named once")
+            raise table_error(
+                path,
+                1,
+                name,
+                f"named twice, as columns {header.index(name) + 1} and {index + 1}",
+                "each column named once",
+            )
     missing = [name for name in required if name not in header]
     if missing:
-        raise table_error(path, 1, None, f"missing column(s) {', '.join(map(repr, missing))}",
-                          f"a header with {', '.join(required)}")
+        raise table_error(
+            path,
+            1,
+            None,
+            f"missing column(s) {', '.join(map(repr, missing))}",
+            f"a header with {', '.join(required)}",
+        )
     rows = tuple((number, cells) for number, cells in lines[1:] if cells)
     width = f"{len(header)} cells, one per column"
     for number, cells in rows:
         if len(cells) < len(header):
-            raise table_error(path, number, header[len(cells)],
-                              f"missing: the row ends after {len(cells)} of the header's "
-                              f"{len(header)} columns (a file cut mid-row?)", width)
+            raise table_error(
+                path,
+                number,
+                header[len(cells)],
+                f"missing: the row ends after {len(cells)} of the header's "
+                f"{len(header)} columns (a file cut mid-row?)",
+                width,
+            )
         if len(cells) > len(header):
-            raise table_error(path, number, None,
-                              f"{len(cells)} cells, {len(cells) - len(header)} more than the "
-                              f"header's columns (the last named column is {header[-1]!r})", width)
+            raise table_error(
+                path,
+                number,
+                None,
+                f"{len(cells)} cells, {len(cells) - len(header)} more than the "
+                f"header's columns (the last named column is {header[-1]!r})",
+                width,
+            )
     if not rows:
         raise table_error(path, 2, None, "no rows after the header", "one row per record")
     return CsvCells(path=path, text=text, header=header, rows=rows)
 
 
-def read_table(path: Path | str, required: Sequence[str] = ()) -> "pandas.DataFrame":
+def read_table(path: Path | str, required: Sequence[str] = ()) -> pd.DataFrame:
     """A table the pipeline wrote (CSV) as :func:`pandas.read_csv` reads it, checked by
     :func:`read_csv_cells` (shape, ``required`` columns) and refusing a cell that reads as NaN
     or infinity (``nan``, ``inf``; a value a table does not have is an empty cell), naming the
     file, the row and the column. For the study's own tables that no kind-specific reader
     covers (traction, trend, fidelity and convergence tables)."""
-    import pandas
-
     cells = read_csv_cells(path, required)
     for row, values in cells.rows:
         for name, cell in zip(cells.header, values):
@@ -297,9 +355,13 @@ def read_table(path: Path | str, required: Sequence[str] = ()) -> "pandas.DataFr
             except ValueError:
                 continue
             if not math.isfinite(number):
-                raise cells.error(row, name, f"{cell!r} is not a finite number",
-                                  "a finite number, or an empty cell for no value")
-    return pandas.read_csv(io.StringIO(cells.text))
+                raise cells.error(
+                    row,
+                    name,
+                    f"{cell!r} is not a finite number",
+                    "a finite number, or an empty cell for no value",
+                )
+    return pd.read_csv(io.StringIO(cells.text))
 
 
 def _binary_error(path: Path, data: bytes, offset: int) -> ValueError:
@@ -307,12 +369,16 @@ def _binary_error(path: Path, data: bytes, offset: int) -> ValueError:
     row = data.count(b"\n", 0, offset) + 1
     column = None
     if row > 1:
-        header = next(csv.reader([data[:data.index(b"\n")].decode("utf-8", "replace")]), [])
-        index = data[data.rfind(b"\n", 0, offset) + 1:offset].count(b",")
+        header = next(csv.reader([data[: data.index(b"\n")].decode("utf-8", "replace")]), [])
+        index = data[data.rfind(b"\n", 0, offset) + 1 : offset].count(b",")
         column = header[index] if index < len(header) else None
-    return table_error(path, row, column,
-                       f"byte {data[offset]:#04x} at offset {offset} is not UTF-8 text (a binary "
-                       f"or corrupted file)", "a CSV of UTF-8 text")
+    return table_error(
+        path,
+        row,
+        column,
+        f"byte {data[offset]:#04x} at offset {offset} is not UTF-8 text (a binary or corrupted file)",
+        "a CSV of UTF-8 text",
+    )
 
 
 _DECIMAL = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
@@ -336,15 +402,20 @@ def cell_number(cells: CsvCells, row: int, column: str, cell: str) -> float:
     return value
 
 
-def check_in_range(cells: CsvCells, row: int, column: str, value: float, accepted: ParameterRange,
-                   whole: bool = False) -> float:
+def check_in_range(
+    cells: CsvCells, row: int, column: str, value: float, accepted: ParameterRange, whole: bool = False
+) -> float:
     """``value`` if it is inside ``accepted`` (and a whole number when ``whole``), else
     ValueError naming the file, the row, the column and the range."""
     unit = "" if accepted.unit == "-" else f" {accepted.unit}"
     if not accepted.contains(value) or (whole and not _is_whole(value)):
         range_text = f"{accepted.describe()}{unit}" + (", a whole number" if whole else "")
-        raise cells.error(row, column, f"{value:.12g}{unit} is outside the physical range",
-                          f"{range_text}: {accepted.meaning}")
+        raise cells.error(
+            row,
+            column,
+            f"{value:.12g}{unit} is outside the physical range",
+            f"{range_text}: {accepted.meaning}",
+        )
     return value
 
 
@@ -360,14 +431,16 @@ def _is_whole(value: float) -> bool:
 # those of such stresses on a contact of at most a box (below 1 N on the 1 mm discs): 1e8 Pa,
 # 1 m and 1e8 N (1e8 Pa on 1 m^2) are a thousand times beyond any of them, and still far below a
 # corrupted cell (1e12, bytes read as a number).
-_STRESS_RANGE = ParameterRange("stress", "Pa", -1e8, 1e8, True, True,
-                               "a boundary stress of the study, kPa-scale")
-_LENGTH_RANGE = ParameterRange("length", "m", -1.0, 1.0, True, True,
-                               "a displacement or position of the study, mm-scale")
-_FORCE_RANGE = ParameterRange("force", "N", -1e8, 1e8, True, True,
-                              "a force of the study: 1e8 Pa on 1 m^2 at most")
-_NON_NEGATIVE = ParameterRange("non-negative", "-", 0.0, math.inf, True, False,
-                               "a non-negative quantity")
+_STRESS_RANGE = ParameterRange(
+    "stress", "Pa", -1e8, 1e8, True, True, "a boundary stress of the study, kPa-scale"
+)
+_LENGTH_RANGE = ParameterRange(
+    "length", "m", -1.0, 1.0, True, True, "a displacement or position of the study, mm-scale"
+)
+_FORCE_RANGE = ParameterRange(
+    "force", "N", -1e8, 1e8, True, True, "a force of the study: 1e8 Pa on 1 m^2 at most"
+)
+_NON_NEGATIVE = ParameterRange("non-negative", "-", 0.0, math.inf, True, False, "a non-negative quantity")
 _FRACTION = ParameterRange("fraction", "-", 0.0, 1.0, True, True, "a fraction of an interval")
 _COUNT = ParameterRange("count", "-", 0.0, math.inf, True, False, "a count")
 _FLAG = ParameterRange("flag", "-", 0.0, 1.0, True, True, "0 (no) or 1 (yes)")
@@ -394,8 +467,12 @@ def column_range(name: str) -> tuple[ParameterRange, bool] | None:
     return None if suffix is None else (_UNIT_RANGES[suffix], False)
 
 
-def read_numeric_csv(path: Path | str, required: Sequence[str] = (), order: Sequence[str] = (),
-                     expected_rows: int | None = None) -> tuple[CsvCells, np.ndarray]:
+def read_numeric_csv(
+    path: Path | str,
+    required: Sequence[str] = (),
+    order: Sequence[str] = (),
+    expected_rows: int | None = None,
+) -> tuple[CsvCells, np.ndarray]:
     """A scene's CSV of numbers as its cells and a float array, one row per record.
 
     Besides the shape checks of :func:`read_csv_cells` it refuses (ValueError naming the file,
@@ -419,12 +496,15 @@ def read_numeric_csv(path: Path | str, required: Sequence[str] = (), order: Sequ
     if expected_rows is not None and len(cells.rows) != expected_rows:
         count = len(cells.rows)
         if count < expected_rows:
-            row, problem = cells.rows[-1][0] + 1, (f"missing: the file ends after {count} rows, "
-                                                   f"its summary says {expected_rows} (curve_rows)")
+            row, problem = (
+                cells.rows[-1][0] + 1,
+                (f"missing: the file ends after {count} rows, its summary says {expected_rows} (curve_rows)"),
+            )
         else:
-            row, problem = cells.rows[expected_rows][0], (f"{count - expected_rows} row(s) beyond "
-                                                          f"the {expected_rows} its summary says "
-                                                          f"(curve_rows)")
+            row, problem = (
+                cells.rows[expected_rows][0],
+                (f"{count - expected_rows} row(s) beyond the {expected_rows} its summary says (curve_rows)"),
+            )
         raise cells.error(row, None, problem, f"the {expected_rows} rows the scene wrote")
     return cells, table
 
@@ -433,18 +513,24 @@ def _check_order(cells: CsvCells, table: np.ndarray, keys: Sequence[str]) -> Non
     positions = [cells.header.index(name) for name in keys]
     accepted = f"rows in strictly increasing {keys[-1]}"
     if len(keys) > 1:
-        accepted = (f"rows in increasing {', '.join(keys[:-1])}, and in strictly increasing "
-                    f"{keys[-1]} where {' and '.join(keys[:-1])} {'is' if len(keys) == 2 else 'are'} "
-                    f"equal")
+        accepted = (
+            f"rows in increasing {', '.join(keys[:-1])}, and in strictly increasing "
+            f"{keys[-1]} where {' and '.join(keys[:-1])} {'is' if len(keys) == 2 else 'are'} "
+            f"equal"
+        )
     for index in range(1, table.shape[0]):
         for depth, position in enumerate(positions):
             before, value = table[index - 1, position], table[index, position]
             if value > before:
                 break
             if value < before or depth == len(positions) - 1:
-                raise cells.error(cells.rows[index][0], keys[depth],
-                                  f"{value:.12g} after {before:.12g} on row "
-                                  f"{cells.rows[index - 1][0]}: the rows are not in order", accepted)
+                raise cells.error(
+                    cells.rows[index][0],
+                    keys[depth],
+                    f"{value:.12g} after {before:.12g} on row "
+                    f"{cells.rows[index - 1][0]}: the rows are not in order",
+                    accepted,
+                )
 
 
 def moving_average(x: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
@@ -469,8 +555,9 @@ def moving_average(x: np.ndarray, y: np.ndarray, window: float) -> np.ndarray:
     return (cumulative[high] - cumulative[low]) / (high - low)
 
 
-def peak_shear_stress(shear_displacement: np.ndarray, shear_stress: np.ndarray,
-                      window: float) -> tuple[float, float]:
+def peak_shear_stress(
+    shear_displacement: np.ndarray, shear_stress: np.ndarray, window: float
+) -> tuple[float, float]:
     """Peak of a curve: the maximum of its moving average over ``window`` (m).
 
     Returns (peak shear stress in Pa, shear displacement at the peak in m).  The window keeps
@@ -485,13 +572,14 @@ def peak_shear_stress(shear_displacement: np.ndarray, shear_stress: np.ndarray,
 class CurveFeatures:
     """What the paper reads off a track-shear curve (Fig. 7): peak, residual, and K_omega."""
 
-    peak_shear_stress: float          # Pa, tau_max
-    residual_shear_stress: float      # Pa, tau_res
-    displacement_at_peak: float       # m, K_omega (Wong's shear deformation modulus)
+    peak_shear_stress: float  # Pa, tau_max
+    residual_shear_stress: float  # Pa, tau_res
+    displacement_at_peak: float  # m, K_omega (Wong's shear deformation modulus)
 
 
-def curve_features(shear_displacement: np.ndarray, shear_stress: np.ndarray, window: float,
-                   residual_fraction: float = 0.2) -> CurveFeatures:
+def curve_features(
+    shear_displacement: np.ndarray, shear_stress: np.ndarray, window: float, residual_fraction: float = 0.2
+) -> CurveFeatures:
     """tau_max and K_omega from the moving average over ``window`` (m), tau_res as the mean of
     the last ``residual_fraction`` of the shear displacement."""
     if not 0 < residual_fraction <= 1:
@@ -500,5 +588,6 @@ def curve_features(shear_displacement: np.ndarray, shear_stress: np.ndarray, win
     tau = np.asarray(shear_stress, dtype=float)
     peak, at_peak = peak_shear_stress(j, tau, window)
     tail = j >= j[0] + (1 - residual_fraction) * (j[-1] - j[0])
-    return CurveFeatures(peak_shear_stress=peak, residual_shear_stress=float(tau[tail].mean()),
-                         displacement_at_peak=at_peak)
+    return CurveFeatures(
+        peak_shear_stress=peak, residual_shear_stress=float(tau[tail].mean()), displacement_at_peak=at_peak
+    )

@@ -18,14 +18,19 @@ from __future__ import annotations
 
 import copy
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from dpnc.config import (direct_shear_parameters, format_wildcard,
-                         grouser_bed_parameters, grouser_shear_parameters)
+from dpnc.config import (
+    direct_shear_parameters,
+    format_wildcard,
+    grouser_bed_parameters,
+    grouser_shear_parameters,
+)
 
 KNOBS = ("radius_scale", "shear_speed_m_s", "local_damping", "timestep_safety", "precision")
 SCENES = ("direct_shear", "grouser_shear")
@@ -49,10 +54,12 @@ class FidelityLevel:
     @property
     def name(self) -> str:
         """The level as it appears in file names, e.g. ``r2_v0.2_j5_rec0.05_d0.2_dt0.5_double_s1``."""
-        return (f"r{format_wildcard(self.radius_scale)}_v{format_wildcard(self.shear_speed_m_s)}"
-                f"_j{format_wildcard(self.shear_distance_mm)}_rec{format_wildcard(self.record_interval_mm)}"
-                f"_d{format_wildcard(self.local_damping)}_dt{format_wildcard(self.timestep_safety)}"
-                f"_{self.precision}_s{self.packing_seed}")
+        return (
+            f"r{format_wildcard(self.radius_scale)}_v{format_wildcard(self.shear_speed_m_s)}"
+            f"_j{format_wildcard(self.shear_distance_mm)}_rec{format_wildcard(self.record_interval_mm)}"
+            f"_d{format_wildcard(self.local_damping)}_dt{format_wildcard(self.timestep_safety)}"
+            f"_{self.precision}_s{self.packing_seed}"
+        )
 
     def knob_value(self, knob: str) -> Any:
         return getattr(self, knob)
@@ -60,14 +67,22 @@ class FidelityLevel:
     def scene_config(self, config: Mapping[str, Any]) -> dict:
         """A copy of ``config`` whose fidelity preset and soil knobs are this level's."""
         level_config = copy.deepcopy(dict(config))
-        level_config["fidelity_presets"] = {self.name: {
-            "radius_scale": self.radius_scale, "shear_speed_m_s": self.shear_speed_m_s,
-            "shear_distance_mm": self.shear_distance_mm, "record_interval_mm": self.record_interval_mm}}
+        level_config["fidelity_presets"] = {
+            self.name: {
+                "radius_scale": self.radius_scale,
+                "shear_speed_m_s": self.shear_speed_m_s,
+                "shear_distance_mm": self.shear_distance_mm,
+                "record_interval_mm": self.record_interval_mm,
+            }
+        }
         level_config["fidelity"] = self.name
         # the level's damping throughout, consolidation and shear (as the ladder has measured it)
-        level_config["dem_soil"] = {**config["dem_soil"], "local_damping": self.local_damping,
-                                    "shear_local_damping": self.local_damping,
-                                    "timestep_safety": self.timestep_safety}
+        level_config["dem_soil"] = {
+            **config["dem_soil"],
+            "local_damping": self.local_damping,
+            "shear_local_damping": self.local_damping,
+            "timestep_safety": self.timestep_safety,
+        }
         level_config["direct_shear"] = {**config["direct_shear"], "packing_seeds": [self.packing_seed]}
         return level_config
 
@@ -77,12 +92,15 @@ def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
     first packing seed."""
     preset = config["fidelity_presets"][preset_name]
     return FidelityLevel(
-        radius_scale=float(preset["radius_scale"]), shear_speed_m_s=float(preset["shear_speed_m_s"]),
+        radius_scale=float(preset["radius_scale"]),
+        shear_speed_m_s=float(preset["shear_speed_m_s"]),
         shear_distance_mm=float(preset["shear_distance_mm"]),
         record_interval_mm=float(preset["record_interval_mm"]),
         local_damping=float(config["dem_soil"]["local_damping"]),
         timestep_safety=float(config["dem_soil"]["timestep_safety"]),
-        precision="double", packing_seed=int(config["direct_shear"]["packing_seeds"][0]))
+        precision="double",
+        packing_seed=int(config["direct_shear"]["packing_seeds"][0]),
+    )
 
 
 @dataclass(frozen=True)
@@ -90,36 +108,48 @@ class FidelityStudy:
     """The runs of the fidelity study, built from the config's ``fidelity_study`` section."""
 
     base: FidelityLevel
-    ladders: dict[str, list[FidelityLevel]]             # knob -> levels, coarse to fine
-    seed_replicates: dict[float, list[FidelityLevel]]   # radius scale -> one level per seed
-    presets: dict[str, FidelityLevel]                    # preset name -> level, coarse to fine
+    ladders: dict[str, list[FidelityLevel]]  # knob -> levels, coarse to fine
+    seed_replicates: dict[float, list[FidelityLevel]]  # radius scale -> one level per seed
+    presets: dict[str, FidelityLevel]  # preset name -> level, coarse to fine
     normal_stress_kpa: float
     grouser_ratio: float
     error_budget: float
 
     @classmethod
-    def from_config(cls, config: Mapping[str, Any]) -> "FidelityStudy":
+    def from_config(cls, config: Mapping[str, Any]) -> FidelityStudy:
         """From a validated config (:func:`dpnc.config.validate_config` checks the preset names)."""
         study = config["fidelity_study"]
         base = preset_level(config, study["base_preset"])
-        ladders = {knob: [replace(base, **{knob: value}) for value in values]
-                   for knob, values in study["ladders"].items()}
+        ladders = {
+            knob: [replace(base, **{knob: value}) for value in values]
+            for knob, values in study["ladders"].items()
+        }
         seeds = [int(seed) for seed in study["packing_seeds"]]
-        replicates = {level.radius_scale: [replace(level, packing_seed=seed) for seed in seeds]
-                      for level in ladders.get("radius_scale", [base])}
+        replicates = {
+            level.radius_scale: [replace(level, packing_seed=seed) for seed in seeds]
+            for level in ladders.get("radius_scale", [base])
+        }
         presets = {name: preset_level(config, name) for name in study["presets"]}
-        return cls(base=base, ladders=ladders, seed_replicates=replicates, presets=presets,
-                   normal_stress_kpa=float(study["direct_shear_normal_stress_kpa"]),
-                   grouser_ratio=float(study["grouser_lambda"]),
-                   error_budget=float(study["error_budget_relative"]))
+        return cls(
+            base=base,
+            ladders=ladders,
+            seed_replicates=replicates,
+            presets=presets,
+            normal_stress_kpa=float(study["direct_shear_normal_stress_kpa"]),
+            grouser_ratio=float(study["grouser_lambda"]),
+            error_budget=float(study["error_budget_relative"]),
+        )
 
     def levels(self, scene: str) -> dict[str, FidelityLevel]:
         """Every level that ``scene`` runs at, keyed by name (a level shared by two ladders runs
         once).  Seed replicates are direct-shear runs only."""
         if scene not in SCENES:
             raise ValueError(f"scene {scene!r} is not one of {', '.join(SCENES)}")
-        levels = [self.base, *(level for ladder in self.ladders.values() for level in ladder),
-                  *self.presets.values()]
+        levels = [
+            self.base,
+            *(level for ladder in self.ladders.values() for level in ladder),
+            *self.presets.values(),
+        ]
         if scene == "direct_shear":
             levels += [level for replicates in self.seed_replicates.values() for level in replicates]
         return {level.name: level for level in levels}
@@ -129,16 +159,23 @@ class FidelityStudy:
         (radius scale, seed) and the precision (saved states do not load across precisions);
         it is consolidated at the base's damping and time step, and the shear knobs are the
         base's, so runs that differ only in how they shear share one bed."""
-        return replace(self.base, radius_scale=level.radius_scale, precision=level.precision,
-                       packing_seed=level.packing_seed)
+        return replace(
+            self.base,
+            radius_scale=level.radius_scale,
+            precision=level.precision,
+            packing_seed=level.packing_seed,
+        )
 
     def beds(self) -> dict[str, FidelityLevel]:
-        return {self.bed_level(level).name: self.bed_level(level)
-                for level in self.levels("grouser_shear").values()}
+        return {
+            self.bed_level(level).name: self.bed_level(level)
+            for level in self.levels("grouser_shear").values()
+        }
 
 
-def fidelity_direct_shear_parameters(config: Mapping[str, Any], study: FidelityStudy,
-                                     level: FidelityLevel) -> dict[str, Any]:
+def fidelity_direct_shear_parameters(
+    config: Mapping[str, Any], study: FidelityStudy, level: FidelityLevel
+) -> dict[str, Any]:
     return direct_shear_parameters(level.scene_config(config), study.normal_stress_kpa)
 
 
@@ -146,8 +183,9 @@ def fidelity_grouser_bed_parameters(config: Mapping[str, Any], level: FidelityLe
     return grouser_bed_parameters(level.scene_config(config))
 
 
-def fidelity_grouser_shear_parameters(config: Mapping[str, Any], study: FidelityStudy,
-                                      level: FidelityLevel, bed_state: str) -> dict[str, Any]:
+def fidelity_grouser_shear_parameters(
+    config: Mapping[str, Any], study: FidelityStudy, level: FidelityLevel, bed_state: str
+) -> dict[str, Any]:
     return grouser_shear_parameters(level.scene_config(config), study.grouser_ratio, bed_state)
 
 
@@ -157,8 +195,13 @@ def mean_disc_diameter_m(config: Mapping[str, Any], radius_scale: float) -> floa
     return 1e-3 * (shear["radius_min_mm"] + shear["radius_max_mm"]) * radius_scale
 
 
-def inertial_number(shear_speed: float, mean_diameter: float, particle_density: float,
-                    normal_stress: float, shear_zone_height: float) -> float:
+def inertial_number(
+    shear_speed: float,
+    mean_diameter: float,
+    particle_density: float,
+    normal_stress: float,
+    shear_zone_height: float,
+) -> float:
     """I = gamma_dot d sqrt(rho / sigma) with gamma_dot = v / shear_zone_height (SI); below
     about 1e-3 a granular flow is quasi-static."""
     return shear_speed / shear_zone_height * mean_diameter * math.sqrt(particle_density / normal_stress)
@@ -171,14 +214,14 @@ class RunRecord:
     scene: str
     level: FidelityLevel
     particles: int
-    cpu_time_s: float          # the scene's CPU time (a grouser run: shear plus its bed's)
+    cpu_time_s: float  # the scene's CPU time (a grouser run: shear plus its bed's)
     wall_time_s: float
-    bed_cpu_time_s: float      # 0 for direct shear
+    bed_cpu_time_s: float  # 0 for direct shear
     tau_max_pa: float
     tau_res_pa: float
     k_omega_m: float
     inertial_number: float
-    failure: str = ""          # the named reason a failed run gave (its figures are NaN)
+    failure: str = ""  # the named reason a failed run gave (its figures are NaN)
 
 
 def _relative_error(value: float, reference: float) -> float:
@@ -190,19 +233,29 @@ def _relative_error(value: float, reference: float) -> float:
 def _errors(record: RunRecord, reference: RunRecord) -> dict[str, float]:
     """Relative errors of the three figures and the largest of them (NaN if any is unknown:
     a failed run or a failed reference)."""
-    errors = {column: _relative_error(getattr(record, quantity), getattr(reference, quantity))
-              for quantity, column in ERROR_COLUMNS.items()}
+    errors = {
+        column: _relative_error(getattr(record, quantity), getattr(reference, quantity))
+        for quantity, column in ERROR_COLUMNS.items()
+    }
     values = list(errors.values())
     errors["error"] = math.nan if any(math.isnan(value) for value in values) else max(values)
     return errors
 
 
 def _record_row(record: RunRecord) -> dict[str, Any]:
-    return {"scene": record.scene, "level": record.level.name, "particles": record.particles,
-            "cpu_time_s": record.cpu_time_s, "wall_time_s": record.wall_time_s,
-            "bed_cpu_time_s": record.bed_cpu_time_s, "inertial_number": record.inertial_number,
-            "tau_max_pa": record.tau_max_pa, "tau_res_pa": record.tau_res_pa,
-            "k_omega_m": record.k_omega_m, "failure": record.failure}
+    return {
+        "scene": record.scene,
+        "level": record.level.name,
+        "particles": record.particles,
+        "cpu_time_s": record.cpu_time_s,
+        "wall_time_s": record.wall_time_s,
+        "bed_cpu_time_s": record.bed_cpu_time_s,
+        "inertial_number": record.inertial_number,
+        "tau_max_pa": record.tau_max_pa,
+        "tau_res_pa": record.tau_res_pa,
+        "k_omega_m": record.k_omega_m,
+        "failure": record.failure,
+    }
 
 
 def _seed_mean(records: Sequence[RunRecord]) -> RunRecord:
@@ -211,8 +264,10 @@ def _seed_mean(records: Sequence[RunRecord]) -> RunRecord:
     ran = [record for record in records if not record.failure]
     if not ran:
         return replace(records[0], failure="; ".join(sorted({record.failure for record in records})))
-    mean = {name: float(np.mean([getattr(record, name) for record in ran]))
-            for name in (*QUANTITIES, "cpu_time_s", "wall_time_s")}
+    mean = {
+        name: float(np.mean([getattr(record, name) for record in ran]))
+        for name in (*QUANTITIES, "cpu_time_s", "wall_time_s")
+    }
     return replace(ran[0], particles=int(round(np.mean([r.particles for r in ran]))), **mean)
 
 
@@ -235,9 +290,17 @@ def ladder_table(study: FidelityStudy, records: Mapping[tuple[str, str], RunReco
                     seeds_ran.append(0 if record.failure else 1)
             reference = scene_records[-1]
             for index, (record, seeds) in enumerate(zip(scene_records, seeds_ran)):
-                rows.append({"scene": scene, "knob": knob, "value": str(record.level.knob_value(knob)),
-                             **_record_row(record), **_errors(record, reference), "seeds": seeds,
-                             "reference": index == len(scene_records) - 1})
+                rows.append(
+                    {
+                        "scene": scene,
+                        "knob": knob,
+                        "value": str(record.level.knob_value(knob)),
+                        **_record_row(record),
+                        **_errors(record, reference),
+                        "seeds": seeds,
+                        "reference": index == len(scene_records) - 1,
+                    }
+                )
     return pd.DataFrame(rows)
 
 
@@ -248,13 +311,21 @@ def seed_scatter_table(study: FidelityStudy, records: Mapping[tuple[str, str], R
     for radius_scale, replicates in study.seed_replicates.items():
         runs = [records[("direct_shear", level.name)] for level in replicates]
         runs = [run for run in runs if not run.failure] or runs[:1]
-        row = {"radius_scale": radius_scale, "particles": int(np.mean([r.particles for r in runs])),
-               "seeds": sum(not run.failure for run in runs)}
+        row = {
+            "radius_scale": radius_scale,
+            "particles": int(np.mean([r.particles for r in runs])),
+            "seeds": sum(not run.failure for run in runs),
+        }
         for quantity in QUANTITIES:
             values = np.array([getattr(run, quantity) for run in runs])
             std = float(values.std(ddof=1)) if values.size > 1 else math.nan
-            row.update({f"{quantity}_mean": float(values.mean()), f"{quantity}_std": std,
-                        f"{quantity}_scatter_relative": std / abs(values.mean())})
+            row.update(
+                {
+                    f"{quantity}_mean": float(values.mean()),
+                    f"{quantity}_std": std,
+                    f"{quantity}_scatter_relative": std / abs(values.mean()),
+                }
+            )
         rows.append(row)
     return pd.DataFrame(rows)
 
@@ -266,8 +337,14 @@ def preset_table(study: FidelityStudy, records: Mapping[tuple[str, str], RunReco
         runs = {name: records[(scene, level.name)] for name, level in study.presets.items()}
         reference = list(runs.values())[-1]
         for name, record in runs.items():
-            rows.append({"preset": name, **_record_row(record), **_errors(record, reference),
-                         "reference": record is reference})
+            rows.append(
+                {
+                    "preset": name,
+                    **_record_row(record),
+                    **_errors(record, reference),
+                    "reference": record is reference,
+                }
+            )
     return pd.DataFrame(rows)
 
 
@@ -278,20 +355,28 @@ def preset_for_budget(presets: pd.DataFrame, budget: float) -> dict[str, Any]:
     reference has no error measured against anything finer), the budget and each preset's
     error and cost.
     """
+
     def largest(errors: pd.Series) -> float:  # NaN (a failed run) is not within any budget
         return math.nan if errors.isna().any() else float(errors.max())
 
-    by_preset = presets.groupby("preset", sort=False).agg(error=("error", largest),
-                                                          cpu_time_s=("cpu_time_s", "sum"),
-                                                          reference=("reference", "any"))
+    by_preset = presets.groupby("preset", sort=False).agg(
+        error=("error", largest), cpu_time_s=("cpu_time_s", "sum"), reference=("reference", "any")
+    )
     candidates = by_preset[(~by_preset["reference"]) & (by_preset["error"] <= budget)]
     chosen = None if candidates.empty else str(candidates["cpu_time_s"].idxmin())
-    return {"error_budget_relative": budget, "preset": chosen,
-            "reference_preset": str(by_preset.index[by_preset["reference"]][0]),
-            # JSON has no NaN: a preset with a failed run has no error (null)
-            "presets": {name: {"error": None if math.isnan(row.error) else float(row.error),
-                               "cpu_time_s": float(row.cpu_time_s)}
-                        for name, row in by_preset.iterrows()}}
+    return {
+        "error_budget_relative": budget,
+        "preset": chosen,
+        "reference_preset": str(by_preset.index[by_preset["reference"]][0]),
+        # JSON has no NaN: a preset with a failed run has no error (null)
+        "presets": {
+            name: {
+                "error": None if math.isnan(row.error) else float(row.error),
+                "cpu_time_s": float(row.cpu_time_s),
+            }
+            for name, row in by_preset.iterrows()
+        },
+    }
 
 
 def pareto_front(cpu_time_s: Sequence[float], error: Sequence[float]) -> np.ndarray:
@@ -316,20 +401,41 @@ def read_benchmark(path) -> tuple[float, float]:
     return (cpu if math.isfinite(cpu) and cpu > 0 else wall), wall
 
 
-def failed_run(scene: str, level: FidelityLevel, reason: str, benchmark: tuple[float, float],
-               bed_benchmark: tuple[float, float] | None = None) -> RunRecord:
+def failed_run(
+    scene: str,
+    level: FidelityLevel,
+    reason: str,
+    benchmark: tuple[float, float],
+    bed_benchmark: tuple[float, float] | None = None,
+) -> RunRecord:
     """The record of a run that ended in a named failure: its cost, NaN figures."""
     bed_cpu = bed_benchmark[0] if bed_benchmark else 0.0
-    return RunRecord(scene=scene, level=level, particles=0, cpu_time_s=benchmark[0] + bed_cpu,
-                     wall_time_s=benchmark[1], bed_cpu_time_s=bed_cpu, tau_max_pa=math.nan,
-                     tau_res_pa=math.nan, k_omega_m=math.nan, inertial_number=math.nan,
-                     failure=reason)
+    return RunRecord(
+        scene=scene,
+        level=level,
+        particles=0,
+        cpu_time_s=benchmark[0] + bed_cpu,
+        wall_time_s=benchmark[1],
+        bed_cpu_time_s=bed_cpu,
+        tau_max_pa=math.nan,
+        tau_res_pa=math.nan,
+        k_omega_m=math.nan,
+        inertial_number=math.nan,
+        failure=reason,
+    )
 
 
-def measure_run(scene: str, level: FidelityLevel, curve, summary: Mapping[str, Any],
-                benchmark: tuple[float, float], config: Mapping[str, Any],
-                normal_stress: float, bed_benchmark: tuple[float, float] | None = None,
-                seed: int = 0) -> RunRecord:
+def measure_run(
+    scene: str,
+    level: FidelityLevel,
+    curve,
+    summary: Mapping[str, Any],
+    benchmark: tuple[float, float],
+    config: Mapping[str, Any],
+    normal_stress: float,
+    bed_benchmark: tuple[float, float] | None = None,
+    seed: int = 0,
+) -> RunRecord:
     """A run's record: tau_max, tau_res = Kr tau_max and K_omega = Kw of Wong's hump law fitted
     to its ``curve`` (a :class:`dpnc.curves.ShearCurve`), its cost and inertial number.
     ``normal_stress`` in Pa."""
@@ -344,10 +450,20 @@ def measure_run(scene: str, level: FidelityLevel, curve, summary: Mapping[str, A
         zone_height = float(summary["grouser_height_m"])
     bed_cpu = bed_benchmark[0] if bed_benchmark else 0.0
     return RunRecord(
-        scene=scene, level=level, particles=int(summary["particles"]),
-        cpu_time_s=benchmark[0] + bed_cpu, wall_time_s=benchmark[1], bed_cpu_time_s=bed_cpu,
-        tau_max_pa=fit.params["tau_max"], tau_res_pa=fit.params["Kr"] * fit.params["tau_max"],
+        scene=scene,
+        level=level,
+        particles=int(summary["particles"]),
+        cpu_time_s=benchmark[0] + bed_cpu,
+        wall_time_s=benchmark[1],
+        bed_cpu_time_s=bed_cpu,
+        tau_max_pa=fit.params["tau_max"],
+        tau_res_pa=fit.params["Kr"] * fit.params["tau_max"],
         k_omega_m=fit.params["Kw"],
-        inertial_number=inertial_number(level.shear_speed_m_s, mean_diameter,
-                                        float(shear["particle_density_kg_m3"]), normal_stress,
-                                        zone_height))
+        inertial_number=inertial_number(
+            level.shear_speed_m_s,
+            mean_diameter,
+            float(shear["particle_density_kg_m3"]),
+            normal_stress,
+            zone_height,
+        ),
+    )

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from typing import Sequence
+from collections.abc import Sequence
 
 import matplotlib
 
@@ -12,14 +12,20 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from dpnc.calibration import CalibrationCheck  # noqa: E402
-from dpnc.curves import moving_average  # noqa: E402
-from dpnc.curves import ShearCurve  # noqa: E402
+from dpnc.curves import (
+    ShearCurve,  # noqa: E402
+    moving_average,  # noqa: E402
+)
 from dpnc.io import atomic_output  # noqa: E402
 
 
-def plot_direct_shear_calibration(curves: Sequence[ShearCurve], normal_stresses_pa: Sequence[float],
-                                  check: CalibrationCheck, peak_window: float,
-                                  path: os.PathLike | str) -> None:
+def plot_direct_shear_calibration(
+    curves: Sequence[ShearCurve],
+    normal_stresses_pa: Sequence[float],
+    check: CalibrationCheck,
+    peak_window: float,
+    path: os.PathLike | str,
+) -> None:
     """Paper Fig. 5: tau-j curves at each normal stress, and peaks against the envelope.
 
     Left: the recorded curves (thin) and their moving averages over ``peak_window`` (m, thick)
@@ -45,14 +51,23 @@ def plot_direct_shear_calibration(curves: Sequence[ShearCurve], normal_stresses_
 
     fit = check.fit
     sigma_line = np.linspace(0.0, 1.1 * max(normal_stresses_pa), 50)
-    envelope_axes.plot(np.array(fit.normal_stresses) / 1e3, np.array(fit.peak_stresses) / 1e3, "ko",
-                       label="DEM peaks")
-    envelope_axes.plot(sigma_line / 1e3, fit.shear_strength(sigma_line) / 1e3, "k-",
-                       label=f"fit: c = {fit.cohesion / 1e3:.2f} kPa, phi = {fit.friction_angle_deg:.2f} deg")
+    envelope_axes.plot(
+        np.array(fit.normal_stresses) / 1e3, np.array(fit.peak_stresses) / 1e3, "ko", label="DEM peaks"
+    )
+    envelope_axes.plot(
+        sigma_line / 1e3,
+        fit.shear_strength(sigma_line) / 1e3,
+        "k-",
+        label=f"fit: c = {fit.cohesion / 1e3:.2f} kPa, phi = {fit.friction_angle_deg:.2f} deg",
+    )
     target = check.target_cohesion + sigma_line * np.tan(np.radians(check.target_friction_angle_deg))
-    envelope_axes.plot(sigma_line / 1e3, target / 1e3, "r--",
-                       label=f"target: c = {check.target_cohesion / 1e3:.2f} kPa, "
-                             f"phi = {check.target_friction_angle_deg:.2f} deg")
+    envelope_axes.plot(
+        sigma_line / 1e3,
+        target / 1e3,
+        "r--",
+        label=f"target: c = {check.target_cohesion / 1e3:.2f} kPa, "
+        f"phi = {check.target_friction_angle_deg:.2f} deg",
+    )
     envelope_axes.set_xlabel("normal stress sigma (kPa)")
     envelope_axes.set_ylabel("peak shear stress (kPa)")
     verdict = "within" if check.within_tolerance else "outside"
@@ -67,8 +82,13 @@ def plot_direct_shear_calibration(curves: Sequence[ShearCurve], normal_stresses_
     plt.close(figure)
 
 
-def plot_grouser_trend(curves: Sequence[ShearCurve], ratios: Sequence[float], features,
-                       peak_window: float, path: os.PathLike | str) -> None:
+def plot_grouser_trend(
+    curves: Sequence[ShearCurve],
+    ratios: Sequence[float],
+    features,
+    peak_window: float,
+    path: os.PathLike | str,
+) -> None:
     """Paper Fig. 7: track-shear curves per lambda, and tau_max, tau_res, K_omega against lambda.
 
     ``features`` are :class:`dpnc.curves.CurveFeatures`, one per curve (model scale, SI), e.g.
@@ -78,8 +98,9 @@ def plot_grouser_trend(curves: Sequence[ShearCurve], ratios: Sequence[float], fe
     colors = plt.cm.plasma(np.linspace(0.0, 0.85, len(curves)))
     for curve, ratio, color in zip(curves, ratios, colors):
         smooth = moving_average(curve.shear_displacement, curve.shear_stress, peak_window)
-        curve_axes.plot(1e3 * curve.shear_displacement, smooth / 1e3, color=color,
-                        label=f"lambda = {ratio:g}")
+        curve_axes.plot(
+            1e3 * curve.shear_displacement, smooth / 1e3, color=color, label=f"lambda = {ratio:g}"
+        )
     curve_axes.set_xlabel("plate displacement j (mm, model scale)")
     curve_axes.set_ylabel("shear stress tau (kPa)")
     curve_axes.set_title(f"Grouser track shear (moving average {1e3 * peak_window:g} mm)")
@@ -87,16 +108,23 @@ def plot_grouser_trend(curves: Sequence[ShearCurve], ratios: Sequence[float], fe
     curve_axes.grid(alpha=0.3)
     order = np.argsort(ratios)
     ratio_sorted = np.asarray(ratios)[order]
-    stress_axes.plot(ratio_sorted, [features[i].peak_shear_stress / 1e3 for i in order], "o-",
-                     label="tau_max")
-    stress_axes.plot(ratio_sorted, [features[i].residual_shear_stress / 1e3 for i in order], "s-",
-                     label="tau_res")
+    stress_axes.plot(
+        ratio_sorted, [features[i].peak_shear_stress / 1e3 for i in order], "o-", label="tau_max"
+    )
+    stress_axes.plot(
+        ratio_sorted, [features[i].residual_shear_stress / 1e3 for i in order], "s-", label="tau_res"
+    )
     stress_axes.set_xlabel("grouser ratio lambda = h/b")
     stress_axes.set_ylabel("shear stress (kPa)")
     stress_axes.grid(alpha=0.3)
     modulus_axes = stress_axes.twinx()
-    modulus_axes.plot(ratio_sorted, [1e3 * features[i].displacement_at_peak for i in order], "^--",
-                      color="tab:green", label="K_omega")
+    modulus_axes.plot(
+        ratio_sorted,
+        [1e3 * features[i].displacement_at_peak for i in order],
+        "^--",
+        color="tab:green",
+        label="K_omega",
+    )
     modulus_axes.set_ylabel("K_omega (mm, model scale)")
     handles = stress_axes.get_legend_handles_labels()
     more = modulus_axes.get_legend_handles_labels()

@@ -77,23 +77,27 @@ def plot_fits(
         raise ValueError(f"no fit for (curve, law) {missing}")
     n_columns = min(_MAX_COLUMNS, len(curves))
     n_rows = math.ceil(len(curves) / n_columns)
-    figure = Figure(
-        figsize=(_PANEL_SIZE_IN[0] * n_columns, _PANEL_SIZE_IN[1] * n_rows), layout="constrained"
-    )
+    figure = Figure(figsize=(_PANEL_SIZE_IN[0] * n_columns, _PANEL_SIZE_IN[1] * n_rows), layout="constrained")
     FigureCanvasAgg(figure)
     axes_grid = figure.subplots(n_rows, n_columns, squeeze=False)
     for axes, (curve_name, (j, tau)) in zip(axes_grid.flat, curves.items()):
         j = np.asarray(j, dtype=float)
         tau = np.asarray(tau, dtype=float)
         axes.plot(
-            j * _MM_PER_M, tau * _KPA_PER_PA, linestyle="none", marker=".", markersize=3,
-            color="0.55", label="DEM",
+            j * _MM_PER_M,
+            tau * _KPA_PER_PA,
+            linestyle="none",
+            marker=".",
+            markersize=3,
+            color="0.55",
+            label="DEM",
         )
         smooth_j = np.linspace(0.0, j.max(), _CURVE_POINTS)
         for law in laws:
             fit = fits[curve_name][law]
             axes.plot(
-                smooth_j * _MM_PER_M, fit.evaluate(smooth_j) * _KPA_PER_PA,
+                smooth_j * _MM_PER_M,
+                fit.evaluate(smooth_j) * _KPA_PER_PA,
                 label=f"{LAWS[law].label} ({LAWS[law].equation}), $R^2$ = {fit.r2:.2f}",
                 **_LAW_STYLES[law],
             )
@@ -102,7 +106,7 @@ def plot_fits(
         axes.set_ylabel("shear stress τ (kPa)")
         axes.set_xlim(left=0.0)
         axes.legend(fontsize="small")
-    for unused_axes in axes_grid.flat[len(curves):]:
+    for unused_axes in axes_grid.flat[len(curves) :]:
         unused_axes.set_visible(False)
     figure.suptitle(title)
     return figure

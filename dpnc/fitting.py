@@ -85,9 +85,7 @@ __all__ = [
     "read_fits_table",
 ]
 
-_PARAMETER_UNITS = {
-    parameter.name: parameter.unit for spec in LAWS.values() for parameter in spec.parameters
-}
+_PARAMETER_UNITS = {parameter.name: parameter.unit for spec in LAWS.values() for parameter in spec.parameters}
 _UNIT_SUFFIXES = {"Pa": "pa", "m": "m", "1/m": "per_m"}
 
 CONFIDENCE_LEVEL = 0.95
@@ -351,9 +349,7 @@ def fit_all_laws(
     return {name: fit_law(name, j, tau, seed=seed) for name in names}
 
 
-def best_fit(
-    fits: Mapping[str, FitResult] | Sequence[FitResult], criterion: str = "aic"
-) -> FitResult:
+def best_fit(fits: Mapping[str, FitResult] | Sequence[FitResult], criterion: str = "aic") -> FitResult:
     """The fit with the lowest information criterion, ``"aic"`` or ``"bic"``."""
     if criterion not in ("aic", "bic"):
         raise ValueError(f"criterion must be 'aic' or 'bic', got {criterion!r}")
@@ -362,9 +358,7 @@ def best_fit(
         raise ValueError("no fits to choose from")
     sample_counts = {fit.n_samples for fit in candidates}
     if len(sample_counts) > 1:
-        raise ValueError(
-            f"information criteria compare fits to the same data; got sizes {sample_counts}"
-        )
+        raise ValueError(f"information criteria compare fits to the same data; got sizes {sample_counts}")
     return min(candidates, key=lambda fit: getattr(fit, criterion))
 
 
@@ -392,14 +386,21 @@ def table_column(parameter_name: str) -> str:
     return parameter_name if unit == "-" else f"{parameter_name}_{_UNIT_SUFFIXES[unit]}"
 
 
-IDENTITY_COLUMNS = ("fidelity", "packing_seed", "target_normal_stress_pa", "grouser_ratio",
-                    "grouser_height_m", "grouser_spacing_m")
+IDENTITY_COLUMNS = (
+    "fidelity",
+    "packing_seed",
+    "target_normal_stress_pa",
+    "grouser_ratio",
+    "grouser_height_m",
+    "grouser_spacing_m",
+)
 """What a fitted curve's scene was, as its summary says (:data:`dpnc.curves.SCENE_SUMMARY_KEYS`):
 the columns after ``curve`` in a fits table, empty where the scene has no such key."""
 
 
-def fits_table(fits: Mapping[str, Mapping[str, FitResult]],
-               identities: Mapping[str, Mapping[str, object]] | None = None) -> pd.DataFrame:
+def fits_table(
+    fits: Mapping[str, Mapping[str, FitResult]], identities: Mapping[str, Mapping[str, object]] | None = None
+) -> pd.DataFrame:
     """One row per curve and law: ``curve``, the scene's identity (:data:`IDENTITY_COLUMNS`,
     from ``identities``: curve name to its scene summary), ``law``, the parameters, the fit
     quality.
@@ -413,14 +414,18 @@ def fits_table(fits: Mapping[str, Mapping[str, FitResult]],
     rows = []
     identity_columns = []
     for curve_name, curve_fits in fits.items():
-        identity = {key: value for key, value in (identities or {}).get(curve_name, {}).items()
-                    if key in IDENTITY_COLUMNS}
+        identity = {
+            key: value
+            for key, value in (identities or {}).get(curve_name, {}).items()
+            if key in IDENTITY_COLUMNS
+        }
         identity_columns += [key for key in identity if key not in identity_columns]
         rows.extend({"curve": curve_name, **identity, **fit.as_row()} for fit in curve_fits.values())
     identity_columns = [key for key in IDENTITY_COLUMNS if key in identity_columns]
     metric_columns = ["r2", "rmse_pa", "aic", "bic", "n_samples", "at_bound"]
-    return pd.DataFrame(rows, columns=["curve", *identity_columns, "law", *parameter_columns,
-                                       *metric_columns])
+    return pd.DataFrame(
+        rows, columns=["curve", *identity_columns, "law", *parameter_columns, *metric_columns]
+    )
 
 
 def law_params_from_row(row: Mapping[str, object]) -> tuple[str, dict[str, float]]:
@@ -434,8 +439,12 @@ def law_params_from_row(row: Mapping[str, object]) -> tuple[str, dict[str, float
 # gave a traction of 2.8e30 N. The laws themselves take any tau_max >= 0 (fits of curves in
 # [1e-100, 1e100] Pa are tested), so the bound is the table reader's, not the law's.
 FITS_TAU_MAX_LIMIT_PA = 1e8
-_POSITIVE_IDENTITY_COLUMNS = ("target_normal_stress_pa", "grouser_ratio", "grouser_height_m",
-                              "grouser_spacing_m")
+_POSITIVE_IDENTITY_COLUMNS = (
+    "target_normal_stress_pa",
+    "grouser_ratio",
+    "grouser_height_m",
+    "grouser_spacing_m",
+)
 _METRIC_COLUMNS = ("r2", "rmse_pa", "aic", "bic", "n_samples")
 
 
@@ -446,8 +455,9 @@ def _table_range(parameter: ParameterRange) -> ParameterRange:
     return replace(parameter, high=FITS_TAU_MAX_LIMIT_PA, high_inclusive=True)
 
 
-def read_fits_table(path: str | os.PathLike, curves: Iterable[str] | None = None,
-                    identity: Sequence[str] = ()) -> pd.DataFrame:
+def read_fits_table(
+    path: str | os.PathLike, curves: Iterable[str] | None = None, identity: Sequence[str] = ()
+) -> pd.DataFrame:
     """A :func:`fits_table` CSV, checked, as :func:`pandas.read_csv` reads it.
 
     ValueError naming the file, the row and the column for: what :func:`dpnc.curves.read_csv_cells`
@@ -473,21 +483,34 @@ def read_fits_table(path: str | os.PathLike, curves: Iterable[str] | None = None
         if not curve.strip():
             raise cells.error(row, "curve", "empty", "the name of a fitted curve")
         if known_curves is not None and curve not in known_curves:
-            raise cells.error(row, "curve", f"{curve!r} is not a curve of this study",
-                              ", ".join(sorted(known_curves)))
+            raise cells.error(
+                row, "curve", f"{curve!r} is not a curve of this study", ", ".join(sorted(known_curves))
+            )
         if (curve, law) in seen:
-            raise cells.error(row, "law", f"{curve!r} fitted with {law} again (first on row "
-                              f"{seen[curve, law]})", "one row per curve and law")
+            raise cells.error(
+                row,
+                "law",
+                f"{curve!r} fitted with {law} again (first on row {seen[curve, law]})",
+                "one row per curve and law",
+            )
         seen[curve, law] = row
         for name in identity:
             if not values[column[name]].strip():
-                raise cells.error(row, name, "empty", "the scene summary's value (fit the "
-                                  "curves again if the table predates the column)")
+                raise cells.error(
+                    row,
+                    name,
+                    "empty",
+                    "the scene summary's value (fit the curves again if the table predates the column)",
+                )
         law_columns = [table_column(name) for name in LAWS[law].parameter_names]
         for parameter, name in zip(LAWS[law].parameters, law_columns):
             if name not in column:
-                raise cells.error(row, name, f"missing: law {law!r} needs it",
-                                  f"the columns of {law}: {', '.join(law_columns)}")
+                raise cells.error(
+                    row,
+                    name,
+                    f"missing: law {law!r} needs it",
+                    f"the columns of {law}: {', '.join(law_columns)}",
+                )
             value = cell_number(cells, row, name, values[column[name]])
             check_in_range(cells, row, name, value, _table_range(parameter))
         others = [name for name in parameter_columns if name not in law_columns]
@@ -495,9 +518,12 @@ def read_fits_table(path: str | os.PathLike, curves: Iterable[str] | None = None
             if name in column and values[column[name]].strip():
                 value = cell_number(cells, row, name, values[column[name]])
                 if name in _POSITIVE_IDENTITY_COLUMNS and not value > 0:
-                    raise cells.error(row, name, f"{value:.12g} is outside its physical range",
-                                      "> 0 (the scene summary's value), or empty where the "
-                                      "scene has none")
+                    raise cells.error(
+                        row,
+                        name,
+                        f"{value:.12g} is outside its physical range",
+                        "> 0 (the scene summary's value), or empty where the scene has none",
+                    )
     return pd.read_csv(io.StringIO(cells.text))
 
 
@@ -531,9 +557,7 @@ def fit_law_joint(
     """
     spec = get_law(name)
     if len(curves) < 2:
-        raise ValueError(
-            f"a joint fit needs curves at two or more normal stresses, got {len(curves)}"
-        )
+        raise ValueError(f"a joint fit needs curves at two or more normal stresses, got {len(curves)}")
     checked: dict[float, tuple[np.ndarray, np.ndarray]] = {}
     for sigma, (j, tau) in curves.items():
         sigma_pa = float(sigma)
@@ -562,8 +586,7 @@ def fit_law_joint(
         tan_phi = math.tan(math.radians(friction_angle_deg))
         return np.concatenate(
             [
-                spec.function(checked[sigma][0], cohesion_pa + sigma * tan_phi, *shape)
-                - checked[sigma][1]
+                spec.function(checked[sigma][0], cohesion_pa + sigma * tan_phi, *shape) - checked[sigma][1]
                 for sigma in sigmas
             ]
         )
@@ -609,8 +632,7 @@ def _checked_curve(
     tau = np.asarray(tau, dtype=float)
     if j.ndim != 1 or tau.ndim != 1 or j.shape != tau.shape:
         raise ValueError(
-            f"{label}: j and tau must be 1-D arrays of equal length, "
-            f"got shapes {j.shape} and {tau.shape}"
+            f"{label}: j and tau must be 1-D arrays of equal length, got shapes {j.shape} and {tau.shape}"
         )
     # Two points beyond the parameter count leave residual degrees of freedom for s^2 and R^2.
     minimum_points = n_parameters + 2
@@ -626,9 +648,7 @@ def _checked_curve(
     if np.ptp(j) == 0.0:
         raise ValueError(f"{label}: all shear displacements are equal ({j[0]:g} m); nothing to fit")
     if np.ptp(tau) == 0.0:
-        raise ValueError(
-            f"{label}: shear stress is flat (zero variance, {tau[0]:g} Pa); R^2 is undefined"
-        )
+        raise ValueError(f"{label}: shear stress is flat (zero variance, {tau[0]:g} Pa); R^2 is undefined")
     if tau.max() <= 0.0:
         raise ValueError(
             f"{label}: no positive shear stress (max {tau.max():g} Pa); the laws need tau_max > 0"
@@ -790,8 +810,9 @@ def _covariance(jacobian: np.ndarray, residual_variance: float) -> np.ndarray:
     return residual_variance * inverse / np.outer(column_norms, column_norms)
 
 
-def track_laws_from_fits(fits: pd.DataFrame, law_name: str,
-                         full_height: float) -> dict[str, tuple[float, ShearLaw]]:
+def track_laws_from_fits(
+    fits: pd.DataFrame, law_name: str, full_height: float
+) -> dict[str, tuple[float, ShearLaw]]:
     """``{curve: (grouser ratio, tau(j))}`` from a grouser-shear fits table, scaled to the
     vehicle's grouser height ``full_height`` (m) by :func:`dpnc.traction.full_scale_law`.
 
@@ -800,8 +821,10 @@ def track_laws_from_fits(fits: pd.DataFrame, law_name: str,
     with ``read_fits_table(..., identity=("grouser_ratio", "grouser_height_m"))``."""
     missing = [name for name in ("grouser_ratio", "grouser_height_m") if name not in fits.columns]
     if missing:
-        raise ValueError(f"the fits table has no {', '.join(missing)} column: fit the grouser-shear "
-                         f"curves again (their scene summaries give them)")
+        raise ValueError(
+            f"the fits table has no {', '.join(missing)} column: fit the grouser-shear "
+            f"curves again (their scene summaries give them)"
+        )
     rows = fits[fits["law"] == law_name]
     if rows.empty:
         raise ValueError(f"the fits table has no {law_name!r} rows; laws: {sorted(fits['law'].unique())}")
@@ -809,6 +832,8 @@ def track_laws_from_fits(fits: pd.DataFrame, law_name: str,
     for row in rows.to_dict(orient="records"):
         name, params = law_params_from_row(row)
         model_law = partial(get_law(name).function, **params)
-        laws[str(row["curve"])] = (float(row["grouser_ratio"]),
-                                   full_scale_law(model_law, float(row["grouser_height_m"]), full_height))
+        laws[str(row["curve"])] = (
+            float(row["grouser_ratio"]),
+            full_scale_law(model_law, float(row["grouser_height_m"]), full_height),
+        )
     return laws

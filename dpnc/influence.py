@@ -119,16 +119,19 @@ def read_displacement_field(path: os.PathLike | str, record: Mapping, box_length
     )
 
 
-def read_displacement_fields(summary_path: os.PathLike | str,
-                             field_paths: Sequence[os.PathLike | str]) -> list[DisplacementField]:
+def read_displacement_fields(
+    summary_path: os.PathLike | str, field_paths: Sequence[os.PathLike | str]
+) -> list[DisplacementField]:
     """Every field the scene's summary lists, matched to ``field_paths`` by file name, by ``j``."""
     summary = json.loads(Path(summary_path).read_text())
     by_name = {Path(path).name: Path(path) for path in field_paths}
     fields = []
     for record in summary["snapshots"]:
         if record["file"] not in by_name:
-            raise ValueError(f"{summary_path}: snapshot {record['file']!r} is not among the "
-                             f"fields given ({', '.join(sorted(by_name))})")
+            raise ValueError(
+                f"{summary_path}: snapshot {record['file']!r} is not among the "
+                f"fields given ({', '.join(sorted(by_name))})"
+            )
         fields.append(read_displacement_field(by_name[record["file"]], record, summary["box_length_m"]))
     return sorted(fields, key=lambda field: field.shear_displacement)
 
@@ -181,15 +184,18 @@ def influence_length(field: DisplacementField, threshold: float, bin_width: floa
     return length
 
 
-def influence_lengths(fields: Sequence[DisplacementField], threshold: float,
-                      bin_width: float) -> pd.DataFrame:
+def influence_lengths(
+    fields: Sequence[DisplacementField], threshold: float, bin_width: float
+) -> pd.DataFrame:
     """``l(j)`` of every field: columns ``shear_displacement_m``, ``influence_length_m``,
     ``particles`` (discs in the field)."""
-    return pd.DataFrame({
-        "shear_displacement_m": [field.shear_displacement for field in fields],
-        "influence_length_m": [influence_length(field, threshold, bin_width) for field in fields],
-        "particles": [len(field.radius) for field in fields],
-    })
+    return pd.DataFrame(
+        {
+            "shear_displacement_m": [field.shear_displacement for field in fields],
+            "influence_length_m": [influence_length(field, threshold, bin_width) for field in fields],
+            "particles": [len(field.radius) for field in fields],
+        }
+    )
 
 
 def saturation_length(j: ArrayLike, l_max: float, j_l: float) -> np.ndarray:
@@ -234,17 +240,23 @@ class InfluenceFit:
         return saturation_length(j, self.l_max, self.j_l)
 
     @classmethod
-    def from_record(cls, record: Mapping) -> "InfluenceFit":
+    def from_record(cls, record: Mapping) -> InfluenceFit:
         """The fit as rule influence_range writes it (``influence_fit.json``: m, SI)."""
-        return cls(float(record["l_max_m"]), float(record["j_l_m"]), float(record["rmse_m"]),
-                   int(record["points"]), bool(record["saturated"]))
+        return cls(
+            float(record["l_max_m"]),
+            float(record["j_l_m"]),
+            float(record["rmse_m"]),
+            int(record["points"]),
+            bool(record["saturated"]),
+        )
 
-    def scaled(self, factor: float) -> "InfluenceFit":
+    def scaled(self, factor: float) -> InfluenceFit:
         """The law for a geometry ``factor`` times larger: ``l'(j) = factor l(j / factor)``."""
         if not factor > 0:
             raise ValueError(f"scale factor must be > 0, got {factor!r}")
-        return InfluenceFit(self.l_max * factor, self.j_l * factor, self.rmse * factor,
-                            self.points, self.saturated)
+        return InfluenceFit(
+            self.l_max * factor, self.j_l * factor, self.rmse * factor, self.points, self.saturated
+        )
 
 
 # j_l is searched over [min j / _J_L_RANGE, max j * _J_L_RANGE] (log scale)
@@ -290,18 +302,25 @@ def fit_saturation(j: ArrayLike, length: ArrayLike) -> InfluenceFit:
         return float(np.sum((saturation_length(j, best_l_max(log_j_l), math.exp(log_j_l)) - length) ** 2))
 
     low, high = math.log(j.min() / _J_L_RANGE), math.log(j.max() * _J_L_RANGE)
-    search = minimize_scalar(residual, bounds=(low, high), method="bounded",
-                             options={"xatol": 1e-10})
+    search = minimize_scalar(residual, bounds=(low, high), method="bounded", options={"xatol": 1e-10})
     log_j_l = float(search.x)
     saturated = log_j_l < high - 1e-3 * (high - low)
-    return InfluenceFit(l_max=best_l_max(log_j_l), j_l=math.exp(log_j_l),
-                        rmse=math.sqrt(residual(log_j_l) / j.size), points=int(j.size),
-                        saturated=bool(saturated))
+    return InfluenceFit(
+        l_max=best_l_max(log_j_l),
+        j_l=math.exp(log_j_l),
+        rmse=math.sqrt(residual(log_j_l) / j.size),
+        points=int(j.size),
+        saturated=bool(saturated),
+    )
 
 
-def influence_traction_table(laws: Mapping[str, tuple[float, ShearLaw]], vehicle: Vehicle,
-                             slips: ArrayLike, phases: int,
-                             influence: Callable[[np.ndarray], np.ndarray]) -> pd.DataFrame:
+def influence_traction_table(
+    laws: Mapping[str, tuple[float, ShearLaw]],
+    vehicle: Vehicle,
+    slips: ArrayLike,
+    phases: int,
+    influence: Callable[[np.ndarray], np.ndarray],
+) -> pd.DataFrame:
     """Dynamic traction of each grouser ratio without and with the shear influence range.
 
     Both use :func:`dpnc.traction.dynamic_traction` (paper eq. 4, docs/model.md section 4); the
@@ -337,17 +356,23 @@ def influence_traction_table(laws: Mapping[str, tuple[float, ShearLaw]], vehicle
         geometry = (case.track_length, case.total_width, case.grouser_spacing, int(phases))
         plain = dynamic_traction(law, slips, *geometry)
         decayed = dynamic_traction(law, slips, *geometry, influence_length=influence)
-        frames.append(pd.DataFrame({
-            "curve": curve,
-            "grouser_ratio": ratio,
-            "grouser_spacing_m": case.grouser_spacing,
-            "slip": slips,
-            "static_n": np.atleast_1d(plain.static),
-            "mean_n": np.atleast_1d(plain.mean),
-            "fluctuation": np.atleast_1d(plain.fluctuation),
-            "mean_influence_n": np.atleast_1d(decayed.mean),
-            "fluctuation_influence": np.atleast_1d(decayed.fluctuation),
-            "influence_change": np.atleast_1d(decayed.mean) / np.atleast_1d(plain.mean) - 1.0,
-            "influence_length_first_m": np.asarray(influence(slips * case.grouser_spacing), dtype=float),
-        }))
+        frames.append(
+            pd.DataFrame(
+                {
+                    "curve": curve,
+                    "grouser_ratio": ratio,
+                    "grouser_spacing_m": case.grouser_spacing,
+                    "slip": slips,
+                    "static_n": np.atleast_1d(plain.static),
+                    "mean_n": np.atleast_1d(plain.mean),
+                    "fluctuation": np.atleast_1d(plain.fluctuation),
+                    "mean_influence_n": np.atleast_1d(decayed.mean),
+                    "fluctuation_influence": np.atleast_1d(decayed.fluctuation),
+                    "influence_change": np.atleast_1d(decayed.mean) / np.atleast_1d(plain.mean) - 1.0,
+                    "influence_length_first_m": np.asarray(
+                        influence(slips * case.grouser_spacing), dtype=float
+                    ),
+                }
+            )
+        )
     return pd.concat(frames, ignore_index=True)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 import pandas as pd
@@ -26,8 +26,9 @@ def _save(figure: Figure, path: os.PathLike | str) -> None:
         figure.savefig(temporary, dpi=150)
 
 
-def plot_displacement_fields(fields: Sequence[DisplacementField], lengths: Sequence[float],
-                             threshold: float, path: os.PathLike | str) -> None:
+def plot_displacement_fields(
+    fields: Sequence[DisplacementField], lengths: Sequence[float], threshold: float, path: os.PathLike | str
+) -> None:
     """Paper Fig. 15: the discs coloured by ``|displacement|`` (mm) at each shear displacement.
 
     One panel per field, stacked; the pushing (upper-left) wall's face, the shear plane and the
@@ -39,14 +40,25 @@ def plot_displacement_fields(fields: Sequence[DisplacementField], lengths: Seque
     points_per_mm = 0.8 * width_in * 72.0 / span_mm  # the axes take about 80 % of the width
     for panel, field, length in zip(axes[:, 0], fields, lengths):
         j_mm = 1e3 * field.shear_displacement
-        dots = panel.scatter(1e3 * field.position[:, 0], 1e3 * field.position[:, 1],
-                             c=1e3 * field.magnitude,
-                             s=(2e3 * field.radius * points_per_mm) ** 2,  # discs to scale
-                             cmap=colormaps["viridis"], vmin=0.0, vmax=j_mm, linewidths=0)
+        dots = panel.scatter(
+            1e3 * field.position[:, 0],
+            1e3 * field.position[:, 1],
+            c=1e3 * field.magnitude,
+            s=(2e3 * field.radius * points_per_mm) ** 2,  # discs to scale
+            cmap=colormaps["viridis"],
+            vmin=0.0,
+            vmax=j_mm,
+            linewidths=0,
+        )
         panel.axhline(1e3 * field.shear_plane, color="0.4", linewidth=0.8, linestyle=":")
         panel.axvline(1e3 * field.wall_x, color="k", linewidth=1.0)
-        panel.axvline(1e3 * (field.wall_x + length), color="tab:red", linewidth=1.2, linestyle="--",
-                      label=f"l = {1e3 * length:.1f} mm (|d| >= {threshold:g} j, upper half)")
+        panel.axvline(
+            1e3 * (field.wall_x + length),
+            color="tab:red",
+            linewidth=1.2,
+            linestyle="--",
+            label=f"l = {1e3 * length:.1f} mm (|d| >= {threshold:g} j, upper half)",
+        )
         panel.set_aspect("equal")
         panel.set_title(f"j = {j_mm:.2f} mm", fontsize=9, loc="left")
         panel.set_ylabel("y (mm)")
@@ -56,16 +68,18 @@ def plot_displacement_fields(fields: Sequence[DisplacementField], lengths: Seque
     _save(figure, path)
 
 
-def plot_influence_length(lengths: pd.DataFrame, fit: InfluenceFit, box_length: float,
-                          path: os.PathLike | str) -> None:
+def plot_influence_length(
+    lengths: pd.DataFrame, fit: InfluenceFit, box_length: float, path: os.PathLike | str
+) -> None:
     """Paper Fig. 16: the influence length ``l`` against ``j``, with the saturation fit."""
     figure, axes = _new_figure(5.5, 4.0)
     panel = axes[0, 0]
     j = lengths["shear_displacement_m"].to_numpy()
     panel.plot(1e3 * j, 1e3 * lengths["influence_length_m"], "o", color="k", label="DEM field")
     smooth = np.linspace(0.0, 1.1 * j.max(), 200)
-    label = (f"l_max (1 - exp(-j / j_l)): l_max = {1e3 * fit.l_max:.1f} mm, "
-             f"j_l = {1e3 * fit.j_l:.2f} mm" + ("" if fit.saturated else " (no plateau seen)"))
+    label = f"l_max (1 - exp(-j / j_l)): l_max = {1e3 * fit.l_max:.1f} mm, j_l = {1e3 * fit.j_l:.2f} mm" + (
+        "" if fit.saturated else " (no plateau seen)"
+    )
     panel.plot(1e3 * smooth, 1e3 * fit(smooth), color="tab:blue", label=label)
     panel.axhline(1e3 * box_length, color="0.5", linestyle=":", label="box length")
     panel.set_xlabel("shear displacement j (mm)")
@@ -84,12 +98,25 @@ def plot_influence_traction(table: pd.DataFrame, path: os.PathLike | str) -> Non
     colors = colormaps["viridis"](np.linspace(0.0, 0.9, len(slips)))
     for slip, color in zip(slips, colors):
         rows = table[table["slip"] == slip].sort_values("grouser_ratio")
-        force_panel.plot(rows["grouser_ratio"], rows["mean_n"] / 1e3, "-o", color=color,
-                         markersize=3, label=f"i = {slip:g}")
-        force_panel.plot(rows["grouser_ratio"], rows["mean_influence_n"] / 1e3, "--s", color=color,
-                         markersize=3)
-        change_panel.plot(rows["grouser_ratio"], 100 * rows["influence_change"], "-o", color=color,
-                          markersize=3, label=f"i = {slip:g}")
+        force_panel.plot(
+            rows["grouser_ratio"],
+            rows["mean_n"] / 1e3,
+            "-o",
+            color=color,
+            markersize=3,
+            label=f"i = {slip:g}",
+        )
+        force_panel.plot(
+            rows["grouser_ratio"], rows["mean_influence_n"] / 1e3, "--s", color=color, markersize=3
+        )
+        change_panel.plot(
+            rows["grouser_ratio"],
+            100 * rows["influence_change"],
+            "-o",
+            color=color,
+            markersize=3,
+            label=f"i = {slip:g}",
+        )
     force_panel.set_xlabel("grouser ratio lambda = h / b")
     force_panel.set_ylabel("period-mean Fd (kN)")
     force_panel.set_title("solid: whole segment sheared; dashed: influence range", fontsize=9)

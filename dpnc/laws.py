@@ -94,8 +94,7 @@ class ParameterRange:
             number = float(value)
         except (TypeError, ValueError):
             raise ValueError(
-                f"{self.name} must be a real number in {self.describe()}{self._unit_suffix()}, "
-                f"got {value!r}"
+                f"{self.name} must be a real number in {self.describe()}{self._unit_suffix()}, got {value!r}"
             ) from None
         if not self.contains(number):
             raise ValueError(
@@ -220,12 +219,7 @@ def wong_hump(j: ArrayLike, tau_max: float, Kw: float, Kr: float) -> np.ndarray:
     j = np.asarray(j, dtype=float)
     relative_j = j / Kw
     hump_amplitude = 1.0 / (Kr * (1.0 - math.exp(-1.0))) - 1.0
-    return (
-        tau_max
-        * Kr
-        * (1.0 + hump_amplitude * np.exp(1.0 - relative_j))
-        * -np.expm1(-relative_j)
-    )
+    return tau_max * Kr * (1.0 + hump_amplitude * np.exp(1.0 - relative_j)) * -np.expm1(-relative_j)
 
 
 def magic_formula(j: ArrayLike, tau_max: float, C: float, D: float, E: float) -> np.ndarray:

@@ -5,12 +5,13 @@ The validation records (``validation/records``) and the convergence table
 commit of the code that ran and the config it ran with (stored once under ``configs/`` by the
 first 12 hex digits of its SHA-256).
 """
+
 from __future__ import annotations
 
 import hashlib
 import subprocess
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Mapping, Sequence
 
 import yaml
 
@@ -22,13 +23,22 @@ REPOSITORY = Path(__file__).resolve().parent.parent
 def source_commit(repository: Path | str = REPOSITORY, excluded: Sequence[str] = ()) -> str:
     """HEAD's hash, with "+uncommitted" when tracked files (outside the ``excluded`` paths,
     relative to the repository) differ from it; a sentence if it is not a git checkout."""
+
     def git(*arguments: str) -> str:
-        return subprocess.run(["git", "-C", str(repository), *arguments], capture_output=True,
-                              text=True, check=True).stdout.strip()
+        return subprocess.run(
+            ["git", "-C", str(repository), *arguments], capture_output=True, text=True, check=True
+        ).stdout.strip()
+
     try:
         head = git("rev-parse", "HEAD")
-        changed = git("status", "--porcelain", "--untracked-files=no", "--", ".",
-                      *(f":(exclude){path}" for path in excluded))
+        changed = git(
+            "status",
+            "--porcelain",
+            "--untracked-files=no",
+            "--",
+            ".",
+            *(f":(exclude){path}" for path in excluded),
+        )
     except (OSError, subprocess.CalledProcessError):
         return "unknown (not a git checkout)"
     return head + ("+uncommitted" if changed else "")

@@ -18,9 +18,10 @@ import math
 import platform
 import shutil
 import subprocess
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import jinja2
 import numpy as np
@@ -65,82 +66,114 @@ LAW_TITLES = {
 # The figures the workflow makes, by file stem: (report section, title, caption with units).
 FIGURES = {
     "fig05_direct_shear_envelope": (
-        "calibration", "Fig. 5: direct shear and the Mohr-Coulomb envelope",
+        "calibration",
+        "Fig. 5: direct shear and the Mohr-Coulomb envelope",
         "Left: shear stress (kPa) on the stationary half against shear displacement (mm) at each "
         "normal stress, raw (thin) and moving average (thick) with the peak marked. Right: the "
         "peak shear stresses (kPa) against normal stress (kPa), the fitted Mohr-Coulomb line and "
-        "the target line c = 4.32 kPa, phi = 3.76 deg."),
+        "the target line c = 4.32 kPa, phi = 3.76 deg.",
+    ),
     "calibration_history": (
-        "calibration", "Automatic calibration: the history of the search",
+        "calibration",
+        "Automatic calibration: the history of the search",
         "Cohesion c (kPa, left) and friction angle phi (deg, right) of every trial against the "
         "trial number, by stage (explore at the cheap fidelity; confirm and refine at the "
-        "study's), with the target (line) and the goal band (grey); failed trials marked x."),
+        "study's), with the target (line) and the goal band (grey); failed trials marked x.",
+    ),
     "fig07_grouser_shear_trend": (
-        "fits", "Fig. 7: grouser track shear against lambda",
+        "fits",
+        "Fig. 7: grouser track shear against lambda",
         "Left: track-shear curves, shear stress (kPa) against plate displacement (mm, model "
         "scale), one per grouser ratio lambda = h / b. Right: tau_max and tau_res (kPa) and "
-        "K_omega (mm) of Wong's hump law (eq. 7) fitted to each curve, against lambda."),
+        "K_omega (mm) of Wong's hump law (eq. 7) fitted to each curve, against lambda.",
+    ),
     "fig08_direct_shear_classical_laws": (
-        "fits", "Fig. 8: classical laws fitted to the direct-shear curves",
+        "fits",
+        "Fig. 8: classical laws fitted to the direct-shear curves",
         "DEM shear stress (kPa) against shear displacement (mm), points, one panel per normal "
         "stress, with the Janosi-Hanamoto, Wong peak and Wong hump laws (eq. 5-7); R^2 in the "
-        "legend."),
+        "legend.",
+    ),
     "fig08_grouser_shear_classical_laws": (
-        "fits", "Fig. 8: classical laws fitted to the track-shear curves",
+        "fits",
+        "Fig. 8: classical laws fitted to the track-shear curves",
         "DEM shear stress (kPa) against plate displacement (mm, model scale), one panel per "
         "lambda, with the Janosi-Hanamoto, Wong peak and Wong hump laws (eq. 5-7); R^2 in the "
-        "legend."),
+        "legend.",
+    ),
     "fig09_direct_shear_magic_formula": (
-        "fits", "Fig. 9: Magic Formula fitted to the direct-shear curves",
+        "fits",
+        "Fig. 9: Magic Formula fitted to the direct-shear curves",
         "DEM shear stress (kPa) against shear displacement (mm), one panel per normal stress, "
-        "with the Magic Formula (eq. 8); R^2 in the legend."),
+        "with the Magic Formula (eq. 8); R^2 in the legend.",
+    ),
     "fig09_grouser_shear_magic_formula": (
-        "fits", "Fig. 9: Magic Formula fitted to the track-shear curves",
+        "fits",
+        "Fig. 9: Magic Formula fitted to the track-shear curves",
         "DEM shear stress (kPa) against plate displacement (mm, model scale), one panel per "
-        "lambda, with the Magic Formula (eq. 8); R^2 in the legend."),
+        "lambda, with the Magic Formula (eq. 8); R^2 in the legend.",
+    ),
     "fig11_static_and_dynamic_traction": (
-        "traction", "Fig. 11: static and dynamic traction of the vehicle",
+        "traction",
+        "Fig. 11: static and dynamic traction of the vehicle",
         "Dynamic traction Fd (kN, eq. 4, solid) over three grouser periods t / T, and the static "
         "traction Fs (kN, eq. 3, dashed), one colour per slip i, for the lambda nearest the "
-        "vehicle's own."),
+        "vehicle's own.",
+    ),
     "fig12_dynamic_traction_periods": (
-        "traction", "Fig. 12: periodicity of the dynamic traction",
+        "traction",
+        "Fig. 12: periodicity of the dynamic traction",
         "Left: Fd(t) / Fs (-) over three grouser periods at one slip, one line per lambda. "
-        "Right: period mean Fd / Fs (-) against lambda, one line per slip."),
+        "Right: period mean Fd / Fs (-) against lambda, one line per slip.",
+    ),
     "fig13_dynamic_traction_boxes": (
-        "traction", "Fig. 13: fluctuation of the dynamic traction",
+        "traction",
+        "Fig. 13: fluctuation of the dynamic traction",
         "Box plot of Fd (kN) over one grouser period per lambda at one slip: quartiles, median, "
         "mean, whiskers at the minimum and maximum; labels give the fluctuation "
-        "(max - min) / mean (%); hatched boxes exceed the design limit."),
+        "(max - min) / mean (%); hatched boxes exceed the design limit.",
+    ),
     "traction_slip": (
-        "traction", "Traction against slip",
+        "traction",
+        "Traction against slip",
         "Static traction Fs (kN, dashed) and the period mean of Fd (kN, solid, band from its "
-        "minimum to its maximum) against slip i (-), one colour per lambda."),
+        "minimum to its maximum) against slip i (-), one colour per lambda.",
+    ),
     "fig15_displacement_fields": (
-        "influence", "Fig. 15: displacement fields of the long direct-shear box",
+        "influence",
+        "Fig. 15: displacement fields of the long direct-shear box",
         "Discs coloured by their displacement magnitude (mm, clipped at j) at each shear "
         "displacement j, positions in mm; the pushing wall, the shear plane (dotted) and the far "
-        "edge of the influence zone, wall + l(j), are marked."),
+        "edge of the influence zone, wall + l(j), are marked.",
+    ),
     "fig16_influence_length": (
-        "influence", "Fig. 16: shear influence length",
+        "influence",
+        "Fig. 16: shear influence length",
         "Influence length l (mm) measured from the DEM fields against shear displacement j (mm), "
-        "with the fit l_max (1 - exp(-j / j_l))."),
+        "with the fit l_max (1 - exp(-j / j_l)).",
+    ),
     "fidelity_pareto": (
-        "fidelity", "Speed against accuracy: the Pareto front",
+        "fidelity",
+        "Speed against accuracy: the Pareto front",
         "Relative error (-, the largest of tau_max, tau_res and K_omega) against CPU time (s) of "
         "each run of the fidelity study, log axes: ladder levels against the finest level of "
         "their knob, presets (stars) against the finest preset, the presets' Pareto front "
-        "(dashed) and the error budget (dotted). A reference run is drawn at 1e-4."),
+        "(dashed) and the error budget (dotted). A reference run is drawn at 1e-4.",
+    ),
     "fig12_track_check_dem_and_model": (
-        "track_check", "DEM check of eq. 4: a track whose grousers enter one after another",
+        "track_check",
+        "DEM check of eq. 4: a track whose grousers enter one after another",
         "Traction (N per disc layer, model scale) of the DEM track segment against time (ms), "
         "start-up periods shaded, with eq. 4's Fd from the same lambda's fitted track-shear law "
         "at the model's contact (with and without the shear influence range), the static "
-        "traction Fs and the Coulomb limit A c + W tan(phi), one panel per lambda and slip."),
+        "traction Fs and the Coulomb limit A c + W tan(phi), one panel per lambda and slip.",
+    ),
     "traction_influence_range": (
-        "influence", "Dynamic traction with the shear influence range",
+        "influence",
+        "Dynamic traction with the shear influence range",
         "Left: period mean of Fd (kN) against lambda without (solid) and with (dashed) the "
-        "influence range, one colour per slip. Right: the relative change."),
+        "influence range, one colour per slip. Right: the relative change.",
+    ),
 }
 
 # Report sections in page order; a section with neither tables nor figures is left out.
@@ -232,20 +265,34 @@ def calibration_table(check: Mapping[str, Any]) -> Table:
     cohesion_ok = abs(check["cohesion_error_relative"]) <= check["cohesion_tolerance_relative"]
     friction_ok = abs(check["friction_angle_error_deg"]) <= check["friction_angle_tolerance_deg"]
     rows = (
-        ("cohesion c (kPa)", _fixed(check["target_cohesion_kpa"]), _fixed(check["cohesion_kpa"]),
-         f"{100 * check['cohesion_error_relative']:+.1f} %",
-         f"± {100 * check['cohesion_tolerance_relative']:g} %", _yes_no(cohesion_ok)),
-        ("friction angle phi (deg)", _fixed(check["target_friction_angle_deg"]),
-         _fixed(check["friction_angle_deg"]), f"{check['friction_angle_error_deg']:+.2f} deg",
-         f"± {check['friction_angle_tolerance_deg']:g} deg", _yes_no(friction_ok)),
+        (
+            "cohesion c (kPa)",
+            _fixed(check["target_cohesion_kpa"]),
+            _fixed(check["cohesion_kpa"]),
+            f"{100 * check['cohesion_error_relative']:+.1f} %",
+            f"± {100 * check['cohesion_tolerance_relative']:g} %",
+            _yes_no(cohesion_ok),
+        ),
+        (
+            "friction angle phi (deg)",
+            _fixed(check["target_friction_angle_deg"]),
+            _fixed(check["friction_angle_deg"]),
+            f"{check['friction_angle_error_deg']:+.2f} deg",
+            f"± {check['friction_angle_tolerance_deg']:g} deg",
+            _yes_no(friction_ok),
+        ),
     )
-    peaks = ", ".join(f"{tau:.2f} kPa at {sigma:g} kPa" for sigma, tau in
-                      zip(check["normal_stresses_kpa"], check["peak_stresses_kpa"]))
+    peaks = ", ".join(
+        f"{tau:.2f} kPa at {sigma:g} kPa"
+        for sigma, tau in zip(check["normal_stresses_kpa"], check["peak_stresses_kpa"])
+    )
     verdict = "within" if check["within_tolerance"] else "OUTSIDE"
     return Table(
         title="Calibration: Mohr-Coulomb line through the direct-shear peaks",
-        caption=(f"Peak shear stresses: {peaks}; line fit R^2 = {check['r2']:.3f}. "
-                 f"The calibration is {verdict} tolerance."),
+        caption=(
+            f"Peak shear stresses: {peaks}; line fit R^2 = {check['r2']:.3f}. "
+            f"The calibration is {verdict} tolerance."
+        ),
         columns=("quantity", "target", "DEM", "error", "tolerance", "within tolerance"),
         rows=rows,
     )
@@ -262,48 +309,85 @@ def calibration_trials_table(trials: pd.DataFrame, calibrated: Mapping[str, Any]
         return _fixed(row[value], decimals) + ("" if pd.isna(spread) else f" ± {_fixed(spread, decimals)}")
 
     rows = tuple(
-        (str(row["trial"]), str(row["stage"]), str(row["fidelity"]),
-         *(_number(row[name]) for name in parameters),
-         (f"failed: {row['failure']}" if row["status"] != "ok" else
-          f"{with_error(row, 'cohesion_kpa', 'cohesion_standard_error_kpa')} "
-          f"({100 * row['cohesion_error_relative']:+.1f} %)"),
-         "" if row["status"] != "ok" else
-         f"{with_error(row, 'friction_angle_deg', 'friction_angle_standard_error_deg')} "
-         f"({row['friction_angle_error_deg']:+.2f})",
-         _yes_no(bool(row["within_goal"])),
-         "" if pd.isna(row.get("resolved", math.nan)) else _yes_no(bool(row["resolved"])),
-         str(row["dem_runs"]), _number(row["cpu_time_s"]))
-        for _, row in trials.iterrows())
-    used = ("The study uses trial {trial}'s set ({fidelity}), {verdict} the goal{resolution}.".format(
-        trial=calibrated["trial"], fidelity=calibrated["fidelity"],
-        verdict="within" if calibrated["within_goal"] else "OUTSIDE",
-        resolution=" (resolved)" if calibrated.get("resolved") is True else
-        " (not resolved: the verdict is within the trial's scatter)") if calibrated else
-        "The study does not use a calibrated set.")
+        (
+            str(row["trial"]),
+            str(row["stage"]),
+            str(row["fidelity"]),
+            *(_number(row[name]) for name in parameters),
+            (
+                f"failed: {row['failure']}"
+                if row["status"] != "ok"
+                else f"{with_error(row, 'cohesion_kpa', 'cohesion_standard_error_kpa')} "
+                f"({100 * row['cohesion_error_relative']:+.1f} %)"
+            ),
+            ""
+            if row["status"] != "ok"
+            else f"{with_error(row, 'friction_angle_deg', 'friction_angle_standard_error_deg')} "
+            f"({row['friction_angle_error_deg']:+.2f})",
+            _yes_no(bool(row["within_goal"])),
+            "" if pd.isna(row.get("resolved", math.nan)) else _yes_no(bool(row["resolved"])),
+            str(row["dem_runs"]),
+            _number(row["cpu_time_s"]),
+        )
+        for _, row in trials.iterrows()
+    )
+    used = (
+        "The study uses trial {trial}'s set ({fidelity}), {verdict} the goal{resolution}.".format(
+            trial=calibrated["trial"],
+            fidelity=calibrated["fidelity"],
+            verdict="within" if calibrated["within_goal"] else "OUTSIDE",
+            resolution=" (resolved)"
+            if calibrated.get("resolved") is True
+            else " (not resolved: the verdict is within the trial's scatter)",
+        )
+        if calibrated
+        else "The study does not use a calibrated set."
+    )
     return Table(
         title="Automatic calibration: every trial",
-        caption=(f"Each trial runs every normal stress on every packing seed; c and phi of the "
-                 f"Mohr-Coulomb line through its peaks ± the fit's standard errors (the packing "
-                 f"scatter: a goal narrower than them is beyond the trial's resolution), their "
-                 f"errors against the target; resolved: the standard errors are within half the "
-                 f"tolerances, so the verdict stands at two standard errors (a resolve trial pools "
-                 f"the peaks of its set's earlier runs with those of its further packings); the "
-                 f"DEM runs each trial ran and their CPU time "
-                 f"(s). In all: {int(trials['dem_runs'].sum())} DEM runs, "
-                 f"{trials['cpu_time_s'].sum():.0f} s of CPU. {used}"),
-        columns=("trial", "stage", "fidelity", *parameters, "c (kPa)", "phi (deg)", "within goal",
-                 "resolved", "DEM runs", "CPU (s)"),
+        caption=(
+            f"Each trial runs every normal stress on every packing seed; c and phi of the "
+            f"Mohr-Coulomb line through its peaks ± the fit's standard errors (the packing "
+            f"scatter: a goal narrower than them is beyond the trial's resolution), their "
+            f"errors against the target; resolved: the standard errors are within half the "
+            f"tolerances, so the verdict stands at two standard errors (a resolve trial pools "
+            f"the peaks of its set's earlier runs with those of its further packings); the "
+            f"DEM runs each trial ran and their CPU time "
+            f"(s). In all: {int(trials['dem_runs'].sum())} DEM runs, "
+            f"{trials['cpu_time_s'].sum():.0f} s of CPU. {used}"
+        ),
+        columns=(
+            "trial",
+            "stage",
+            "fidelity",
+            *parameters,
+            "c (kPa)",
+            "phi (deg)",
+            "within goal",
+            "resolved",
+            "DEM runs",
+            "CPU (s)",
+        ),
         rows=rows,
     )
 
 
 def _fit_row(row: Mapping[str, Any], best: bool) -> tuple[str, ...]:
     return (
-        str(row["curve"]), LAW_TITLES.get(str(row["law"]), str(row["law"])),
-        _number(row["tau_max_pa"] / 1e3), _number(1e3 * row["K_m"]), _number(1e3 * row["Kw_m"]),
-        _number(row["Kr"]), _number(row["C"]), _number(row["D_per_m"] / 1e3), _number(row["E"]),
-        _fixed(row["r2"], 3), _number(row["rmse_pa"] / 1e3), _fixed(row["aic"], 1),
-        _fixed(row["bic"], 1), "" if pd.isna(row["at_bound"]) else str(row["at_bound"]),
+        str(row["curve"]),
+        LAW_TITLES.get(str(row["law"]), str(row["law"])),
+        _number(row["tau_max_pa"] / 1e3),
+        _number(1e3 * row["K_m"]),
+        _number(1e3 * row["Kw_m"]),
+        _number(row["Kr"]),
+        _number(row["C"]),
+        _number(row["D_per_m"] / 1e3),
+        _number(row["E"]),
+        _fixed(row["r2"], 3),
+        _number(row["rmse_pa"] / 1e3),
+        _fixed(row["aic"], 1),
+        _fixed(row["bic"], 1),
+        "" if pd.isna(row["at_bound"]) else str(row["at_bound"]),
         "best" if best else "",
     )
 
@@ -311,39 +395,74 @@ def _fit_row(row: Mapping[str, Any], best: bool) -> tuple[str, ...]:
 def fits_tables(fits: Mapping[str, pd.DataFrame]) -> list[Table]:
     """One table per kind of curve (``direct_shear``, ``grouser_shear``): every law fitted to
     every curve (:func:`dpnc.fitting.fits_table`), with its parameters and fit metrics."""
-    titles = {"direct_shear": "Law fits to the direct-shear curves (one per normal stress)",
-              "grouser_shear": "Law fits to the track-shear curves (one per lambda, model scale)"}
+    titles = {
+        "direct_shear": "Law fits to the direct-shear curves (one per normal stress)",
+        "grouser_shear": "Law fits to the track-shear curves (one per lambda, model scale)",
+    }
     tables = []
     for kind, frame in fits.items():
         best_rows = set(frame.groupby("curve", sort=False)["aic"].idxmin())
         rows = tuple(_fit_row(row, index in best_rows) for index, row in frame.iterrows())
-        tables.append(Table(
-            title=titles.get(kind, f"Law fits: {kind}"),
-            caption=("Parameters of each law (empty where the law has none), R^2, RMSE, AIC and "
-                     "BIC of the fit; 'best' marks the smallest AIC per curve; 'at bound' names "
-                     "parameters that ended on a search bound."),
-            columns=("curve", "law", "tau_max (kPa)", "K (mm)", "Kw (mm)", "Kr (-)", "C (-)",
-                     "D (1/mm)", "E (-)", "R^2 (-)", "RMSE (kPa)", "AIC", "BIC", "at bound",
-                     "best (AIC)"),
-            rows=rows,
-        ))
+        tables.append(
+            Table(
+                title=titles.get(kind, f"Law fits: {kind}"),
+                caption=(
+                    "Parameters of each law (empty where the law has none), R^2, RMSE, AIC and "
+                    "BIC of the fit; 'best' marks the smallest AIC per curve; 'at bound' names "
+                    "parameters that ended on a search bound."
+                ),
+                columns=(
+                    "curve",
+                    "law",
+                    "tau_max (kPa)",
+                    "K (mm)",
+                    "Kw (mm)",
+                    "Kr (-)",
+                    "C (-)",
+                    "D (1/mm)",
+                    "E (-)",
+                    "R^2 (-)",
+                    "RMSE (kPa)",
+                    "AIC",
+                    "BIC",
+                    "at bound",
+                    "best (AIC)",
+                ),
+                rows=rows,
+            )
+        )
     return tables
 
 
 def trend_table(trend: pd.DataFrame) -> Table:
     """tau_max, tau_res and K_omega per lambda (``fits/grouser_trend.csv``, Fig. 7)."""
     rows = tuple(
-        (_fixed(row.grouser_ratio), _fixed(1e3 * row.model_grouser_spacing_m), str(row.grouser_count),
-         _number(row.tau_max_pa / 1e3), _number(row.tau_res_pa / 1e3), _number(1e3 * row.k_omega_m),
-         _number(row.curve_peak_pa / 1e3), _number(row.curve_residual_pa / 1e3))
+        (
+            _fixed(row.grouser_ratio),
+            _fixed(1e3 * row.model_grouser_spacing_m),
+            str(row.grouser_count),
+            _number(row.tau_max_pa / 1e3),
+            _number(row.tau_res_pa / 1e3),
+            _number(1e3 * row.k_omega_m),
+            _number(row.curve_peak_pa / 1e3),
+            _number(row.curve_residual_pa / 1e3),
+        )
         for row in trend.sort_values("grouser_ratio").itertuples()
     )
     return Table(
         title="Track shear per lambda (Fig. 7)",
         caption="Wong's hump law (eq. 7) fitted per lambda, at model scale; the raw curve's "
-                "peak and residual (moving average) beside them.",
-        columns=("lambda (-)", "spacing b (mm, model)", "grousers", "tau_max (kPa)",
-                 "tau_res (kPa)", "K_omega (mm)", "curve peak (kPa)", "curve residual (kPa)"),
+        "peak and residual (moving average) beside them.",
+        columns=(
+            "lambda (-)",
+            "spacing b (mm, model)",
+            "grousers",
+            "tau_max (kPa)",
+            "tau_res (kPa)",
+            "K_omega (mm)",
+            "curve peak (kPa)",
+            "curve residual (kPa)",
+        ),
         rows=rows,
     )
 
@@ -353,20 +472,37 @@ def traction_tables(table: pd.DataFrame) -> list[Table]:
     tables = []
     for ratio, rows in table.sort_values(["grouser_ratio", "slip"]).groupby("grouser_ratio", sort=True):
         spacing = float(rows["grouser_spacing_m"].iloc[0])
-        tables.append(Table(
-            title=f"Traction at lambda = {ratio:g} (grouser spacing b = {spacing:.3f} m)",
-            caption=("Static traction Fs (eq. 3) and the dynamic traction Fd (eq. 4) over one "
-                     "grouser period: mean, minimum, maximum; Fd / Fs of the period mean; the "
-                     "fluctuation (max - min) / mean."),
-            columns=("slip i (-)", "Fs (kN)", "Fd mean (kN)", "Fd min (kN)", "Fd max (kN)",
-                     "Fd / Fs (-)", "fluctuation (%)"),
-            rows=tuple(
-                (_number(row.slip, 2), _fixed(row.static_n / 1e3), _fixed(row.mean_n / 1e3),
-                 _fixed(row.min_n / 1e3), _fixed(row.max_n / 1e3), _fixed(row.ratio, 4),
-                 _fixed(100 * row.fluctuation, 1))
-                for row in rows.itertuples()
-            ),
-        ))
+        tables.append(
+            Table(
+                title=f"Traction at lambda = {ratio:g} (grouser spacing b = {spacing:.3f} m)",
+                caption=(
+                    "Static traction Fs (eq. 3) and the dynamic traction Fd (eq. 4) over one "
+                    "grouser period: mean, minimum, maximum; Fd / Fs of the period mean; the "
+                    "fluctuation (max - min) / mean."
+                ),
+                columns=(
+                    "slip i (-)",
+                    "Fs (kN)",
+                    "Fd mean (kN)",
+                    "Fd min (kN)",
+                    "Fd max (kN)",
+                    "Fd / Fs (-)",
+                    "fluctuation (%)",
+                ),
+                rows=tuple(
+                    (
+                        _number(row.slip, 2),
+                        _fixed(row.static_n / 1e3),
+                        _fixed(row.mean_n / 1e3),
+                        _fixed(row.min_n / 1e3),
+                        _fixed(row.max_n / 1e3),
+                        _fixed(row.ratio, 4),
+                        _fixed(100 * row.fluctuation, 1),
+                    )
+                    for row in rows.itertuples()
+                ),
+            )
+        )
     return tables
 
 
@@ -374,44 +510,72 @@ def track_check_report_table(table: pd.DataFrame) -> Table:
     """The DEM track against eq. 4 per lambda and slip (``track_check.csv``)."""
     return Table(
         title="DEM track segment against eq. 4 (model scale, per disc layer)",
-        caption=("Steady cycle of the DEM track (the periods after every initial shoe has left): "
-                 "period between traction peaks (mm of track travel, +- its scatter) against the "
-                 "grouser spacing b, and p, the chance that periods with no common cycle look as "
-                 "alike phase by phase (periodic with period b if below 0.05), over the steady "
-                 "periods recorded (a p above 0.05 says that they do not show a cycle through the "
-                 "discs' noise: a weak one needs more of them, track_check.steady_periods); mean traction; "
-                 "fluctuation (max - min) / mean; mean over Fs of the same law. Eq. 4 from the lambda's fitted Magic Formula at the same "
-                 "contact L = n b, without and with the influence range l(j). The DEM differs "
-                 "from eq. 4 where its assumptions fail: the rigid track shares the load among "
-                 "the shoes by the soil's stiffness, not evenly (the front shoe's share of the "
-                 "mean, 1 if even, is the last column); soil ahead of a grouser slumps "
-                 "into the gap it leaves behind, so a new grouser does not start on intact soil; "
-                 "and the law comes from a single plate of whole pitches dragged from rest. "
-                 "A new grouser starts at the slip speed at once, and its jolt is part of the DEM's "
-                 "cycle where eq. 4's fresh grouser carries nothing. At a fast preset the shear is "
-                 "not quasi-static at the track's low normal stress: much of the DEM traction is "
-                 "the soil's resistance to the rate of shearing, which the Coulomb limit leaves "
-                 "out (docs/track-check.md: at draft's 0.2 m/s the mean is over twice that at "
-                 "slow_draft's 0.05 m/s). "
-                 "The DEM max is the largest record; the cycle max that of the mean cycle (the "
-                 "steady periods averaged phase by phase), which leaves out the discs' "
-                 "record-to-record noise; both against the Coulomb limit of the contact."),
-        columns=("lambda (-)", "slip i (-)", "b (mm)", "DEM period (mm)", "periodic, p (-)", "steady periods",
-                 "DEM mean (N)", "eq. 4 mean (N)", "eq. 4 with l(j) (N)", "DEM / eq. 4 (-)", "DEM fluct. (%)",
-                 "eq. 4 fluct. (%)", "DEM Fd/Fs (-)", "eq. 4 Fd/Fs (-)", "DEM max (N)",
-                 "DEM cycle max (N)", "A c + W tan(phi) (N)", "front shoe's load share (-)"),
+        caption=(
+            "Steady cycle of the DEM track (the periods after every initial shoe has left): "
+            "period between traction peaks (mm of track travel, +- its scatter) against the "
+            "grouser spacing b, and p, the chance that periods with no common cycle look as "
+            "alike phase by phase (periodic with period b if below 0.05), over the steady "
+            "periods recorded (a p above 0.05 says that they do not show a cycle through the "
+            "discs' noise: a weak one needs more of them, track_check.steady_periods); mean traction; "
+            "fluctuation (max - min) / mean; mean over Fs of the same law. Eq. 4 from the lambda's "
+            "fitted Magic Formula at the same "
+            "contact L = n b, without and with the influence range l(j). The DEM differs "
+            "from eq. 4 where its assumptions fail: the rigid track shares the load among "
+            "the shoes by the soil's stiffness, not evenly (the front shoe's share of the "
+            "mean, 1 if even, is the last column); soil ahead of a grouser slumps "
+            "into the gap it leaves behind, so a new grouser does not start on intact soil; "
+            "and the law comes from a single plate of whole pitches dragged from rest. "
+            "A new grouser starts at the slip speed at once, and its jolt is part of the DEM's "
+            "cycle where eq. 4's fresh grouser carries nothing. At a fast preset the shear is "
+            "not quasi-static at the track's low normal stress: much of the DEM traction is "
+            "the soil's resistance to the rate of shearing, which the Coulomb limit leaves "
+            "out (docs/track-check.md: at draft's 0.2 m/s the mean is over twice that at "
+            "slow_draft's 0.05 m/s). "
+            "The DEM max is the largest record; the cycle max that of the mean cycle (the "
+            "steady periods averaged phase by phase), which leaves out the discs' "
+            "record-to-record noise; both against the Coulomb limit of the contact."
+        ),
+        columns=(
+            "lambda (-)",
+            "slip i (-)",
+            "b (mm)",
+            "DEM period (mm)",
+            "periodic, p (-)",
+            "steady periods",
+            "DEM mean (N)",
+            "eq. 4 mean (N)",
+            "eq. 4 with l(j) (N)",
+            "DEM / eq. 4 (-)",
+            "DEM fluct. (%)",
+            "eq. 4 fluct. (%)",
+            "DEM Fd/Fs (-)",
+            "eq. 4 Fd/Fs (-)",
+            "DEM max (N)",
+            "DEM cycle max (N)",
+            "A c + W tan(phi) (N)",
+            "front shoe's load share (-)",
+        ),
         rows=tuple(
-            (_number(row.grouser_ratio, 3), _number(row.slip, 2), _fixed(1e3 * row.spacing_m),
-             f"{_fixed(1e3 * row.dem_period_m)} +- {_fixed(1e3 * row.dem_period_scatter_m)}",
-             _fixed(getattr(row, "dem_periodicity_p", math.nan), 3),
-             _number(getattr(row, "dem_steady_periods", math.nan)), _number(row.dem_mean_n),
-             _number(row.model_mean_n),
-             _number(getattr(row, "model_influence_mean_n", math.nan)),
-             _fixed(1 + row.dem_over_model, 3), _fixed(100 * row.dem_fluctuation, 1),
-             _fixed(100 * row.model_fluctuation, 1), _fixed(row.dem_ratio, 3),
-             _fixed(row.model_ratio, 3), _number(row.dem_max_n),
-             _number(getattr(row, "dem_cycle_max_n", math.nan)), _number(row.coulomb_limit_n),
-             _fixed(row.dem_front_load_share))
+            (
+                _number(row.grouser_ratio, 3),
+                _number(row.slip, 2),
+                _fixed(1e3 * row.spacing_m),
+                f"{_fixed(1e3 * row.dem_period_m)} +- {_fixed(1e3 * row.dem_period_scatter_m)}",
+                _fixed(getattr(row, "dem_periodicity_p", math.nan), 3),
+                _number(getattr(row, "dem_steady_periods", math.nan)),
+                _number(row.dem_mean_n),
+                _number(row.model_mean_n),
+                _number(getattr(row, "model_influence_mean_n", math.nan)),
+                _fixed(1 + row.dem_over_model, 3),
+                _fixed(100 * row.dem_fluctuation, 1),
+                _fixed(100 * row.model_fluctuation, 1),
+                _fixed(row.dem_ratio, 3),
+                _fixed(row.model_ratio, 3),
+                _number(row.dem_max_n),
+                _number(getattr(row, "dem_cycle_max_n", math.nan)),
+                _number(row.coulomb_limit_n),
+                _fixed(row.dem_front_load_share),
+            )
             for row in table.sort_values(["grouser_ratio", "slip"]).itertuples()
         ),
     )
@@ -428,50 +592,109 @@ def _status(row) -> str:
     return "reference" if row.reference else ""
 
 
-def fidelity_tables(presets: pd.DataFrame, ladders: pd.DataFrame, seeds: pd.DataFrame,
-                    budget: Mapping[str, Any]) -> list[Table]:
+def fidelity_tables(
+    presets: pd.DataFrame, ladders: pd.DataFrame, seeds: pd.DataFrame, budget: Mapping[str, Any]
+) -> list[Table]:
     """The fidelity study (``results/fidelity_study``): the presets' cost and error, the ladder
     of each knob, the scatter over packing seeds, and the preset within the error budget."""
     chosen = budget["preset"]
-    verdict = (f"Cheapest preset within the {_percent(budget['error_budget_relative'])} budget: "
-               f"{chosen}." if chosen else
-               f"No preset cheaper than the reference ({budget['reference_preset']}) is within the "
-               f"{_percent(budget['error_budget_relative'])} budget.")
+    verdict = (
+        f"Cheapest preset within the {_percent(budget['error_budget_relative'])} budget: {chosen}."
+        if chosen
+        else f"No preset cheaper than the reference ({budget['reference_preset']}) is within the "
+        f"{_percent(budget['error_budget_relative'])} budget."
+    )
     preset_rows = tuple(
-        (row.scene, row.preset, str(row.particles), _number(row.cpu_time_s), _number(row.tau_max_pa / 1e3),
-         _number(row.tau_res_pa / 1e3), _number(1e3 * row.k_omega_m), _percent(row.error_tau_max),
-         _percent(row.error_tau_res), _percent(row.error_k_omega), _status(row))
-        for row in presets.itertuples())
+        (
+            row.scene,
+            row.preset,
+            str(row.particles),
+            _number(row.cpu_time_s),
+            _number(row.tau_max_pa / 1e3),
+            _number(row.tau_res_pa / 1e3),
+            _number(1e3 * row.k_omega_m),
+            _percent(row.error_tau_max),
+            _percent(row.error_tau_res),
+            _percent(row.error_k_omega),
+            _status(row),
+        )
+        for row in presets.itertuples()
+    )
     ladder_rows = tuple(
-        (row.scene, row.knob, row.value, str(row.particles), _number(row.cpu_time_s),
-         _number(row.inertial_number), _number(row.tau_max_pa / 1e3), _number(row.tau_res_pa / 1e3),
-         _number(1e3 * row.k_omega_m), _percent(row.error_tau_max), _percent(row.error_tau_res),
-         _percent(row.error_k_omega), _status(row))
-        for row in ladders.itertuples())
+        (
+            row.scene,
+            row.knob,
+            row.value,
+            str(row.particles),
+            _number(row.cpu_time_s),
+            _number(row.inertial_number),
+            _number(row.tau_max_pa / 1e3),
+            _number(row.tau_res_pa / 1e3),
+            _number(1e3 * row.k_omega_m),
+            _percent(row.error_tau_max),
+            _percent(row.error_tau_res),
+            _percent(row.error_k_omega),
+            _status(row),
+        )
+        for row in ladders.itertuples()
+    )
     seed_rows = tuple(
-        (_number(row.radius_scale), str(row.particles), str(row.seeds), _number(row.tau_max_pa_mean / 1e3),
-         _number(row.tau_max_pa_std / 1e3), _percent(row.tau_max_pa_scatter_relative),
-         _percent(row.tau_res_pa_scatter_relative), _percent(row.k_omega_m_scatter_relative))
-        for row in seeds.itertuples())
-    quantities = ("tau_max (kPa)", "tau_res (kPa)", "K_omega (mm)", "error tau_max", "error tau_res",
-                  "error K_omega")
+        (
+            _number(row.radius_scale),
+            str(row.particles),
+            str(row.seeds),
+            _number(row.tau_max_pa_mean / 1e3),
+            _number(row.tau_max_pa_std / 1e3),
+            _percent(row.tau_max_pa_scatter_relative),
+            _percent(row.tau_res_pa_scatter_relative),
+            _percent(row.k_omega_m_scatter_relative),
+        )
+        for row in seeds.itertuples()
+    )
+    quantities = (
+        "tau_max (kPa)",
+        "tau_res (kPa)",
+        "K_omega (mm)",
+        "error tau_max",
+        "error tau_res",
+        "error K_omega",
+    )
     return [
-        Table(title="Fidelity presets: cost and error",
-              caption=("Each preset runs the reference scenes whole; errors are against the last "
-                       "(finest) preset. CPU time in s; a grouser run includes its bed. " + verdict),
-              columns=("scene", "preset", "discs", "CPU (s)", *quantities, "status"), rows=preset_rows),
-        Table(title="Fidelity ladders: one knob at a time",
-              caption=("Each knob varied alone, the others at the base preset's levels; errors "
-                       "against the ladder's last (finest) level. On the direct-shear radius "
-                       "ladder the figures are means over the packing seeds. I: inertial number."),
-              columns=("scene", "knob", "level", "discs", "CPU (s)", "I (-)", *quantities, "status"),
-              rows=ladder_rows),
-        Table(title="Scatter over packing seeds (direct shear)",
-              caption="Mean and standard deviation of tau_max over the packing seeds at each "
-                      "particle size, and the relative scatter (std / mean) of the three figures.",
-              columns=("radius scale", "discs", "seeds", "tau_max mean (kPa)", "tau_max std (kPa)",
-                       "tau_max scatter", "tau_res scatter", "K_omega scatter"),
-              rows=seed_rows),
+        Table(
+            title="Fidelity presets: cost and error",
+            caption=(
+                "Each preset runs the reference scenes whole; errors are against the last "
+                "(finest) preset. CPU time in s; a grouser run includes its bed. " + verdict
+            ),
+            columns=("scene", "preset", "discs", "CPU (s)", *quantities, "status"),
+            rows=preset_rows,
+        ),
+        Table(
+            title="Fidelity ladders: one knob at a time",
+            caption=(
+                "Each knob varied alone, the others at the base preset's levels; errors "
+                "against the ladder's last (finest) level. On the direct-shear radius "
+                "ladder the figures are means over the packing seeds. I: inertial number."
+            ),
+            columns=("scene", "knob", "level", "discs", "CPU (s)", "I (-)", *quantities, "status"),
+            rows=ladder_rows,
+        ),
+        Table(
+            title="Scatter over packing seeds (direct shear)",
+            caption="Mean and standard deviation of tau_max over the packing seeds at each "
+            "particle size, and the relative scatter (std / mean) of the three figures.",
+            columns=(
+                "radius scale",
+                "discs",
+                "seeds",
+                "tau_max mean (kPa)",
+                "tau_max std (kPa)",
+                "tau_max scatter",
+                "tau_res scatter",
+                "K_omega scatter",
+            ),
+            rows=seed_rows,
+        ),
     ]
 
 
@@ -487,40 +710,77 @@ def convergence_tables(ladders: pd.DataFrame, extrapolation: pd.DataFrame) -> li
     """The convergence study as its committed tables in ``validation/convergence`` stand: each
     rung's seed mean and standard deviation, and the rate extrapolation with its check."""
     rung_rows = tuple(
-        (row.case, row.ladder, _number(row.shear_speed_m_s), _number(row.shear_local_damping),
-         _number(row.inertial_number), f"{int(row.seeds_ran)}/{int(row.seeds_ran + row.seeds_failed + row.seeds_missing)}",
-         _mean_std(row.tau_max_pa_mean, row.tau_max_pa_std, 1e-3),
-         _mean_std(row.tau_res_pa_mean, row.tau_res_pa_std, 1e-3),
-         _mean_std(row.k_omega_m_mean, row.k_omega_m_std, 1e3), _number(row.cpu_time_s_mean),
-         row.failures if isinstance(row.failures, str) else "")
-        for row in ladders.itertuples())
+        (
+            row.case,
+            row.ladder,
+            _number(row.shear_speed_m_s),
+            _number(row.shear_local_damping),
+            _number(row.inertial_number),
+            f"{int(row.seeds_ran)}/{int(row.seeds_ran + row.seeds_failed + row.seeds_missing)}",
+            _mean_std(row.tau_max_pa_mean, row.tau_max_pa_std, 1e-3),
+            _mean_std(row.tau_res_pa_mean, row.tau_res_pa_std, 1e-3),
+            _mean_std(row.k_omega_m_mean, row.k_omega_m_std, 1e3),
+            _number(row.cpu_time_s_mean),
+            row.failures if isinstance(row.failures, str) else "",
+        )
+        for row in ladders.itertuples()
+    )
     scale = {"tau_max_pa": (1e-3, "kPa"), "tau_res_pa": (1e-3, "kPa"), "k_omega_m": (1e3, "mm")}
     fit_rows = []
     for row in extrapolation.itertuples():
         factor, unit = scale[row.quantity]
         checked = getattr(row, "prediction_within_scatter", None)
-        fit_rows.append((row.case, f"{row.quantity.rsplit('_', 1)[0]} ({unit})", str(int(row.rungs)),
-                         _mean_std(getattr(row, "q0", math.nan), getattr(row, "q0_std", math.nan), factor),
-                         _number(getattr(row, "n", math.nan)),
-                         _mean_std(getattr(row, "slowest_measured", math.nan),
-                                   getattr(row, "slowest_scatter", math.nan), factor),
-                         _number(factor * getattr(row, "slowest_predicted", math.nan)),
-                         "" if checked is None or (isinstance(checked, float) and math.isnan(checked))
-                         else _yes_no(bool(checked))))
+        fit_rows.append(
+            (
+                row.case,
+                f"{row.quantity.rsplit('_', 1)[0]} ({unit})",
+                str(int(row.rungs)),
+                _mean_std(getattr(row, "q0", math.nan), getattr(row, "q0_std", math.nan), factor),
+                _number(getattr(row, "n", math.nan)),
+                _mean_std(
+                    getattr(row, "slowest_measured", math.nan),
+                    getattr(row, "slowest_scatter", math.nan),
+                    factor,
+                ),
+                _number(factor * getattr(row, "slowest_predicted", math.nan)),
+                ""
+                if checked is None or (isinstance(checked, float) and math.isnan(checked))
+                else _yes_no(bool(checked)),
+            )
+        )
     return [
-        Table(title="Convergence ladders (validation/convergence/ladders.csv)",
-              caption=("Seed mean +- standard deviation of Wong's hump law fitted to each run; seeds: "
-                       "ran / planned (the rest failed or have no record yet). I: inertial number. "
-                       "CPU: mean seconds per run, a grouser run without its bed."),
-              columns=("case", "ladder", "speed (m/s)", "shear damping", "I (-)", "seeds",
-                       "tau_max (kPa)", "tau_res (kPa)", "K_omega (mm)", "CPU (s)", "failures"),
-              rows=rung_rows),
-        Table(title="Rate extrapolation q(I) = q0 + a I^n",
-              caption=("q0 +- its bootstrap uncertainty over seeds, from the rungs with at least two "
-                       "seeds; the check: fitted without the slowest rung, does the law predict it "
-                       "within its seed scatter?"),
-              columns=("case", "quantity", "rungs", "q0", "n", "slowest rung", "predicted", "within scatter"),
-              rows=tuple(fit_rows)),
+        Table(
+            title="Convergence ladders (validation/convergence/ladders.csv)",
+            caption=(
+                "Seed mean +- standard deviation of Wong's hump law fitted to each run; seeds: "
+                "ran / planned (the rest failed or have no record yet). I: inertial number. "
+                "CPU: mean seconds per run, a grouser run without its bed."
+            ),
+            columns=(
+                "case",
+                "ladder",
+                "speed (m/s)",
+                "shear damping",
+                "I (-)",
+                "seeds",
+                "tau_max (kPa)",
+                "tau_res (kPa)",
+                "K_omega (mm)",
+                "CPU (s)",
+                "failures",
+            ),
+            rows=rung_rows,
+        ),
+        Table(
+            title="Rate extrapolation q(I) = q0 + a I^n",
+            caption=(
+                "q0 +- its bootstrap uncertainty over seeds, from the rungs with at least two "
+                "seeds; the check: fitted without the slowest rung, does the law predict it "
+                "within its seed scatter?"
+            ),
+            columns=("case", "quantity", "rungs", "q0", "n", "slowest rung", "predicted", "within scatter"),
+            rows=tuple(fit_rows),
+        ),
     ]
 
 
@@ -528,21 +788,34 @@ def recommendation_table(recommendation: Mapping[str, Any]) -> Table:
     """Every candidate lambda of ``recommendation.json`` and whether it meets the limit."""
     chosen = recommendation["recommended"]
     limit = 100 * recommendation["fluctuation_limit"]
-    verdict = (f"Recommended: lambda = {chosen['grouser_ratio']:g} (grouser spacing "
-               f"{chosen['grouser_spacing_m']:.3f} m)." if chosen else
-               f"No lambda qualifies: every candidate's fluctuation exceeds {limit:g} % at some slip.")
+    verdict = (
+        f"Recommended: lambda = {chosen['grouser_ratio']:g} (grouser spacing "
+        f"{chosen['grouser_spacing_m']:.3f} m)."
+        if chosen
+        else f"No lambda qualifies: every candidate's fluctuation exceeds {limit:g} % at some slip."
+    )
     rows = tuple(
-        (_fixed(candidate["grouser_ratio"]), _fixed(candidate["grouser_spacing_m"], 3),
-         _fixed(candidate["mean_traction_n"] / 1e3), _fixed(100 * candidate["max_fluctuation"], 1),
-         _yes_no(candidate["meets_limit"]),
-         "recommended" if chosen and candidate["curve"] == chosen["curve"] else "")
+        (
+            _fixed(candidate["grouser_ratio"]),
+            _fixed(candidate["grouser_spacing_m"], 3),
+            _fixed(candidate["mean_traction_n"] / 1e3),
+            _fixed(100 * candidate["max_fluctuation"], 1),
+            _yes_no(candidate["meets_limit"]),
+            "recommended" if chosen and candidate["curve"] == chosen["curve"] else "",
+        )
         for candidate in sorted(recommendation["candidates"], key=lambda item: item["grouser_ratio"])
     )
     return Table(
         title=f"Recommended lambda for {recommendation['vehicle']} ({recommendation['law']})",
         caption=f"Criterion: {recommendation['criterion']}; limit {limit:g} %. {verdict}",
-        columns=("lambda (-)", "spacing b (m)", "mean Fd over the slips (kN)",
-                 "largest fluctuation (%)", "meets the limit", ""),
+        columns=(
+            "lambda (-)",
+            "spacing b (m)",
+            "mean Fd over the slips (kN)",
+            "largest fluctuation (%)",
+            "meets the limit",
+            "",
+        ),
         rows=rows,
     )
 
@@ -558,7 +831,9 @@ def _within(ours: _Range, paper: _Range, slack: float) -> bool:
     return paper.low - slack <= ours.low and ours.high <= paper.high + slack
 
 
-def _nearest_curve(frame: pd.DataFrame, ratio: float, ratio_column: str = "grouser_ratio") -> tuple[str, float]:
+def _nearest_curve(
+    frame: pd.DataFrame, ratio: float, ratio_column: str = "grouser_ratio"
+) -> tuple[str, float]:
     pairs = frame.groupby("curve", sort=False)[ratio_column].first()
     curve = min(pairs.index, key=lambda name: abs(pairs[name] - ratio))
     return str(curve), float(pairs[curve])
@@ -595,64 +870,104 @@ def paper_comparison(
     own_curve, own_ratio = _nearest_curve(series, vehicle_grouser_ratio)
     paper_gap, our_gap = _Range(0.0011, 0.0525), _relative_gap_over_period(series, own_curve)
     agrees = _within(our_gap, paper_gap, slack)
-    comparisons.append(Comparison(
-        quantity="|Fd(t) - Fs| / Fs over a grouser period, Kunlong 500 (Fig. 11)",
-        paper=paper_gap.text(), ours=our_gap.text(), agrees=agrees,
-        note=(f"Ours: every phase and slip of lambda = {own_ratio:g} (the vehicle's own is "
-              f"{vehicle_grouser_ratio:.2f}), from the dynamic-traction series."
-              + ("" if agrees else f" Ours differs: {our_gap.text()} against the paper's "
-                 f"{paper_gap.text()}.")),
-    ))
+    comparisons.append(
+        Comparison(
+            quantity="|Fd(t) - Fs| / Fs over a grouser period, Kunlong 500 (Fig. 11)",
+            paper=paper_gap.text(),
+            ours=our_gap.text(),
+            agrees=agrees,
+            note=(
+                f"Ours: every phase and slip of lambda = {own_ratio:g} (the vehicle's own is "
+                f"{vehicle_grouser_ratio:.2f}), from the dynamic-traction series."
+                + (
+                    ""
+                    if agrees
+                    else f" Ours differs: {our_gap.text()} against the paper's {paper_gap.text()}."
+                )
+            ),
+        )
+    )
 
     mean_gap = (table["ratio"] - 1.0).abs()
     our_mean_gap = _Range(float(mean_gap.min()), float(mean_gap.max()))
     paper_mean_gap = _Range(0.007, 0.056)
     ratios = sorted(table["grouser_ratio"].unique())
     agrees = _within(our_mean_gap, paper_mean_gap, slack)
-    comparisons.append(Comparison(
-        quantity="|Fd / Fs - 1| of the period mean over lambda (Fig. 12)",
-        paper=f"{paper_mean_gap.text()} (lambda 1.4 to 0.4)", ours=our_mean_gap.text(),
-        agrees=agrees,
-        note=(f"Ours: every slip at lambda = {', '.join(f'{ratio:g}' for ratio in ratios)}, from "
-              "the traction table." + ("" if agrees else
-                                       f" Ours differs: {our_mean_gap.text()} against the "
-                                       f"paper's {paper_mean_gap.text()}."))))
+    comparisons.append(
+        Comparison(
+            quantity="|Fd / Fs - 1| of the period mean over lambda (Fig. 12)",
+            paper=f"{paper_mean_gap.text()} (lambda 1.4 to 0.4)",
+            ours=our_mean_gap.text(),
+            agrees=agrees,
+            note=(
+                f"Ours: every slip at lambda = {', '.join(f'{ratio:g}' for ratio in ratios)}, from "
+                "the traction table."
+                + (
+                    ""
+                    if agrees
+                    else f" Ours differs: {our_mean_gap.text()} against the paper's {paper_mean_gap.text()}."
+                )
+            ),
+        )
+    )
 
-    paper_r = (("magic_formula", 1.2, 0.92), ("magic_formula", 0.4, 0.90),
-               ("wong_hump", 1.2, 0.52), ("wong_hump", 0.4, 0.27))
+    paper_r = (
+        ("magic_formula", 1.2, 0.92),
+        ("magic_formula", 0.4, 0.90),
+        ("wong_hump", 1.2, 0.52),
+        ("wong_hump", 0.4, 0.27),
+    )
     for law, paper_ratio, paper_value in paper_r:
         curve, ratio = _nearest_curve(grouser_fits, paper_ratio)
         ours = _fit_r(grouser_fits, curve, law)
         agrees = math.isfinite(ours) and abs(ours - paper_value) <= 0.05
-        where = "" if math.isclose(ratio, paper_ratio) else (
-            f" This run has no lambda = {paper_ratio:g}: the nearest, {ratio:g}, is used.")
+        where = (
+            ""
+            if math.isclose(ratio, paper_ratio)
+            else (f" This run has no lambda = {paper_ratio:g}: the nearest, {ratio:g}, is used.")
+        )
         if not math.isfinite(ours):
             verdict = " Ours differs: R^2 < 0, the fit is worse than the curve's mean (R undefined)."
         elif not agrees:
-            verdict = (f" Ours differs: {'higher' if ours > paper_value else 'lower'} than the "
-                       f"paper's by {abs(ours - paper_value):.2f}.")
+            verdict = (
+                f" Ours differs: {'higher' if ours > paper_value else 'lower'} than the "
+                f"paper's by {abs(ours - paper_value):.2f}."
+            )
         else:
             verdict = ""
-        comparisons.append(Comparison(
-            quantity=f"R of {LAW_TITLES[law]}, track shear at lambda = {paper_ratio:g} (Fig. 9)",
-            paper=f"{paper_value:.2f}", ours="n/a" if not math.isfinite(ours) else f"{ours:.2f}",
-            agrees=agrees,
-            note=f"Ours: sqrt(R^2) of the fit to {curve}.{where}{verdict}"))
+        comparisons.append(
+            Comparison(
+                quantity=f"R of {LAW_TITLES[law]}, track shear at lambda = {paper_ratio:g} (Fig. 9)",
+                paper=f"{paper_value:.2f}",
+                ours="n/a" if not math.isfinite(ours) else f"{ours:.2f}",
+                agrees=agrees,
+                note=f"Ours: sqrt(R^2) of the fit to {curve}.{where}{verdict}",
+            )
+        )
 
     chosen = recommendation["recommended"]
     agrees = chosen is not None and 0.6 - 1e-9 <= chosen["grouser_ratio"] <= 0.8 + 1e-9
     if chosen is None:
-        ours, verdict = "none", (
-            f" Ours differs: no lambda keeps the fluctuation within "
-            f"{100 * recommendation['fluctuation_limit']:g} % at every slip.")
+        ours, verdict = (
+            "none",
+            (
+                f" Ours differs: no lambda keeps the fluctuation within "
+                f"{100 * recommendation['fluctuation_limit']:g} % at every slip."
+            ),
+        )
     else:
         ours = f"{chosen['grouser_ratio']:g}"
         verdict = "" if agrees else " Ours differs: outside the paper's 0.6-0.8."
-    comparisons.append(Comparison(
-        quantity="Recommended grouser ratio lambda = h / b (section 4.3)", paper="0.6-0.8",
-        ours=ours, agrees=agrees,
-        note=f"Ours: recommendation.json, among lambda = "
-             f"{', '.join(f'{ratio:g}' for ratio in ratios)}.{verdict}"))
+    comparisons.append(
+        Comparison(
+            quantity="Recommended grouser ratio lambda = h / b (section 4.3)",
+            paper="0.6-0.8",
+            ours=ours,
+            agrees=agrees,
+            note=f"Ours: recommendation.json, among lambda = "
+            f"{', '.join(f'{ratio:g}' for ratio in ratios)}.{verdict}",
+        )
+    )
     return comparisons
 
 
@@ -667,8 +982,10 @@ def _command_output(arguments: Sequence[str], cwd: Path | str | None = None) -> 
 def software_versions(repository: Path | str) -> dict[str, str]:
     """yade (Debian package), snakemake, dpnc, Python and the libraries, and the git commit of
     ``repository`` (with a note when its work tree has uncommitted changes)."""
-    versions = {"yade": _command_output(["dpkg-query", "-W", "-f=${Version}", "yade"])
-                or "not installed (dpkg-query -W yade found no package)"}
+    versions = {
+        "yade": _command_output(["dpkg-query", "-W", "-f=${Version}", "yade"])
+        or "not installed (dpkg-query -W yade found no package)"
+    }
     for package in ("snakemake", "numpy", "pandas", "scipy", "matplotlib", "Jinja2"):
         try:
             versions[package] = importlib.metadata.version(package)
@@ -704,9 +1021,9 @@ class ReportInputs:
     fidelity_seeds: pd.DataFrame
     fidelity_budget: Mapping[str, Any]
     figure_paths: Sequence[Path | str] = field(default_factory=tuple)
-    calibration_trials: pd.DataFrame | None = None     # results/calibrate/trials.csv, if any
-    calibrated_set: Mapping[str, Any] | None = None    # the set the study uses, if calibrated
-    track_check: pd.DataFrame | None = None            # results/<fidelity>/track_check/track_check.csv
+    calibration_trials: pd.DataFrame | None = None  # results/calibrate/trials.csv, if any
+    calibrated_set: Mapping[str, Any] | None = None  # the set the study uses, if calibrated
+    track_check: pd.DataFrame | None = None  # results/<fidelity>/track_check/track_check.csv
     convergence: tuple[pd.DataFrame, pd.DataFrame] | None = None  # validation/convergence's tables
 
 
@@ -719,22 +1036,41 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
         keep_trailing_newline=True,
     )
     figures = report_figures(inputs.figure_paths)
-    comparisons = paper_comparison(inputs.traction, inputs.series, inputs.fits["grouser_shear"],
-                                   inputs.recommendation, inputs.vehicle_grouser_ratio)
+    comparisons = paper_comparison(
+        inputs.traction,
+        inputs.series,
+        inputs.fits["grouser_shear"],
+        inputs.recommendation,
+        inputs.vehicle_grouser_ratio,
+    )
     tables = {
-        "calibration": [calibration_table(inputs.calibration),
-                        *([calibration_trials_table(inputs.calibration_trials, inputs.calibrated_set)]
-                          if inputs.calibration_trials is not None else [])],
+        "calibration": [
+            calibration_table(inputs.calibration),
+            *(
+                [calibration_trials_table(inputs.calibration_trials, inputs.calibrated_set)]
+                if inputs.calibration_trials is not None
+                else []
+            ),
+        ],
         "fits": [*fits_tables(inputs.fits), trend_table(inputs.trend)],
         "traction": [*traction_tables(inputs.traction), recommendation_table(inputs.recommendation)],
-        "track_check": [track_check_report_table(inputs.track_check)] if inputs.track_check is not None else [],
-        "fidelity": fidelity_tables(inputs.fidelity_presets, inputs.fidelity_ladders,
-                                    inputs.fidelity_seeds, inputs.fidelity_budget),
+        "track_check": [track_check_report_table(inputs.track_check)]
+        if inputs.track_check is not None
+        else [],
+        "fidelity": fidelity_tables(
+            inputs.fidelity_presets, inputs.fidelity_ladders, inputs.fidelity_seeds, inputs.fidelity_budget
+        ),
         "convergence": convergence_tables(*inputs.convergence) if inputs.convergence is not None else [],
     }
-    sections = [{"key": key, "title": title, "tables": tables.get(key, []),
-                 "figures": [figure for figure in figures if figure.section == key]}
-                for key, title in SECTIONS.items()]
+    sections = [
+        {
+            "key": key,
+            "title": title,
+            "tables": tables.get(key, []),
+            "figures": [figure for figure in figures if figure.section == key],
+        }
+        for key, title in SECTIONS.items()
+    ]
     return environment.get_template(REPORT_TEMPLATE).render(
         fidelity=inputs.fidelity,
         vehicle=inputs.recommendation["vehicle"],

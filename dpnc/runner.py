@@ -22,8 +22,8 @@ import subprocess
 import tempfile
 import threading
 import time
+from collections.abc import Iterator, Mapping, Sequence
 from pathlib import Path
-from typing import Iterator, Mapping, Sequence
 
 from dpnc.io import json_text
 
@@ -63,14 +63,20 @@ def scene_environment(threads: int, precision: str = "double") -> dict[str, str]
         raise ValueError(f"threads must be >= 1, got {threads!r}")
     module_dir = YADE_MODULE_DIRS[precision]
     if not (Path(module_dir) / "yade").is_dir():
-        raise SceneFailed("yade_missing", f"{module_dir} holds no yade module: install Debian's yade "
-                                          f"package (make bootstrap)")
+        raise SceneFailed(
+            "yade_missing",
+            f"{module_dir} holds no yade module: install Debian's yade package (make bootstrap)",
+        )
     if not Path(YADE_PYTHON).is_file():
-        raise SceneFailed("yade_missing", f"{YADE_PYTHON}, the Python that runs Debian's yade, does "
-                                          f"not exist: install Debian's yade package (make bootstrap)")
+        raise SceneFailed(
+            "yade_missing",
+            f"{YADE_PYTHON}, the Python that runs Debian's yade, does "
+            f"not exist: install Debian's yade package (make bootstrap)",
+        )
     environment = {key: value for key, value in os.environ.items() if not key.startswith("PYTHON")}
-    environment.update(PYTHONPATH=module_dir, OMP_NUM_THREADS=str(int(threads)),
-                       PYTHONUNBUFFERED="1", MPLBACKEND="Agg")
+    environment.update(
+        PYTHONPATH=module_dir, OMP_NUM_THREADS=str(int(threads)), PYTHONUNBUFFERED="1", MPLBACKEND="Agg"
+    )
     return environment
 
 
@@ -82,14 +88,21 @@ def _die_with_parent() -> None:
     ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
 
 
-def start_scene(script: Path | str, workdir: Path | str, log_stream, threads: int = 1,
-                precision: str = "double") -> subprocess.Popen:
+def start_scene(
+    script: Path | str, workdir: Path | str, log_stream, threads: int = 1, precision: str = "double"
+) -> subprocess.Popen:
     """Start ``script`` in ``workdir`` in its own process group, output to ``log_stream``; the
     scene is killed when the starting thread's process dies."""
-    return subprocess.Popen([YADE_PYTHON, str(Path(script).resolve())], cwd=str(workdir),
-                            env=scene_environment(threads, precision), stdout=log_stream,
-                            stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                            start_new_session=True, preexec_fn=_die_with_parent)
+    return subprocess.Popen(
+        [YADE_PYTHON, str(Path(script).resolve())],
+        cwd=str(workdir),
+        env=scene_environment(threads, precision),
+        stdout=log_stream,
+        stderr=subprocess.STDOUT,
+        stdin=subprocess.DEVNULL,
+        start_new_session=True,
+        preexec_fn=_die_with_parent,
+    )
 
 
 SCRATCH_PREFIX = ".scene-"
@@ -110,7 +123,7 @@ def remove_stale_scratch(folder: Path) -> list[Path]:
     gone (a job killed with SIGKILL); those of live runners are kept. Returns what it removed."""
     removed = []
     for scratch in folder.glob(f"{SCRATCH_PREFIX}*"):
-        pid_text = scratch.name[len(SCRATCH_PREFIX):].split("-", 1)[0]
+        pid_text = scratch.name[len(SCRATCH_PREFIX) :].split("-", 1)[0]
         if scratch.is_dir() and pid_text.isdigit() and not _pid_alive(int(pid_text)):
             shutil.rmtree(scratch, ignore_errors=True)
             removed.append(scratch)
@@ -160,8 +173,14 @@ def _log_tail(log_path: Path, lines: int = 15) -> str:
         return "".join(stream.readlines()[-lines:])
 
 
-def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: Path | str,
-              timeout_s: float, threads: int = 1, precision: str = "double") -> float:
+def run_scene(
+    script: Path | str,
+    outputs: Mapping[str, Path | str],
+    log_path: Path | str,
+    timeout_s: float,
+    threads: int = 1,
+    precision: str = "double",
+) -> float:
     """Run a rendered scene and move its outputs into place; return the wall time in seconds.
 
     Parameters
@@ -206,7 +225,7 @@ def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: P
                 returncode = process.wait(timeout=timeout_s)
             except subprocess.TimeoutExpired:
                 _stop(process)
-                raise SceneFailed("timeout", f"{script} ran over {timeout_s:.0f} s and was killed")
+                raise SceneFailed("timeout", f"{script} ran over {timeout_s:.0f} s and was killed") from None
             except _Terminated as terminated:
                 _stop(process)
                 raise SceneFailed("killed", f"{script} was stopped: its runner got {terminated}") from None
@@ -215,16 +234,14 @@ def run_scene(script: Path | str, outputs: Mapping[str, Path | str], log_path: P
                 raise
         elapsed = time.monotonic() - start
         if returncode < 0 and -returncode in KILL_SIGNALS:
-            raise SceneFailed("killed", f"{script} was stopped by signal "
-                                        f"{signal.Signals(-returncode).name}")
+            raise SceneFailed("killed", f"{script} was stopped by signal {signal.Signals(-returncode).name}")
         if returncode != 0:
             reason = FAILURE_REASONS.get(returncode, "crash")
             detail = failure_line(log_path) or f"exit code {returncode}; log tail:\n{_log_tail(log_path)}"
             raise SceneFailed(reason, f"{script}: {detail}")
         missing = [name for name in destinations if not (workdir / name).is_file()]
         if missing:
-            raise SceneFailed("missing_output", f"{script} exited 0 without writing "
-                                                f"{', '.join(missing)}")
+            raise SceneFailed("missing_output", f"{script} exited 0 without writing {', '.join(missing)}")
         for name, destination in destinations.items():
             os.replace(workdir / name, destination)
         return elapsed
@@ -262,9 +279,15 @@ def record_failed_run(directory: Path | str, reason: str, detail: str) -> dict:
         return _write_outcome(staging, {"status": "failed", "reason": reason, "detail": detail})
 
 
-def run_scene_recording_failure(script: Path | str, directory: Path | str, file_names: Sequence[str],
-                                log_path: Path | str, timeout_s: float, threads: int = 1,
-                                precision: str = "double") -> dict:
+def run_scene_recording_failure(
+    script: Path | str,
+    directory: Path | str,
+    file_names: Sequence[str],
+    log_path: Path | str,
+    timeout_s: float,
+    threads: int = 1,
+    precision: str = "double",
+) -> dict:
     """Run a scene whose failure is itself a result (a level of the fidelity study).
 
     On success ``directory`` holds the scene's ``file_names`` and ``outcome.json``
@@ -276,15 +299,17 @@ def run_scene_recording_failure(script: Path | str, directory: Path | str, file_
     """
     with _run_folder(directory) as staging:
         try:
-            wall_time = run_scene(script, {name: staging / name for name in file_names}, log_path,
-                                  timeout_s, threads, precision)
+            wall_time = run_scene(
+                script, {name: staging / name for name in file_names}, log_path, timeout_s, threads, precision
+            )
         except SceneFailed as failure:
             if failure.reason in ("yade_missing", "killed", "unwritable_output"):
                 raise  # not a result of the level: no outcome is written
             with open(log_path, "a") as log:
                 print(f"scene failed, reason {failure.reason}: {failure.detail}", file=log)
-            return _write_outcome(staging, {"status": "failed", "reason": failure.reason,
-                                            "detail": failure.detail})
+            return _write_outcome(
+                staging, {"status": "failed", "reason": failure.reason, "detail": failure.detail}
+            )
         return _write_outcome(staging, {"status": "ok", "wall_time_s": wall_time})
 
 

@@ -10,8 +10,9 @@ expression without it (``{{ name }}``) is refused when the template renders, so 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import jinja2
 
@@ -41,8 +42,10 @@ def _only_literals(value: Any) -> PythonLiteral:
     """Jinja's ``finalize``: every ``{{ ... }}`` must end in the ``py`` filter."""
     if isinstance(value, PythonLiteral):
         return value
-    raise TypeError(f"a scene template emits {value!r} without the py filter: write "
-                    f"{{{{ name | py }}}} so that the value is a Python literal")
+    raise TypeError(
+        f"a scene template emits {value!r} without the py filter: write "
+        f"{{{{ name | py }}}} so that the value is a Python literal"
+    )
 
 
 def template_environment(templates_dir: Path | str = TEMPLATES_DIR) -> jinja2.Environment:
@@ -63,8 +66,9 @@ def template_sources(template_name: str, templates_dir: Path | str = TEMPLATES_D
     return [templates_dir / template_name] + sorted((templates_dir / "partials").glob("*.j2"))
 
 
-def render_scene(template_name: str, parameters: Mapping[str, Any],
-                 templates_dir: Path | str = TEMPLATES_DIR) -> str:
+def render_scene(
+    template_name: str, parameters: Mapping[str, Any], templates_dir: Path | str = TEMPLATES_DIR
+) -> str:
     """Render ``template_name`` (e.g. ``"direct_shear.py.j2"``) with ``parameters``.
 
     Raises

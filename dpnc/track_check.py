@@ -63,15 +63,15 @@ class TrackSeries:
     """One track-check run: its traction series and the geometry it ran with (SI)."""
 
     name: str
-    ratio: float               # lambda = h / b
-    slip: float                # i
-    spacing: float             # b, m
-    pitches_in_contact: int    # n; L = n b
-    width: float               # m, the disc thickness (plane strain)
-    normal_stress: float       # Pa on L x width
-    track_speed: float         # v_T, m/s
-    grouser_height: float      # h, m
-    frame: pd.DataFrame        # the scene's rows; column "unrolled_phase_m" added
+    ratio: float  # lambda = h / b
+    slip: float  # i
+    spacing: float  # b, m
+    pitches_in_contact: int  # n; L = n b
+    width: float  # m, the disc thickness (plane strain)
+    normal_stress: float  # Pa on L x width
+    track_speed: float  # v_T, m/s
+    grouser_height: float  # h, m
+    frame: pd.DataFrame  # the scene's rows; column "unrolled_phase_m" added
 
     @property
     def contact_length(self) -> float:
@@ -85,15 +85,24 @@ class TrackSeries:
 
 SERIES_COLUMNS = ("period", "steady", "phase_m", "traction_n")
 """The series columns the check reads (the scene writes more: templates/track_check.py.j2)."""
-SUMMARY_KEYS = ("grouser_spacing_m", "grouser_ratio", "slip", "pitches_in_contact", "width_m",
-                "normal_stress_pa", "track_speed_m_s", "grouser_height_m")
+SUMMARY_KEYS = (
+    "grouser_spacing_m",
+    "grouser_ratio",
+    "slip",
+    "pitches_in_contact",
+    "width_m",
+    "normal_stress_pa",
+    "track_speed_m_s",
+    "grouser_height_m",
+)
 # the physical range of each summary key
 SUMMARY_RANGES = {
     "grouser_spacing_m": SummaryKey(lambda value: value > 0, "> 0 m"),
     "grouser_ratio": SummaryKey(lambda value: value > 0, "> 0"),
     "slip": SummaryKey(lambda value: 0 <= value <= 1, "a slip in [0, 1]"),
-    "pitches_in_contact": SummaryKey(lambda value: value >= 1 and float(value).is_integer(),
-                                     "a whole number >= 1"),
+    "pitches_in_contact": SummaryKey(
+        lambda value: value >= 1 and float(value).is_integer(), "a whole number >= 1"
+    ),
     "width_m": SummaryKey(lambda value: value > 0, "> 0 m"),
     "normal_stress_pa": SummaryKey(lambda value: value > 0, "> 0 Pa"),
     "track_speed_m_s": SummaryKey(lambda value: value >= 0, ">= 0 m/s"),
@@ -112,21 +121,30 @@ def read_track_series(curve_path: os.PathLike | str, summary_path: os.PathLike |
     without a key of :data:`SUMMARY_KEYS` or with a value that is not a finite number one naming
     the summary and the key.
     """
-    cells, _ = read_numeric_csv(curve_path, SERIES_COLUMNS, order=("period", "phase_m"),
-                                expected_rows=summary_curve_rows(curve_path, summary_path))
+    cells, _ = read_numeric_csv(
+        curve_path,
+        SERIES_COLUMNS,
+        order=("period", "phase_m"),
+        expected_rows=summary_curve_rows(curve_path, summary_path),
+    )
     frame = pd.read_csv(io.StringIO(cells.text))
     summary = read_summary(summary_path, SUMMARY_RANGES)
     spacing = float(summary["grouser_spacing_m"])
     frame["unrolled_phase_m"] = frame["period"] * spacing + frame["phase_m"]
     if frame["steady"].sum() < 2:
         raise ValueError(f"{curve_path} has fewer than two steady rows: run more steady_periods")
-    return TrackSeries(name=os.path.splitext(os.path.basename(str(curve_path)))[0],
-                       ratio=float(summary["grouser_ratio"]), slip=float(summary["slip"]),
-                       spacing=spacing, pitches_in_contact=int(summary["pitches_in_contact"]),
-                       width=float(summary["width_m"]),
-                       normal_stress=float(summary["normal_stress_pa"]),
-                       track_speed=float(summary["track_speed_m_s"]),
-                       grouser_height=float(summary["grouser_height_m"]), frame=frame)
+    return TrackSeries(
+        name=os.path.splitext(os.path.basename(str(curve_path)))[0],
+        ratio=float(summary["grouser_ratio"]),
+        slip=float(summary["slip"]),
+        spacing=spacing,
+        pitches_in_contact=int(summary["pitches_in_contact"]),
+        width=float(summary["width_m"]),
+        normal_stress=float(summary["normal_stress_pa"]),
+        track_speed=float(summary["track_speed_m_s"]),
+        grouser_height=float(summary["grouser_height_m"]),
+        frame=frame,
+    )
 
 
 def peak_intervals(phase: np.ndarray, force: np.ndarray, spacing: float) -> np.ndarray:
@@ -145,16 +163,18 @@ def peak_intervals(phase: np.ndarray, force: np.ndarray, spacing: float) -> np.n
     force_range = float(force.max() - force.min())
     if force_range == 0:
         return np.array([])
-    peaks, _ = find_peaks(force, distance=max(1, int(0.5 * spacing / sample)),
-                          prominence=PEAK_PROMINENCE * force_range)
+    peaks, _ = find_peaks(
+        force, distance=max(1, int(0.5 * spacing / sample)), prominence=PEAK_PROMINENCE * force_range
+    )
     return np.diff(phase[peaks])
 
 
 def steady_cycles(series: TrackSeries) -> np.ndarray:
     """The steady traction as one row per period (N), each row the records of that period in
     phase order, cut to the shortest period's length."""
-    periods = [group.sort_values("phase_m")["traction_n"].to_numpy()
-               for _, group in series.steady.groupby("period")]
+    periods = [
+        group.sort_values("phase_m")["traction_n"].to_numpy() for _, group in series.steady.groupby("period")
+    ]
     length = min((cycle.size for cycle in periods), default=0)
     return np.array([cycle[:length] for cycle in periods])
 
@@ -172,8 +192,9 @@ def mean_cycle_at_rows(series: TrackSeries) -> pd.Series:
     return pd.Series(values, index=steady.index).reindex(series.steady.index)
 
 
-def phase_locking(cycles: np.ndarray, shuffles: int = PHASE_LOCKING_SHUFFLES,
-                  seed: int = 0) -> tuple[np.ndarray, float]:
+def phase_locking(
+    cycles: np.ndarray, shuffles: int = PHASE_LOCKING_SHUFFLES, seed: int = 0
+) -> tuple[np.ndarray, float]:
     """The mean cycle over the periods (N per phase) and the p-value of its being periodic.
 
     The statistic is the variance of the mean cycle: periods that repeat one another add up at
@@ -247,11 +268,16 @@ def dem_statistics(series: TrackSeries, cohesion: float, friction_angle: float) 
     }
 
 
-def model_statistics(law: ShearLaw, series: TrackSeries, phases: int = 256,
-                     influence_length: Callable[[np.ndarray], np.ndarray] | None = None) -> dict[str, float]:
+def model_statistics(
+    law: ShearLaw,
+    series: TrackSeries,
+    phases: int = 256,
+    influence_length: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> dict[str, float]:
     """Eq. 4 at the model's contact (``L = n b``, width the disc thickness) and slip, N."""
-    result = dynamic_traction(law, series.slip, series.contact_length, series.width,
-                              series.spacing, phases, influence_length)
+    result = dynamic_traction(
+        law, series.slip, series.contact_length, series.width, series.spacing, phases, influence_length
+    )
     return {
         "model_mean_n": float(result.mean),
         "model_min_n": float(result.min),
@@ -266,20 +292,29 @@ def law_for_ratio(fits: pd.DataFrame, law_name: str, ratio: float) -> ShearLaw:
     """The fitted track-shear law (model scale) of the grouser-sweep curve at ``ratio`` (the
     fits table's ``grouser_ratio``, the scene's own)."""
     if "grouser_ratio" not in fits.columns:
-        raise ValueError("the fits table has no grouser_ratio column: fit the grouser-shear "
-                         "curves again (their scene summaries give it)")
+        raise ValueError(
+            "the fits table has no grouser_ratio column: fit the grouser-shear "
+            "curves again (their scene summaries give it)"
+        )
     ratios = fits["grouser_ratio"].astype(float)
     rows = fits[(fits["law"] == law_name) & np.isclose(ratios, ratio, rtol=0, atol=1e-9)]
     if rows.empty:
-        raise ValueError(f"the fits table has no {law_name!r} fit at lambda {ratio:g}: the "
-                         f"track check's lambdas must be among grouser.lambdas")
+        raise ValueError(
+            f"the fits table has no {law_name!r} fit at lambda {ratio:g}: the "
+            f"track check's lambdas must be among grouser.lambdas"
+        )
     name, params = law_params_from_row(rows.iloc[0].to_dict())
     return partial(get_law(name).function, **params)
 
 
-def compare_case(series: TrackSeries, law: ShearLaw, cohesion: float, friction_angle: float,
-                 phases: int = 256,
-                 influence_length: Callable[[np.ndarray], np.ndarray] | None = None) -> dict[str, float | str]:
+def compare_case(
+    series: TrackSeries,
+    law: ShearLaw,
+    cohesion: float,
+    friction_angle: float,
+    phases: int = 256,
+    influence_length: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> dict[str, float | str]:
     """One row of the comparison: the DEM's steady cycle beside eq. 4 with and without l(j).
 
     ``dem_ratio`` is the DEM mean over the model's ``Fs`` (the static traction of the same law
@@ -288,20 +323,31 @@ def compare_case(series: TrackSeries, law: ShearLaw, cohesion: float, friction_a
     dem = dem_statistics(series, cohesion, friction_angle)
     model = model_statistics(law, series, phases)
     row: dict[str, float | str] = {
-        "case": series.name, "grouser_ratio": series.ratio, "slip": series.slip,
-        "spacing_m": series.spacing, "contact_length_m": series.contact_length,
+        "case": series.name,
+        "grouser_ratio": series.ratio,
+        "slip": series.slip,
+        "spacing_m": series.spacing,
+        "contact_length_m": series.contact_length,
         "period_s": series.spacing / series.track_speed,
-        **dem, **model,
+        **dem,
+        **model,
         "dem_ratio": dem["dem_mean_n"] / model["static_n"] if model["static_n"] else math.nan,
-        "dem_over_model": dem["dem_mean_n"] / model["model_mean_n"] - 1 if model["model_mean_n"] else math.nan,
+        "dem_over_model": dem["dem_mean_n"] / model["model_mean_n"] - 1
+        if model["model_mean_n"]
+        else math.nan,
     }
     if influence_length is not None:
         influenced = model_statistics(law, series, phases, influence_length)
-        row.update({"model_influence_mean_n": influenced["model_mean_n"],
-                    "model_influence_fluctuation": influenced["model_fluctuation"],
-                    "model_influence_ratio": influenced["model_ratio"],
-                    "dem_over_model_influence": dem["dem_mean_n"] / influenced["model_mean_n"] - 1
-                    if influenced["model_mean_n"] else math.nan})
+        row.update(
+            {
+                "model_influence_mean_n": influenced["model_mean_n"],
+                "model_influence_fluctuation": influenced["model_fluctuation"],
+                "model_influence_ratio": influenced["model_ratio"],
+                "dem_over_model_influence": dem["dem_mean_n"] / influenced["model_mean_n"] - 1
+                if influenced["model_mean_n"]
+                else math.nan,
+            }
+        )
     return row
 
 
@@ -310,8 +356,19 @@ def track_check_table(rows: Sequence[Mapping[str, float | str]]) -> pd.DataFrame
     return pd.DataFrame(list(rows)).sort_values(["grouser_ratio", "slip"]).reset_index(drop=True)
 
 
-def model_series(law: ShearLaw, series: TrackSeries, unrolled_phase: np.ndarray,
-                 influence_length: Callable[[np.ndarray], np.ndarray] | None = None) -> np.ndarray:
+def model_series(
+    law: ShearLaw,
+    series: TrackSeries,
+    unrolled_phase: np.ndarray,
+    influence_length: Callable[[np.ndarray], np.ndarray] | None = None,
+) -> np.ndarray:
     """Eq. 4's ``Fd`` (N) at the DEM's unrolled phases (period ``b``), for the figure."""
-    return dynamic_traction_at(law, series.slip, np.asarray(unrolled_phase, dtype=float),
-                               series.contact_length, series.width, series.spacing, influence_length)
+    return dynamic_traction_at(
+        law,
+        series.slip,
+        np.asarray(unrolled_phase, dtype=float),
+        series.contact_length,
+        series.width,
+        series.spacing,
+        influence_length,
+    )

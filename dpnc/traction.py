@@ -293,8 +293,7 @@ def dynamic_traction_at(
     for first in range(0, most_in_contact, grousers_per_chunk):
         grouser = np.arange(first, min(first + grousers_per_chunk, most_in_contact))
         position = first_grouser[..., None] + spacing * grouser
-        segment = np.broadcast_to(np.clip(length - position, 0.0, spacing),
-                                  shape + grouser.shape)
+        segment = np.broadcast_to(np.clip(length - position, 0.0, spacing), shape + grouser.shape)
         sheared_position = np.broadcast_to(np.minimum(position, length), segment.shape)
         for block in _leading_blocks(segment.shape):
             displacement = slip[block] * sheared_position[block]
@@ -312,8 +311,7 @@ def dynamic_traction_at(
         force_per_width,
         "stress",
         lambda index: (
-            f"slip {slip.flat[index]:g}, "
-            f"phase {np.broadcast_to(first_grouser, shape).flat[index]:g} m"
+            f"slip {slip.flat[index]:g}, phase {np.broadcast_to(first_grouser, shape).flat[index]:g} m"
         ),
     )
     return width * force_per_width
@@ -359,9 +357,7 @@ def _decaying_segment_force(
     that is ``l_k [H(j_k) - q0 H(q0 j_k)]`` with ``H`` the :func:`mean_shear_stress`; the rest
     of the segment carries ``tau(0)``.
     """
-    influence = np.broadcast_to(
-        np.asarray(influence_length(displacement), dtype=float), displacement.shape
-    )
+    influence = np.broadcast_to(np.asarray(influence_length(displacement), dtype=float), displacement.shape)
     if not np.all(np.isfinite(influence) & (influence >= 0.0)):
         raise ValueError("influence_length must return finite lengths >= 0 m")
     decay_length = np.minimum(influence, spacing)
@@ -433,9 +429,7 @@ def _linear_law(displacement: np.ndarray) -> np.ndarray:
 
 
 def _safe_ratio(numerator: np.ndarray, denominator: np.ndarray) -> np.ndarray:
-    return np.divide(
-        numerator, denominator, out=np.zeros(np.shape(numerator)), where=denominator != 0
-    )
+    return np.divide(numerator, denominator, out=np.zeros(np.shape(numerator)), where=denominator != 0)
 
 
 def dynamic_traction(
@@ -499,9 +493,7 @@ def dynamic_traction(
             f"in contact, at least {_LEAST_PHASES_IN_CONTACT} are needed; use phases >= "
             f"{math.ceil(_LEAST_PHASES_IN_CONTACT * spacing / length)}"
         )
-    force = dynamic_traction_at(
-        law, slip[..., None], phase, length, width, spacing, influence_length
-    )
+    force = dynamic_traction_at(law, slip[..., None], phase, length, width, spacing, influence_length)
     static = np.asarray(static_traction(law, slip, length, width))
     mean = force.mean(axis=-1)
     lowest, highest = force.min(axis=-1), force.max(axis=-1)
@@ -522,9 +514,7 @@ def dynamic_traction(
             def initial_influence(displacement: np.ndarray) -> np.ndarray:
                 return np.full(np.shape(displacement), initial_length)
 
-        limit = dynamic_traction(
-            _linear_law, 1.0, length, width, spacing, phases, initial_influence
-        )
+        limit = dynamic_traction(_linear_law, 1.0, length, width, spacing, phases, initial_influence)
         fluctuation = np.where(at_rest, limit.fluctuation, fluctuation)
         ratio = np.where(at_rest, limit.ratio, ratio)
 
@@ -644,10 +634,7 @@ def traction_table(cases: list[CurveTraction]) -> pd.DataFrame:
     """
     frames = []
     for case in cases:
-        columns = {
-            name: np.atleast_1d(getattr(case.traction, field))
-            for name, field in _STATISTICS.items()
-        }
+        columns = {name: np.atleast_1d(getattr(case.traction, field)) for name, field in _STATISTICS.items()}
         frame = pd.DataFrame({"slip": np.atleast_1d(case.traction.slip), **columns})
         for name, value in reversed(_case_columns(case).items()):
             frame.insert(0, name, value)
@@ -678,9 +665,7 @@ def traction_series(cases: list[CurveTraction]) -> pd.DataFrame:
             {
                 "slip": np.repeat(slips, traction.phase.size),
                 "phase_m": np.tile(traction.phase, slips.size),
-                "period_fraction": np.tile(
-                    traction.phase / case.vehicle.grouser_spacing, slips.size
-                ),
+                "period_fraction": np.tile(traction.phase / case.vehicle.grouser_spacing, slips.size),
                 "force_n": force.ravel(),
                 "static_n": np.repeat(np.atleast_1d(traction.static), traction.phase.size),
             }
@@ -717,9 +702,7 @@ def recommend_grouser_ratio(table: pd.DataFrame, fluctuation_limit: float) -> di
     """
     fluctuation_limit = float(fluctuation_limit)
     if not (math.isfinite(fluctuation_limit) and fluctuation_limit > 0.0):
-        raise ValueError(
-            f"fluctuation_limit must be in (0, inf) (dimensionless), got {fluctuation_limit!r}"
-        )
+        raise ValueError(f"fluctuation_limit must be in (0, inf) (dimensionless), got {fluctuation_limit!r}")
     per_curve = table.groupby("curve", sort=False).agg(
         grouser_ratio=("grouser_ratio", "first"),
         grouser_spacing_m=("grouser_spacing_m", "first"),
@@ -769,8 +752,10 @@ def full_scale_law(law: ShearLaw, model_grouser_height: float, full_grouser_heig
     model_grouser_height, full_grouser_height : m, both > 0.
     """
     if not (model_grouser_height > 0 and full_grouser_height > 0):
-        raise ValueError(f"grouser heights must be > 0 m, got model {model_grouser_height!r}, "
-                         f"full size {full_grouser_height!r}")
+        raise ValueError(
+            f"grouser heights must be > 0 m, got model {model_grouser_height!r}, "
+            f"full size {full_grouser_height!r}"
+        )
     ratio = model_grouser_height / full_grouser_height
 
     def scaled(j):

@@ -77,9 +77,7 @@ def representative_slip(table: pd.DataFrame) -> float:
 def _select_slip(frame: pd.DataFrame, slip: float) -> pd.DataFrame:
     selected = frame[np.isclose(frame["slip"], slip, rtol=0.0, atol=1e-12)]
     if selected.empty:
-        raise ValueError(
-            f"slip {slip:g} is not in the table; slips: {sorted(frame['slip'].unique())}"
-        )
+        raise ValueError(f"slip {slip:g} is not in the table; slips: {sorted(frame['slip'].unique())}")
     return selected
 
 
@@ -153,8 +151,7 @@ def plot_periodicity(
     for (curve, ratio), color in zip(curves, _viridis(len(curves))):
         one = at_slip[at_slip["curve"] == curve]
         time, force = _repeated_periods(one, periods)
-        time_axes.plot(time, force / float(one["static_n"].iloc[0]), color=color,
-                       label=f"λ = {ratio:.2g}")
+        time_axes.plot(time, force / float(one["static_n"].iloc[0]), color=color, label=f"λ = {ratio:.2g}")
     time_axes.axhline(1.0, color="0.3", linestyle="--", linewidth=0.9)
     time_axes.set_xlabel("time t / T (grouser periods)")
     time_axes.set_ylabel("Fd(t) / Fs")
@@ -166,8 +163,9 @@ def plot_periodicity(
     slips = sorted(table["slip"].unique())
     for each_slip, color in zip(slips, _viridis(len(slips))):
         rows = table[table["slip"] == each_slip].sort_values("grouser_ratio")
-        ratio_axes.plot(rows["grouser_ratio"], rows["ratio"], marker="o", color=color,
-                        label=f"i = {each_slip:g}")
+        ratio_axes.plot(
+            rows["grouser_ratio"], rows["ratio"], marker="o", color=color, label=f"i = {each_slip:g}"
+        )
     ratio_axes.axhline(1.0, color="0.3", linestyle="--", linewidth=0.9)
     ratio_axes.set_xlabel("grouser ratio λ = h / b")
     ratio_axes.set_ylabel("period mean Fd / Fs")
@@ -223,16 +221,20 @@ def plot_fluctuation_boxes(
         if fluctuation_limit is not None and row.fluctuation > fluctuation_limit:
             box.set_hatch("//")
     for position, row in enumerate(rows.itertuples(), start=1):
-        axes.annotate(f"{100.0 * row.fluctuation:.1f} %", (position, row.max_n * _KN_PER_N),
-                      textcoords="offset points", xytext=(0, 4), ha="center",
-                      fontsize="x-small")
-    limit_text = "" if fluctuation_limit is None else (
-        f"; hatched: fluctuation > {100.0 * fluctuation_limit:g} %"
+        axes.annotate(
+            f"{100.0 * row.fluctuation:.1f} %",
+            (position, row.max_n * _KN_PER_N),
+            textcoords="offset points",
+            xytext=(0, 4),
+            ha="center",
+            fontsize="x-small",
+        )
+    limit_text = (
+        "" if fluctuation_limit is None else (f"; hatched: fluctuation > {100.0 * fluctuation_limit:g} %")
     )
     axes.set_xlabel("grouser ratio λ = h / b")
     axes.set_ylabel("dynamic traction Fd over one period (kN)")
-    axes.set_title(f"Fluctuation of the dynamic traction, i = {slip:g}{limit_text}",
-                   fontsize="medium")
+    axes.set_title(f"Fluctuation of the dynamic traction, i = {slip:g}{limit_text}", fontsize="medium")
     axes.grid(alpha=0.3, axis="y")
     _save(figure, path)
 
@@ -252,12 +254,23 @@ def plot_traction_slip(table: pd.DataFrame, path: os.PathLike | str) -> None:
     curves = _curves_by_ratio(table)
     for (curve, ratio), color in zip(curves, _viridis(len(curves))):
         rows = table[table["curve"] == curve].sort_values("slip")
-        axes.fill_between(rows["slip"], rows["min_n"] * _KN_PER_N, rows["max_n"] * _KN_PER_N,
-                          color=color, alpha=0.15, linewidth=0)
-        axes.plot(rows["slip"], rows["mean_n"] * _KN_PER_N, color=color, marker="o",
-                  markersize=3, label=f"λ = {ratio:.2g}")
-        axes.plot(rows["slip"], rows["static_n"] * _KN_PER_N, color=color, linestyle="--",
-                  linewidth=0.9)
+        axes.fill_between(
+            rows["slip"],
+            rows["min_n"] * _KN_PER_N,
+            rows["max_n"] * _KN_PER_N,
+            color=color,
+            alpha=0.15,
+            linewidth=0,
+        )
+        axes.plot(
+            rows["slip"],
+            rows["mean_n"] * _KN_PER_N,
+            color=color,
+            marker="o",
+            markersize=3,
+            label=f"λ = {ratio:.2g}",
+        )
+        axes.plot(rows["slip"], rows["static_n"] * _KN_PER_N, color=color, linestyle="--", linewidth=0.9)
     axes.plot([], [], color="0.3", linestyle="--", label="Fs (eq. 3)")
     axes.set_xlabel("slip i")
     axes.set_ylabel("traction (kN)")

@@ -56,9 +56,7 @@ def _positive_real(name: str, value: Any, unit: str) -> float:
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise ValueError(
-            f"{name} must be a real number in (0, inf) {unit}, got {value!r}"
-        ) from None
+        raise ValueError(f"{name} must be a real number in (0, inf) {unit}, got {value!r}") from None
     if not (math.isfinite(number) and number > 0.0):
         raise ValueError(f"{name} must be in (0, inf) {unit}, got {value!r}")
     return number
@@ -67,9 +65,7 @@ def _positive_real(name: str, value: Any, unit: str) -> float:
 def _positive_integer(name: str, value: Any) -> int:
     """``value`` as an int >= 1, or ValueError naming ``name`` and the range."""
     is_whole_number = (
-        isinstance(value, numbers.Real)
-        and not isinstance(value, bool)
-        and float(value).is_integer()
+        isinstance(value, numbers.Real) and not isinstance(value, bool) and float(value).is_integer()
     )
     if not (is_whole_number and value >= 1):
         raise ValueError(f"{name} must be an integer >= 1, got {value!r}")

@@ -1,15 +1,16 @@
 """The fast tier's fixtures: the repository's config, the smoke-scale study of the workflow
 tests (tests/smoke.py) and its grouser bed."""
+
 from __future__ import annotations
 
 import json
 
 import pytest
-
-from dpnc.config import grouser_bed_parameters
 from draft_scenes import run_in
 from smoke import smoke_config
 from study_fixtures import config, pytest_collection_modifyitems, study_config  # noqa: F401
+
+from dpnc.config import grouser_bed_parameters
 
 
 @pytest.fixture(scope="session")
@@ -21,6 +22,7 @@ def tiny_config(study_config) -> dict:
 @pytest.fixture(scope="session")
 def grouser_bed(tmp_path_factory, tiny_config):
     """The smoke periodic bed, prepared once for every grouser case: (state path, summary)."""
-    outputs = run_in(tmp_path_factory.mktemp("grouser_bed"), "grouser_bed.py.j2",
-                     grouser_bed_parameters(tiny_config))
+    outputs = run_in(
+        tmp_path_factory.mktemp("grouser_bed"), "grouser_bed.py.j2", grouser_bed_parameters(tiny_config)
+    )
     return outputs["bed.yade.gz"], json.loads(outputs["summary.json"].read_text())

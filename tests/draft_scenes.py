@@ -1,4 +1,5 @@
 """Rendering and running scenes for the DEM tests and validations (test_dem, validation/*)."""
+
 from __future__ import annotations
 
 from pathlib import Path
@@ -15,8 +16,9 @@ def scene_outputs(parameters: dict, folder: Path) -> dict[str, Path]:
     return {parameters[key]: folder / parameters[key] for key in OUTPUT_KEYS if key in parameters}
 
 
-def run_in(folder: Path, template: str, parameters: dict, precision: str = "double",
-           timeout_s: float = 1200) -> dict[str, Path]:
+def run_in(
+    folder: Path, template: str, parameters: dict, precision: str = "double", timeout_s: float = 1200
+) -> dict[str, Path]:
     """Render ``template`` into ``folder/scene.py``, run it there and return its outputs.
 
     Raises :class:`dpnc.runner.SceneFailed` as the runner does; the log is ``folder/scene.log``.

@@ -1,6 +1,7 @@
 """Running the shear-influence scene and checking its displacement fields (shared by
 tests/test_influence_dem.py at smoke scale and validation/test_influence_range_full.py at the
 study's size)."""
+
 from __future__ import annotations
 
 import json
@@ -19,7 +20,9 @@ def run_influence_scene(folder: Path, parameters: dict) -> tuple[dict, dict, lis
     summary, the displacement fields in snapshot order, the summary's path)."""
     script = folder / "scene.py"
     script.write_text(render_scene("direct_shear.py.j2", parameters))
-    fields = [f"displacement_{format_wildcard(1e3 * j)}mm.vtk" for j in parameters["snapshot_displacements_m"]]
+    fields = [
+        f"displacement_{format_wildcard(1e3 * j)}mm.vtk" for j in parameters["snapshot_displacements_m"]
+    ]
     outputs = {name: folder / name for name in ["curve.csv", "summary.json", *fields]}
     run_scene(script, outputs, folder / "scene.log", timeout_s=3600)
     summary = json.loads(outputs["summary.json"].read_text())

@@ -5,6 +5,7 @@ Everything lives in one folder (config, munge key and socket, state, logs ``<dae
 the ports are picked free: nothing under /etc or /run is used, so a system SLURM or munge, if
 any, is left alone. Needs root (SlurmUser=root) and Debian's slurm-wlm and munge.
 """
+
 from __future__ import annotations
 
 import os
@@ -17,8 +18,7 @@ import time
 from pathlib import Path
 
 # the daemons and the client commands that the cluster and snakemake-executor-plugin-slurm use
-COMMANDS = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "sinfo", "scontrol", "srun",
-            "scancel")
+COMMANDS = ("munged", "slurmctld", "slurmd", "sbatch", "squeue", "sinfo", "scontrol", "srun", "scancel")
 PARTITION = "dpnc"
 
 
@@ -47,41 +47,44 @@ def _memory_mb() -> int:
     return int(0.9 * total_kb / 1024)
 
 
-def slurm_conf(root: Path, partition: str, cpus: int, memory_mb: int, ctld_port: int,
-               slurmd_port: int) -> str:
+def slurm_conf(
+    root: Path, partition: str, cpus: int, memory_mb: int, ctld_port: int, slurmd_port: int
+) -> str:
     """A minimal slurm.conf for one node, localhost, without an accounting database."""
-    return "\n".join([
-        "ClusterName=dpnc-test",
-        "SlurmctldHost=localhost",
-        f"SlurmctldPort={ctld_port}",
-        f"SlurmdPort={slurmd_port}",
-        "SlurmUser=root",
-        "SlurmdUser=root",
-        "AuthType=auth/munge",
-        "CredType=cred/munge",
-        f"AuthInfo=socket={root / 'munge.socket'}",
-        f"StateSaveLocation={root / 'state'}",
-        f"SlurmdSpoolDir={root / 'spool'}",
-        f"SlurmctldPidFile={root / 'slurmctld.pid'}",
-        f"SlurmdPidFile={root / 'slurmd.pid'}",
-        "ProctrackType=proctrack/linuxproc",
-        "TaskPlugin=task/none",
-        "SelectType=select/cons_tres",
-        "SelectTypeParameters=CR_Core_Memory",
-        "AccountingStorageType=accounting_storage/none",
-        "JobAcctGatherType=jobacct_gather/none",
-        "JobCompType=jobcomp/none",
-        "MpiDefault=none",
-        "ReturnToService=2",
-        # squeue is the plugin's status command without an accounting database: a finished job
-        # must stay visible to it well past the plugin's first status check
-        "MinJobAge=300",
-        "SlurmctldTimeout=30",
-        "SlurmdTimeout=30",
-        f"NodeName=localhost CPUs={cpus} RealMemory={memory_mb} State=UNKNOWN",
-        f"PartitionName={partition} Nodes=localhost Default=YES MaxTime=INFINITE State=UP",
-        "",
-    ])
+    return "\n".join(
+        [
+            "ClusterName=dpnc-test",
+            "SlurmctldHost=localhost",
+            f"SlurmctldPort={ctld_port}",
+            f"SlurmdPort={slurmd_port}",
+            "SlurmUser=root",
+            "SlurmdUser=root",
+            "AuthType=auth/munge",
+            "CredType=cred/munge",
+            f"AuthInfo=socket={root / 'munge.socket'}",
+            f"StateSaveLocation={root / 'state'}",
+            f"SlurmdSpoolDir={root / 'spool'}",
+            f"SlurmctldPidFile={root / 'slurmctld.pid'}",
+            f"SlurmdPidFile={root / 'slurmd.pid'}",
+            "ProctrackType=proctrack/linuxproc",
+            "TaskPlugin=task/none",
+            "SelectType=select/cons_tres",
+            "SelectTypeParameters=CR_Core_Memory",
+            "AccountingStorageType=accounting_storage/none",
+            "JobAcctGatherType=jobacct_gather/none",
+            "JobCompType=jobcomp/none",
+            "MpiDefault=none",
+            "ReturnToService=2",
+            # squeue is the plugin's status command without an accounting database: a finished job
+            # must stay visible to it well past the plugin's first status check
+            "MinJobAge=300",
+            "SlurmctldTimeout=30",
+            "SlurmdTimeout=30",
+            f"NodeName=localhost CPUs={cpus} RealMemory={memory_mb} State=UNKNOWN",
+            f"PartitionName={partition} Nodes=localhost Default=YES MaxTime=INFINITE State=UP",
+            "",
+        ]
+    )
 
 
 class LocalSlurm:
@@ -118,15 +121,22 @@ class LocalSlurm:
         key = self.root / "munge" / "munge.key"
         key.write_bytes(secrets.token_bytes(1024))
         key.chmod(0o400)
-        self.conf.write_text(slurm_conf(self.root, self.partition, self.cpus, _memory_mb(),
-                                        *_free_ports(2)))
+        self.conf.write_text(slurm_conf(self.root, self.partition, self.cpus, _memory_mb(), *_free_ports(2)))
         self._write_srun_shim()
         # --force: munged refuses a socket in a folder that not every user may enter (pytest's
         # temporary folders are 0700); only root's daemons and clients use this one
-        self._spawn("munged", ["munged", "--foreground", "--force", f"--key-file={key}",
-                               f"--socket={self.root / 'munge.socket'}",
-                               f"--pid-file={self.root / 'munge' / 'munged.pid'}",
-                               f"--seed-file={self.root / 'munge' / 'munged.seed'}"])
+        self._spawn(
+            "munged",
+            [
+                "munged",
+                "--foreground",
+                "--force",
+                f"--key-file={key}",
+                f"--socket={self.root / 'munge.socket'}",
+                f"--pid-file={self.root / 'munge' / 'munged.pid'}",
+                f"--seed-file={self.root / 'munge' / 'munged.seed'}",
+            ],
+        )
         self._wait_for(lambda: (self.root / "munge.socket").exists(), timeout_s, "munged's socket")
         self._spawn("slurmctld", ["slurmctld", "-D", "-f", str(self.conf)])
         self._spawn("slurmd", ["slurmd", "-D", "-N", "localhost", "-f", str(self.conf)])
@@ -137,8 +147,7 @@ class LocalSlurm:
         return result.returncode == 0 and result.stdout.split() == ["idle"]
 
     def _client(self, *command: str) -> subprocess.CompletedProcess:
-        return subprocess.run(command, capture_output=True, text=True, env=self.environment,
-                              timeout=30)
+        return subprocess.run(command, capture_output=True, text=True, env=self.environment, timeout=30)
 
     def _cancel_jobs(self, timeout_s: float) -> None:
         self._client("scancel", f"--partition={self.partition}")
@@ -151,15 +160,19 @@ class LocalSlurm:
 
     def _spawn(self, name: str, command: list[str]) -> None:
         log = open(self.root / f"{name}.log", "w")  # in the foreground, each logs to stderr
-        self.processes[name] = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
-                                                stdin=subprocess.DEVNULL, env=self.environment)
+        self.processes[name] = subprocess.Popen(
+            command, stdout=log, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, env=self.environment
+        )
         log.close()
 
     def _wait_for(self, condition, timeout_s: float, what: str) -> None:
         deadline = time.monotonic() + timeout_s
         while not condition():
-            exited = {name: process.returncode for name, process in self.processes.items()
-                      if process.poll() is not None}
+            exited = {
+                name: process.returncode
+                for name, process in self.processes.items()
+                if process.poll() is not None
+            }
             if exited or time.monotonic() > deadline:
                 reason = f"exited: {exited}" if exited else f"not within {timeout_s:.0f} s"
                 raise RuntimeError(f"waiting for {what}: {reason}\n{self.logs()}")
@@ -167,8 +180,10 @@ class LocalSlurm:
 
     def logs(self, lines: int = 20) -> str:
         """The last lines of every daemon's log, for an error message."""
-        tails = [f"--- {path.name}\n" + "\n".join(path.read_text(errors="replace").splitlines()[-lines:])
-                 for path in sorted(self.root.glob("*.log"))]
+        tails = [
+            f"--- {path.name}\n" + "\n".join(path.read_text(errors="replace").splitlines()[-lines:])
+            for path in sorted(self.root.glob("*.log"))
+        ]
         return "\n".join(tails)
 
     def stop(self, timeout_s: float = 60.0) -> None:

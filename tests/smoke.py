@@ -4,16 +4,25 @@ and each code path (a few hundred discs, a millimetre of shear).
 The figures these scenes give are not the study's: they test the code. The scientific checks
 at the study's draft sizes are the validations (``validation/``, ``make validate``).
 """
+
 from __future__ import annotations
 
 import copy
 
 # draft's discs (radii x 2, about 300 to 450 in a scene) over the schema's shortest shear
-SMOKE_PRESET = {"radius_scale": 2.0, "shear_speed_m_s": 0.2, "shear_distance_mm": 1.0,
-                "record_interval_mm": 0.05}
+SMOKE_PRESET = {
+    "radius_scale": 2.0,
+    "shear_speed_m_s": 0.2,
+    "shear_distance_mm": 1.0,
+    "record_interval_mm": 0.05,
+}
 # a coarser preset below it, for the fidelity study's preset comparison
-COARSE_PRESET = {"radius_scale": 3.0, "shear_speed_m_s": 0.2, "shear_distance_mm": 1.0,
-                 "record_interval_mm": 0.05}
+COARSE_PRESET = {
+    "radius_scale": 3.0,
+    "shear_speed_m_s": 0.2,
+    "shear_distance_mm": 1.0,
+    "record_interval_mm": 0.05,
+}
 SMOKE = "smoke"
 
 
@@ -27,13 +36,18 @@ def smoke_config(study_config: dict) -> dict:
     config["fidelity_presets"][SMOKE] = dict(SMOKE_PRESET)
     config["fidelity_presets"]["coarse"] = dict(COARSE_PRESET)
     config["fidelity"] = SMOKE
-    config["direct_shear"].update(normal_stresses_kpa=[25, 75], packing_seeds=[1], box_length_mm=30.0,
-                                  box_height_mm=10.0)
+    config["direct_shear"].update(
+        normal_stresses_kpa=[25, 75], packing_seeds=[1], box_length_mm=30.0, box_height_mm=10.0
+    )
     config["grouser"].update(lambdas=[0.4, 1.4], model_height_mm=4.0, bed_length_mm=60.0, bed_depth_mm=12.0)
-    config["influence_range"].update(box_length_mm=40.0, box_height_mm=10.0,
-                                     snapshot_displacements_mm=[0.5, 1.0])
+    config["influence_range"].update(
+        box_length_mm=40.0, box_height_mm=10.0, snapshot_displacements_mm=[0.5, 1.0]
+    )
     config["track_check"].update(lambdas=[1.4], slips=[0.2], steady_periods=2, contact_length_mm=20.0)
-    config["fidelity_study"].update(base_preset=SMOKE,
-                                    ladders={"radius_scale": [3.0, 2.0], "timestep_safety": [0.8, 0.5]},
-                                    packing_seeds=[1, 2], presets=["coarse", SMOKE])
+    config["fidelity_study"].update(
+        base_preset=SMOKE,
+        ladders={"radius_scale": [3.0, 2.0], "timestep_safety": [0.8, 0.5]},
+        packing_seeds=[1, 2],
+        presets=["coarse", SMOKE],
+    )
     return config

@@ -1,5 +1,6 @@
 """Running the study's Snakefile, and reading what a run prints and leaves behind (shared by
 the workflow tests)."""
+
 import subprocess
 import sys
 from pathlib import Path
@@ -11,11 +12,17 @@ from dpnc.cost import parse_cpu
 SNAKEFILE = Path(__file__).resolve().parent.parent / "Snakefile"
 
 
-def run_snakemake(workdir: Path, *arguments: str, timeout: float = 1800,
-                  env: dict | None = None) -> subprocess.CompletedProcess:
+def run_snakemake(
+    workdir: Path, *arguments: str, timeout: float = 1800, env: dict | None = None
+) -> subprocess.CompletedProcess:
     """Snakemake on the repository's Snakefile in ``workdir`` (output captured)."""
-    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "-d", str(workdir),
-                           *arguments], capture_output=True, text=True, timeout=timeout, env=env)
+    return subprocess.run(
+        [sys.executable, "-m", "snakemake", "-s", str(SNAKEFILE), "-d", str(workdir), *arguments],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        env=env,
+    )
 
 
 def job_counts(output: str) -> dict[str, int]:
@@ -23,7 +30,7 @@ def job_counts(output: str) -> dict[str, int]:
     lines = output.splitlines()
     start = next(index for index, line in enumerate(lines) if line.startswith("Job stats"))
     counts = {}
-    for line in lines[start + 3:]:
+    for line in lines[start + 3 :]:
         parts = line.split()
         if len(parts) != 2 or not parts[1].isdigit():
             break
@@ -45,7 +52,7 @@ def cost_block(output: str) -> list[str]:
     lines = output.splitlines()
     start = next(index for index, line in enumerate(lines) if line.startswith("DEM runs of this run"))
     block = [lines[start]]
-    for line in lines[start + 1:]:
+    for line in lines[start + 1 :]:
         if not line.startswith("  "):
             break
         block.append(line)

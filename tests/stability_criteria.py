@@ -2,6 +2,7 @@
 the stability suite's fast part (tests/test_stability.py) and its DEM extremes at the study's
 draft size (validation/test_stability_extremes.py). The measurements behind the tolerances are
 in docs/stability.md."""
+
 from __future__ import annotations
 
 import math
@@ -17,13 +18,13 @@ from dpnc.traction import coulomb_shear_strength
 GROUSER_RATIOS = (0.2, 0.4, 1.4, 2.0)
 NORMAL_STRESSES_KPA = (5.0, 200.0)
 SLIPS = (0.0, 1e-4, 1.0)
-REFERENCE_STRESS_KPA = 50.0           # the direct-shear case the time step and precision vary
-NEAR_CRITICAL_SAFETY = 0.9            # of GlobalStiffnessTimeStepper's critical time step
+REFERENCE_STRESS_KPA = 50.0  # the direct-shear case the time step and precision vary
+NEAR_CRITICAL_SAFETY = 0.9  # of GlobalStiffnessTimeStepper's critical time step
 # The draft direct-shear scene (bonds of 19 kPa) ran at 2.0 x the stepper's estimate (a
 # Gershgorin bound, sqrt(2 m / K), so the true limit lies above it) and blew up from 2.4 on.
 BEYOND_LIMIT_SAFETY = 2.5
-GROUSER_SHEAR_DISTANCE_M = 2e-3       # the stability of the grouser scene shows within 2 mm
-TRACTION_LAW = "magic_formula"        # the study's law (paper eq. 8)
+GROUSER_SHEAR_DISTANCE_M = 2e-3  # the stability of the grouser scene shows within 2 mm
+TRACTION_LAW = "magic_formula"  # the study's law (paper eq. 8)
 
 # Plausibility. Draft peaks (moving average over calibration.peak_window_mm) measured between
 # 0.78 and 1.14 of the target's c + sigma tan(phi) (bonds of 19 and of 20 kPa), and every record
@@ -32,10 +33,11 @@ TRACTION_LAW = "magic_formula"        # the study's law (paper eq. 8)
 # recalibration but not for a dead sample (no bonds) or a blow-up.
 PEAK_FLOOR = 0.5
 STRENGTH_FACTOR = 2.0
-# Replicates of the reference case (packing seeds 1-4, double, bonds of 19 kPa): peaks
-# 7.28-7.84 kPa (sd 0.25 kPa), bonds installed 2,482-2,506, consolidated heights 19.16-19.22 mm. A change of time step or of
-# precision must not move a result by more than a change of packing does: the peak within 3 sd of
-# the difference of two replicates (15 %), bonds within 2 %, the height within 0.5 %.
+# Replicates of the reference case (packing seeds 1-4, double, bonds of 19 kPa): peaks 7.28-7.84
+# kPa (sd 0.25 kPa), bonds installed 2,482-2,506, consolidated heights 19.16-19.22 mm. A change of
+# time step or of precision must not move a result by more than a change of packing does: the peak
+# within 3 sd of the difference of two replicates (15 %), bonds within 2 %, the height within
+# 0.5 %.
 PEAK_REPLICATE_TOLERANCE = 0.15
 BONDS_REPLICATE_TOLERANCE = 0.02
 HEIGHT_REPLICATE_TOLERANCE = 0.005
@@ -61,7 +63,9 @@ def strength_limit_pa(config: dict, normal_stress_pa: float, grouser_ratio: floa
     cohesion, friction_angle = soil_strength(config["soil"])
     passive = math.tan(math.pi / 4 + friction_angle / 2) ** 2
     face_resistance = passive * normal_stress_pa + 2 * cohesion * math.sqrt(passive)
-    return coulomb_shear_strength(cohesion, friction_angle, normal_stress_pa) + grouser_ratio * face_resistance
+    return (
+        coulomb_shear_strength(cohesion, friction_angle, normal_stress_pa) + grouser_ratio * face_resistance
+    )
 
 
 def assert_plausible(curve, parameters: dict, config: dict, grouser_ratio: float = 0.0) -> float:

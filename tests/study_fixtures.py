@@ -1,5 +1,6 @@
 """Fixtures and hooks shared by the fast tier (tests/conftest.py) and the validations
 (validation/conftest.py): the repository's config, and the order in which the files run."""
+
 from __future__ import annotations
 
 import copy

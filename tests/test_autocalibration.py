@@ -5,9 +5,18 @@ trials, and carries on past a failed one."""
 import numpy as np
 import pytest
 
-from dpnc.autocalibration import (FAILED_RESIDUAL, Goal, SearchSpace, TrialLog, TrialResult,
-                                  calibrated_config, read_calibrated_set, run_calibration,
-                                  trial_result, write_calibrated_set)
+from dpnc.autocalibration import (
+    FAILED_RESIDUAL,
+    Goal,
+    SearchSpace,
+    TrialLog,
+    TrialResult,
+    calibrated_config,
+    read_calibrated_set,
+    run_calibration,
+    trial_result,
+    write_calibrated_set,
+)
 from dpnc.config import ConfigError, validate_config
 
 
@@ -18,9 +27,15 @@ def synthetic_soil(fidelity, values, scatter_pa=0.0):
     cohesion = weaker * 330.0 * (values["bond_strength_kpa"] - 7.0)
     friction = 3.0 + 40.0 * values["contact_friction"] + 0.01 * values["bond_strength_kpa"]
     noise = np.random.default_rng(int(1e6 * sum(values.values())) % 2**32).normal(0.0, scatter_pa)
-    return TrialResult(cohesion=cohesion + noise, friction_angle_deg=friction,
-                       cohesion_standard_error=max(scatter_pa, 1.0), friction_angle_standard_error_deg=0.1,
-                       peak_stresses=(1.0, 2.0), dem_runs=8, cpu_time_s=1.0)
+    return TrialResult(
+        cohesion=cohesion + noise,
+        friction_angle_deg=friction,
+        cohesion_standard_error=max(scatter_pa, 1.0),
+        friction_angle_standard_error_deg=0.1,
+        peak_stresses=(1.0, 2.0),
+        dem_runs=8,
+        cpu_time_s=1.0,
+    )
 
 
 class Counting:
@@ -70,9 +85,18 @@ def test_every_trial_is_recorded_with_its_figures(tmp_path, calibrate_config):
     log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
     run_calibration(calibrate_config, Counting(), log)
     table = TrialLog.open(tmp_path / "trials.csv", log.space).table()
-    for column in ("bond_strength_kpa", "contact_friction", "cohesion_kpa", "friction_angle_deg",
-                   "cohesion_error_relative", "friction_angle_error_deg", "cohesion_standard_error_kpa",
-                   "friction_angle_standard_error_deg", "cpu_time_s", "dem_runs"):
+    for column in (
+        "bond_strength_kpa",
+        "contact_friction",
+        "cohesion_kpa",
+        "friction_angle_deg",
+        "cohesion_error_relative",
+        "friction_angle_error_deg",
+        "cohesion_standard_error_kpa",
+        "friction_angle_standard_error_deg",
+        "cpu_time_s",
+        "dem_runs",
+    ):
         assert table[column].notna().all(), column
     bounds = calibrate_config["calibrate"]["parameters"]
     assert table["bond_strength_kpa"].between(*bounds["bond_strength_kpa"]).all()
@@ -100,19 +124,27 @@ def test_a_failed_trial_is_recorded_and_the_search_goes_on(tmp_path, calibrate_c
     best = run_calibration(calibrate_config, evaluate, log)
     failed = [row for row in log.rows if row["status"] == "failed"]
     assert [row["failure"] for row in failed] == ["normal_stress_drift"]
-    assert failed[0]["objective"] == pytest.approx(2 * FAILED_RESIDUAL ** 2)
+    assert failed[0]["objective"] == pytest.approx(2 * FAILED_RESIDUAL**2)
     assert len(log.rows) > 2 and best is not None
 
 
 def test_a_search_that_cannot_meet_the_goal_says_so(tmp_path, calibrate_config):
     def too_weak(fidelity, values):  # c never reaches the target
-        return TrialResult(cohesion=100.0 * values["bond_strength_kpa"], friction_angle_deg=3.8,
-                           peak_stresses=(1.0,), dem_runs=8, cpu_time_s=1.0)
+        return TrialResult(
+            cohesion=100.0 * values["bond_strength_kpa"],
+            friction_angle_deg=3.8,
+            peak_stresses=(1.0,),
+            dem_runs=8,
+            cpu_time_s=1.0,
+        )
+
     log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
     best = run_calibration(calibrate_config, Counting(too_weak), log)
     assert not best["within_goal"]
     # it pushed the bond strength to its upper bound, the strongest soil the bounds allow
-    assert best["bond_strength_kpa"] == pytest.approx(calibrate_config["calibrate"]["parameters"]["bond_strength_kpa"][1])
+    assert best["bond_strength_kpa"] == pytest.approx(
+        calibrate_config["calibrate"]["parameters"]["bond_strength_kpa"][1]
+    )
     document = write_calibrated_set(tmp_path / "calibrated.yaml", calibrate_config, best, log.space)
     assert read_calibrated_set(tmp_path / "calibrated.yaml") == document
     assert document["within_goal"] is False
@@ -130,15 +162,23 @@ def test_a_table_without_standard_errors_resumes(tmp_path, calibrate_config):
     assert resumed.calls == [] and best["within_goal"]
 
 
-@pytest.mark.parametrize("cohesion_error, angle_error, runs", [
-    (0.5 * 0.05 * 4320.0, 0.1, 8.0),        # c's standard error half its tolerance: as it is
-    (0.05 * 4320.0, 0.1, 32.0),             # twice that: four times the runs
-    (10.0, 0.5, 32.0),                      # phi's standard error decides
-])
+@pytest.mark.parametrize(
+    "cohesion_error, angle_error, runs",
+    [
+        (0.5 * 0.05 * 4320.0, 0.1, 8.0),  # c's standard error half its tolerance: as it is
+        (0.05 * 4320.0, 0.1, 32.0),  # twice that: four times the runs
+        (10.0, 0.5, 32.0),  # phi's standard error decides
+    ],
+)
 def test_runs_to_resolve_the_goal(config, cohesion_error, angle_error, runs):
     goal = Goal.from_config(config)
-    result = TrialResult(cohesion=4320.0, friction_angle_deg=3.76, cohesion_standard_error=cohesion_error,
-                         friction_angle_standard_error_deg=angle_error, dem_runs=8)
+    result = TrialResult(
+        cohesion=4320.0,
+        friction_angle_deg=3.76,
+        cohesion_standard_error=cohesion_error,
+        friction_angle_standard_error_deg=angle_error,
+        dem_runs=8,
+    )
     assert goal.runs_to_resolve(result) == pytest.approx(runs)
     assert np.isnan(goal.runs_to_resolve(TrialResult(dem_runs=8, failure="timeout")))
 
@@ -149,15 +189,18 @@ def test_the_calibrated_set_is_validated(config):
     assert calibrated_config(config, {"bond_strength_kpa": 21.0})["dem_soil"]["bond_strength_kpa"] == 21.0
 
 
-@pytest.mark.parametrize("change, fragment", [
-    ({"parameters": {"bond_strength_kpa": [30.0, 10.0]}}, "calibrate.parameters.bond_strength_kpa"),
-    ({"parameters": {"contact_friction": [0.0, 3.0]}}, "outside dem_soil.contact_friction's range"),
-    ({"parameters": {"poisson": [0.1, 0.3]}}, "calibrate.parameters"),
-    ({"explore_fidelity": "quick"}, "calibrate.explore_fidelity"),
-    ({"confirm_candidates": 5, "confirm_trials": 3}, "calibrate.confirm_trials"),
-    ({"packing_seeds": []}, "calibrate.packing_seeds"),
-    ({"packing_seeds": [1, 1]}, "calibrate.packing_seeds"),
-])
+@pytest.mark.parametrize(
+    "change, fragment",
+    [
+        ({"parameters": {"bond_strength_kpa": [30.0, 10.0]}}, "calibrate.parameters.bond_strength_kpa"),
+        ({"parameters": {"contact_friction": [0.0, 3.0]}}, "outside dem_soil.contact_friction's range"),
+        ({"parameters": {"poisson": [0.1, 0.3]}}, "calibrate.parameters"),
+        ({"explore_fidelity": "quick"}, "calibrate.explore_fidelity"),
+        ({"confirm_candidates": 5, "confirm_trials": 3}, "calibrate.confirm_trials"),
+        ({"packing_seeds": []}, "calibrate.packing_seeds"),
+        ({"packing_seeds": [1, 1]}, "calibrate.packing_seeds"),
+    ],
+)
 def test_bad_calibrate_keys_are_named(config, change, fragment):
     config["calibrate"].update(change)
     with pytest.raises(ConfigError) as raised:
@@ -169,8 +212,11 @@ def test_finite_difference_steps_are_a_fixed_share_of_each_bound(tmp_path, calib
     # scipy's own steps shrink with the distance to a zero bound (0.2 % of the friction range
     # here), far below the packing scatter; the search steps a fixed share of each width
     evaluate = Counting()
-    run_calibration(calibrate_config, evaluate, TrialLog.open(tmp_path / "t.csv",
-                                                              SearchSpace.from_config(calibrate_config)))
+    run_calibration(
+        calibrate_config,
+        evaluate,
+        TrialLog.open(tmp_path / "t.csv", SearchSpace.from_config(calibrate_config)),
+    )
     (_, start), (_, first), (_, second) = evaluate.calls[:3]
     step = calibrate_config["calibrate"]["finite_difference_step"]
     bounds = calibrate_config["calibrate"]["parameters"]
@@ -197,22 +243,27 @@ class Packings:
     def __call__(self, fidelity, values, extra_packings=0):
         if self.stop_after is not None and len(self.calls) >= self.stop_after:
             raise KeyboardInterrupt("the calibration was interrupted")
-        earlier = max((extra for f, v, extra in self.calls if (f, v) == (fidelity, dict(values))),
-                      default=-self.own_packings)
+        earlier = max(
+            (extra for f, v, extra in self.calls if (f, v) == (fidelity, dict(values))),
+            default=-self.own_packings,
+        )
         self.calls.append((fidelity, dict(values), extra_packings))
         runs = 4 * (self.own_packings + extra_packings)
         soil = synthetic_soil(fidelity, values)
         seed = int(1e6 * sum(values.values())) % 2**32
-        noise = np.array([np.random.default_rng([seed, run]).normal(0.0, self.run_scatter_pa)
-                          for run in range(runs)])
-        return TrialResult(cohesion=soil.cohesion + float(noise.mean()),
-                           friction_angle_deg=soil.friction_angle_deg,
-                           cohesion_standard_error=float(noise.std(ddof=1) / np.sqrt(runs))
-                           * (self.own_error_factor if extra_packings == 0 else 1.0),
-                           friction_angle_standard_error_deg=0.4 / np.sqrt(runs),
-                           peak_stresses=(1.0,) * runs,
-                           dem_runs=4 * (extra_packings - max(earlier, 0)) if earlier >= 0 else runs,
-                           cpu_time_s=1.0)
+        noise = np.array(
+            [np.random.default_rng([seed, run]).normal(0.0, self.run_scatter_pa) for run in range(runs)]
+        )
+        return TrialResult(
+            cohesion=soil.cohesion + float(noise.mean()),
+            friction_angle_deg=soil.friction_angle_deg,
+            cohesion_standard_error=float(noise.std(ddof=1) / np.sqrt(runs))
+            * (self.own_error_factor if extra_packings == 0 else 1.0),
+            friction_angle_standard_error_deg=0.4 / np.sqrt(runs),
+            peak_stresses=(1.0,) * runs,
+            dem_runs=4 * (extra_packings - max(earlier, 0)) if earlier >= 0 else runs,
+            cpu_time_s=1.0,
+        )
 
 
 def test_no_resolve_stage_without_resolve_runs(tmp_path, calibrate_config):
@@ -227,8 +278,11 @@ def test_no_resolve_stage_without_resolve_runs(tmp_path, calibrate_config):
 
 def _resolved_within(row, goal_config):
     goal = goal_config["calibrate"]
-    return (row["cohesion_standard_error_kpa"] <= 0.5 * goal["cohesion_tolerance"] * goal_config["soil"]["cohesion_kpa"]
-            and row["friction_angle_standard_error_deg"] <= 0.5 * goal["friction_angle_tolerance_deg"])
+    return (
+        row["cohesion_standard_error_kpa"]
+        <= 0.5 * goal["cohesion_tolerance"] * goal_config["soil"]["cohesion_kpa"]
+        and row["friction_angle_standard_error_deg"] <= 0.5 * goal["friction_angle_tolerance_deg"]
+    )
 
 
 def test_the_resolve_stage_adds_packings_until_the_verdict_stands(tmp_path, calibrate_config):
@@ -295,10 +349,18 @@ def test_a_set_without_standard_errors_gets_one_packing_more_first(tmp_path, cal
         result = packings(fidelity, values, extra_packings)
         if extra_packings:
             return result
-        return TrialResult(cohesion=result.cohesion, friction_angle_deg=result.friction_angle_deg,
-                           peak_stresses=(1.0, 2.0), dem_runs=2, cpu_time_s=1.0)
+        return TrialResult(
+            cohesion=result.cohesion,
+            friction_angle_deg=result.friction_angle_deg,
+            peak_stresses=(1.0, 2.0),
+            dem_runs=2,
+            cpu_time_s=1.0,
+        )
 
-    best = run_calibration(calibrate_config, without_errors_on_its_own,
-                           TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config)))
+    best = run_calibration(
+        calibrate_config,
+        without_errors_on_its_own,
+        TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config)),
+    )
     steps = [extra for _, _, extra in packings.calls if extra > 0]
     assert steps[0] == 1 and len(steps) >= 2 and best["resolved"]

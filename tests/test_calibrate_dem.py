@@ -1,6 +1,7 @@
 """`snakemake calibrate` for real on a tiny budget at smoke scale (tests/smoke.py): DEM trials at
 two fidelities and a resolve step, every trial in the table, the calibrated set written, and the
 study using it afterwards."""
+
 import copy
 import subprocess
 import sys
@@ -23,9 +24,16 @@ def calibration(tmp_path_factory, tiny_config):
     # the trials run two packings at each stress (so their fits have standard errors), the
     # study's check one
     # and a goal far finer than they resolve, so that the resolve stage adds its two packings
-    config["calibrate"].update(explore_fidelity="coarse", confirm_fidelity=None, explore_trials=3,
-                               confirm_candidates=1, confirm_trials=1, packing_seeds=[1, 2],
-                               cohesion_tolerance=0.001, resolve_runs=4)
+    config["calibrate"].update(
+        explore_fidelity="coarse",
+        confirm_fidelity=None,
+        explore_trials=3,
+        confirm_candidates=1,
+        confirm_trials=1,
+        packing_seeds=[1, 2],
+        cohesion_tolerance=0.001,
+        resolve_runs=4,
+    )
     (workdir / "config.yaml").write_text(yaml.safe_dump(config))
     result = run_snakemake(workdir, "-j2", "calibrate")
     return workdir, config, result
@@ -50,7 +58,9 @@ def test_every_trial_is_in_the_table_with_its_cost(calibration):
     assert resolved["cohesion_standard_error_kpa"] != confirmed["cohesion_standard_error_kpa"]
     ok = trials[trials["status"] == "ok"]
     assert (ok["cohesion_kpa"].notna()).all() and ok["friction_angle_deg"].between(-45, 45).all()
-    assert (ok["cohesion_standard_error_kpa"] > 0).all() and (ok["friction_angle_standard_error_deg"] > 0).all()
+    assert (ok["cohesion_standard_error_kpa"] > 0).all() and (
+        ok["friction_angle_standard_error_deg"] > 0
+    ).all()
     low, high = config["calibrate"]["parameters"]["bond_strength_kpa"]
     assert trials["bond_strength_kpa"].between(low, high).all()
     log = (workdir / "results/calibrate/logs/calibrate.log").read_text()
@@ -75,9 +85,17 @@ def test_a_second_calibration_has_nothing_to_do(calibration):
 
 def test_the_benchmark_prints_the_cost(calibration):
     workdir, _, _ = calibration
-    result = subprocess.run([sys.executable, str(REPO / "benchmarks/bench_calibration.py"),
-                             str(workdir / "results/calibrate/trials.csv"), "--config",
-                             str(workdir / "config.yaml")], capture_output=True, text=True)
+    result = subprocess.run(
+        [
+            sys.executable,
+            str(REPO / "benchmarks/bench_calibration.py"),
+            str(workdir / "results/calibrate/trials.csv"),
+            "--config",
+            str(workdir / "config.yaml"),
+        ],
+        capture_output=True,
+        text=True,
+    )
     assert result.returncode == 0, result.stderr
     assert "explore  coarse" in result.stdout and "total" in result.stdout
     # every clean trial's resolution: c +- its standard error, and the runs it would need

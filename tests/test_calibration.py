@@ -1,4 +1,5 @@
 """Peaks and the Mohr-Coulomb check."""
+
 import numpy as np
 import pytest
 
@@ -48,14 +49,21 @@ def test_mohr_coulomb_standard_errors_measure_the_scatter_of_the_fit():
     of the fitted c and phi is what a single fit's standard errors say it is."""
     rng = np.random.default_rng(7)
     sigma = np.repeat([25e3, 50e3, 75e3, 100e3], 2)
-    fits = [fit_mohr_coulomb(sigma, 4.32e3 + sigma * np.tan(np.radians(3.76)) + rng.normal(0, 600.0, sigma.size))
-            for _ in range(4000)]
+    fits = [
+        fit_mohr_coulomb(sigma, 4.32e3 + sigma * np.tan(np.radians(3.76)) + rng.normal(0, 600.0, sigma.size))
+        for _ in range(4000)
+    ]
     cohesions = np.array([fit.cohesion for fit in fits])
     angles = np.array([fit.friction_angle_deg for fit in fits])
+
     # a single fit's errors scatter (6 degrees of freedom); their root mean square does not
-    rms = lambda values: np.sqrt(np.mean(np.square(values)))
+    def rms(values):
+        return np.sqrt(np.mean(np.square(values)))
+
     assert rms([fit.cohesion_standard_error for fit in fits]) == pytest.approx(cohesions.std(), rel=0.05)
-    assert rms([fit.friction_angle_standard_error_deg for fit in fits]) == pytest.approx(angles.std(), rel=0.05)
+    assert rms([fit.friction_angle_standard_error_deg for fit in fits]) == pytest.approx(
+        angles.std(), rel=0.05
+    )
     exact = fit_mohr_coulomb(sigma, 4.32e3 + sigma * np.tan(np.radians(3.76)))
     assert exact.cohesion_standard_error == pytest.approx(0.0, abs=1e-6)
     assert np.isnan(fit_mohr_coulomb([25e3, 100e3], [6e3, 11e3]).cohesion_standard_error)
@@ -66,9 +74,15 @@ def test_mohr_coulomb_needs_two_stresses():
         fit_mohr_coulomb([50e3, 50e3], [7e3, 8e3])
 
 
-@pytest.mark.parametrize("cohesion, friction, inside", [
-    (4.32e3, 3.76, True), (4.32e3 * 1.14, 3.76 + 0.9, True), (4.32e3 * 1.2, 3.76, False),
-    (4.32e3, 3.76 - 1.2, False)])
+@pytest.mark.parametrize(
+    "cohesion, friction, inside",
+    [
+        (4.32e3, 3.76, True),
+        (4.32e3 * 1.14, 3.76 + 0.9, True),
+        (4.32e3 * 1.2, 3.76, False),
+        (4.32e3, 3.76 - 1.2, False),
+    ],
+)
 def test_tolerances(cohesion, friction, inside):
     sigma = np.array([25e3, 100e3])
     fit = fit_mohr_coulomb(sigma, cohesion + sigma * np.tan(np.radians(friction)))

@@ -1,6 +1,6 @@
-"""The smoke-scale study (tests/smoke.py) on a single-node SLURM cluster through ``--profile profiles/slurm``, unchanged:
-its jobs run as SLURM jobs with the rules' threads, memory and runtime, and its results match
-a local run of the same config.
+"""The smoke-scale study (tests/smoke.py) on a single-node SLURM cluster through
+``--profile profiles/slurm``, unchanged: its jobs run as SLURM jobs with the rules' threads,
+memory and runtime, and its results match a local run of the same config.
 
 The target is the calibration check and the direct-shear law fits of the tiny config of
 tests/conftest.py (two direct-shear DEM runs, the check, the fits: four SLURM jobs), not ``all``:
@@ -8,6 +8,7 @@ the grouser and influence-range DEM jobs go through the same rule script, runner
 as the direct-shear ones, so they would add minutes of DEM twice over (cluster and local) and
 test little more of the cluster set-up.
 """
+
 from __future__ import annotations
 
 import importlib.util
@@ -31,8 +32,12 @@ TARGETS = [f"{RESULTS}/calibration/mohr_coulomb.json", f"{RESULTS}/fits/direct_s
 # the jobs that the cluster runs (the scene renderings are local rules)
 CLUSTER_JOBS = {"run_direct_shear": 2, "calibration_check": 1, "fit_laws": 1}
 # files that both runs write and that must agree; summaries are left out (they hold wall times)
-COMPARED_TABLES = ["dem/direct_shear_25kpa_seed1.csv", "dem/direct_shear_75kpa_seed1.csv",
-                   "calibration/peaks.csv", "fits/direct_shear_fits.csv"]
+COMPARED_TABLES = [
+    "dem/direct_shear_25kpa_seed1.csv",
+    "dem/direct_shear_75kpa_seed1.csv",
+    "calibration/peaks.csv",
+    "fits/direct_shear_fits.csv",
+]
 RUN_TIMEOUT_S = 1800
 
 
@@ -47,8 +52,10 @@ def cluster(tmp_path_factory):
         pytest.skip("the test cluster's daemons run as root (SlurmUser=root); run the tests as root")
     missing = missing_commands()
     if missing:
-        pytest.skip(f"{', '.join(missing)} not installed: make test installs Debian's "
-                    f"slurm-wlm and munge (apt-get install slurm-wlm munge)")
+        pytest.skip(
+            f"{', '.join(missing)} not installed: make test installs Debian's "
+            f"slurm-wlm and munge (apt-get install slurm-wlm munge)"
+        )
     if importlib.util.find_spec("snakemake_executor_plugin_slurm") is None:
         pytest.skip("snakemake-executor-plugin-slurm is not installed (pip install -r requirements.txt)")
     slurm = LocalSlurm(tmp_path_factory.mktemp("slurm"), partition=_profile_resources()["slurm_partition"])
@@ -73,12 +80,23 @@ def cluster_run(cluster, tmp_path_factory, tiny_config):
     """The targets through ``--profile profiles/slurm``; then what squeue knows of its jobs."""
     workdir = _tiny_study(tmp_path_factory.mktemp("cluster_run"), tiny_config)
     # the first status check after 5 s instead of 40 s: the jobs here take seconds to a minute
-    result = _snakemake(workdir, "--profile", str(PROFILE),
-                        "--slurm-init-seconds-before-status-checks", "5", *TARGETS,
-                        env=cluster.environment)
+    result = _snakemake(
+        workdir,
+        "--profile",
+        str(PROFILE),
+        "--slurm-init-seconds-before-status-checks",
+        "5",
+        *TARGETS,
+        env=cluster.environment,
+    )
     # MinJobAge keeps finished jobs in squeue for 300 s: read them now
-    jobs = subprocess.run(["squeue", "--states=all", "--noheader", "--format=%k|%P|%T|%C|%m|%l"],
-                          capture_output=True, text=True, env=cluster.environment, timeout=60)
+    jobs = subprocess.run(
+        ["squeue", "--states=all", "--noheader", "--format=%k|%P|%T|%C|%m|%l"],
+        capture_output=True,
+        text=True,
+        env=cluster.environment,
+        timeout=60,
+    )
     return workdir, result, jobs.stdout.splitlines()
 
 
@@ -128,7 +146,9 @@ def test_dem_jobs_ask_slurm_for_the_rules_threads_memory_and_runtime(cluster_run
 
 def test_the_cluster_jobs_wrote_logs_and_benchmarks_on_the_shared_filesystem(cluster_run):
     workdir, _, _ = cluster_run
-    assert_dem_runs_recorded(workdir / RESULTS, ["run_direct_shear_25kpa_seed1", "run_direct_shear_75kpa_seed1"])
+    assert_dem_runs_recorded(
+        workdir / RESULTS, ["run_direct_shear_25kpa_seed1", "run_direct_shear_75kpa_seed1"]
+    )
 
 
 @pytest.mark.parametrize("table", COMPARED_TABLES)
@@ -139,8 +159,9 @@ def test_the_cluster_results_match_a_local_run(cluster_run, local_run, table):
     assert local_result.returncode == 0, _failure(local_result)
     # one thread and a fixed packing seed: the DEM is deterministic, so the curves, peaks and
     # fits agree to the last digit written
-    pd.testing.assert_frame_equal(pd.read_csv(cluster_dir / RESULTS / table),
-                                  pd.read_csv(local_dir / RESULTS / table), check_exact=True)
+    pd.testing.assert_frame_equal(
+        pd.read_csv(cluster_dir / RESULTS / table), pd.read_csv(local_dir / RESULTS / table), check_exact=True
+    )
 
 
 def test_the_cluster_calibration_check_matches_the_local_one(cluster_run, local_run):

@@ -1,16 +1,25 @@
 """The schema refuses bad configs with a message naming the key and what it accepts."""
+
 import copy
 import math
 
 import pytest
 import yaml
-
-from dpnc.config import (ConfigError, FidelityPreset, GrouserGeometry, config_problems,
-                         direct_shear_parameters, format_wildcard, grouser_normal_stress,
-                         grouser_shear_parameters, soil_strength, validate_config)
-from dpnc.vehicle import Vehicle
 from snakemake_output import job_counts, run_snakemake
 
+from dpnc.config import (
+    ConfigError,
+    FidelityPreset,
+    GrouserGeometry,
+    config_problems,
+    direct_shear_parameters,
+    format_wildcard,
+    grouser_normal_stress,
+    grouser_shear_parameters,
+    soil_strength,
+    validate_config,
+)
+from dpnc.vehicle import Vehicle
 
 
 def test_study_config_is_valid(study_config):
@@ -115,9 +124,12 @@ def test_scene_parameters_are_si(study_config):
     preset = study_config["fidelity_presets"]["draft"]
     assert parameters["normal_stress_pa"] == 25e3
     assert parameters["radius_max_m"] == pytest.approx(
-        1e-3 * study_config["direct_shear"]["radius_max_mm"] * preset["radius_scale"])
+        1e-3 * study_config["direct_shear"]["radius_max_mm"] * preset["radius_scale"]
+    )
     assert parameters["shear_distance_m"] == pytest.approx(1e-3 * preset["shear_distance_mm"])
-    assert parameters["young_modulus_pa"] == pytest.approx(1e6 * study_config["dem_soil"]["young_modulus_mpa"])
+    assert parameters["young_modulus_pa"] == pytest.approx(
+        1e6 * study_config["dem_soil"]["young_modulus_mpa"]
+    )
 
 
 def test_soil_strength_is_si(study_config):
@@ -128,8 +140,9 @@ def test_soil_strength_is_si(study_config):
     assert cohesion + 10e3 * math.tan(friction_angle) == pytest.approx(12500.0)
 
 
-@pytest.mark.parametrize("value, text", [(25, "25"), (25.0, "25"), (12.5, "12.5"),
-                                         (0.1 + 0.2, "0.3"), (1.4, "1.4")])
+@pytest.mark.parametrize(
+    "value, text", [(25, "25"), (25.0, "25"), (12.5, "12.5"), (0.1 + 0.2, "0.3"), (1.4, "1.4")]
+)
 def test_wildcard_format(value, text):
     assert format_wildcard(value) == text
 
@@ -162,8 +175,9 @@ def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
     result = _snakemake(tmp_path, "all", "--config", "fidelity=draft")
     assert result.returncode == 0, result.stderr
     counts = job_counts(result.stdout)
-    stresses = (len(study_config["direct_shear"]["normal_stresses_kpa"])
-                * len(study_config["direct_shear"]["packing_seeds"]))
+    stresses = len(study_config["direct_shear"]["normal_stresses_kpa"]) * len(
+        study_config["direct_shear"]["packing_seeds"]
+    )
     assert counts["render_direct_shear"] == stresses
     assert counts["run_direct_shear"] == stresses
     assert counts["calibration_check"] == 1
@@ -173,8 +187,7 @@ def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
     assert counts["run_grouser_shear"] == ratios
     assert counts["run_grouser_bed"] == 1
     assert counts["traction_study"] == 1
-    for rule in ("render_influence_range", "run_influence_range", "influence_range",
-                 "influence_traction"):
+    for rule in ("render_influence_range", "run_influence_range", "influence_range", "influence_traction"):
         assert counts[rule] == 1
     first_seed = study_config["direct_shear"]["packing_seeds"][0]
     assert f"results/draft/dem/direct_shear_25kpa_seed{first_seed}.csv" in result.stdout
@@ -192,7 +205,9 @@ def test_grouser_geometry_keeps_lambda_and_fills_the_period(ratio):
 
 def test_grouser_normal_stress_defaults_to_the_ground_pressure(config):
     config["grouser"]["normal_stress_kpa"] = None
-    assert grouser_normal_stress(config) == pytest.approx(Vehicle.from_config(config["vehicle"]).mean_ground_pressure)
+    assert grouser_normal_stress(config) == pytest.approx(
+        Vehicle.from_config(config["vehicle"]).mean_ground_pressure
+    )
     config["grouser"]["normal_stress_kpa"] = 10.0
     assert grouser_normal_stress(config) == pytest.approx(10e3)
 
@@ -203,8 +218,10 @@ def test_grouser_scene_parameters(study_config):
     assert parameters["bed_state"] == "/some/bed.yade.gz"
 
 
-@pytest.mark.parametrize("key, value", [("influence_range.normal_stress_kpa", 1e-9),
-                                        ("fidelity_study.direct_shear_normal_stress_kpa", 0.01)])
+@pytest.mark.parametrize(
+    "key, value",
+    [("influence_range.normal_stress_kpa", 1e-9), ("fidelity_study.direct_shear_normal_stress_kpa", 0.01)],
+)
 def test_every_normal_stress_has_the_same_range(config, key, value):
     section, name = key.split(".")
     config[section][name] = value
@@ -216,7 +233,7 @@ def test_a_vehicle_whose_ground_pressure_no_scene_can_hold_is_refused(config):
     config["vehicle"]["track_length_m"] = 1e-12
     with pytest.raises(ConfigError, match="config key 'vehicle': its mean ground pressure .* is outside"):
         validate_config(config)
-    config["grouser"]["normal_stress_kpa"] = 3.6   # the pressure is then not the scenes' stress
+    config["grouser"]["normal_stress_kpa"] = 3.6  # the pressure is then not the scenes' stress
     validate_config(config)
 
 

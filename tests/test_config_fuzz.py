@@ -2,6 +2,7 @@
 boolean or null anywhere in it, list items included) is either a valid study, whose every
 scene's parameters can be built, or a refusal (ConfigError) that names a config key -- never
 another exception."""
+
 from __future__ import annotations
 
 import copy
@@ -10,15 +11,21 @@ import re
 
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from dpnc.config import (ConfigError, direct_shear_parameters, grouser_bed_parameters,
-                         grouser_normal_stress, grouser_shear_parameters, influence_range_parameters,
-                         track_check_parameters, validate_config)
-from dpnc.convergence import ConvergenceStudy
-from dpnc.fidelity import FidelityStudy
 from study_fixtures import REPO
 
-from dpnc.config import load_config
+from dpnc.config import (
+    ConfigError,
+    direct_shear_parameters,
+    grouser_bed_parameters,
+    grouser_normal_stress,
+    grouser_shear_parameters,
+    influence_range_parameters,
+    load_config,
+    track_check_parameters,
+    validate_config,
+)
+from dpnc.convergence import ConvergenceStudy
+from dpnc.fidelity import FidelityStudy
 
 STUDY = load_config(REPO / "config.yaml")
 NAMED_KEY = re.compile(r"(config key|missing config key|unknown config key)")
@@ -40,11 +47,16 @@ LEAVES = sorted(_leaves(STUDY), key=str)
 
 # values a user might type, or a file might hold: extremes, wrong types, non-finite numbers
 VALUES = st.one_of(
-    st.none(), st.booleans(), st.integers(min_value=-10**12, max_value=10**12),
+    st.none(),
+    st.booleans(),
+    st.integers(min_value=-(10**12), max_value=10**12),
     st.floats(allow_nan=True, allow_infinity=True),
     st.sampled_from([0, 0.0, -0.0, 1e-9, 1e-300, 1e300, -1, 0.5, 2, 100, 1e6]),
-    st.text(max_size=12), st.sampled_from(["", "../x", "a b", "draft", "x\n", "{{ 1 }}"]),
-    st.lists(st.floats(min_value=-10, max_value=100), max_size=3), st.just({}), st.just({"a": 1}),
+    st.text(max_size=12),
+    st.sampled_from(["", "../x", "a b", "draft", "x\n", "{{ 1 }}"]),
+    st.lists(st.floats(min_value=-10, max_value=100), max_size=3),
+    st.just({}),
+    st.just({"a": 1}),
 )
 
 

@@ -1,6 +1,7 @@
 """The convergence study (dpnc/convergence.py): its plan, its tables and rate extrapolation on
 synthetic records, the config's checks, and the workflow target on smoke-scale scenes (real YADE
 runs) with its records in the work folder."""
+
 from __future__ import annotations
 
 import copy
@@ -14,8 +15,15 @@ import yaml
 from snakemake_output import job_counts, run_snakemake
 
 from dpnc.config import ConfigError, grouser_normal_stress, validate_config
-from dpnc.convergence import (MINIMUM_RUNGS, ConvergenceStudy, extrapolate, extrapolation_table,
-                              fit_rate_law, ladder_table, rate_law)
+from dpnc.convergence import (
+    MINIMUM_RUNGS,
+    ConvergenceStudy,
+    extrapolate,
+    extrapolation_table,
+    fit_rate_law,
+    ladder_table,
+    rate_law,
+)
 
 
 @pytest.fixture
@@ -26,12 +34,14 @@ def study(study_config):
 def test_null_is_the_grouser_scenes_normal_stress(study_config, study):
     stresses = [case for scene, case in study.cases if scene == "direct_shear"]
     assert stresses[0] == pytest.approx(1e-3 * grouser_normal_stress(study_config))
-    assert len(study.cases) == (len(study_config["convergence"]["direct_shear_normal_stresses_kpa"])
-                                + len(study_config["convergence"]["grouser_lambdas"]))
+    assert len(study.cases) == (
+        len(study_config["convergence"]["direct_shear_normal_stresses_kpa"])
+        + len(study_config["convergence"]["grouser_lambdas"])
+    )
 
 
 def test_each_speed_ladder_reaches_the_target_inertial_number_in_at_least_three_rungs(study_config, study):
-    for (scene, case, ladder), rungs in study.ladders(study_config).items():
+    for (_scene, _case, ladder), rungs in study.ladders(study_config).items():
         if ladder != "speed":
             continue
         inertial = [rung[0].inertial_number(study_config) for rung in rungs]
@@ -75,8 +85,10 @@ def test_rungs_of_a_seed_shear_the_same_packing(study_config, study):
 
 def test_the_run_name_carries_every_knob(study_config, study):
     run = next(iter(study.runs(study_config).values()))
-    assert run.name == (f"{run.case_name}_r2_j5_rec0.05_ramp0.5_v{run.shear_speed_m_s:g}"
-                        f"_d{run.shear_local_damping:g}_s{run.packing_seed}")
+    assert run.name == (
+        f"{run.case_name}_r2_j5_rec0.05_ramp0.5_v{run.shear_speed_m_s:g}"
+        f"_d{run.shear_local_damping:g}_s{run.packing_seed}"
+    )
 
 
 @pytest.mark.parametrize("exponent", [1.0, 0.5, 1.5])
@@ -110,10 +122,18 @@ def _synthetic_records(study_config, study, quantity_of_run, failed=(), missing=
         if name in missing:
             continue
         value = quantity_of_run(run)
-        rows.append({"run": name, "inertial_number": run.inertial_number(study_config),
-                     "tau_max_pa": value, "tau_res_pa": 0.5 * value, "k_omega_m": 1e-3,
-                     "cpu_time_s": 10.0 / run.shear_speed_m_s,
-                     "failure": "normal_stress_drift" if name in failed else "", "commit": "x"})
+        rows.append(
+            {
+                "run": name,
+                "inertial_number": run.inertial_number(study_config),
+                "tau_max_pa": value,
+                "tau_res_pa": 0.5 * value,
+                "k_omega_m": 1e-3,
+                "cpu_time_s": 10.0 / run.shear_speed_m_s,
+                "failure": "normal_stress_drift" if name in failed else "",
+                "commit": "x",
+            }
+        )
     return pd.DataFrame(rows)
 
 
@@ -121,20 +141,28 @@ def _rate_dependent(study_config, scatter=0.0):
     def value(run):
         noise = scatter * (run.packing_seed - 2)
         return 3000.0 * (1 + 50 * run.inertial_number(study_config)) + noise
+
     return value
 
 
 def test_the_ladder_table_has_seed_means_and_counts(study_config, study):
     runs = list(study.runs(study_config))
-    records = _synthetic_records(study_config, study, _rate_dependent(study_config, scatter=100.0),
-                                 failed={runs[0]}, missing={runs[1]})
+    records = _synthetic_records(
+        study_config, study, _rate_dependent(study_config, scatter=100.0), failed={runs[0]}, missing={runs[1]}
+    )
     table = ladder_table(study, study_config, records)
     first, second = study.runs(study_config)[runs[0]], study.runs(study_config)[runs[1]]
-    row = table[(table["case"] == first.case_name) & (table["ladder"] == "speed")
-                & (table["shear_speed_m_s"] == first.shear_speed_m_s)].iloc[0]
+    row = table[
+        (table["case"] == first.case_name)
+        & (table["ladder"] == "speed")
+        & (table["shear_speed_m_s"] == first.shear_speed_m_s)
+    ].iloc[0]
     assert (row.seeds_ran, row.seeds_failed, row.failures) == (len(study.seeds) - 1, 1, "normal_stress_drift")
-    row = table[(table["case"] == second.case_name) & (table["ladder"] == "speed")
-                & (table["shear_speed_m_s"] == second.shear_speed_m_s)].iloc[0]
+    row = table[
+        (table["case"] == second.case_name)
+        & (table["ladder"] == "speed")
+        & (table["shear_speed_m_s"] == second.shear_speed_m_s)
+    ].iloc[0]
     assert row.seeds_missing == 1
     complete = table[table["seeds_ran"] == len(study.seeds)].iloc[0]
     assert complete.tau_max_pa_std == pytest.approx(100.0)
@@ -153,28 +181,36 @@ def test_the_check_fails_where_the_slowest_rung_leaves_the_trend(study_config, s
     law = _rate_dependent(study_config, scatter=10.0)
 
     def value(run):  # the slowest speed of every case 20 % below the trend
-        slowest = min(rung[0].shear_speed_m_s for rung in study.ladders(study_config)[
-            (run.scene, run.case, "speed")])
+        slowest = min(
+            rung[0].shear_speed_m_s for rung in study.ladders(study_config)[(run.scene, run.case, "speed")]
+        )
         return law(run) * (0.8 if run.shear_speed_m_s == slowest else 1.0)
 
     table = extrapolation_table(study, study_config, _synthetic_records(study_config, study, value))
     assert not table[table["quantity"] == "tau_max_pa"]["prediction_within_scatter"].any()
 
 
-@pytest.mark.parametrize("key, value, fragment", [
-    ("base_preset", "quick", "convergence.base_preset': 'quick' is not a preset"),
-    ("shear_ramp_mm", 5.0, "convergence.shear_ramp_mm': 5.0 is not shorter"),
-    ("shear_speeds_m_s", [0.05, 0.1], "convergence.shear_speeds_m_s': [0.05, 0.1] is not in falling order"),
-    ("damping_ladder", [0.0, 0.2], "convergence.damping_ladder': [0.0, 0.2] is not in falling order"),
-    ("damping_ladder", [0.2, -0.1], "convergence.damping_ladder[1]"),
-    ("shear_local_damping", 1.0, "convergence.shear_local_damping"),
-    ("grouser_lambdas", [0.05], "convergence.grouser_lambdas[0]': 0.05 gives a pitch"),
-    ("shear_speeds_m_s", [0.1, 0.0999999999], "are both written '0.1' in file names"),
-    ("direct_shear_normal_stresses_kpa", [None, 0.01], "convergence.direct_shear_normal_stresses_kpa[1]"),
-    ("target_inertial_number", float("nan"), "convergence.target_inertial_number"),
-    ("shear_speeds_m_s", [0.1, 0.05, 1e-4], "convergence.shear_speeds_m_s[2]': 0.0001 m/s needs about"),
-    ("damping_ladder_speed_m_s", 1e-4, "beyond dem_run.timeout_min = 240"),
-])
+@pytest.mark.parametrize(
+    "key, value, fragment",
+    [
+        ("base_preset", "quick", "convergence.base_preset': 'quick' is not a preset"),
+        ("shear_ramp_mm", 5.0, "convergence.shear_ramp_mm': 5.0 is not shorter"),
+        (
+            "shear_speeds_m_s",
+            [0.05, 0.1],
+            "convergence.shear_speeds_m_s': [0.05, 0.1] is not in falling order",
+        ),
+        ("damping_ladder", [0.0, 0.2], "convergence.damping_ladder': [0.0, 0.2] is not in falling order"),
+        ("damping_ladder", [0.2, -0.1], "convergence.damping_ladder[1]"),
+        ("shear_local_damping", 1.0, "convergence.shear_local_damping"),
+        ("grouser_lambdas", [0.05], "convergence.grouser_lambdas[0]': 0.05 gives a pitch"),
+        ("shear_speeds_m_s", [0.1, 0.0999999999], "are both written '0.1' in file names"),
+        ("direct_shear_normal_stresses_kpa", [None, 0.01], "convergence.direct_shear_normal_stresses_kpa[1]"),
+        ("target_inertial_number", float("nan"), "convergence.target_inertial_number"),
+        ("shear_speeds_m_s", [0.1, 0.05, 1e-4], "convergence.shear_speeds_m_s[2]': 0.0001 m/s needs about"),
+        ("damping_ladder_speed_m_s", 1e-4, "beyond dem_run.timeout_min = 240"),
+    ],
+)
 def test_bad_convergence_keys_are_named(config, key, value, fragment):
     config["convergence"][key] = value
     with pytest.raises(ConfigError) as raised:
@@ -184,16 +220,23 @@ def test_bad_convergence_keys_are_named(config, key, value, fragment):
 
 # ---- the workflow target, at smoke scale ----------------------------------------------------
 
+
 def smoke_convergence(tiny_config: dict) -> dict:
     """Direct shear at 25 kPa and the grouser scene at lambda 1.4 (smoke scale), three speeds,
     a two-level damping ladder at the fastest, two seeds. Fast speeds keep it to minutes (at
     0.4-0.1 m/s it took 11 min of make test); a run that fails there is a record too."""
     config = copy.deepcopy(tiny_config)
-    config["convergence"].update(base_preset="smoke", direct_shear_normal_stresses_kpa=[25],
-                                 grouser_lambdas=[1.4], shear_ramp_mm=0.2,
-                                 shear_speeds_m_s=[0.8, 0.4, 0.2], target_inertial_number=1e-6,
-                                 damping_ladder=[0.2, 0.0], damping_ladder_speed_m_s=0.8,
-                                 packing_seeds=[1, 2])
+    config["convergence"].update(
+        base_preset="smoke",
+        direct_shear_normal_stresses_kpa=[25],
+        grouser_lambdas=[1.4],
+        shear_ramp_mm=0.2,
+        shear_speeds_m_s=[0.8, 0.4, 0.2],
+        target_inertial_number=1e-6,
+        damping_ladder=[0.2, 0.0],
+        damping_ladder_speed_m_s=0.8,
+        packing_seeds=[1, 2],
+    )
     return config
 
 
@@ -245,7 +288,9 @@ class TestConvergenceTarget:
         shutil.rmtree(workdir / ".snakemake")
         result = run_snakemake(workdir, "-n", "convergence", timeout=300)
         counts = job_counts(result.stdout)
-        assert "run_convergence_scene" not in counts and "run_convergence_bed" not in counts, result.stdout[-2000:]
+        assert "run_convergence_scene" not in counts and "run_convergence_bed" not in counts, result.stdout[
+            -2000:
+        ]
         config = copy.deepcopy(config)
         config["convergence"]["packing_seeds"] = [1, 2, 3]
         (workdir / "config.yaml").write_text(yaml.safe_dump(config))
@@ -264,13 +309,16 @@ def test_a_record_of_another_scene_does_not_count(tmp_path, study_config, study)
     runs = study.runs(study_config)
     chosen = {name: run for name, run in runs.items() if run.packing_seed == 1 and run.shear_speed_m_s == 0.1}
     for name, run in chosen.items():
-        document = record(run, study_config, {"tau_max_pa": 1.0}, None, commit="x", config_digest="y", date="z")
+        document = record(
+            run, study_config, {"tau_max_pa": 1.0}, None, commit="x", config_digest="y", date="z"
+        )
         (tmp_path / f"{name}.json").write_text(json.dumps(document))
     assert missing_runs(chosen, tmp_path, study_config) == []
     softer = copy.deepcopy(study_config)
     softer["dem_soil"]["bond_strength_kpa"] = 10.0
     assert missing_runs(chosen, tmp_path, softer) == list(chosen)
     deeper = copy.deepcopy(study_config)
-    deeper["grouser"]["bed_depth_mm"] = 24.0   # the grouser runs' bed, and only theirs
-    assert missing_runs(chosen, tmp_path, deeper) == [name for name, run in chosen.items()
-                                                      if run.scene == "grouser_shear"]
+    deeper["grouser"]["bed_depth_mm"] = 24.0  # the grouser runs' bed, and only theirs
+    assert missing_runs(chosen, tmp_path, deeper) == [
+        name for name, run in chosen.items() if run.scene == "grouser_shear"
+    ]

@@ -1,6 +1,7 @@
 """The cost models of the DEM runs (dpnc/cost.py), on synthetic inputs: the work a scene's
 parameters give, the measured ratios and which runs an estimate takes them from, the schedule
 on a few cores, the block a run prints and the progress line per finished run."""
+
 import copy
 import json
 import math
@@ -10,16 +11,23 @@ import sys
 import pytest
 
 from dpnc import cost
-from dpnc.config import (PACKING_FRACTION, direct_shear_parameters, grouser_bed_parameters,
-                         grouser_shear_parameters, influence_range_parameters,
-                         track_check_bed_parameters, track_check_parameters, track_check_bed_length)
+from dpnc.config import (
+    PACKING_FRACTION,
+    direct_shear_parameters,
+    grouser_bed_parameters,
+    grouser_shear_parameters,
+    influence_range_parameters,
+    track_check_bed_length,
+    track_check_bed_parameters,
+    track_check_parameters,
+)
 
 DEPTH = 0.020
 
 
 def _disc_area(parameters):
     low, high = parameters["radius_min_m"], parameters["radius_max_m"]
-    return math.pi * (low ** 2 + low * high + high ** 2) / 3
+    return math.pi * (low**2 + low * high + high**2) / 3
 
 
 def test_the_direct_shear_work_is_its_discs_times_its_steps(config):
@@ -41,12 +49,17 @@ def test_a_ramp_a_slower_speed_and_long_double_cost_more(config):
     config["fidelity"] = "draft"
     base = cost.work_from_parameters("direct_shear.py.j2", direct_shear_parameters(config, 25.0), DEPTH)
     ramped = dict(direct_shear_parameters(config, 25.0), shear_ramp_m=0.5e-3)
-    assert cost.work_from_parameters("direct_shear.py.j2", ramped, DEPTH).shear_time_s == pytest.approx(5.5e-3 / 0.2)
+    assert cost.work_from_parameters("direct_shear.py.j2", ramped, DEPTH).shear_time_s == pytest.approx(
+        5.5e-3 / 0.2
+    )
     slow = dict(direct_shear_parameters(config, 25.0), shear_speed_m_s=0.05)
     slow_work = cost.work_from_parameters("direct_shear.py.j2", slow, DEPTH)
-    assert slow_work.shear_time_s == pytest.approx(4 * base.shear_time_s) and slow_work.steps > 2.5 * base.steps
-    longdouble = cost.work_from_parameters("direct_shear.py.j2", direct_shear_parameters(config, 25.0), DEPTH,
-                                           "longdouble")
+    assert (
+        slow_work.shear_time_s == pytest.approx(4 * base.shear_time_s) and slow_work.steps > 2.5 * base.steps
+    )
+    longdouble = cost.work_from_parameters(
+        "direct_shear.py.j2", direct_shear_parameters(config, 25.0), DEPTH, "longdouble"
+    )
     assert longdouble.work == pytest.approx(cost.LONGDOUBLE_FACTOR["direct_shear"] * base.work)
 
 
@@ -61,13 +74,21 @@ def test_each_template_has_its_kind(config):
     influence = cost.work_from_parameters("direct_shear.py.j2", influence_range_parameters(config), DEPTH)
     assert influence.kind == "influence_range" and influence.particles == pytest.approx(6112, rel=0.01)
     bed = cost.work_from_parameters("grouser_bed.py.j2", grouser_bed_parameters(config), DEPTH)
-    assert bed.kind == "grouser_bed" and bed.shear_time_s == 0 and bed.particles == pytest.approx(1528, rel=0.01)
-    shear = cost.work_from_parameters("grouser_shear.py.j2", grouser_shear_parameters(config, 1.4, "bed"), DEPTH)
+    assert (
+        bed.kind == "grouser_bed" and bed.shear_time_s == 0 and bed.particles == pytest.approx(1528, rel=0.01)
+    )
+    shear = cost.work_from_parameters(
+        "grouser_shear.py.j2", grouser_shear_parameters(config, 1.4, "bed"), DEPTH
+    )
     assert shear.kind == "grouser_shear" and shear.particles == pytest.approx(bed.particles)
     assert shear.settle_time_s == pytest.approx(cost.grouser_settle_time_s(1.4, 0.008))
-    track_bed = cost.work_from_parameters("grouser_bed.py.j2", track_check_bed_parameters(config, 0.4, 0.1), DEPTH)
+    track_bed = cost.work_from_parameters(
+        "grouser_bed.py.j2", track_check_bed_parameters(config, 0.4, 0.1), DEPTH
+    )
     assert track_bed.kind == "track_bed"
-    track = cost.work_from_parameters("track_check.py.j2", track_check_parameters(config, 0.4, 0.1, "bed"), DEPTH)
+    track = cost.work_from_parameters(
+        "track_check.py.j2", track_check_parameters(config, 0.4, 0.1, "bed"), DEPTH
+    )
     assert track.kind == "track_check" and track.particles == pytest.approx(track_bed.particles)
     parameters = track_check_parameters(config, 0.4, 0.1, "bed")
     assert cost.track_bed_length_m(parameters) == pytest.approx(track_check_bed_length(config, 0.4, 0.1))
@@ -82,10 +103,21 @@ def test_the_recorded_runs_steps_are_the_models(config):
     them when the model changes)."""
     cases = {
         "paper, 50 kPa": ("direct_shear.py.j2", lambda c: direct_shear_parameters(c, 50.0), "paper"),
-        "standard, lambda 1.4": ("grouser_shear.py.j2", lambda c: grouser_shear_parameters(c, 1.4, "b"), "standard"),
-        "draft, lambda 0.4, slip 0.3": ("track_check.py.j2", lambda c: track_check_parameters(c, 0.4, 0.3, "b"), "draft"),
-        "standard, lambda 0.62, slip 0.1": ("track_check.py.j2", lambda c: track_check_parameters(c, 0.62, 0.1, "b"),
-                                           "standard"),
+        "standard, lambda 1.4": (
+            "grouser_shear.py.j2",
+            lambda c: grouser_shear_parameters(c, 1.4, "b"),
+            "standard",
+        ),
+        "draft, lambda 0.4, slip 0.3": (
+            "track_check.py.j2",
+            lambda c: track_check_parameters(c, 0.4, 0.3, "b"),
+            "draft",
+        ),
+        "standard, lambda 0.62, slip 0.1": (
+            "track_check.py.j2",
+            lambda c: track_check_parameters(c, 0.62, 0.1, "b"),
+            "standard",
+        ),
         "draft, 160 x 40 mm": ("direct_shear.py.j2", influence_range_parameters, "draft"),
     }
     recorded = {label: (particles, steps) for _, label, particles, steps, _, _ in cost.RECORDED_RUNS}
@@ -123,8 +155,10 @@ def test_the_nearest_measured_runs_of_the_kind_give_the_ratio():
 
 
 def test_this_machines_runs_come_first_and_set_its_speed_for_the_other_kinds():
-    records = [_run("direct_shear", 1e8, cost.modelled_cpu_s(1e8, 1.0), "records"),
-               _run("grouser_shear", 1e8, cost.modelled_cpu_s(1e8, 1.0), "records")]
+    records = [
+        _run("direct_shear", 1e8, cost.modelled_cpu_s(1e8, 1.0), "records"),
+        _run("grouser_shear", 1e8, cost.modelled_cpu_s(1e8, 1.0), "records"),
+    ]
     model = cost.CostModel(local=[_run("direct_shear", 1e8, cost.modelled_cpu_s(1e8, 2.0))], records=records)
     assert model.ratio("direct_shear", 1e8) == (pytest.approx(2.0), "this machine")
     assert model.machine_factor() == pytest.approx(2.0)
@@ -134,10 +168,10 @@ def test_this_machines_runs_come_first_and_set_its_speed_for_the_other_kinds():
 
 
 def test_the_benchmark_cpu_time_gets_half_of_the_interval_it_may_have_missed(tmp_path):
-    assert cost.benchmark_cpu_s(10.0, 8.0) == 8.0             # sampled every 0.5 s
-    assert cost.benchmark_cpu_s(100.0, 60.0) == 75.0          # up to 30 s missed
+    assert cost.benchmark_cpu_s(10.0, 8.0) == 8.0  # sampled every 0.5 s
+    assert cost.benchmark_cpu_s(100.0, 60.0) == 75.0  # up to 30 s missed
     assert cost.benchmark_cpu_s(100.0, 95.0) == 97.5
-    assert cost.benchmark_cpu_s(20.0, math.nan) == 20.0       # none measured: the wall time
+    assert cost.benchmark_cpu_s(20.0, math.nan) == 20.0  # none measured: the wall time
     path = tmp_path / "run_direct_shear.tsv"
     path.write_text("s\th:m:s\tmax_rss\tcpu_time\n100.0\t0:01:40\t50\t60.0\n")
     assert cost.read_benchmark_cpu_s(path) == 75.0
@@ -147,11 +181,14 @@ def test_the_benchmark_cpu_time_gets_half_of_the_interval_it_may_have_missed(tmp
 def test_a_job_writes_its_cost_line_and_it_is_read_back(tmp_path):
     log = tmp_path / "run.log"
     log.write_text("100.0 % done\n")
-    script = ("import sys, subprocess; from dpnc.cost import write_job_cost; "
-              "subprocess.run([sys.executable, '-c', 'sum(range(3_000_000))']); "
-              f"print(write_job_cost({str(log)!r}))")
-    printed = float(subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
-                                   check=True).stdout)
+    script = (
+        "import sys, subprocess; from dpnc.cost import write_job_cost; "
+        "subprocess.run([sys.executable, '-c', 'sum(range(3_000_000))']); "
+        f"print(write_job_cost({str(log)!r}))"
+    )
+    printed = float(
+        subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True).stdout
+    )
     assert cost.read_job_cost(log) == pytest.approx(printed, abs=1e-3) and printed > 0.05
     assert "DPNC-COST cpu_time_s=" in log.read_text().splitlines()[-1]
     benchmark = tmp_path / "run.tsv"
@@ -168,15 +205,26 @@ def _results(tmp_path, folder, name, summary, cpu=None, benchmark=(30.0, 20.0)):
     (base / "benchmarks" / f"run_{name}.tsv").write_text(f"s\tcpu_time\n{benchmark[0]}\t{benchmark[1]}\n")
     (base / "dem" / f"{name}.json").write_text(json.dumps(summary))
     if cpu is not None:
-        (base / "logs" / f"run_{name}.log").write_text(f"done\ncost.DPNC-COST\nDPNC-COST cpu_time_s={cpu} wall_time_s=1\n")
+        (base / "logs" / f"run_{name}.log").write_text(
+            f"done\ncost.DPNC-COST\nDPNC-COST cpu_time_s={cpu} wall_time_s=1\n"
+        )
     return base / "benchmarks" / f"run_{name}.tsv"
 
 
 def test_this_machines_finished_runs_are_read_from_results(tmp_path):
-    _results(tmp_path, "draft", "direct_shear_25kpa_seed1",
-             {"particles": 1000, "steps": 20000, "consolidation_steps": 8000, "shear_steps": 12000}, cpu=30.0)
-    _results(tmp_path, "draft", "grouser_shear_lambda0.4",
-             {"particles": 1500, "insertion_steps": 20000, "settle_steps": 8000, "shear_steps": 27000})
+    _results(
+        tmp_path,
+        "draft",
+        "direct_shear_25kpa_seed1",
+        {"particles": 1000, "steps": 20000, "consolidation_steps": 8000, "shear_steps": 12000},
+        cpu=30.0,
+    )
+    _results(
+        tmp_path,
+        "draft",
+        "grouser_shear_lambda0.4",
+        {"particles": 1500, "insertion_steps": 20000, "settle_steps": 8000, "shear_steps": 27000},
+    )
     _results(tmp_path, "draft", "collect_direct_shear", {"particles": 1})  # no DEM run
     runs = {run.kind: run for run in cost.local_runs(tmp_path / "results")}
     assert set(runs) == {"direct_shear", "grouser_shear"}
@@ -186,7 +234,9 @@ def test_this_machines_finished_runs_are_read_from_results(tmp_path):
 
 
 def test_a_dag_jobs_work_is_the_model_s(tmp_path):
-    benchmark = _results(tmp_path, "draft", "direct_shear_25kpa_seed1", {"particles": 1000, "steps": 20000}, cpu=30.0)
+    benchmark = _results(
+        tmp_path, "draft", "direct_shear_25kpa_seed1", {"particles": 1000, "steps": 20000}, cpu=30.0
+    )
     work = cost.SceneWork("direct_shear", 500, 1e-6, 0.01, 0.01)
     [run] = cost.local_runs(tmp_path / "results", {str(benchmark): work})
     assert run.work == work.work
@@ -237,7 +287,9 @@ def test_the_study_runs_of_a_preset_leave_out_those_done(tmp_path, tiny_config):
 
 def test_the_calibration_runs_its_trial_budgets(config, tmp_path):
     settings = config["calibrate"]
-    per_trial = len(config["direct_shear"]["normal_stresses_kpa"]) * len(config["direct_shear"]["packing_seeds"])
+    per_trial = len(config["direct_shear"]["normal_stresses_kpa"]) * len(
+        config["direct_shear"]["packing_seeds"]
+    )
     works = cost.calibration_works(config)
     assert len(works) == per_trial * (settings["explore_trials"] + settings["confirm_trials"])
     assert {work.kind for work in works} == {"direct_shear"}
@@ -298,6 +350,6 @@ def test_a_progress_line_per_finished_run_corrects_the_runs_left(tiny_config):
     assert "the finished runs took 2.00 x their estimates" in line and "finish about" in line
     left = sum(estimates[run.key] for run in runs[1:])
     assert f"about {cost.format_cpu(left)} left" not in line  # the direct shear left now costs more
-    assert progress.finish(first.key, 1.0) is None            # once per run
+    assert progress.finish(first.key, 1.0) is None  # once per run
     assert progress.finish("not a DEM run", 1.0) is None
     assert "(track_check/lambda1.4_slip0.2: failed)" in progress.finish(runs[-1].key, None, failed=True)

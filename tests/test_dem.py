@@ -1,5 +1,6 @@
 """Real YADE runs of the direct-shear scene and the grouser bed at smoke scale (tests/smoke.py;
 seconds each)."""
+
 from __future__ import annotations
 
 import copy
@@ -13,12 +14,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from draft_scenes import run_in, scene_outputs
 
 from dpnc.config import direct_shear_parameters
 from dpnc.curves import read_curve
 from dpnc.runner import SceneFailed, run_scene
 from dpnc.scenes import render_scene
-from draft_scenes import run_in, scene_outputs
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(1)]
 
@@ -49,7 +50,7 @@ def socket_inodes_of(pid: int) -> set[str]:
             except OSError:
                 continue
             if target.startswith("socket:["):
-                inodes.add(target[len("socket:["):-1])
+                inodes.add(target[len("socket:[") : -1])
     except FileNotFoundError:
         pass
     return inodes
@@ -74,10 +75,16 @@ def pids_running(script: Path) -> list[int]:
 
 def test_the_port_probe_sees_a_listening_process():
     """Control: the probe used below does find a process that listens."""
-    listener = subprocess.Popen([sys.executable, "-c",
-                                 "import socket, time; s = socket.socket(); s.bind(('0.0.0.0', 0)); "
-                                 "s.listen(); print('ready', flush=True); time.sleep(30)"],
-                                stdout=subprocess.PIPE, text=True)
+    listener = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import socket, time; s = socket.socket(); s.bind(('0.0.0.0', 0)); "
+            "s.listen(); print('ready', flush=True); time.sleep(30)",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
     try:
         assert listener.stdout.readline().strip() == "ready"
         assert listening_ports_of(listener.pid)
@@ -116,8 +123,14 @@ def smoke_run(tmp_path_factory, tiny_config):
             probes += 1
         time.sleep(0.2)
     thread.join()
-    return {"parameters": parameters, "outputs": outputs, "failure": failure, "probes": probes,
-            "ports": ports, "log": (tmp_path / "scene.log").read_text()}
+    return {
+        "parameters": parameters,
+        "outputs": outputs,
+        "failure": failure,
+        "probes": probes,
+        "ports": ports,
+        "log": (tmp_path / "scene.log").read_text(),
+    }
 
 
 def test_smoke_run_succeeds(smoke_run):
@@ -134,8 +147,9 @@ def test_normal_stress_holds_and_the_peak_is_positive(smoke_run):
     target = smoke_run["parameters"]["normal_stress_pa"]
     assert np.all(np.abs(curve.normal_stress - target) <= 0.05 * target)
     assert curve.shear_stress.max() > 0
-    assert curve.shear_displacement[-1] == pytest.approx(smoke_run["parameters"]["shear_distance_m"],
-                                                         rel=0.02)
+    assert curve.shear_displacement[-1] == pytest.approx(
+        smoke_run["parameters"]["shear_distance_m"], rel=0.02
+    )
 
 
 def test_the_run_reports_progress_and_a_summary(smoke_run):
@@ -184,7 +198,9 @@ def test_the_long_double_engine_runs_a_scene(tmp_path, tiny_config):
     assert curve.shear_stress.max() > 0
 
 
-def test_shearing_without_damping_from_a_ramped_start_is_healthy_and_drags_less(tmp_path, tiny_config, smoke_run):
+def test_shearing_without_damping_from_a_ramped_start_is_healthy_and_drags_less(
+    tmp_path, tiny_config, smoke_run
+):
     """dem_soil.shear_local_damping = 0 and a ramped start (issue 27, point 1) reach the scene: it
     runs without a health failure, its records stay RECORD_INTERVAL apart through the ramp, and
     the moving half reads less above the stationary one than with the default damping."""

@@ -1,4 +1,5 @@
 """The fidelity study's bookkeeping: which runs it makes, their errors, the preset chosen."""
+
 import math
 
 import numpy as np
@@ -6,9 +7,20 @@ import pandas as pd
 import pytest
 
 from dpnc.config import ConfigError, direct_shear_parameters, validate_config
-from dpnc.fidelity import (KNOBS, FidelityStudy, RunRecord, failed_run, fidelity_direct_shear_parameters,
-                           fidelity_grouser_bed_parameters, inertial_number, ladder_table,
-                           pareto_front, preset_for_budget, preset_table, seed_scatter_table)
+from dpnc.fidelity import (
+    KNOBS,
+    FidelityStudy,
+    RunRecord,
+    failed_run,
+    fidelity_direct_shear_parameters,
+    fidelity_grouser_bed_parameters,
+    inertial_number,
+    ladder_table,
+    pareto_front,
+    preset_for_budget,
+    preset_table,
+    seed_scatter_table,
+)
 
 
 @pytest.fixture
@@ -36,8 +48,10 @@ def test_a_level_shared_by_ladders_runs_once(study):
 def test_seed_replicates_are_direct_shear_only(study):
     direct, grouser = study.levels("direct_shear"), study.levels("grouser_shear")
     seeds = {level.packing_seed for level in direct.values()}
-    assert seeds == set(study.seed_replicates[study.base.radius_scale][i].packing_seed
-                        for i in range(len(study.seed_replicates[study.base.radius_scale])))
+    assert seeds == set(
+        study.seed_replicates[study.base.radius_scale][i].packing_seed
+        for i in range(len(study.seed_replicates[study.base.radius_scale]))
+    )
     assert {level.packing_seed for level in grouser.values()} == {study.base.packing_seed}
 
 
@@ -58,28 +72,38 @@ def test_level_scene_parameters_carry_the_levels_knobs(study_config, study):
     assert parameters["shear_speed_m_s"] == study.base.shear_speed_m_s
     fine = study.ladders["radius_scale"][-1]
     bed = fidelity_grouser_bed_parameters(study_config, fine)
-    assert bed["radius_min_m"] == pytest.approx(1e-3 * study_config["direct_shear"]["radius_min_mm"]
-                                                * fine.radius_scale)
+    assert bed["radius_min_m"] == pytest.approx(
+        1e-3 * study_config["direct_shear"]["radius_min_mm"] * fine.radius_scale
+    )
     # the study config itself is left alone
-    assert direct_shear_parameters(study_config, 50)["local_damping"] == study_config["dem_soil"]["local_damping"]
+    assert (
+        direct_shear_parameters(study_config, 50)["local_damping"]
+        == study_config["dem_soil"]["local_damping"]
+    )
 
 
-@pytest.mark.parametrize("key, value, fragment", [
-    ("base_preset", "quick", "fidelity_study.base_preset"),
-    ("presets", ["draft", "fine"], "fidelity_study.presets[1]"),
-    ("grouser_lambda", 0.05, "fidelity_study.grouser_lambda"),
-])
+@pytest.mark.parametrize(
+    "key, value, fragment",
+    [
+        ("base_preset", "quick", "fidelity_study.base_preset"),
+        ("presets", ["draft", "fine"], "fidelity_study.presets[1]"),
+        ("grouser_lambda", 0.05, "fidelity_study.grouser_lambda"),
+    ],
+)
 def test_bad_study_keys_are_named(config, key, value, fragment):
     config["fidelity_study"][key] = value
     with pytest.raises(ConfigError, match=fragment.replace("[", r"\[").replace("]", r"\]")):
         validate_config(config)
 
 
-@pytest.mark.parametrize("knob, value, fragment", [
-    ("precision", ["double", "single"], "'double', 'longdouble'"),
-    ("timestep_safety", [0.5, 1.5], "<= 1.0"),
-    ("radius_scale", [2.0], "at least 2 items"),
-])
+@pytest.mark.parametrize(
+    "knob, value, fragment",
+    [
+        ("precision", ["double", "single"], "'double', 'longdouble'"),
+        ("timestep_safety", [0.5, 1.5], "<= 1.0"),
+        ("radius_scale", [2.0], "at least 2 items"),
+    ],
+)
 def test_bad_ladders_are_named(config, knob, value, fragment):
     config["fidelity_study"]["ladders"][knob] = value
     with pytest.raises(ConfigError) as raised:
@@ -94,18 +118,26 @@ def _records(study, tau_of_level):
         for name, level in study.levels(scene).items():
             tau = tau_of_level(level)
             records[(scene, name)] = RunRecord(
-                scene=scene, level=level, particles=int(1000 / level.radius_scale ** 2),
-                cpu_time_s=10.0 / level.radius_scale ** 3 / level.shear_speed_m_s, wall_time_s=1.0,
-                bed_cpu_time_s=0.0, tau_max_pa=tau, tau_res_pa=0.5 * tau, k_omega_m=1e-3,
-                inertial_number=1e-3)
+                scene=scene,
+                level=level,
+                particles=int(1000 / level.radius_scale**2),
+                cpu_time_s=10.0 / level.radius_scale**3 / level.shear_speed_m_s,
+                wall_time_s=1.0,
+                bed_cpu_time_s=0.0,
+                tau_max_pa=tau,
+                tau_res_pa=0.5 * tau,
+                k_omega_m=1e-3,
+                inertial_number=1e-3,
+            )
     return records
 
 
 def test_errors_are_against_the_last_level_of_each_ladder(study):
     # tau_max grows by 100 Pa per unit of radius scale above the finest; seeds add +-10 Pa
     finest = study.ladders["radius_scale"][-1].radius_scale
-    records = _records(study, lambda level: 5000.0 + 100.0 * (level.radius_scale - finest)
-                       + 10.0 * (level.packing_seed - 2))
+    records = _records(
+        study, lambda level: 5000.0 + 100.0 * (level.radius_scale - finest) + 10.0 * (level.packing_seed - 2)
+    )
     table = ladder_table(study, records)
     radius = table[(table["scene"] == "direct_shear") & (table["knob"] == "radius_scale")]
     assert radius["reference"].tolist()[-1]
@@ -160,8 +192,9 @@ def test_inertial_number_falls_with_the_speed():
 def test_a_failed_run_is_a_row_with_its_reason_and_no_error(study):
     records = _preset_records(study, draft=0.0, standard=0.02)
     draft = study.presets["draft"]
-    records[("grouser_shear", draft.name)] = failed_run("grouser_shear", draft, "normal_stress_drift",
-                                                        (12.0, 12.0))
+    records[("grouser_shear", draft.name)] = failed_run(
+        "grouser_shear", draft, "normal_stress_drift", (12.0, 12.0)
+    )
     presets = preset_table(study, records)
     row = presets[(presets["preset"] == "draft") & (presets["scene"] == "grouser_shear")].iloc[0]
     assert row["failure"] == "normal_stress_drift" and math.isnan(row["error"])
@@ -178,8 +211,13 @@ def test_a_failed_seed_is_left_out_of_the_seed_mean(study):
     scatter = seed_scatter_table(study, records)
     row = scatter[scatter["radius_scale"] == study.base.radius_scale].iloc[0]
     assert row["seeds"] == len(others)
-    assert row["tau_max_pa_mean"] == pytest.approx(np.mean([5000.0 + 100.0 * l.packing_seed for l in others]))
+    assert row["tau_max_pa_mean"] == pytest.approx(
+        np.mean([5000.0 + 100.0 * level.packing_seed for level in others])
+    )
     table = ladder_table(study, records)
-    ladder_row = table[(table["scene"] == "direct_shear") & (table["knob"] == "radius_scale")
-                       & (table["value"] == str(study.base.radius_scale))].iloc[0]
+    ladder_row = table[
+        (table["scene"] == "direct_shear")
+        & (table["knob"] == "radius_scale")
+        & (table["value"] == str(study.base.radius_scale))
+    ].iloc[0]
     assert ladder_row["seeds"] == len(others)  # the failed seed is neither in the mean nor counted

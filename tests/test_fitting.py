@@ -183,9 +183,7 @@ def test_monotone_data_gets_a_peak_at_or_beyond_the_data_and_names_bound_paramet
         assert fit.r2 > 0.99
         for name in fit.at_bound:
             low, high = fit.search_bounds[name]
-            assert fit.params[name] == pytest.approx(low, abs=1e-9) or fit.params[
-                name
-            ] == pytest.approx(high)
+            assert fit.params[name] == pytest.approx(low, abs=1e-9) or fit.params[name] == pytest.approx(high)
     wong = fit_law("wong_peak", J_M, tau)
     assert wong.params["Kw"] >= J_M.max()
 

@@ -2,6 +2,7 @@
 rounding, no YAML key silently overwritten. Each case is one that a new user's bad input
 reached; each asserts that the refusal names the key, and the injection cases that the text
 stays text."""
+
 from __future__ import annotations
 
 import ast
@@ -31,8 +32,15 @@ def test_a_preset_name_that_is_not_a_plain_name_is_refused_naming_the_key(config
     assert "config key 'fidelity'" in str(raised.value)
 
 
-@pytest.mark.parametrize("key", ["fidelity_study.base_preset", "fidelity_study.presets[0]",
-                                 "calibrate.explore_fidelity", "calibrate.confirm_fidelity"])
+@pytest.mark.parametrize(
+    "key",
+    [
+        "fidelity_study.base_preset",
+        "fidelity_study.presets[0]",
+        "calibrate.explore_fidelity",
+        "calibrate.confirm_fidelity",
+    ],
+)
 def test_every_key_that_names_a_preset_takes_only_plain_names(config, key):
     section, name = key.split(".")
     if name.endswith("[0]"):
@@ -52,11 +60,17 @@ def test_a_description_with_python_in_it_stays_a_string_of_the_scene(study_confi
     tree = ast.parse(render_scene("direct_shear.py.j2", parameters))
     assert [type(node) for node in tree.body] == [type(node) for node in plain.body]
     assert INJECTION not in ast.get_docstring(tree)
-    description = next(node.value for node in tree.body if isinstance(node, ast.Assign)
-                       and getattr(node.targets[0], "id", "") == "DESCRIPTION")
+    description = next(
+        node.value
+        for node in tree.body
+        if isinstance(node, ast.Assign) and getattr(node.targets[0], "id", "") == "DESCRIPTION"
+    )
     assert ast.literal_eval(description) == INJECTION
-    calls = [node for node in ast.walk(tree) if isinstance(node, ast.Call)
-             and getattr(node.func, "id", "") == "__import__"]
+    calls = [
+        node
+        for node in ast.walk(tree)
+        if isinstance(node, ast.Call) and getattr(node.func, "id", "") == "__import__"
+    ]
     assert not calls
 
 
@@ -76,34 +90,43 @@ def test_every_scene_template_emits_values_only_through_the_filter(template):
         start = 0
         while (opening := text.find("{{", start)) >= 0:
             closing = text.index("}}", opening)
-            assert text[opening:closing].rstrip().endswith("| py"), (source.name, text[opening:closing + 2])
+            assert text[opening:closing].rstrip().endswith("| py"), (source.name, text[opening : closing + 2])
             start = closing
 
 
 # --- NaN, infinity, values that collide in file names ----------------------------------------
 
-@pytest.mark.parametrize("section, key, value, named", [
-    ("soil", "cohesion_kpa", math.nan, "soil.cohesion_kpa"),
-    ("soil", "friction_angle_deg", math.inf, "soil.friction_angle_deg"),
-    ("dem_soil", "local_damping", -math.inf, "dem_soil.local_damping"),
-    ("direct_shear", "normal_stresses_kpa", [25, math.nan], "direct_shear.normal_stresses_kpa[1]"),
-    ("traction", "slips", [0.1, math.inf], "traction.slips[1]"),
-])
+
+@pytest.mark.parametrize(
+    "section, key, value, named",
+    [
+        ("soil", "cohesion_kpa", math.nan, "soil.cohesion_kpa"),
+        ("soil", "friction_angle_deg", math.inf, "soil.friction_angle_deg"),
+        ("dem_soil", "local_damping", -math.inf, "dem_soil.local_damping"),
+        ("direct_shear", "normal_stresses_kpa", [25, math.nan], "direct_shear.normal_stresses_kpa[1]"),
+        ("traction", "slips", [0.1, math.inf], "traction.slips[1]"),
+    ],
+)
 def test_nan_and_infinity_are_refused_naming_the_key(config, section, key, value, named):
     config[section][key] = value
     with pytest.raises(ConfigError) as raised:
         validate_config(config)
-    assert f"config key '{named}': {value[-1] if isinstance(value, list) else value!r} is not accepted " \
-           f"(accepted: a finite number)" in str(raised.value)
+    assert (
+        f"config key '{named}': {value[-1] if isinstance(value, list) else value!r} is not accepted "
+        f"(accepted: a finite number)" in str(raised.value)
+    )
     assert str(raised.value).count(f"'{named}'") == 1  # once, not again by the schema's bounds
 
 
-@pytest.mark.parametrize("section, key, values", [
-    ("direct_shear", "normal_stresses_kpa", [25.0000001, 25.0000002, 50]),
-    ("grouser", "lambdas", [0.4, 0.40000001, 1.4]),
-    ("track_check", "slips", [0.1, 0.10000002]),
-    ("influence_range", "snapshot_displacements_mm", [1, 1.0000001]),
-])
+@pytest.mark.parametrize(
+    "section, key, values",
+    [
+        ("direct_shear", "normal_stresses_kpa", [25.0000001, 25.0000002, 50]),
+        ("grouser", "lambdas", [0.4, 0.40000001, 1.4]),
+        ("track_check", "slips", [0.1, 0.10000002]),
+        ("influence_range", "snapshot_displacements_mm", [1, 1.0000001]),
+    ],
+)
 def test_two_values_written_alike_in_file_names_are_refused_naming_both(config, section, key, values):
     config[section][key] = values
     if section == "grouser":
@@ -117,18 +140,26 @@ def test_two_values_written_alike_in_file_names_are_refused_naming_both(config, 
 
 def test_a_normal_stress_too_small_for_the_study_is_refused_by_the_schema(config):
     config["direct_shear"]["normal_stresses_kpa"] = [1e-9, 50]
-    with pytest.raises(ConfigError, match=re.escape("config key 'direct_shear.normal_stresses_kpa[0]': 1e-09 "
-                                                    "is not accepted (accepted: number >= 0.1")):
+    with pytest.raises(
+        ConfigError,
+        match=re.escape(
+            "config key 'direct_shear.normal_stresses_kpa[0]': 1e-09 is not accepted (accepted: number >= 0.1"
+        ),
+    ):
         validate_config(config)
 
 
 # --- YAML: a key written twice, a syntax error -------------------------------------------------
 
+
 def test_a_key_written_twice_is_refused_with_both_lines(tmp_path):
     path = tmp_path / "config.yaml"
     path.write_text((REPO / "config.yaml").read_text() + "\nfidelity: draft\n")
-    with pytest.raises(ConfigError, match=r"line \d+, column 1: found the key 'fidelity' a second time "
-                                          r"\(first on line 7\)"):
+    with pytest.raises(
+        ConfigError,
+        match=r"line \d+, column 1: found the key 'fidelity' a second time "
+        r"\(first on line 7\)",
+    ):
         load_config(path)
 
 
@@ -149,18 +180,33 @@ def test_the_workflow_refuses_a_key_written_twice_before_any_job(tmp_path):
 
 # --- the start of shear (issue 27, point 1) ----------------------------------------------------
 
+
 def test_a_ramp_as_long_as_a_presets_shear_is_refused_naming_both(config):
     config["dem_soil"]["shear_ramp_mm"] = config["fidelity_presets"]["draft"]["shear_distance_mm"]
-    with pytest.raises(ConfigError, match=re.escape("config key 'dem_soil.shear_ramp_mm': 5.0 is not shorter "
-                                                    "than fidelity_presets.draft.shear_distance_mm = 5.0")):
+    with pytest.raises(
+        ConfigError,
+        match=re.escape(
+            "config key 'dem_soil.shear_ramp_mm': 5.0 is not shorter "
+            "than fidelity_presets.draft.shear_distance_mm = 5.0"
+        ),
+    ):
         validate_config(config)
 
 
-@pytest.mark.parametrize("key, value, accepted", [("shear_local_damping", -0.1, ">= 0.0 and < 1.0"),
-                                                  ("shear_local_damping", 1.0, ">= 0.0 and < 1.0"),
-                                                  ("shear_ramp_mm", -1.0, ">= 0.0")])
+@pytest.mark.parametrize(
+    "key, value, accepted",
+    [
+        ("shear_local_damping", -0.1, ">= 0.0 and < 1.0"),
+        ("shear_local_damping", 1.0, ">= 0.0 and < 1.0"),
+        ("shear_ramp_mm", -1.0, ">= 0.0"),
+    ],
+)
 def test_a_negative_shear_damping_or_ramp_is_refused_naming_the_key(config, key, value, accepted):
     config["dem_soil"][key] = value
-    with pytest.raises(ConfigError, match=re.escape(f"config key 'dem_soil.{key}': {value!r} is not accepted "
-                                                    f"(accepted: number {accepted}")):
+    with pytest.raises(
+        ConfigError,
+        match=re.escape(
+            f"config key 'dem_soil.{key}': {value!r} is not accepted (accepted: number {accepted}"
+        ),
+    ):
         validate_config(config)

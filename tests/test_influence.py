@@ -1,5 +1,6 @@
 """The shear influence range: l(j) from synthetic displacement fields, the saturation fit and
 the traction with and without it (pure functions, no DEM)."""
+
 from __future__ import annotations
 
 import json
@@ -11,6 +12,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from dpnc.fitting import track_laws_from_fits
 from dpnc.influence import (
     DisplacementField,
     InfluenceFit,
@@ -22,7 +24,6 @@ from dpnc.influence import (
     saturation_length,
 )
 from dpnc.laws import janosi_hanamoto
-from dpnc.fitting import track_laws_from_fits
 from dpnc.vehicle import Vehicle
 
 BOX_LENGTH = 0.16
@@ -42,10 +43,15 @@ def synthetic_field(j, profile, wall_x=None, lower_profile=None):
     x = np.where(upper, x + wall_x, x)
     s = x - wall_x
     moved = np.where(upper, profile(s), (lower_profile or (lambda s: 0.0 * s))(s))
-    return DisplacementField(shear_displacement=j, wall_x=wall_x, shear_plane=SHEAR_PLANE,
-                             box_length=BOX_LENGTH, position=np.column_stack([x, y]),
-                             displacement=np.column_stack([moved, np.zeros_like(moved)]),
-                             radius=np.full(x.size, 0.2e-3))
+    return DisplacementField(
+        shear_displacement=j,
+        wall_x=wall_x,
+        shear_plane=SHEAR_PLANE,
+        box_length=BOX_LENGTH,
+        position=np.column_stack([x, y]),
+        displacement=np.column_stack([moved, np.zeros_like(moved)]),
+        radius=np.full(x.size, 0.2e-3),
+    )
 
 
 def step(j, length):
@@ -72,8 +78,9 @@ def test_the_threshold_sets_where_a_linear_decay_ends():
 
 
 def test_a_rigid_upper_half_gives_the_box_length_and_a_still_one_zero():
-    assert influence_length(synthetic_field(1e-3, lambda s: 1e-3 + 0 * s), 0.1, 4e-3) == \
-        pytest.approx(BOX_LENGTH)
+    assert influence_length(synthetic_field(1e-3, lambda s: 1e-3 + 0 * s), 0.1, 4e-3) == pytest.approx(
+        BOX_LENGTH
+    )
     assert influence_length(synthetic_field(1e-3, lambda s: 0 * s), 0.1, 4e-3) == 0.0
 
 
@@ -90,18 +97,21 @@ def test_the_zone_ends_at_the_first_still_strip_behind_the_wall():
 
 def test_a_few_stray_discs_do_not_end_the_zone():
     field = synthetic_field(1e-3, step(1e-3, 0.04))
-    stray = np.flatnonzero((field.position[:, 1] > SHEAR_PLANE)
-                           & (field.position[:, 0] - field.wall_x < 0.01))[::5]
+    stray = np.flatnonzero(
+        (field.position[:, 1] > SHEAR_PLANE) & (field.position[:, 0] - field.wall_x < 0.01)
+    )[::5]
     field.displacement[stray] = 0.0
     assert influence_length(field, 0.1, 4e-3) == pytest.approx(0.04)
 
 
-@pytest.mark.parametrize("threshold, width, j", [(0.0, 4e-3, 1e-3), (1.5, 4e-3, 1e-3),
-                                                 (0.1, 0.0, 1e-3), (0.1, 4e-3, 0.0)])
+@pytest.mark.parametrize(
+    "threshold, width, j", [(0.0, 4e-3, 1e-3), (1.5, 4e-3, 1e-3), (0.1, 0.0, 1e-3), (0.1, 4e-3, 0.0)]
+)
 def test_bad_arguments_are_refused(threshold, width, j):
     field = synthetic_field(1e-3, step(1e-3, 0.02))
-    field = DisplacementField(j, field.wall_x, field.shear_plane, field.box_length, field.position,
-                              field.displacement, field.radius)
+    field = DisplacementField(
+        j, field.wall_x, field.shear_plane, field.box_length, field.position, field.displacement, field.radius
+    )
     with pytest.raises(ValueError):
         influence_length(field, threshold, width)
 
@@ -129,8 +139,15 @@ def test_linear_growth_is_flagged_as_no_plateau():
     assert fit(j) == pytest.approx(10 * j, rel=0.02)
 
 
-@pytest.mark.parametrize("j, lengths", [([1e-3, 1e-3], [0.01, 0.02]), ([0.0, 1e-3], [0.0, 0.01]),
-                                        ([1e-3, 2e-3], [0.0, 0.0]), ([1e-3, 2e-3], [0.01, np.nan])])
+@pytest.mark.parametrize(
+    "j, lengths",
+    [
+        ([1e-3, 1e-3], [0.01, 0.02]),
+        ([0.0, 1e-3], [0.0, 0.01]),
+        ([1e-3, 2e-3], [0.0, 0.0]),
+        ([1e-3, 2e-3], [0.01, np.nan]),
+    ],
+)
 def test_the_fit_refuses_what_it_cannot_fit(j, lengths):
     with pytest.raises(ValueError):
         fit_saturation(j, lengths)
@@ -149,12 +166,24 @@ def test_fields_round_trip_through_meshio(tmp_path):
     points = np.column_stack([field.position, np.zeros(len(field.radius))])
     cells = [("vertex", np.arange(len(field.radius)).reshape(-1, 1))]
     displacement = np.column_stack([field.displacement, np.zeros(len(field.radius))])
-    meshio.write_points_cells(tmp_path / "displacement_1mm.vtk", points, cells,
-                              point_data={"radius": field.radius, "displacement": displacement},
-                              binary=False)
-    summary = {"box_length_m": BOX_LENGTH, "snapshots": [
-        {"file": "displacement_1mm.vtk", "shear_displacement_m": 1e-3, "wall_x_m": field.wall_x,
-         "shear_plane_m": SHEAR_PLANE}]}
+    meshio.write_points_cells(
+        tmp_path / "displacement_1mm.vtk",
+        points,
+        cells,
+        point_data={"radius": field.radius, "displacement": displacement},
+        binary=False,
+    )
+    summary = {
+        "box_length_m": BOX_LENGTH,
+        "snapshots": [
+            {
+                "file": "displacement_1mm.vtk",
+                "shear_displacement_m": 1e-3,
+                "wall_x_m": field.wall_x,
+                "shear_plane_m": SHEAR_PLANE,
+            }
+        ],
+    }
     (tmp_path / "summary.json").write_text(pd.Series(summary).to_json())
     (read,) = read_displacement_fields(tmp_path / "summary.json", [tmp_path / "displacement_1mm.vtk"])
     assert read.position == pytest.approx(field.position)
@@ -175,13 +204,21 @@ def test_the_influence_range_lowers_the_traction_of_a_rising_law(vehicle):
     assert np.all(table["mean_influence_n"] < table["mean_n"])
     assert np.all(table["influence_change"] < 0)
     assert table["influence_change"].to_numpy() == pytest.approx(
-        table["mean_influence_n"] / table["mean_n"] - 1)
+        table["mean_influence_n"] / table["mean_n"] - 1
+    )
 
 
 def test_laws_are_read_from_the_fits_table_and_scaled(vehicle):
-    fits = pd.DataFrame({"curve": ["grouser_bed_seed2_case"], "grouser_ratio": [0.8],
-                         "grouser_height_m": [0.008], "law": ["janosi_hanamoto"],
-                         "tau_max_pa": [4e3], "K_m": [1e-3]})
+    fits = pd.DataFrame(
+        {
+            "curve": ["grouser_bed_seed2_case"],
+            "grouser_ratio": [0.8],
+            "grouser_height_m": [0.008],
+            "law": ["janosi_hanamoto"],
+            "tau_max_pa": [4e3],
+            "K_m": [1e-3],
+        }
+    )
     laws = track_laws_from_fits(fits, "janosi_hanamoto", 0.13)
     ratio, law = laws["grouser_bed_seed2_case"]  # lambda and h from the table, not the name
     assert ratio == 0.8
@@ -197,8 +234,9 @@ def test_the_snapshots_are_clipped_to_the_fidelity(study_config):
 
     draft = influence_range_parameters(study_config, "draft")
     assert draft["snapshot_displacements_m"] == pytest.approx([1e-3, 5e-3])
-    assert influence_range_parameters(study_config, "paper")["snapshot_displacements_m"] == \
-        pytest.approx([1e-3, 5e-3, 10e-3, 15e-3])
+    assert influence_range_parameters(study_config, "paper")["snapshot_displacements_m"] == pytest.approx(
+        [1e-3, 5e-3, 10e-3, 15e-3]
+    )
     assert (draft["box_length_m"], draft["box_height_m"]) == pytest.approx((0.16, 0.04))
     assert draft["normal_stress_pa"] == pytest.approx(grouser_normal_stress(study_config))
 
@@ -216,7 +254,16 @@ def test_a_set_normal_stress_and_no_reachable_snapshot(config):
 
 def test_the_fit_is_read_back_from_its_json_record():
     fit = InfluenceFit(l_max=0.03, j_l=0.002, rmse=1e-4, points=4, saturated=True)
-    record = json.loads(json.dumps({"l_max_m": fit.l_max, "j_l_m": fit.j_l, "rmse_m": fit.rmse,
-                                    "points": fit.points, "saturated": fit.saturated,
-                                    "threshold": 0.5}))  # as rule influence_range writes it
+    record = json.loads(
+        json.dumps(
+            {
+                "l_max_m": fit.l_max,
+                "j_l_m": fit.j_l,
+                "rmse_m": fit.rmse,
+                "points": fit.points,
+                "saturated": fit.saturated,
+                "threshold": 0.5,
+            }
+        )
+    )  # as rule influence_range writes it
     assert InfluenceFit.from_record(record) == fit

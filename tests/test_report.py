@@ -1,6 +1,7 @@
 """The study report, built from a small synthetic results folder made with the package's own
 functions (no DEM run): its tables, its comparison with the paper, a self-contained folder, and
 every image loading in headless Chromium."""
+
 from __future__ import annotations
 
 import html
@@ -19,10 +20,16 @@ import pytest
 
 from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
 from dpnc.curves import CurveFeatures, ShearCurve, peak_shear_stress
-from dpnc.figures import plot_direct_shear_calibration, plot_grouser_trend
-from dpnc.fidelity import (FidelityStudy, RunRecord, ladder_table, preset_for_budget, preset_table,
-                           seed_scatter_table)
+from dpnc.fidelity import (
+    FidelityStudy,
+    RunRecord,
+    ladder_table,
+    preset_for_budget,
+    preset_table,
+    seed_scatter_table,
+)
 from dpnc.fidelity_figures import plot_fidelity_pareto
+from dpnc.figures import plot_direct_shear_calibration, plot_grouser_trend
 from dpnc.fit_figures import plot_classical_fits, plot_magic_formula_fits
 from dpnc.fitting import fit_curves, fits_table, law_params_from_row
 from dpnc.laws import get_law, magic_formula
@@ -46,9 +53,17 @@ from dpnc.vehicle import Vehicle
 
 REPO = Path(__file__).resolve().parent.parent
 CHROMIUM = shutil.which("chromium")
-CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                  "--disable-background-networking", "--disable-component-update", "--disable-sync",
-                  "--hide-scrollbars"]
+CHROMIUM_FLAGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--hide-scrollbars",
+]
 PEAK_WINDOW_M = 0.3e-3
 
 
@@ -56,8 +71,14 @@ def _synthetic_curve(name: str, tau_max: float, D: float, seed: int, normal_stre
     j = np.linspace(0.0, 5e-3, 80)
     noise = np.random.default_rng(seed).normal(0.0, 0.02 * tau_max, j.size)
     tau = magic_formula(j, tau_max=tau_max, C=1.6, D=D, E=0.3) + noise
-    return ShearCurve(name, {"shear_displacement_m": j, "shear_stress_pa": tau,
-                             "normal_stress_pa": np.full(j.size, normal_stress)})
+    return ShearCurve(
+        name,
+        {
+            "shear_displacement_m": j,
+            "shear_stress_pa": tau,
+            "normal_stress_pa": np.full(j.size, normal_stress),
+        },
+    )
 
 
 def _fitted(curves):
@@ -71,42 +92,77 @@ def results(tmp_path_factory, study_config):
     root = tmp_path_factory.mktemp("report") / "results" / "draft"
     figures = root / "figures"
     sigmas = [25e3, 75e3]
-    direct = [_synthetic_curve(f"direct_shear_{sigma / 1e3:g}kpa", 4320 + sigma * np.tan(np.radians(3.76)),
-                               2000.0, seed, sigma) for seed, sigma in enumerate(sigmas)]
-    peaks = [peak_shear_stress(curve.shear_displacement, curve.shear_stress, PEAK_WINDOW_M)[0]
-             for curve in direct]
+    direct = [
+        _synthetic_curve(
+            f"direct_shear_{sigma / 1e3:g}kpa", 4320 + sigma * np.tan(np.radians(3.76)), 2000.0, seed, sigma
+        )
+        for seed, sigma in enumerate(sigmas)
+    ]
+    peaks = [
+        peak_shear_stress(curve.shear_displacement, curve.shear_stress, PEAK_WINDOW_M)[0] for curve in direct
+    ]
     check = CalibrationCheck(fit_mohr_coulomb(sigmas, peaks), 4320.0, 3.76, 0.15, 1.0)
-    plot_direct_shear_calibration(direct, sigmas, check, PEAK_WINDOW_M,
-                                  figures / "fig05_direct_shear_envelope.png")
+    plot_direct_shear_calibration(
+        direct, sigmas, check, PEAK_WINDOW_M, figures / "fig05_direct_shear_envelope.png"
+    )
 
     ratios = [0.4, 1.4]
-    grouser = [_synthetic_curve(f"grouser_shear_lambda{ratio:g}", 10e3, 4000.0 * ratio, 10 + index, 3.6e3)
-               for index, ratio in enumerate(ratios)]
+    grouser = [
+        _synthetic_curve(f"grouser_shear_lambda{ratio:g}", 10e3, 4000.0 * ratio, 10 + index, 3.6e3)
+        for index, ratio in enumerate(ratios)
+    ]
     fits = {}
     for kind, curves in (("direct_shear", direct), ("grouser_shear", grouser)):
         data, fitted = _fitted(curves)
-        identities = ({curve.name: {"grouser_ratio": ratio, "grouser_height_m": 0.008}
-                       for curve, ratio in zip(grouser, ratios)} if kind == "grouser_shear" else None)
+        identities = (
+            {
+                curve.name: {"grouser_ratio": ratio, "grouser_height_m": 0.008}
+                for curve, ratio in zip(grouser, ratios)
+            }
+            if kind == "grouser_shear"
+            else None
+        )
         fits[kind] = fits_table(fitted, identities)
         plot_classical_fits(data, fitted, figures / f"fig08_{kind}_classical_laws.png")
         plot_magic_formula_fits(data, fitted, figures / f"fig09_{kind}_magic_formula.png")
 
-    hump = {row["curve"]: law_params_from_row(row)[1] for row in
-            fits["grouser_shear"][fits["grouser_shear"]["law"] == "wong_hump"].to_dict(orient="records")}
-    features = [CurveFeatures(hump[c.name]["tau_max"], hump[c.name]["Kr"] * hump[c.name]["tau_max"],
-                              hump[c.name]["Kw"]) for c in grouser]
+    hump = {
+        row["curve"]: law_params_from_row(row)[1]
+        for row in fits["grouser_shear"][fits["grouser_shear"]["law"] == "wong_hump"].to_dict(
+            orient="records"
+        )
+    }
+    features = [
+        CurveFeatures(
+            hump[c.name]["tau_max"], hump[c.name]["Kr"] * hump[c.name]["tau_max"], hump[c.name]["Kw"]
+        )
+        for c in grouser
+    ]
     plot_grouser_trend(grouser, ratios, features, PEAK_WINDOW_M, figures / "fig07_grouser_shear_trend.png")
-    trend = pd.DataFrame([{"curve": c.name, "grouser_ratio": ratio, "model_grouser_height_m": 0.008,
-                           "model_grouser_spacing_m": 0.008 / ratio, "grouser_count": 4,
-                           "tau_max_pa": f.peak_shear_stress, "tau_res_pa": f.residual_shear_stress,
-                           "k_omega_m": f.displacement_at_peak, "curve_peak_pa": f.peak_shear_stress,
-                           "curve_residual_pa": f.residual_shear_stress}
-                          for c, ratio, f in zip(grouser, ratios, features)])
+    trend = pd.DataFrame(
+        [
+            {
+                "curve": c.name,
+                "grouser_ratio": ratio,
+                "model_grouser_height_m": 0.008,
+                "model_grouser_spacing_m": 0.008 / ratio,
+                "grouser_count": 4,
+                "tau_max_pa": f.peak_shear_stress,
+                "tau_res_pa": f.residual_shear_stress,
+                "k_omega_m": f.displacement_at_peak,
+                "curve_peak_pa": f.peak_shear_stress,
+                "curve_residual_pa": f.residual_shear_stress,
+            }
+            for c, ratio, f in zip(grouser, ratios, features)
+        ]
+    )
 
     vehicle = Vehicle.from_config(study_config["vehicle"])
     magic = fits["grouser_shear"][fits["grouser_shear"]["law"] == "magic_formula"]
-    laws = {row["curve"]: (ratio, partial(get_law("magic_formula").function, **law_params_from_row(row)[1]))
-            for ratio, row in zip(ratios, magic.to_dict(orient="records"))}
+    laws = {
+        row["curve"]: (ratio, partial(get_law("magic_formula").function, **law_params_from_row(row)[1]))
+        for ratio, row in zip(ratios, magic.to_dict(orient="records"))
+    }
     cases = grouser_ratio_study(laws, vehicle, [0.1, 0.3], phases=64)
     table, series = traction_table(cases), traction_series(cases)
     recommendation = recommend_grouser_ratio(table, 0.5)
@@ -117,20 +173,40 @@ def results(tmp_path_factory, study_config):
     plot_traction_slip(table, figures / "traction_slip.png")
 
     study = FidelityStudy.from_config(study_config)
-    records = {(scene, name): RunRecord(scene, level, int(1000 / level.radius_scale ** 2),
-                                        30.0 / level.radius_scale ** 3, 30.0, 0.0,
-                                        5e3 * (1 + 0.1 * level.radius_scale), 3e3, 1e-3, 1e-3)
-               for scene in ("direct_shear", "grouser_shear")
-               for name, level in study.levels(scene).items()}
+    records = {
+        (scene, name): RunRecord(
+            scene,
+            level,
+            int(1000 / level.radius_scale**2),
+            30.0 / level.radius_scale**3,
+            30.0,
+            0.0,
+            5e3 * (1 + 0.1 * level.radius_scale),
+            3e3,
+            1e-3,
+            1e-3,
+        )
+        for scene in ("direct_shear", "grouser_shear")
+        for name, level in study.levels(scene).items()
+    }
     fidelity_presets, fidelity_ladders = preset_table(study, records), ladder_table(study, records)
-    plot_fidelity_pareto(fidelity_ladders, fidelity_presets, study.error_budget,
-                         figures / "fidelity_pareto.png")
+    plot_fidelity_pareto(
+        fidelity_ladders, fidelity_presets, study.error_budget, figures / "fidelity_pareto.png"
+    )
 
     inputs = ReportInputs(
-        fidelity="draft", calibration=check.as_dict(), fits=fits, trend=trend, traction=table,
-        series=series, recommendation=recommendation, vehicle_grouser_ratio=vehicle.grouser_ratio,
-        config=study_config, versions=software_versions(REPO),
-        fidelity_presets=fidelity_presets, fidelity_ladders=fidelity_ladders,
+        fidelity="draft",
+        calibration=check.as_dict(),
+        fits=fits,
+        trend=trend,
+        traction=table,
+        series=series,
+        recommendation=recommendation,
+        vehicle_grouser_ratio=vehicle.grouser_ratio,
+        config=study_config,
+        versions=software_versions(REPO),
+        fidelity_presets=fidelity_presets,
+        fidelity_ladders=fidelity_ladders,
         fidelity_seeds=seed_scatter_table(study, records),
         fidelity_budget=preset_for_budget(fidelity_presets, study.error_budget),
         figure_paths=sorted(figures.glob("*.png")),
@@ -214,8 +290,13 @@ def test_the_report_shows_the_fidelity_study(results):
 
 def test_the_comparison_says_where_we_differ(results):
     _, inputs, _ = results
-    rows = paper_comparison(inputs.traction, inputs.series, inputs.fits["grouser_shear"],
-                            inputs.recommendation, inputs.vehicle_grouser_ratio)
+    rows = paper_comparison(
+        inputs.traction,
+        inputs.series,
+        inputs.fits["grouser_shear"],
+        inputs.recommendation,
+        inputs.vehicle_grouser_ratio,
+    )
     assert len(rows) == 7
     for row in rows:
         assert row.agrees or "differs" in row.note, row
@@ -262,11 +343,18 @@ window.addEventListener("load", () => {
 
 def _chromium(tmp_path, *arguments):
     profile = tmp_path / f"chromium-profile-{len(list(tmp_path.glob('chromium-profile-*')))}"
-    return subprocess.run([CHROMIUM, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", *arguments],
-                          capture_output=True, text=True, timeout=180)
+    return subprocess.run(
+        [CHROMIUM, *CHROMIUM_FLAGS, f"--user-data-dir={profile}", *arguments],
+        capture_output=True,
+        text=True,
+        timeout=180,
+    )
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (make bootstrap installs it: apt-get install chromium)")
+@pytest.mark.skipif(
+    CHROMIUM is None,
+    reason="chromium is not installed (make bootstrap installs it: apt-get install chromium)",
+)
 def test_every_image_loads_in_chromium(results, tmp_path):
     root, inputs, html_path = results
     # a copy of the page with a script that lists the images that did not load, in the same
@@ -285,8 +373,7 @@ def test_every_image_loads_in_chromium(results, tmp_path):
     assert report["images"] == len(inputs.figure_paths)
 
     screenshot = root / "report_screenshot.png"
-    result = _chromium(tmp_path, "--window-size=1280,3000", f"--screenshot={screenshot}",
-                       html_path.as_uri())
+    result = _chromium(tmp_path, "--window-size=1280,3000", f"--screenshot={screenshot}", html_path.as_uri())
     assert result.returncode == 0, result.stderr[-2000:]
     assert screenshot.stat().st_size > 10_000
 
@@ -294,7 +381,9 @@ def test_every_image_loads_in_chromium(results, tmp_path):
 def test_the_influence_range_figures_get_their_own_section():
     figures = report_figures(["figures/traction_slip.png", "figures/fig16_influence_length.png"])
     assert [(figure.file_name, figure.section) for figure in figures] == [
-        ("traction_slip.png", "traction"), ("fig16_influence_length.png", "influence")]
+        ("traction_slip.png", "traction"),
+        ("fig16_influence_length.png", "influence"),
+    ]
 
 
 def test_the_calibration_history_is_reported_once_a_calibration_ran(results, study_config, tmp_path):
@@ -306,18 +395,43 @@ def test_the_calibration_history_is_reported_once_a_calibration_ran(results, stu
     _, inputs, _ = results
     log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(study_config))
     goal = Goal.from_config(study_config)
-    log.record("explore", "draft", {"bond_strength_kpa": 19.0, "contact_friction": 0.01},
-               TrialResult(3900.0, 4.1, (5e3, 8e3), 8, 160.0, cohesion_standard_error=520.0,
-                           friction_angle_standard_error_deg=0.43), goal)
-    log.record("explore", "draft", {"bond_strength_kpa": 21.0, "contact_friction": 0.01},
-               TrialResult(failure="normal_stress_drift", dem_runs=8, cpu_time_s=20.0), goal)
-    best = log.record("confirm", "standard", {"bond_strength_kpa": 20.0, "contact_friction": 0.012},
-                      TrialResult(4300.0, 3.8, (5e3, 8e3), 8, 900.0), goal)
+    log.record(
+        "explore",
+        "draft",
+        {"bond_strength_kpa": 19.0, "contact_friction": 0.01},
+        TrialResult(
+            3900.0,
+            4.1,
+            (5e3, 8e3),
+            8,
+            160.0,
+            cohesion_standard_error=520.0,
+            friction_angle_standard_error_deg=0.43,
+        ),
+        goal,
+    )
+    log.record(
+        "explore",
+        "draft",
+        {"bond_strength_kpa": 21.0, "contact_friction": 0.01},
+        TrialResult(failure="normal_stress_drift", dem_runs=8, cpu_time_s=20.0),
+        goal,
+    )
+    best = log.record(
+        "confirm",
+        "standard",
+        {"bond_strength_kpa": 20.0, "contact_friction": 0.012},
+        TrialResult(4300.0, 3.8, (5e3, 8e3), 8, 900.0),
+        goal,
+    )
     figure = tmp_path / "calibration_history.png"
     plot_calibration_history(log.table(), study_config, figure)
-    calibrated = replace(inputs, calibration_trials=log.table(),
-                         calibrated_set={**best, "within_goal": True},
-                         figure_paths=[*inputs.figure_paths, figure])
+    calibrated = replace(
+        inputs,
+        calibration_trials=log.table(),
+        calibrated_set={**best, "within_goal": True},
+        figure_paths=[*inputs.figure_paths, figure],
+    )
     text = html.unescape(re.sub(r"<[^>]+>", " ", render_report(calibrated)))
     assert "Automatic calibration: every trial" in text
     assert "failed: normal_stress_drift" in text
@@ -332,12 +446,28 @@ def test_the_track_check_gets_its_own_section_once_it_ran(results):
     from dataclasses import replace
 
     _, inputs, _ = results
-    row = {"case": "lambda0.62_slip0.2", "grouser_ratio": 0.62, "slip": 0.2, "spacing_m": 0.01333,
-           "dem_period_m": 0.0131, "dem_period_scatter_m": 0.0004, "dem_mean_n": 0.171,
-           "model_mean_n": 0.152, "model_influence_mean_n": 0.149, "dem_over_model": 0.125,
-           "dem_fluctuation": 0.41, "model_fluctuation": 0.07, "dem_ratio": 0.93, "model_ratio": 0.83,
-           "dem_max_n": 0.22, "coulomb_limit_n": 0.243, "dem_front_load_share": 0.8,
-           "dem_cycle_max_n": 0.2077, "dem_periodicity_p": 0.0123, "dem_steady_periods": 17}
+    row = {
+        "case": "lambda0.62_slip0.2",
+        "grouser_ratio": 0.62,
+        "slip": 0.2,
+        "spacing_m": 0.01333,
+        "dem_period_m": 0.0131,
+        "dem_period_scatter_m": 0.0004,
+        "dem_mean_n": 0.171,
+        "model_mean_n": 0.152,
+        "model_influence_mean_n": 0.149,
+        "dem_over_model": 0.125,
+        "dem_fluctuation": 0.41,
+        "model_fluctuation": 0.07,
+        "dem_ratio": 0.93,
+        "model_ratio": 0.83,
+        "dem_max_n": 0.22,
+        "coulomb_limit_n": 0.243,
+        "dem_front_load_share": 0.8,
+        "dem_cycle_max_n": 0.2077,
+        "dem_periodicity_p": 0.0123,
+        "dem_steady_periods": 17,
+    }
     checked = replace(inputs, track_check=pd.DataFrame([row]))
     text = html.unescape(re.sub(r"<[^>]+>", " ", render_report(checked)))
     assert "DEM check of the dynamic traction model" in text
@@ -352,18 +482,36 @@ def test_the_convergence_tables_are_shown_when_committed(results, study_config):
     with the seed scatter and the extrapolation's check; without them the section is left out."""
     from dataclasses import replace as replace_inputs
 
-    from dpnc.convergence import ConvergenceStudy, extrapolation_table, ladder_table as convergence_ladders
+    from dpnc.convergence import ConvergenceStudy, extrapolation_table
+    from dpnc.convergence import ladder_table as convergence_ladders
     from dpnc.report import render_report
 
     _, inputs, html_path = results
     assert "Convergence ladders" not in html_path.read_text()
     study = ConvergenceStudy.from_config(study_config)
-    records = pd.DataFrame([{"run": name, "inertial_number": run.inertial_number(study_config),
-                             "tau_max_pa": 3000.0 * (1 + 40 * run.inertial_number(study_config)) + 30 * run.packing_seed,
-                             "tau_res_pa": 1000.0, "k_omega_m": 1e-3, "cpu_time_s": 60.0,
-                             "failure": "", "commit": "x"}
-                            for name, run in study.runs(study_config).items()])
-    page = render_report(replace_inputs(inputs, convergence=(convergence_ladders(study, study_config, records),
-                                                             extrapolation_table(study, study_config, records))))
+    records = pd.DataFrame(
+        [
+            {
+                "run": name,
+                "inertial_number": run.inertial_number(study_config),
+                "tau_max_pa": 3000.0 * (1 + 40 * run.inertial_number(study_config)) + 30 * run.packing_seed,
+                "tau_res_pa": 1000.0,
+                "k_omega_m": 1e-3,
+                "cpu_time_s": 60.0,
+                "failure": "",
+                "commit": "x",
+            }
+            for name, run in study.runs(study_config).items()
+        ]
+    )
+    page = render_report(
+        replace_inputs(
+            inputs,
+            convergence=(
+                convergence_ladders(study, study_config, records),
+                extrapolation_table(study, study_config, records),
+            ),
+        )
+    )
     assert "Convergence ladders" in page and "Rate extrapolation" in page
     assert "3/3" in page and "+-" in page

@@ -3,6 +3,7 @@
 These use tiny stand-in scripts (run by the same interpreter as the real scenes) so that each
 failure mode is exercised in milliseconds; tests/test_dem.py runs the real scenes.
 """
+
 import os
 import signal
 import subprocess
@@ -13,8 +14,14 @@ import time
 import pytest
 
 import dpnc.runner
-from dpnc.runner import (FAILURE_REASONS, SceneFailed, read_outcome, record_failed_run, run_scene,
-                         run_scene_recording_failure)
+from dpnc.runner import (
+    FAILURE_REASONS,
+    SceneFailed,
+    read_outcome,
+    record_failed_run,
+    run_scene,
+    run_scene_recording_failure,
+)
 
 
 def _script(tmp_path, body):
@@ -28,12 +35,15 @@ def _outputs(tmp_path):
 
 
 def test_success_moves_outputs_into_place(tmp_path):
-    script = _script(tmp_path, """
+    script = _script(
+        tmp_path,
+        """
         import os
         open("curve.csv", "w").write("a\\n1\\n")
         open("summary.json", "w").write("{}")
         print("threads", os.environ["OMP_NUM_THREADS"])
-    """)
+    """,
+    )
     outputs = _outputs(tmp_path)
     run_scene(script, outputs, tmp_path / "scene.log", timeout_s=60, threads=3)
     assert outputs["curve.csv"].read_text() == "a\n1\n"
@@ -43,12 +53,15 @@ def test_success_moves_outputs_into_place(tmp_path):
 
 @pytest.mark.parametrize("code, reason", sorted(FAILURE_REASONS.items()))
 def test_health_exit_codes_are_named_and_leave_nothing(tmp_path, code, reason):
-    script = _script(tmp_path, f"""
+    script = _script(
+        tmp_path,
+        f"""
         import sys
         open("curve.csv", "w").write("half a curve")
         print("DPNC-FAILURE {reason}: detail of the failure", file=sys.stderr)
         sys.exit({code})
-    """)
+    """,
+    )
     outputs = _outputs(tmp_path)
     with pytest.raises(SceneFailed) as raised:
         run_scene(script, outputs, tmp_path / "scene.log", timeout_s=60)
@@ -66,11 +79,14 @@ def test_an_uncaught_exception_is_a_crash(tmp_path):
 
 
 def test_timeout_kills_the_scene_and_leaves_nothing(tmp_path):
-    script = _script(tmp_path, """
+    script = _script(
+        tmp_path,
+        """
         import time
         open("curve.csv", "w").write("partial")
         time.sleep(60)
-    """)
+    """,
+    )
     outputs = _outputs(tmp_path)
     with pytest.raises(SceneFailed) as raised:
         run_scene(script, outputs, tmp_path / "scene.log", timeout_s=1.0)
@@ -105,15 +121,19 @@ def test_bad_arguments_are_refused_before_running(tmp_path):
 
 
 def test_a_study_run_records_a_named_failure_and_no_result(tmp_path):
-    script = _script(tmp_path, """
+    script = _script(
+        tmp_path,
+        """
         import sys
         open("curve.csv", "w").write("half a curve")
         print("DPNC-FAILURE normal_stress_drift: off by 6 %", file=sys.stderr)
         sys.exit(5)
-    """)
+    """,
+    )
     run = tmp_path / "runs" / "level"
-    outcome = run_scene_recording_failure(script, run, ["curve.csv", "summary.json"],
-                                          tmp_path / "scene.log", timeout_s=60)
+    outcome = run_scene_recording_failure(
+        script, run, ["curve.csv", "summary.json"], tmp_path / "scene.log", timeout_s=60
+    )
     assert outcome["status"] == "failed" and outcome["reason"] == "normal_stress_drift"
     assert sorted(path.name for path in run.iterdir()) == ["outcome.json"]
     assert read_outcome(run) == outcome
@@ -121,15 +141,19 @@ def test_a_study_run_records_a_named_failure_and_no_result(tmp_path):
 
 
 def test_a_study_run_that_succeeds_holds_its_files(tmp_path):
-    script = _script(tmp_path, """
+    script = _script(
+        tmp_path,
+        """
         open("curve.csv", "w").write("a\\n1\\n")
         open("summary.json", "w").write("{}")
-    """)
+    """,
+    )
     run = tmp_path / "runs" / "level"
     run.mkdir(parents=True)
     (run / "stale.csv").write_text("from an older run")
-    outcome = run_scene_recording_failure(script, run, ["curve.csv", "summary.json"],
-                                          tmp_path / "scene.log", timeout_s=60)
+    outcome = run_scene_recording_failure(
+        script, run, ["curve.csv", "summary.json"], tmp_path / "scene.log", timeout_s=60
+    )
     assert outcome["status"] == "ok" and outcome["wall_time_s"] > 0
     assert sorted(path.name for path in run.iterdir()) == ["curve.csv", "outcome.json", "summary.json"]
 
@@ -141,11 +165,14 @@ def test_a_failed_bed_is_recorded_as_the_reason(tmp_path):
 
 
 def test_a_scene_killed_from_outside_is_not_a_result(tmp_path):
-    script = _script(tmp_path, """
+    script = _script(
+        tmp_path,
+        """
         import os, signal
         open("curve.csv", "w").write("half a curve")
         os.kill(os.getpid(), signal.SIGTERM)
-    """)
+    """,
+    )
     with pytest.raises(SceneFailed) as raised:
         run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60)
     assert raised.value.reason == "killed" and "SIGTERM" in str(raised.value)
@@ -156,10 +183,13 @@ def test_a_scene_killed_from_outside_is_not_a_result(tmp_path):
 
 
 def test_a_segmentation_fault_is_a_crash(tmp_path):
-    script = _script(tmp_path, """
+    script = _script(
+        tmp_path,
+        """
         import os, signal
         os.kill(os.getpid(), signal.SIGSEGV)
-    """)
+    """,
+    )
     with pytest.raises(SceneFailed) as raised:
         run_scene(script, _outputs(tmp_path), tmp_path / "scene.log", timeout_s=60)
     assert raised.value.reason == "crash"
@@ -193,8 +223,9 @@ def _start_runner(tmp_path):
     returns it and the scene's pid once the scene has started."""
     (tmp_path / "scene.py").write_text(SLOW_SCENE)
     environment = dict(os.environ, SCENE_MARKS=str(tmp_path))
-    runner = subprocess.Popen([sys.executable, "-c", RUNNER, str(tmp_path)], env=environment,
-                              stdout=subprocess.PIPE, text=True)
+    runner = subprocess.Popen(
+        [sys.executable, "-c", RUNNER, str(tmp_path)], env=environment, stdout=subprocess.PIPE, text=True
+    )
     deadline = time.monotonic() + 30
     while not (tmp_path / "scene.pid").exists():
         assert time.monotonic() < deadline and runner.poll() is None, "the scene did not start"

@@ -7,6 +7,7 @@ Every case ends in a stable, plausible result or in a named refusal (a config er
 key and its range, a ValueError saying why), never in a silent garbage result. Everything here
 is marked ``stability``.
 """
+
 from __future__ import annotations
 
 import numpy as np
@@ -14,12 +15,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
+from stability_criteria import (
+    BEYOND_LIMIT_SAFETY,
+    GROUSER_RATIOS,
+    NEAR_CRITICAL_SAFETY,
+    NORMAL_STRESSES_KPA,
+    SLIPS,
+    assert_sane_fit,
+)
 
 from dpnc.config import ConfigError, validate_config
 from dpnc.fitting import fit_law
 from dpnc.laws import LAWS
-from stability_criteria import (BEYOND_LIMIT_SAFETY, GROUSER_RATIOS, NEAR_CRITICAL_SAFETY, NORMAL_STRESSES_KPA,
-                                SLIPS, assert_sane_fit)
 
 pytestmark = pytest.mark.stability
 
@@ -46,9 +53,9 @@ def test_a_time_step_beyond_critical_is_refused_by_the_config(config, safety):
 
 # --- fits on degenerate curves ---------------------------------------------------------------
 
-J_M = np.linspace(0.0, 5e-3, 101)                        # DEM-like: 0.05 mm records over 5 mm
-RISE = 4e3 * -np.expm1(-J_M / 5e-4)                      # a Janosi-Hanamoto rise, Pa
-SPIKE = np.where(np.arange(J_M.size) == 40, 5e3, 0.0)    # one record, nothing else
+J_M = np.linspace(0.0, 5e-3, 101)  # DEM-like: 0.05 mm records over 5 mm
+RISE = 4e3 * -np.expm1(-J_M / 5e-4)  # a Janosi-Hanamoto rise, Pa
+SPIKE = np.where(np.arange(J_M.size) == 40, 5e3, 0.0)  # one record, nothing else
 
 REFUSED_CURVES = {
     "constant": (J_M, np.full(J_M.size, 4e3), "flat"),
@@ -98,13 +105,14 @@ def test_the_fit_is_the_same_at_the_ends_of_the_stress_range(law):
 @settings(max_examples=12, deadline=None)
 @given(
     law=st.sampled_from(sorted(LAWS)),
-    shape=hnp.arrays(np.float64, st.integers(1, 30),
-                     elements=st.floats(-1.0, 1.0) | st.sampled_from([0.0, 1.0])),
+    shape=hnp.arrays(
+        np.float64, st.integers(1, 30), elements=st.floats(-1.0, 1.0) | st.sampled_from([0.0, 1.0])
+    ),
     decade=st.integers(-120, 120),
 )
 def test_any_curve_gets_a_sane_fit_or_a_named_refusal(law, shape, decade):
     j = np.linspace(0.0, 5e-3, shape.size)
-    tau = shape * 10.0 ** decade
+    tau = shape * 10.0**decade
     try:
         fit = fit_law(law, j, tau)
     except ValueError as error:

@@ -3,6 +3,7 @@ table, a track-check series -- is checked when it is read, and bad data is refus
 ValueError naming the file, the row and the column. Each defect is one of the issue's; the good
 tables are synthetic (the repository ships no curves) with the columns the scenes and
 :func:`dpnc.fitting.fits_table` write, and read exactly as before."""
+
 from __future__ import annotations
 
 import csv
@@ -21,8 +22,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dpnc.curves import (DIRECT_SHEAR_COLUMNS, read_curve, read_scene_summary, read_table,
-                         summary_curve_rows)
+from dpnc.curves import DIRECT_SHEAR_COLUMNS, read_curve, read_scene_summary, read_table, summary_curve_rows
 from dpnc.fitting import FITS_TAU_MAX_LIMIT_PA, fits_table, read_fits_table, track_laws_from_fits
 from dpnc.io import write_json
 from dpnc.track_check import read_track_series
@@ -30,8 +30,16 @@ from dpnc.track_check import read_track_series
 REPO = Path(__file__).resolve().parent.parent
 ROWS = 100
 GROUSER_COLUMNS = (  # templates/grouser_shear.py.j2
-    "shear_displacement_m", "shear_stress_pa", "shear_stress_fixed_base_pa", "normal_stress_pa",
-    "sinkage_m", "unbalanced_force", "kinetic_energy_j", "intact_bonds", "time_s", "iteration",
+    "shear_displacement_m",
+    "shear_stress_pa",
+    "shear_stress_fixed_base_pa",
+    "normal_stress_pa",
+    "sinkage_m",
+    "unbalanced_force",
+    "kinetic_energy_j",
+    "intact_bonds",
+    "time_s",
+    "iteration",
 )
 
 
@@ -50,24 +58,41 @@ def curve_rows(columns, rows=ROWS):
     for index in range(rows):
         j = 5e-5 * (index + 1)
         tau = 4e3 * -math.expm1(-j / 5e-4) + 300.0 * math.sin(7.0 * index)
-        values = {"shear_displacement_m": j, "shear_stress_pa": tau,
-                  "shear_stress_moving_half_pa": tau + 500.0, "shear_stress_fixed_base_pa": tau - 80.0,
-                  "normal_stress_pa": 25e3 + 40.0 * math.cos(3.0 * index), "dilation_m": -1e-7 * index,
-                  "sinkage_m": 2e-6 * index, "unbalanced_force": 0.05 + 1e-3 * (index % 7),
-                  "kinetic_energy_j": 1e-6 * (1 + index % 5), "intact_bonds": 520 - index // 4,
-                  "time_s": 0.012 + 2.5e-4 * index, "iteration": 5324 + 123 * index}
+        values = {
+            "shear_displacement_m": j,
+            "shear_stress_pa": tau,
+            "shear_stress_moving_half_pa": tau + 500.0,
+            "shear_stress_fixed_base_pa": tau - 80.0,
+            "normal_stress_pa": 25e3 + 40.0 * math.cos(3.0 * index),
+            "dilation_m": -1e-7 * index,
+            "sinkage_m": 2e-6 * index,
+            "unbalanced_force": 0.05 + 1e-3 * (index % 7),
+            "kinetic_energy_j": 1e-6 * (1 + index % 5),
+            "intact_bonds": 520 - index // 4,
+            "time_s": 0.012 + 2.5e-4 * index,
+            "iteration": 5324 + 123 * index,
+        }
         records.append({name: values[name] for name in columns})
     return records
 
 
-def write_curve(folder: Path, name="direct_shear_25kpa_seed1", columns=DIRECT_SHEAR_COLUMNS,
-                normal_stress_pa=25e3) -> Path:
+def write_curve(
+    folder: Path, name="direct_shear_25kpa_seed1", columns=DIRECT_SHEAR_COLUMNS, normal_stress_pa=25e3
+) -> Path:
     """A curve and, beside it, its summary (as results/<fidelity>/dem/ holds them), with the
     identity a direct-shear scene writes (templates/direct_shear.py.j2)."""
     curve = write_csv(folder / f"{name}.csv", columns, curve_rows(columns))
-    (folder / f"{name}.json").write_text(json.dumps({
-        "curve_rows": ROWS, "particles": 900, "fidelity": "draft", "packing_seed": 1,
-        "target_normal_stress_pa": normal_stress_pa}))
+    (folder / f"{name}.json").write_text(
+        json.dumps(
+            {
+                "curve_rows": ROWS,
+                "particles": 900,
+                "fidelity": "draft",
+                "packing_seed": 1,
+                "target_normal_stress_pa": normal_stress_pa,
+            }
+        )
+    )
     return curve
 
 
@@ -83,27 +108,59 @@ FIT_RATIOS = {"grouser_shear_lambda0.4": 0.4, "grouser_shear_lambda0.8": 0.8}
 
 def write_fits(folder: Path) -> Path:
     """A track-shear fits table with the columns of :func:`dpnc.fitting.fits_table`."""
-    rows = [{"curve": curve, "law": law, **params, "r2": 0.93, "rmse_pa": 210.0, "aic": 1200.5,
-             "bic": 1210.2, "n_samples": ROWS, "at_bound": "K" if law == "janosi_hanamoto" else ""}
-            for curve in FIT_CURVES for law, params in FIT_PARAMETERS.items()]
+    rows = [
+        {
+            "curve": curve,
+            "law": law,
+            **params,
+            "r2": 0.93,
+            "rmse_pa": 210.0,
+            "aic": 1200.5,
+            "bic": 1210.2,
+            "n_samples": ROWS,
+            "at_bound": "K" if law == "janosi_hanamoto" else "",
+        }
+        for curve in FIT_CURVES
+        for law, params in FIT_PARAMETERS.items()
+    ]
     path = folder / "grouser_shear_fits.csv"
-    identity = {"fidelity": "draft", "packing_seed": 1, "target_normal_stress_pa": 3567.0,
-                "grouser_height_m": 0.008}
+    identity = {
+        "fidelity": "draft",
+        "packing_seed": 1,
+        "target_normal_stress_pa": 3567.0,
+        "grouser_height_m": 0.008,
+    }
     rows = [{**row, **identity, "grouser_ratio": FIT_RATIOS[row["curve"]]} for row in rows]
-    columns = fits_table({curve: {} for curve in FIT_CURVES},
-                         {curve: {**identity, "grouser_ratio": FIT_RATIOS[curve],
-                                  "grouser_spacing_m": 0.008 / FIT_RATIOS[curve]}
-                          for curve in FIT_CURVES}).columns
+    columns = fits_table(
+        {curve: {} for curve in FIT_CURVES},
+        {
+            curve: {
+                **identity,
+                "grouser_ratio": FIT_RATIOS[curve],
+                "grouser_spacing_m": 0.008 / FIT_RATIOS[curve],
+            }
+            for curve in FIT_CURVES
+        },
+    ).columns
     pd.DataFrame(rows, columns=columns).to_csv(path, index=False)
     return path
 
 
 PITCHES, PERIODS, RECORDS, SPACING = 3, 6, 16, 0.01
 SERIES_COLUMNS = (  # templates/track_check.py.j2
-    "period", "steady", "phase_m", "time_s", "traction_n",
+    "period",
+    "steady",
+    "phase_m",
+    "time_s",
+    "traction_n",
     *(f"grouser_{slot + 1}_force_n" for slot in range(PITCHES)),
     *(f"grouser_{slot + 1}_normal_n" for slot in range(PITCHES)),
-    "normal_stress_pa", "shoe_entering", "sinkage_m", "kinetic_energy_j", "intact_bonds", "iteration",
+    "normal_stress_pa",
+    "shoe_entering",
+    "sinkage_m",
+    "kinetic_energy_j",
+    "intact_bonds",
+    "iteration",
 )
 
 
@@ -113,26 +170,45 @@ def write_track_series(folder: Path) -> tuple[Path, Path]:
     for period in range(PERIODS):
         for record in range(RECORDS):
             phase = (record + 1) * SPACING / RECORDS
-            values = {"period": period, "steady": float(period >= PITCHES), "phase_m": phase,
-                      "time_s": period * SPACING + phase,
-                      "traction_n": 0.05 + 0.02 * record / RECORDS,
-                      "normal_stress_pa": 3567.0 + record, "shoe_entering": 1.0 if record < 2 else 0.0,
-                      "sinkage_m": 1e-6 * record, "kinetic_energy_j": 8e-7, "intact_bonds": 470.0,
-                      "iteration": 20000 + 150 * (period * RECORDS + record)}
+            values = {
+                "period": period,
+                "steady": float(period >= PITCHES),
+                "phase_m": phase,
+                "time_s": period * SPACING + phase,
+                "traction_n": 0.05 + 0.02 * record / RECORDS,
+                "normal_stress_pa": 3567.0 + record,
+                "shoe_entering": 1.0 if record < 2 else 0.0,
+                "sinkage_m": 1e-6 * record,
+                "kinetic_energy_j": 8e-7,
+                "intact_bonds": 470.0,
+                "iteration": 20000 + 150 * (period * RECORDS + record),
+            }
             for slot in range(PITCHES):
                 values[f"grouser_{slot + 1}_force_n"] = 0.02 - 0.01 * slot
                 values[f"grouser_{slot + 1}_normal_n"] = 0.01 + 0.001 * slot
             rows.append(values)
     curve, summary = folder / "lambda0.8_slip0.2.csv", folder / "lambda0.8_slip0.2.json"
     write_csv(curve, SERIES_COLUMNS, rows)
-    summary.write_text(json.dumps({"grouser_ratio": 0.8, "slip": 0.2, "grouser_spacing_m": SPACING,
-                                   "pitches_in_contact": PITCHES, "width_m": 1e-3,
-                                   "normal_stress_pa": 3567.0, "track_speed_m_s": 1.0,
-                                   "grouser_height_m": 0.008, "curve_rows": len(rows)}))
+    summary.write_text(
+        json.dumps(
+            {
+                "grouser_ratio": 0.8,
+                "slip": 0.2,
+                "grouser_spacing_m": SPACING,
+                "pitches_in_contact": PITCHES,
+                "width_m": 1e-3,
+                "normal_stress_pa": 3567.0,
+                "track_speed_m_s": 1.0,
+                "grouser_height_m": 0.008,
+                "curve_rows": len(rows),
+            }
+        )
+    )
     return curve, summary
 
 
 # ---- editing a good table into a bad one --------------------------------------------------------
+
 
 def lines_of(path: Path) -> list[str]:
     return path.read_text().splitlines()
@@ -203,6 +279,7 @@ def read_checked_curve(path: Path):
 
 
 # ---- the defects every reader refuses alike ------------------------------------------------------
+
 
 def read_series(path: Path):
     return read_track_series(path, path.with_suffix(".json"))
@@ -298,8 +375,11 @@ def test_a_column_named_twice_is_refused(tmp_path, kind):
 
 # ---- curves ------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name,columns", [("direct_shear_25kpa_seed1", DIRECT_SHEAR_COLUMNS),
-                                          ("grouser_shear_lambda0.8", GROUSER_COLUMNS)])
+
+@pytest.mark.parametrize(
+    "name,columns",
+    [("direct_shear_25kpa_seed1", DIRECT_SHEAR_COLUMNS), ("grouser_shear_lambda0.8", GROUSER_COLUMNS)],
+)
 def test_a_good_curve_reads_exactly_as_before(tmp_path, name, columns):
     path = write_curve(tmp_path, name, columns)
     curve = read_checked_curve(path)
@@ -314,8 +394,15 @@ def test_a_good_curve_reads_exactly_as_before(tmp_path, name, columns):
 def test_unsorted_rows_and_a_repeated_displacement_are_refused(tmp_path):
     path = write_curve(tmp_path)
     swap_rows(path, 30, 31)
-    refusal(read_curve, path, 31, "shear_displacement_m", "not in order", "on row 30",
-            "strictly increasing shear_displacement_m")
+    refusal(
+        read_curve,
+        path,
+        31,
+        "shear_displacement_m",
+        "not in order",
+        "on row 30",
+        "strictly increasing shear_displacement_m",
+    )
     path = write_curve(tmp_path)
     lines = lines_of(path)
     lines[44] = lines[43]
@@ -331,17 +418,20 @@ def test_a_curve_row_set_to_1e12_throughout_is_refused_at_its_displacement(tmp_p
     refusal(read_curve, path, 50, "shear_displacement_m", "outside the physical range", "[-1, 1] m")
 
 
-@pytest.mark.parametrize("kind,column,value,accepted", [
-    ("curve", "shear_stress_pa", "-2e8", "[-1e+08, 1e+08] Pa"),
-    ("curve", "dilation_m", "-2.5", "[-1, 1] m"),
-    ("curve", "kinetic_energy_j", "-1e-6", "[0, inf) J"),
-    ("curve", "intact_bonds", "12.5", "a whole number"),
-    ("curve", "iteration", "-1.0", "[0, inf)"),
-    ("track series", "traction_n", "-1e9", "[-1e+08, 1e+08] N"),
-    ("track series", "steady", "0.5", "0 (no) or 1 (yes)"),
-    ("track series", "period", "2.5", "a whole number"),
-    ("track series", "shoe_entering", "1.5", "[0, 1]"),
-])
+@pytest.mark.parametrize(
+    "kind,column,value,accepted",
+    [
+        ("curve", "shear_stress_pa", "-2e8", "[-1e+08, 1e+08] Pa"),
+        ("curve", "dilation_m", "-2.5", "[-1, 1] m"),
+        ("curve", "kinetic_energy_j", "-1e-6", "[0, inf) J"),
+        ("curve", "intact_bonds", "12.5", "a whole number"),
+        ("curve", "iteration", "-1.0", "[0, inf)"),
+        ("track series", "traction_n", "-1e9", "[-1e+08, 1e+08] N"),
+        ("track series", "steady", "0.5", "0 (no) or 1 (yes)"),
+        ("track series", "period", "2.5", "a whole number"),
+        ("track series", "shoe_entering", "1.5", "[0, 1]"),
+    ],
+)
 def test_a_value_outside_its_columns_range_is_refused(tmp_path, kind, column, value, accepted):
     table = KINDS[kind]
     path = table.write(tmp_path)
@@ -379,8 +469,11 @@ def test_the_summary_of_a_runs_curve_csv_is_its_summary_json(tmp_path):
 
 
 def test_a_missing_column_no_header_and_no_rows_are_refused(tmp_path):
-    path = write_csv(tmp_path / "curve.csv", ("shear_displacement_m", "normal_stress_pa"),
-                     curve_rows(("shear_displacement_m", "normal_stress_pa")))
+    path = write_csv(
+        tmp_path / "curve.csv",
+        ("shear_displacement_m", "normal_stress_pa"),
+        curve_rows(("shear_displacement_m", "normal_stress_pa")),
+    )
     refusal(read_curve, path, 1, None, "missing column(s) 'shear_stress_pa'")
     path.write_text("")
     refusal(read_curve, path, 1, None, "no header")
@@ -389,6 +482,7 @@ def test_a_missing_column_no_header_and_no_rows_are_refused(tmp_path):
 
 
 # ---- fits tables ---------------------------------------------------------------------------------
+
 
 def test_a_good_fits_table_reads_exactly_as_before(tmp_path):
     path = write_fits(tmp_path)
@@ -409,19 +503,27 @@ def test_tau_max_of_1e30_is_refused(tmp_path):
     # it gave a traction of 2.8e30 N
     path = write_fits(tmp_path)
     set_cell(path, 9, "tau_max_pa", "1e30")
-    refusal(read_fits_table, path, 9, "tau_max_pa", "outside the physical range",
-            f"[0, {FITS_TAU_MAX_LIMIT_PA:g}] Pa: peak shear stress")
+    refusal(
+        read_fits_table,
+        path,
+        9,
+        "tau_max_pa",
+        "outside the physical range",
+        f"[0, {FITS_TAU_MAX_LIMIT_PA:g}] Pa: peak shear stress",
+    )
 
 
-@pytest.mark.parametrize("row,column,value,accepted", [
-    (5, "E", "1.0", "(-inf, 1)"),
-    (5, "C", "2.5", "[1, 2]"),
-    (4, "Kr", "0", "(0, 1]"),
-    (2, "K_m", "-1e-3", "(0, inf) m"),
-    (5, "tau_max_pa", "-10", "[0, 1e+08] Pa"),
-])
-def test_a_parameter_outside_the_laws_range_is_refused_with_the_range(tmp_path, row, column, value,
-                                                                       accepted):
+@pytest.mark.parametrize(
+    "row,column,value,accepted",
+    [
+        (5, "E", "1.0", "(-inf, 1)"),
+        (5, "C", "2.5", "[1, 2]"),
+        (4, "Kr", "0", "(0, 1]"),
+        (2, "K_m", "-1e-3", "(0, inf) m"),
+        (5, "tau_max_pa", "-10", "[0, 1e+08] Pa"),
+    ],
+)
+def test_a_parameter_outside_the_laws_range_is_refused_with_the_range(tmp_path, row, column, value, accepted):
     path = write_fits(tmp_path)
     set_cell(path, row, column, value)
     refusal(read_fits_table, path, row, column, "outside the physical range", accepted)
@@ -432,8 +534,13 @@ def test_an_unknown_law_or_curve_and_a_repeated_fit_are_refused(tmp_path):
     set_cell(path, 3, "law", "wong")
     refusal(read_fits_table, path, 3, "law", "'wong' is not a shear law", "janosi_hanamoto, magic_formula")
     path = write_fits(tmp_path)
-    refusal(lambda p: read_fits_table(p, curves=FIT_CURVES[:1]), path, 6, "curve",
-            "'grouser_shear_lambda0.8' is not a curve of this study")
+    refusal(
+        lambda p: read_fits_table(p, curves=FIT_CURVES[:1]),
+        path,
+        6,
+        "curve",
+        "'grouser_shear_lambda0.8' is not a curve of this study",
+    )
     set_cell(path, 8, "law", "wong_peak")  # lambda 0.8's wong_hump row: its wong_peak is row 7
     refusal(read_fits_table, path, 8, "law", "fitted with wong_peak again (first on row 7)")
 
@@ -447,7 +554,6 @@ def test_unsorted_fits_rows_are_read_as_they_stand(tmp_path):
 
 def test_a_bad_grouser_ratio_or_metric_is_refused(tmp_path):
     path = write_fits(tmp_path)
-    table = pd.read_csv(path)
     assert read_fits_table(path)["grouser_ratio"].tolist() == [0.4] * 4 + [0.8] * 4
     set_cell(path, 6, "grouser_ratio", "-0.8")
     refusal(read_fits_table, path, 6, "grouser_ratio", "outside its physical range")
@@ -462,6 +568,7 @@ def test_a_bad_grouser_ratio_or_metric_is_refused(tmp_path):
 
 # ---- track-check series --------------------------------------------------------------------------
 
+
 def test_a_good_series_reads_exactly_as_before(tmp_path):
     curve, summary = write_track_series(tmp_path)
     series = read_track_series(curve, summary)
@@ -473,6 +580,7 @@ def test_a_good_series_reads_exactly_as_before(tmp_path):
 
 def test_the_shipped_synthetic_series_still_reads(tmp_path):
     from track_series import sawtooth, write_series
+
     series = write_series(tmp_path, sawtooth)
     assert len(series.frame) == 6 * 32
 
@@ -480,8 +588,9 @@ def test_the_shipped_synthetic_series_still_reads(tmp_path):
 def test_unsorted_series_rows_are_refused(tmp_path):
     curve = write_series_csv(tmp_path)
     swap_rows(curve, 20, 21)  # within a period
-    refusal(read_series, curve, 21, "phase_m", "not in order",
-            "strictly increasing phase_m where period is equal")
+    refusal(
+        read_series, curve, 21, "phase_m", "not in order", "strictly increasing phase_m where period is equal"
+    )
     curve = write_series_csv(tmp_path)
     swap_rows(curve, 2, 2 + RECORDS)  # a later period's row first
     refusal(read_series, curve, 3, "period", "not in order")
@@ -504,24 +613,31 @@ def test_a_summary_without_a_key_the_check_needs_is_refused(tmp_path):
 
 # ---- scene summaries: what the scene was (issue 30, point 3) --------------------------------------
 
+
 def test_a_scene_summary_gives_the_scenes_identity(tmp_path):
     curve = write_curve(tmp_path, "any_name_at_all", normal_stress_pa=75e3)
     summary = read_scene_summary(curve, "direct_shear")
     assert (summary["target_normal_stress_pa"], summary["packing_seed"], summary["fidelity"]) == (
-        75e3, 1, "draft")
+        75e3,
+        1,
+        "draft",
+    )
 
 
-@pytest.mark.parametrize("key, value, phrase", [
-    ("target_normal_stress_pa", None, "missing"),
-    ("target_normal_stress_pa", -25e3, "outside its physical range (accepted: > 0 Pa)"),
-    ("target_normal_stress_pa", "25", "is not a finite number"),
-    ("packing_seed", 1.5, "a whole number >= 0"),
-    ("packing_seed", True, "is not a finite number"),
-    ("fidelity", 3, "is not text"),
-    ("fidelity", "../x", "a fidelity preset's name"),
-    ("particles", float("nan"), "NaN or infinity is not a finite number"),
-    ("curve_rows", float("inf"), "is not a finite number"),
-])
+@pytest.mark.parametrize(
+    "key, value, phrase",
+    [
+        ("target_normal_stress_pa", None, "missing"),
+        ("target_normal_stress_pa", -25e3, "outside its physical range (accepted: > 0 Pa)"),
+        ("target_normal_stress_pa", "25", "is not a finite number"),
+        ("packing_seed", 1.5, "a whole number >= 0"),
+        ("packing_seed", True, "is not a finite number"),
+        ("fidelity", 3, "is not text"),
+        ("fidelity", "../x", "a fidelity preset's name"),
+        ("particles", float("nan"), "NaN or infinity is not a finite number"),
+        ("curve_rows", float("inf"), "is not a finite number"),
+    ],
+)
 def test_a_bad_scene_summary_is_refused_naming_the_key(tmp_path, key, value, phrase):
     curve = write_curve(tmp_path)
     path = curve.with_suffix(".json")
@@ -550,7 +666,8 @@ def test_a_study_table_with_a_non_finite_cell_is_refused(tmp_path, cell):
     missing value, a NaN or an infinity written out is refused naming the cell."""
     path = tmp_path / "traction.csv"
     pd.DataFrame({"curve": ["a", "b"], "mean_n": [1.0, None], "fluctuation": [0.1, 0.2]}).to_csv(
-        path, index=False)
+        path, index=False
+    )
     assert read_table(path, ("curve",))["mean_n"].isna().tolist() == [False, True]
     set_cell(path, 3, "fluctuation", cell)
     refusal(read_table, path, 3, "fluctuation", "is not a finite number")
@@ -568,13 +685,21 @@ def test_json_outputs_are_strict_json(tmp_path):
 def test_the_fits_table_carries_each_curves_identity_from_its_summary(tmp_path, root_logging):
     """fit_laws writes the scene's lambda and normal stress from the summary, whatever the
     curve's file is called."""
-    curves = [write_curve(tmp_path, name, normal_stress_pa=sigma)
-              for name, sigma in (("first", 25e3), ("second", 100e3))]
-    output = SimpleNamespace(table=tmp_path / "fits.csv", fig_classical=tmp_path / "f8.png",
-                             fig_magic=tmp_path / "f9.png")
-    run_script("fit_laws", input=SimpleNamespace(curves=[str(path) for path in curves]),
-               wildcards=SimpleNamespace(kind="direct_shear"), params=SimpleNamespace(seed=0),
-               output=output, log=[str(tmp_path / "log.txt")])
+    curves = [
+        write_curve(tmp_path, name, normal_stress_pa=sigma)
+        for name, sigma in (("first", 25e3), ("second", 100e3))
+    ]
+    output = SimpleNamespace(
+        table=tmp_path / "fits.csv", fig_classical=tmp_path / "f8.png", fig_magic=tmp_path / "f9.png"
+    )
+    run_script(
+        "fit_laws",
+        input=SimpleNamespace(curves=[str(path) for path in curves]),
+        wildcards=SimpleNamespace(kind="direct_shear"),
+        params=SimpleNamespace(seed=0),
+        output=output,
+        log=[str(tmp_path / "log.txt")],
+    )
     table = read_fits_table(output.table, identity=("target_normal_stress_pa",))
     stress = table.groupby("curve")["target_normal_stress_pa"].first()
     assert stress.to_dict() == {"first": 25e3, "second": 100e3}
@@ -582,6 +707,7 @@ def test_the_fits_table_carries_each_curves_identity_from_its_summary(tmp_path, 
 
 
 # ---- the workflow scripts refuse them too --------------------------------------------------------
+
 
 @pytest.fixture
 def root_logging():
@@ -596,45 +722,68 @@ def root_logging():
 
 
 def run_script(name: str, **snakemake) -> None:
-    runpy.run_path(str(REPO / "workflow" / "scripts" / f"{name}.py"),
-                   init_globals={"snakemake": SimpleNamespace(**snakemake)})
+    runpy.run_path(
+        str(REPO / "workflow" / "scripts" / f"{name}.py"),
+        init_globals={"snakemake": SimpleNamespace(**snakemake)},
+    )
 
 
 def calibration_params(config) -> SimpleNamespace:
     """The params of rule calibration_check (workflow/rules/calibration.smk)."""
     soil, calibration = config["soil"], config["calibration"]
-    return SimpleNamespace(cohesion_kpa=soil["cohesion_kpa"],
-                           friction_angle_deg=soil["friction_angle_deg"],
-                           peak_window_mm=calibration["peak_window_mm"],
-                           cohesion_tolerance=calibration["cohesion_tolerance"],
-                           friction_angle_tolerance_deg=calibration["friction_angle_tolerance_deg"])
+    return SimpleNamespace(
+        cohesion_kpa=soil["cohesion_kpa"],
+        friction_angle_deg=soil["friction_angle_deg"],
+        peak_window_mm=calibration["peak_window_mm"],
+        cohesion_tolerance=calibration["cohesion_tolerance"],
+        friction_angle_tolerance_deg=calibration["friction_angle_tolerance_deg"],
+    )
 
 
-@pytest.mark.parametrize("defect,where", [
-    (lambda path: set_cell(path, 50, "shear_stress_pa", "1e12"), "row 50, column 'shear_stress_pa'"),
-    (lambda path: keep_rows(path, 30), "row 32: missing: the file ends after 30"),
-], ids=["a row set to 1e12", "cut to 30 of its 100 rows"])
-def test_the_calibration_check_refuses_a_bad_curve_naming_it(tmp_path, config, root_logging, defect,
-                                                             where):
+@pytest.mark.parametrize(
+    "defect,where",
+    [
+        (lambda path: set_cell(path, 50, "shear_stress_pa", "1e12"), "row 50, column 'shear_stress_pa'"),
+        (lambda path: keep_rows(path, 30), "row 32: missing: the file ends after 30"),
+    ],
+    ids=["a row set to 1e12", "cut to 30 of its 100 rows"],
+)
+def test_the_calibration_check_refuses_a_bad_curve_naming_it(tmp_path, config, root_logging, defect, where):
     stresses = [25, 50, 75, 100]
-    curves = [write_curve(tmp_path, f"direct_shear_{sigma}kpa_seed1", normal_stress_pa=1e3 * sigma)
-              for sigma in stresses]
+    curves = [
+        write_curve(tmp_path, f"direct_shear_{sigma}kpa_seed1", normal_stress_pa=1e3 * sigma)
+        for sigma in stresses
+    ]
     defect(curves[2])
-    output = SimpleNamespace(peaks=tmp_path / "peaks.csv", check=tmp_path / "check.json",
-                             figure=tmp_path / "figure.png")
+    output = SimpleNamespace(
+        peaks=tmp_path / "peaks.csv", check=tmp_path / "check.json", figure=tmp_path / "figure.png"
+    )
     with pytest.raises(ValueError, match=re.escape(f"{curves[2]}, {where}")):
-        run_script("calibration_check", input=SimpleNamespace(curves=[str(path) for path in curves]),
-                   params=calibration_params(config), output=output,
-                   log=[str(tmp_path / "log.txt")])
+        run_script(
+            "calibration_check",
+            input=SimpleNamespace(curves=[str(path) for path in curves]),
+            params=calibration_params(config),
+            output=output,
+            log=[str(tmp_path / "log.txt")],
+        )
     assert not output.check.exists()
 
 
 def test_the_traction_study_refuses_tau_max_of_1e30(tmp_path, config, root_logging):
     fits = write_fits(tmp_path)
     set_cell(fits, 9, "tau_max_pa", "1e30")
-    params = {"vehicle": config["vehicle"], "slips": [0.2], "phases": 16, "fluctuation_limit": 0.1,
-              "law": "magic_formula"}
+    params = {
+        "vehicle": config["vehicle"],
+        "slips": [0.2],
+        "phases": 16,
+        "fluctuation_limit": 0.1,
+        "law": "magic_formula",
+    }
     with pytest.raises(ValueError, match=re.escape(f"{fits}, row 9, column 'tau_max_pa'")):
-        run_script("traction_study", input=SimpleNamespace(fits=str(fits)),
-                   params=SimpleNamespace(**params, get=params.get), output=SimpleNamespace(),
-                   log=[str(tmp_path / "log.txt")])
+        run_script(
+            "traction_study",
+            input=SimpleNamespace(fits=str(fits)),
+            params=SimpleNamespace(**params, get=params.get),
+            output=SimpleNamespace(),
+            log=[str(tmp_path / "log.txt")],
+        )

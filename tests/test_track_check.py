@@ -1,16 +1,24 @@
 """The track check's analysis (dpnc.track_check) on synthetic series: periods, statistics, eq. 4."""
+
 import math
 from functools import partial
 
 import numpy as np
 import pandas as pd
 import pytest
+from track_series import RECORDS, SPACING, sawtooth, write_series
 
 from dpnc.laws import janosi_hanamoto
-from dpnc.track_check import (PERIODICITY_SIGNIFICANCE, compare_case, dem_statistics, law_for_ratio,
-                              mean_cycle_at_rows, peak_intervals, phase_locking,
-                              steady_cycles)
-from track_series import RECORDS, SPACING, sawtooth, write_series
+from dpnc.track_check import (
+    PERIODICITY_SIGNIFICANCE,
+    compare_case,
+    dem_statistics,
+    law_for_ratio,
+    mean_cycle_at_rows,
+    peak_intervals,
+    phase_locking,
+    steady_cycles,
+)
 
 
 def test_the_peaks_of_a_sawtooth_are_one_pitch_apart():
@@ -33,7 +41,7 @@ def _smooth_noise(generator, size, correlation_records=4.0):
     """Noise correlated over a few records (as the DEM's is), no period."""
     white = generator.standard_normal(size + 64)
     kernel = np.exp(-0.5 * (np.arange(-16, 17) / correlation_records) ** 2)
-    return np.convolve(white, kernel / np.linalg.norm(kernel), mode="same")[32:32 + size]
+    return np.convolve(white, kernel / np.linalg.norm(kernel), mode="same")[32 : 32 + size]
 
 
 def test_a_noisy_cycle_is_phase_locked():
@@ -50,8 +58,12 @@ def test_smooth_noise_is_not_taken_for_a_cycle():
     ignored the noise's correlation between records, as an ANOVA of phase bins does, would
     find a cycle in most of these)."""
     generator = np.random.default_rng(4)
-    p_values = [phase_locking(0.2 + 0.02 * _smooth_noise(generator, 8 * RECORDS).reshape(8, RECORDS),
-                              shuffles=500, seed=trial)[1] for trial in range(60)]
+    p_values = [
+        phase_locking(
+            0.2 + 0.02 * _smooth_noise(generator, 8 * RECORDS).reshape(8, RECORDS), shuffles=500, seed=trial
+        )[1]
+        for trial in range(60)
+    ]
     assert np.mean(np.array(p_values) < PERIODICITY_SIGNIFICANCE) <= 0.15
 
 
@@ -120,8 +132,9 @@ def test_each_lambda_gets_the_pitches_nearest_the_contact_length(study_config):
 
 def test_the_mean_cycle_repeats_at_every_steady_row(tmp_path):
     generator = np.random.default_rng(5)
-    series = write_series(tmp_path, lambda u: sawtooth(u - 1e-9) + 0.004 * generator.standard_normal(),
-                           steady=4)
+    series = write_series(
+        tmp_path, lambda u: sawtooth(u - 1e-9) + 0.004 * generator.standard_normal(), steady=4
+    )
     at_rows = mean_cycle_at_rows(series)
     assert list(at_rows.index) == list(series.steady.index)
     cycle = steady_cycles(series).mean(axis=0)

@@ -63,8 +63,7 @@ def period_mean_closed_form(law, slip, length, width, spacing):
         return min(spacing, length - x) * float(law(np.array(slip * x)))
 
     knee = [length - spacing] if spacing < length else None
-    value, _ = integrate.quad(weighted_stress, 0.0, length, points=knee, limit=200,
-                              epsabs=0.0, epsrel=1e-11)
+    value, _ = integrate.quad(weighted_stress, 0.0, length, points=knee, limit=200, epsabs=0.0, epsrel=1e-11)
     return width * value / spacing
 
 
@@ -89,8 +88,7 @@ def test_static_wong_peak_matches_closed_form(Kw, slip):
 
 def test_static_janosi_hanamoto_limits():
     # Fs -> A tau_max as i L / K -> inf; Fs ~ A tau_max i L / (2 K) as i -> 0.
-    far = traction.static_traction(partial(janosi_hanamoto, tau_max=TAU_MAX, K=1e-6), 1.0,
-                                   LENGTH, WIDTH)
+    far = traction.static_traction(partial(janosi_hanamoto, tau_max=TAU_MAX, K=1e-6), 1.0, LENGTH, WIDTH)
     assert far == pytest.approx(AREA * TAU_MAX, rel=1e-5)
     slip = 1e-7
     near = traction.static_traction(JANOSI, slip, LENGTH, WIDTH)
@@ -185,19 +183,15 @@ def test_period_statistics_are_consistent(name):
         (result.max - result.min)[moving] / result.mean[moving],
         rtol=1e-12,
     )
-    np.testing.assert_allclose(
-        result.ratio[moving], result.mean[moving] / result.static[moving], rtol=1e-12
-    )
-    np.testing.assert_allclose(result.static,
-                               traction.static_traction(LAWS[name], SLIPS, LENGTH, WIDTH))
+    np.testing.assert_allclose(result.ratio[moving], result.mean[moving] / result.static[moving], rtol=1e-12)
+    np.testing.assert_allclose(result.static, traction.static_traction(LAWS[name], SLIPS, LENGTH, WIDTH))
 
 
 def test_dynamic_traction_broadcasts_over_slip():
     slips = np.array([[0.05, 0.1, 0.2], [0.3, 0.5, 0.9]])
     result = traction.dynamic_traction(JANOSI, slips, LENGTH, WIDTH, SPACING, phases=32)
     assert result.force.shape == (2, 3, 32)
-    for attribute in ("mean", "min", "max", "q1", "median", "q3", "fluctuation", "static",
-                      "ratio"):
+    for attribute in ("mean", "min", "max", "q1", "median", "q3", "fluctuation", "static", "ratio"):
         assert getattr(result, attribute).shape == (2, 3)
     single = traction.dynamic_traction(JANOSI, 0.5, LENGTH, WIDTH, SPACING, phases=32)
     np.testing.assert_allclose(result.force[1, 1], single.force, rtol=1e-14)
@@ -289,13 +283,13 @@ def assert_statistics_close(result, other):
     of a whole segment would be a thousand times more)."""
     for name in STATISTICS:
         scale = 1.0 if name in ("fluctuation", "ratio") else AREA * TAU_MAX
-        np.testing.assert_allclose(getattr(result, name), getattr(other, name), rtol=1e-6,
-                                   atol=1e-6 * scale, err_msg=name)
+        np.testing.assert_allclose(
+            getattr(result, name), getattr(other, name), rtol=1e-6, atol=1e-6 * scale, err_msg=name
+        )
 
 
 @pytest.mark.parametrize("pitches_per_track", [1.0, 0.75, 0.5, 0.1])
-def test_a_pitch_at_or_beyond_the_track_length_gives_one_grouser_and_its_period_mean(
-        pitches_per_track):
+def test_a_pitch_at_or_beyond_the_track_length_gives_one_grouser_and_its_period_mean(pitches_per_track):
     spacing, phases = LENGTH / pitches_per_track, 2048
     result = traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, spacing, phases=phases)
     expected = period_mean_closed_form(JANOSI, 0.2, LENGTH, WIDTH, spacing)
@@ -308,8 +302,10 @@ def test_a_pitch_at_or_beyond_the_track_length_gives_one_grouser_and_its_period_
 
 
 def test_traction_is_continuous_as_the_pitch_crosses_the_track_length():
-    below, above = (traction.dynamic_traction(JANOSI, SLIPS, LENGTH, WIDTH, LENGTH * factor)
-                    for factor in (1.0 - 1e-9, 1.0 + 1e-9))
+    below, above = (
+        traction.dynamic_traction(JANOSI, SLIPS, LENGTH, WIDTH, LENGTH * factor)
+        for factor in (1.0 - 1e-9, 1.0 + 1e-9)
+    )
     assert_statistics_close(below, above)
 
 
@@ -324,9 +320,12 @@ def test_a_pitch_that_leaves_too_few_phases_in_contact_is_refused_by_name():
 
 def test_many_grousers_converge_to_static_traction_at_the_rate_b_over_l():
     spacings = LENGTH / np.array([1e2, 1e3, 1e4, 1e5])
-    gaps = np.array([1.0 - traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, spacing,
-                                                     phases=64).ratio
-                     for spacing in spacings])
+    gaps = np.array(
+        [
+            1.0 - traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, spacing, phases=64).ratio
+            for spacing in spacings
+        ]
+    )
     assert np.all(gaps > 0.0)
     rate = gaps / (spacings / LENGTH)  # 1 - Fd / Fs = rate * b / L, rate settling as b -> 0
     assert rate[-1] == pytest.approx(rate[-2], rel=0.01)
@@ -371,8 +370,7 @@ def test_small_slips_tend_to_zero_force_and_the_zero_slip_limits(slip):
 
 
 @settings(max_examples=30, deadline=None)
-@given(pitches_per_track=st.floats(min_value=0.4, max_value=40.0),
-       name=st.sampled_from(sorted(LAWS)))
+@given(pitches_per_track=st.floats(min_value=0.4, max_value=40.0), name=st.sampled_from(sorted(LAWS)))
 def test_any_grouser_count_gives_the_period_mean_of_its_weights(pitches_per_track, name):
     spacing = LENGTH / pitches_per_track  # L / b not a whole number, in general
     result = traction.dynamic_traction(LAWS[name], 0.1, LENGTH, WIDTH, spacing, phases=1024)
@@ -385,8 +383,10 @@ def test_any_grouser_count_gives_the_period_mean_of_its_weights(pitches_per_trac
 @pytest.mark.parametrize("pitches_per_track", [1, 2, 3, 13, 14])
 def test_statistics_do_not_jump_where_the_grouser_count_changes(name, pitches_per_track):
     spacing = LENGTH / pitches_per_track  # one more grouser fits just below this spacing
-    below, above = (traction.dynamic_traction(LAWS[name], SLIPS, LENGTH, WIDTH, spacing * factor)
-                    for factor in (1.0 - 1e-9, 1.0 + 1e-9))
+    below, above = (
+        traction.dynamic_traction(LAWS[name], SLIPS, LENGTH, WIDTH, spacing * factor)
+        for factor in (1.0 - 1e-9, 1.0 + 1e-9)
+    )
     assert_statistics_close(below, above)
 
 
@@ -407,8 +407,7 @@ def reference_influence_traction(law, slip, phase, length, width, spacing, influ
             return float(law(np.array(sheared)))
 
         breaks = [position + decay] if position + decay < end else None
-        value, _ = integrate.quad(stress, position, end, points=breaks, limit=200,
-                                  epsabs=0.0, epsrel=1e-11)
+        value, _ = integrate.quad(stress, position, end, points=breaks, limit=200, epsabs=0.0, epsrel=1e-11)
         force += width * value
         position += spacing
     return force
@@ -426,9 +425,7 @@ def test_influence_range_matches_adaptive_quadrature(name, phase):
     computed = traction.dynamic_traction_at(
         law, 0.1, phase, LENGTH, WIDTH, SPACING, influence_length=saturating_influence
     )
-    expected = reference_influence_traction(
-        law, 0.1, phase, LENGTH, WIDTH, SPACING, saturating_influence
-    )
+    expected = reference_influence_traction(law, 0.1, phase, LENGTH, WIDTH, SPACING, saturating_influence)
     assert computed == pytest.approx(expected, rel=1e-6)
 
 
@@ -437,7 +434,12 @@ def test_influence_range_with_linear_law_matches_closed_form():
     decay = 0.12
     slip, phase = 0.3, 0.05
     forces = traction.dynamic_traction_at(
-        lambda j: stiffness * j, slip, phase, LENGTH, WIDTH, SPACING,
+        lambda j: stiffness * j,
+        slip,
+        phase,
+        LENGTH,
+        WIDTH,
+        SPACING,
         influence_length=lambda j: np.full_like(j, decay),
     )
     expected = 0.0
@@ -448,22 +450,26 @@ def test_influence_range_with_linear_law_matches_closed_form():
 
 
 def test_influence_longer_than_spacing_is_capped_at_the_spacing():
-    long = traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, SPACING, phases=32,
-                                     influence_length=lambda j: np.full_like(j, 10.0))
-    capped = traction.dynamic_traction(JANOSI, 0.2, LENGTH, WIDTH, SPACING, phases=32,
-                                       influence_length=lambda j: np.full_like(j, SPACING))
+    long = traction.dynamic_traction(
+        JANOSI, 0.2, LENGTH, WIDTH, SPACING, phases=32, influence_length=lambda j: np.full_like(j, 10.0)
+    )
+    capped = traction.dynamic_traction(
+        JANOSI, 0.2, LENGTH, WIDTH, SPACING, phases=32, influence_length=lambda j: np.full_like(j, SPACING)
+    )
     np.testing.assert_allclose(long.force, capped.force, rtol=1e-12)
 
 
 def test_influence_range_lowers_traction_of_a_rising_law_and_vanishes_with_zero_range():
     plain = traction.dynamic_traction(JANOSI, SLIPS, LENGTH, WIDTH, SPACING, phases=32)
-    decayed = traction.dynamic_traction(JANOSI, SLIPS, LENGTH, WIDTH, SPACING, phases=32,
-                                        influence_length=saturating_influence)
+    decayed = traction.dynamic_traction(
+        JANOSI, SLIPS, LENGTH, WIDTH, SPACING, phases=32, influence_length=saturating_influence
+    )
     assert np.all(decayed.force <= plain.force * (1 + 1e-12))
     assert np.all(decayed.mean[SLIPS > 0] < plain.mean[SLIPS > 0])
     assert np.all(np.isfinite([decayed.ratio, decayed.fluctuation]))
-    none = traction.dynamic_traction(JANOSI, 0.3, LENGTH, WIDTH, SPACING, phases=32,
-                                     influence_length=lambda j: np.zeros_like(j))
+    none = traction.dynamic_traction(
+        JANOSI, 0.3, LENGTH, WIDTH, SPACING, phases=32, influence_length=lambda j: np.zeros_like(j)
+    )
     assert np.all(none.force == 0.0)
     assert none.ratio == 0.0 and none.fluctuation == 0.0
 
@@ -510,8 +516,9 @@ def test_non_finite_law_values_are_reported():
 
 def test_negative_influence_length_is_rejected():
     with pytest.raises(ValueError, match="influence_length"):
-        traction.dynamic_traction(JANOSI, 0.1, LENGTH, WIDTH, SPACING,
-                                  influence_length=lambda j: -np.ones_like(j))
+        traction.dynamic_traction(
+            JANOSI, 0.1, LENGTH, WIDTH, SPACING, influence_length=lambda j: -np.ones_like(j)
+        )
 
 
 def test_coulomb_strength_at_kunlong_ground_pressure():
@@ -538,8 +545,7 @@ def test_grouser_ratio_study_tables(kunlong):
     assert len(table) == 4
     assert list(table.columns[:4]) == ["curve", "grouser_ratio", "grouser_spacing_m", "slip"]
     row = table[(table.curve == "lambda_1.2") & (table.slip == 0.2)].iloc[0]
-    direct = traction.dynamic_traction(LAWS["magic_formula"], 0.2, 2.75, 1.5, 0.13 / 1.2,
-                                       phases=16)
+    direct = traction.dynamic_traction(LAWS["magic_formula"], 0.2, 2.75, 1.5, 0.13 / 1.2, phases=16)
     assert row.mean_n == pytest.approx(direct.mean)
     assert row.q3_n == pytest.approx(direct.q3)
     assert row.ratio == pytest.approx(direct.ratio)
@@ -552,19 +558,22 @@ def test_grouser_ratio_study_tables(kunlong):
 
 
 def _table(rows):
-    return pd.DataFrame(rows, columns=["curve", "grouser_ratio", "grouser_spacing_m", "slip",
-                                       "mean_n", "fluctuation"])
+    return pd.DataFrame(
+        rows, columns=["curve", "grouser_ratio", "grouser_spacing_m", "slip", "mean_n", "fluctuation"]
+    )
 
 
 def test_recommendation_is_the_strongest_curve_within_the_fluctuation_limit():
-    table = _table([
-        ("a", 0.4, 0.325, 0.1, 30.0, 0.30),  # strongest but too unsteady
-        ("a", 0.4, 0.325, 0.2, 32.0, 0.05),
-        ("b", 0.8, 0.1625, 0.1, 20.0, 0.08),
-        ("b", 0.8, 0.1625, 0.2, 24.0, 0.09),
-        ("c", 1.2, 0.108, 0.1, 21.0, 0.02),
-        ("c", 1.2, 0.108, 0.2, 21.0, 0.03),
-    ])
+    table = _table(
+        [
+            ("a", 0.4, 0.325, 0.1, 30.0, 0.30),  # strongest but too unsteady
+            ("a", 0.4, 0.325, 0.2, 32.0, 0.05),
+            ("b", 0.8, 0.1625, 0.1, 20.0, 0.08),
+            ("b", 0.8, 0.1625, 0.2, 24.0, 0.09),
+            ("c", 1.2, 0.108, 0.1, 21.0, 0.02),
+            ("c", 1.2, 0.108, 0.2, 21.0, 0.03),
+        ]
+    )
     result = traction.recommend_grouser_ratio(table, 0.10)
     assert result["recommended"]["curve"] == "b"
     assert result["recommended"]["mean_traction_n"] == pytest.approx(22.0)
@@ -578,5 +587,3 @@ def test_no_recommendation_when_every_curve_fluctuates_too_much():
     assert result["recommended"] is None
     with pytest.raises(ValueError, match="fluctuation_limit"):
         traction.recommend_grouser_ratio(table, 0.0)
-
-

@@ -1,6 +1,7 @@
 """The whole workflow on the smoke-scale config (tests/smoke.py): real YADE runs of every scene
 through to the report. The track check's period and Coulomb limit at draft are a validation
 (validation/test_track_check_draft.py)."""
+
 import copy
 import json
 import time
@@ -8,13 +9,11 @@ import time
 import pandas as pd
 import pytest
 import yaml
-from snakemake_output import (assert_dem_runs_recorded, block_estimate, cost_block, job_counts,
-                               run_snakemake)
+from snakemake_output import assert_dem_runs_recorded, block_estimate, cost_block, job_counts, run_snakemake
 
 from dpnc.cost import read_job_cost
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(6)]
-
 
 
 @pytest.fixture(scope="module")
@@ -43,13 +42,18 @@ def test_calibration_check_is_written(tiny_study):
 
 def test_every_run_has_a_log_and_a_benchmark(tiny_study):
     workdir, _, _ = tiny_study
-    assert_dem_runs_recorded(workdir / "results/smoke",
-                             ["run_direct_shear_25kpa_seed1", "run_direct_shear_75kpa_seed1"])
+    assert_dem_runs_recorded(
+        workdir / "results/smoke", ["run_direct_shear_25kpa_seed1", "run_direct_shear_75kpa_seed1"]
+    )
 
 
-@pytest.mark.parametrize("kind, curves", [
-    ("direct_shear", {"direct_shear_25kpa_seed1", "direct_shear_75kpa_seed1"}),
-    ("grouser_shear", {"grouser_shear_lambda0.4", "grouser_shear_lambda1.4"})])
+@pytest.mark.parametrize(
+    "kind, curves",
+    [
+        ("direct_shear", {"direct_shear_25kpa_seed1", "direct_shear_75kpa_seed1"}),
+        ("grouser_shear", {"grouser_shear_lambda0.4", "grouser_shear_lambda1.4"}),
+    ],
+)
 def test_laws_are_fitted_to_every_curve(tiny_study, kind, curves):
     workdir, _, _ = tiny_study
     fits = pd.read_csv(workdir / f"results/smoke/fits/{kind}_fits.csv")
@@ -63,7 +67,8 @@ def test_laws_are_fitted_to_every_curve(tiny_study, kind, curves):
         assert sorted(set(fits["grouser_ratio"])) == [0.4, 1.4]
         assert (fits["grouser_height_m"] > 0).all()
         assert fits["grouser_height_m"].to_numpy() == pytest.approx(
-            fits["grouser_ratio"].to_numpy() * fits["grouser_spacing_m"].to_numpy())
+            fits["grouser_ratio"].to_numpy() * fits["grouser_spacing_m"].to_numpy()
+        )
 
 
 def test_grouser_trend_and_traction_per_lambda(tiny_study):
@@ -92,7 +97,9 @@ def test_the_track_check_compares_each_case_with_eq_4(tiny_study):
         assert row["coulomb_limit_n"] > 0 and 0 <= row["dem_periodicity_p"] <= 1
         assert row["model_mean_n"] > 0 and row["static_n"] > 0
     assert (workdir / "results/smoke/figures/fig12_track_check_dem_and_model.png").stat().st_size > 10_000
-    assert "DEM check of the dynamic traction model" in (workdir / "results/smoke/report/index.html").read_text()
+    assert (
+        "DEM check of the dynamic traction model" in (workdir / "results/smoke/report/index.html").read_text()
+    )
 
 
 def test_the_fidelity_study_tabulates_cost_and_error(tiny_study):
@@ -113,7 +120,9 @@ def test_the_fidelity_study_tabulates_cost_and_error(tiny_study):
     budget = json.loads((folder / "fidelity_budget.json").read_text())
     assert budget["reference_preset"] == "smoke"
     coarse_error = presets.loc[presets["preset"] == "coarse", "error"].max()
-    assert (budget["preset"] == "coarse") == (coarse_error <= config["fidelity_study"]["error_budget_relative"])
+    assert (budget["preset"] == "coarse") == (
+        coarse_error <= config["fidelity_study"]["error_budget_relative"]
+    )
     assert (workdir / "results/smoke/report/fidelity_pareto.png").is_file()
 
 
@@ -128,17 +137,22 @@ def test_the_estimate_before_the_first_job_is_within_a_factor_of_2(tiny_study):
     workdir, _, result = tiny_study
     output = result.stderr
     block = cost_block(output)
-    first_job = min(position for position in (output.find("\nrule "), output.find("\nlocalrule "))
-                    if position >= 0)
+    first_job = min(
+        position for position in (output.find("\nrule "), output.find("\nlocalrule ")) if position >= 0
+    )
     assert 0 <= output.find("DEM runs of this run") < first_job
     runs, estimated = block_estimate(block)
     logs = _dem_logs(workdir)
     measured = [read_job_cost(log) for log in logs]
     assert runs == len(logs) == 18 and None not in measured
-    print(f"tiny study: estimated {estimated:.0f} s CPU for {runs} DEM runs, measured {sum(measured):.0f} s; "
-          f"wall time {result.wall_time_s:.0f} s, estimated: {[line for line in block if 'total' in line]}")
+    print(
+        f"tiny study: estimated {estimated:.0f} s CPU for {runs} DEM runs, measured {sum(measured):.0f} s; "
+        f"wall time {result.wall_time_s:.0f} s, estimated: {[line for line in block if 'total' in line]}"
+    )
     assert 0.5 <= estimated / sum(measured) <= 2.0, block
-    assert any(line.startswith("  cheapest first result: snakemake -j2 without_fidelity_study") for line in block)
+    assert any(
+        line.startswith("  cheapest first result: snakemake -j2 without_fidelity_study") for line in block
+    )
 
 
 def test_each_finished_dem_job_logs_the_cpu_time_done_and_left(tiny_study):
@@ -185,8 +199,15 @@ def test_adding_a_lambda_runs_only_the_new_case_and_the_aggregates(tiny_study):
     assert jobs.pop("render_grouser_shear") == 1
     assert jobs.pop("run_grouser_shear") == 1
     assert jobs.pop("fit_laws") == 1  # the grouser-shear fits only
-    assert set(jobs) == {"grouser_trend", "traction_study", "influence_traction", "track_check",
-                         "study_report", "all", "total"}
+    assert set(jobs) == {
+        "grouser_trend",
+        "traction_study",
+        "influence_traction",
+        "track_check",
+        "study_report",
+        "all",
+        "total",
+    }
 
 
 def test_removing_a_lambda_drops_it_from_the_aggregates(tiny_study):
@@ -196,7 +217,10 @@ def test_removing_a_lambda_drops_it_from_the_aggregates(tiny_study):
     jobs = job_counts(output)
     assert "run_grouser_shear" not in jobs
     assert {"fit_laws", "grouser_trend", "traction_study"} <= set(jobs)
-    aggregate_inputs = [line for line in output.splitlines() if line.strip().startswith("input:")
-                        and "grouser_shear_lambda1.4" in line]
+    aggregate_inputs = [
+        line
+        for line in output.splitlines()
+        if line.strip().startswith("input:") and "grouser_shear_lambda1.4" in line
+    ]
     assert aggregate_inputs, "no job reads the remaining lambda's curve"
     assert not any("grouser_shear_lambda0.4" in line for line in aggregate_inputs)

@@ -1,17 +1,18 @@
 """Issue 11, point 4, as assertions (shared by test_workflow and the track-check DEM tests): the
 DEM track's traction is periodic with the grouser pitch and its cycle stays below the Coulomb
 limit of its contact; and the track-check runs of a few cases through the study's Snakefile."""
+
 from __future__ import annotations
 
 import copy
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping
 
 import yaml
+from snakemake_output import run_snakemake
 
 from dpnc.config import soil_strength, track_steady_periods
 from dpnc.track_check import PERIODICITY_SIGNIFICANCE, TrackSeries, dem_statistics, read_track_series
-from snakemake_output import run_snakemake
 
 
 def assert_periodic_and_below_the_coulomb_limit(statistics: Mapping[str, float], spacing: float) -> None:
@@ -31,8 +32,9 @@ def assert_every_record_below_the_coulomb_limit(statistics: Mapping[str, float])
     assert 0 < statistics["dem_max_n"] < statistics["coulomb_limit_n"], statistics
 
 
-def run_track_cases(workdir: Path, study_config: dict, fidelity: str, cases: Mapping[float, int | None],
-                    slip: float) -> tuple[dict, dict[float, TrackSeries]]:
+def run_track_cases(
+    workdir: Path, study_config: dict, fidelity: str, cases: Mapping[float, int | None], slip: float
+) -> tuple[dict, dict[float, TrackSeries]]:
     """Run the study's track check at ``fidelity`` for ``cases`` (lambda -> steady periods; None:
     the study's) at ``slip`` in ``workdir``, the study's config otherwise. Returns the config and
     each lambda's series."""
@@ -47,8 +49,10 @@ def run_track_cases(workdir: Path, study_config: dict, fidelity: str, cases: Map
     targets = [f"{name}.{extension}" for name in names for extension in ("csv", "json")]
     result = run_snakemake(workdir, "-j2", *targets, timeout=4 * 3600)
     assert result.returncode == 0, result.stderr[-3000:]
-    return config, {ratio: read_track_series(workdir / f"{name}.csv", workdir / f"{name}.json")
-                    for ratio, name in zip(ratios, names)}
+    return config, {
+        ratio: read_track_series(workdir / f"{name}.csv", workdir / f"{name}.json")
+        for ratio, name in zip(ratios, names)
+    }
 
 
 def soil_statistics(run: TrackSeries, config: Mapping) -> dict[str, float]:

@@ -1,21 +1,23 @@
 """The validations' fixtures: the study's config, the draft grouser bed, and the record each
 validation leaves in validation/records/ (its figures, outcome, commit and config)."""
+
 from __future__ import annotations
 
 import datetime
 import json
 import os
 import time
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import pytest
+from draft_scenes import run_in
+from study_fixtures import REPO, config, pytest_collection_modifyitems, study_config  # noqa: F401
 
 from dpnc.config import grouser_bed_parameters
 from dpnc.io import atomic_output, strict_json
 from dpnc.provenance import source_commit, store_config
-from draft_scenes import run_in
-from study_fixtures import REPO, config, pytest_collection_modifyitems, study_config  # noqa: F401
 
 # One JSON file per validation (its module's name without "test_"), one entry per test; the
 # configs the entries came from, by the first 12 hex digits of their SHA-256.
@@ -28,8 +30,11 @@ MODULE_START = pytest.StashKey[float]()
 @pytest.fixture(scope="session")
 def grouser_bed(tmp_path_factory, study_config):
     """The draft periodic bed, prepared once for every grouser case: (state path, summary)."""
-    outputs = run_in(tmp_path_factory.mktemp("grouser_bed"), "grouser_bed.py.j2",
-                     grouser_bed_parameters(study_config, "draft"))
+    outputs = run_in(
+        tmp_path_factory.mktemp("grouser_bed"),
+        "grouser_bed.py.j2",
+        grouser_bed_parameters(study_config, "draft"),
+    )
     return outputs["bed.yade.gz"], json.loads(outputs["summary.json"].read_text())
 
 
@@ -74,7 +79,7 @@ def validation_record(request):
     fidelity = recorded["config"]["fidelity"]
     entry = {
         "outcome": item.stash.get(OUTCOME, "unknown"),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "commit": source_commit(excluded=["validation/records"]),
         "config": f"configs/{store_config(recorded['config'], CONFIGS)}.yaml",
         "fidelity": fidelity,

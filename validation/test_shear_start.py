@@ -7,6 +7,7 @@ Every case must run without a health failure (a shear with no local damping incl
 record keeps what the knobs change: the peak (a moving average over calibration.peak_window_mm),
 the first record (the start-up impact), the residual (the last fifth's mean), the moving side's
 reading above the stationary side's, and the wall time."""
+
 from __future__ import annotations
 
 import copy
@@ -14,11 +15,11 @@ import json
 
 import numpy as np
 import pytest
+from draft_scenes import run_in
 
 from dpnc.config import direct_shear_parameters, grouser_normal_stress, grouser_shear_parameters
 from dpnc.curves import peak_shear_stress, read_curve
 from dpnc.runner import SceneFailed
-from draft_scenes import run_in
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(10)]
 
@@ -51,31 +52,48 @@ def scene_parameters(config: dict, scene: str, bed_state: str) -> tuple[str, dic
 
 @pytest.mark.parametrize("start", sorted(STARTS))
 @pytest.mark.parametrize("scene", SCENES)
-def test_the_scene_shears_healthy_from_each_start(tmp_path, study_config, grouser_bed, scene, start,
-                                                  validation_record):
+def test_the_scene_shears_healthy_from_each_start(
+    tmp_path, study_config, grouser_bed, scene, start, validation_record
+):
     config = start_config(study_config, start)
     template, parameters = scene_parameters(config, scene, str(grouser_bed[0]))
-    base_figures = {"scene": scene, "start": start, "shear_local_damping": STARTS[start][0],
-                    "shear_ramp_mm": STARTS[start][1], "normal_stress_pa": parameters["normal_stress_pa"]}
+    base_figures = {
+        "scene": scene,
+        "start": start,
+        "shear_local_damping": STARTS[start][0],
+        "shear_ramp_mm": STARTS[start][1],
+        "normal_stress_pa": parameters["normal_stress_pa"],
+    }
     try:
         outputs = run_in(tmp_path, template, parameters)
     except SceneFailed as failure:
-        validation_record(config, {**base_figures, "failure": failure.reason,
-                                   "detail": failure.detail.splitlines()[-1]})
+        validation_record(
+            config, {**base_figures, "failure": failure.reason, "detail": failure.detail.splitlines()[-1]}
+        )
         pytest.fail(f"{scene} from the {start} start: {failure}")
     curve = read_curve(outputs["curve.csv"])
     summary = json.loads(outputs["summary.json"].read_text())
     window = 1e-3 * config["calibration"]["peak_window_mm"]
     peak, at = peak_shear_stress(curve.shear_displacement, curve.shear_stress, window)
-    tail = curve.shear_stress[int(0.8 * curve.shear_stress.size):]
-    validation_record(config, {
-        **base_figures, "tau_max_pa": peak, "tau_max_at_m": at, "tau_res_pa": float(tail.mean()),
-        "first_record_pa": float(curve.shear_stress[0]),
-        "moving_minus_stationary_mean_pa": summary["moving_minus_stationary_mean_pa"],
-        "moving_minus_stationary_max_pa": summary["moving_minus_stationary_max_pa"],
-        "normal_stress_largest_drift": float(np.max(np.abs(curve.normal_stress - parameters["normal_stress_pa"]))
-                                             / parameters["normal_stress_pa"]),
-        "wall_time_s": summary["wall_time_s"], "particles": summary["particles"]})
+    tail = curve.shear_stress[int(0.8 * curve.shear_stress.size) :]
+    validation_record(
+        config,
+        {
+            **base_figures,
+            "tau_max_pa": peak,
+            "tau_max_at_m": at,
+            "tau_res_pa": float(tail.mean()),
+            "first_record_pa": float(curve.shear_stress[0]),
+            "moving_minus_stationary_mean_pa": summary["moving_minus_stationary_mean_pa"],
+            "moving_minus_stationary_max_pa": summary["moving_minus_stationary_max_pa"],
+            "normal_stress_largest_drift": float(
+                np.max(np.abs(curve.normal_stress - parameters["normal_stress_pa"]))
+                / parameters["normal_stress_pa"]
+            ),
+            "wall_time_s": summary["wall_time_s"],
+            "particles": summary["particles"],
+        },
+    )
     assert summary["shear_local_damping"] == STARTS[start][0]
     assert curve.shear_displacement[-1] == pytest.approx(parameters["shear_distance_m"], rel=0.02)
     assert np.all(np.isfinite(curve.shear_stress)) and peak > 0

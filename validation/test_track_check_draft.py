@@ -7,11 +7,12 @@ fitted law.
 Lambda 0.4 runs the study's steady periods. Lambda 0.62's cycle is small against the discs'
 noise (a range of 0.04 N against 0.03 N per record): 8 or 12 steady periods do not show it
 (p 0.34 and 0.11 on their beds), 20 do. So it runs 20, the schema's most."""
-import pytest
 
-from dpnc.config import track_steady_periods
+import pytest
 from snakemake_output import assert_dem_runs_recorded
 from track_check_criteria import assert_periodic_and_below_the_coulomb_limit, run_track_cases, soil_statistics
+
+from dpnc.config import track_steady_periods
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(30)]
 
@@ -33,14 +34,17 @@ def track_runs(tmp_path_factory, study_config):
 
 def test_each_case_records_its_configured_steady_periods(track_runs):
     for slip, (results, config, series) in track_runs.items():
-        assert_dem_runs_recorded(results, [f"run_track_check_lambda{ratio:g}_slip{slip:g}" for ratio in series])
+        assert_dem_runs_recorded(
+            results, [f"run_track_check_lambda{ratio:g}_slip{slip:g}" for ratio in series]
+        )
         for ratio, run in series.items():
             assert run.steady["period"].nunique() == track_steady_periods(config, ratio), ratio
 
 
 @pytest.mark.parametrize("slip, ratio", RUNS, ids=[f"lambda{ratio:g}_slip{slip:g}" for slip, ratio in RUNS])
 def test_the_traction_is_periodic_with_the_grouser_pitch_and_below_the_coulomb_limit(
-        track_runs, slip, ratio, validation_record):
+    track_runs, slip, ratio, validation_record
+):
     """Its steady periods are alike phase by phase, its peaks are a pitch b apart within their
     scatter, and its mean cycle stays below A c + W tan(phi) of the model's contact."""
     _, config, series = track_runs[slip]

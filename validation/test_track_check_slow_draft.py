@@ -7,10 +7,14 @@ but single records do not: at 0.2 m/s the shear of the soft bed at the track's 3
 quasi-static, and the excess is rate resistance (docs/track-check.md). At slow_draft every record
 is below the limit, so this asserts it for the largest one. Its own file, so that pytest's
 workers run it beside the draft cases (about 18 CPU-minutes, the bed included)."""
-import pytest
 
-from track_check_criteria import (assert_every_record_below_the_coulomb_limit,
-                                  assert_periodic_and_below_the_coulomb_limit, run_track_cases, soil_statistics)
+import pytest
+from track_check_criteria import (
+    assert_every_record_below_the_coulomb_limit,
+    assert_periodic_and_below_the_coulomb_limit,
+    run_track_cases,
+    soil_statistics,
+)
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(20)]
 
@@ -22,8 +26,9 @@ RATIO = 0.62
 @pytest.fixture(scope="module")
 def slow_track_run(tmp_path_factory, study_config):
     """The slow_draft track-check run of RATIO at SLIP: (config, series)."""
-    config, series = run_track_cases(tmp_path_factory.mktemp("track_check_slow_dem"), study_config,
-                                     FIDELITY, {RATIO: None}, SLIP)
+    config, series = run_track_cases(
+        tmp_path_factory.mktemp("track_check_slow_dem"), study_config, FIDELITY, {RATIO: None}, SLIP
+    )
     return config, series[RATIO]
 
 

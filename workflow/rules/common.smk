@@ -62,3 +62,56 @@ def scene_summaries(curves):
 
 def grouser_shear_curves(wildcards=None):
     return expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.csv", ratio=GROUSER_RATIOS)
+
+
+# ---- the fidelity study (workflow/rules/fidelity.smk) -------------------------------------------
+from dpnc.config import grouser_normal_stress
+from dpnc.fidelity import (SCENES, FidelityStudy, fidelity_direct_shear_parameters,
+                           fidelity_grouser_bed_parameters, fidelity_grouser_shear_parameters)
+
+FIDELITY_STUDY = FidelityStudy.from_config(config)
+FIDELITY_RESULTS = "results/fidelity_study"
+FIDELITY_LEVELS = {scene: FIDELITY_STUDY.levels(scene) for scene in SCENES}
+FIDELITY_BEDS = FIDELITY_STUDY.beds()
+
+
+def fidelity_bed_run(wildcards):
+    level = FIDELITY_LEVELS["grouser_shear"][wildcards.level]
+    return f"{FIDELITY_RESULTS}/runs/grouser_bed_{FIDELITY_STUDY.bed_level(level).name}"
+
+
+def fidelity_precision(scene):
+    def precision(wildcards):
+        levels = FIDELITY_BEDS if scene == "grouser_bed" else FIDELITY_LEVELS[scene]
+        return levels[wildcards.level].precision
+    return precision
+
+
+def fidelity_runs(kind, folder="runs", suffix=""):
+    names = FIDELITY_BEDS if kind == "grouser_bed" else FIDELITY_LEVELS[kind]
+    prefix = "run_" if folder == "benchmarks" else ""
+    return [f"{FIDELITY_RESULTS}/{folder}/{prefix}{kind}_{name}{suffix}" for name in names]
+
+
+# ---- the convergence study (workflow/rules/convergence.smk) -------------------------------------
+from dpnc.convergence import RECORDS_FOLDER, ConvergenceStudy, missing_runs
+
+CONVERGENCE_STUDY = ConvergenceStudy.from_config(config)
+CONVERGENCE_RUNS = CONVERGENCE_STUDY.runs(config)
+CONVERGENCE_BEDS = CONVERGENCE_STUDY.beds(config)
+CONVERGENCE_RESULTS = "results/convergence"
+CONVERGENCE_RECORDS = f"{RECORDS_FOLDER}/runs"
+CONVERGENCE_NEW_RUNS = missing_runs(CONVERGENCE_RUNS, CONVERGENCE_RECORDS, config)
+CONVERGENCE_TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
+
+
+def convergence_bed_run(wildcards):
+    """The bed run folder of a grouser run; none for direct shear."""
+    run = CONVERGENCE_RUNS[wildcards.convergence_run]
+    return [f"{CONVERGENCE_RESULTS}/runs/{run.bed_name}"] if run.scene == "grouser_shear" else []
+
+
+def convergence_scene_parameters(wildcards):
+    run = CONVERGENCE_RUNS[wildcards.convergence_run]
+    bed = Path(f"{CONVERGENCE_RESULTS}/runs/{run.bed_name}/bed.yade.gz").resolve()
+    return run.parameters(config, str(bed) if run.scene == "grouser_shear" else None)

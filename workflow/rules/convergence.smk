@@ -6,15 +6,6 @@
 # reruns: not on a machine without results/, not after an edit of the package (the records name
 # their commit). A record of another scene (its soil, geometry or scene parameters changed since:
 # the record's scene_digest) does not count, and its run runs again. To rerun one, delete it.
-from dpnc.convergence import RECORDS_FOLDER, ConvergenceStudy, missing_runs
-
-CONVERGENCE_STUDY = ConvergenceStudy.from_config(config)
-CONVERGENCE_RUNS = CONVERGENCE_STUDY.runs(config)
-CONVERGENCE_BEDS = CONVERGENCE_STUDY.beds(config)
-CONVERGENCE_RESULTS = "results/convergence"
-CONVERGENCE_RECORDS = f"{RECORDS_FOLDER}/runs"
-CONVERGENCE_NEW_RUNS = missing_runs(CONVERGENCE_RUNS, CONVERGENCE_RECORDS, config)
-CONVERGENCE_TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
 
 
 wildcard_constraints:
@@ -23,18 +14,6 @@ wildcard_constraints:
 
 
 localrules: render_convergence_scene, render_convergence_bed
-
-
-def convergence_bed_run(wildcards):
-    """The bed run folder of a grouser run; none for direct shear."""
-    run = CONVERGENCE_RUNS[wildcards.convergence_run]
-    return [f"{CONVERGENCE_RESULTS}/runs/{run.bed_name}"] if run.scene == "grouser_shear" else []
-
-
-def convergence_scene_parameters(wildcards):
-    run = CONVERGENCE_RUNS[wildcards.convergence_run]
-    bed = Path(f"{CONVERGENCE_RESULTS}/runs/{run.bed_name}/bed.yade.gz").resolve()
-    return run.parameters(config, str(bed) if run.scene == "grouser_shear" else None)
 
 
 rule render_convergence_bed:
@@ -116,7 +95,7 @@ rule record_convergence_run:
         run=rules.run_convergence_scene.output.run,
         benchmark=rules.run_convergence_scene.benchmark,
         bed_benchmark=lambda wildcards: [
-            f"{CONVERGENCE_RESULTS}/benchmarks/run_{bed.removeprefix(CONVERGENCE_RESULTS + '/runs/')}.tsv"
+            f"{CONVERGENCE_RESULTS}/benchmarks/run_{Path(bed).name}.tsv"
             for bed in convergence_bed_run(wildcards)],
         package=package_sources("convergence", "fitting", "curves", "provenance", "io", "runner"),
     output:

@@ -1,30 +1,10 @@
 # The speed-accuracy study (snakemake -j2 fidelity): the reference scenes over a ladder of each
 # knob and at each preset, their cost and error side by side, and the Pareto front.
 # Every run is named by all its knobs, so a level that two ladders share runs once.
-from dpnc.config import grouser_normal_stress
-from dpnc.fidelity import (SCENES, FidelityStudy, fidelity_direct_shear_parameters,
-                           fidelity_grouser_bed_parameters, fidelity_grouser_shear_parameters)
-
-FIDELITY_STUDY = FidelityStudy.from_config(config)
-FIDELITY_RESULTS = "results/fidelity_study"
-FIDELITY_LEVELS = {scene: FIDELITY_STUDY.levels(scene) for scene in SCENES}
-FIDELITY_BEDS = FIDELITY_STUDY.beds()
 
 
 wildcard_constraints:
     level=r"[a-z0-9._]+",
-
-
-def fidelity_bed_run(wildcards):
-    level = FIDELITY_LEVELS["grouser_shear"][wildcards.level]
-    return f"{FIDELITY_RESULTS}/runs/grouser_bed_{FIDELITY_STUDY.bed_level(level).name}"
-
-
-def fidelity_precision(scene):
-    def precision(wildcards):
-        levels = FIDELITY_BEDS if scene == "grouser_bed" else FIDELITY_LEVELS[scene]
-        return levels[wildcards.level].precision
-    return precision
 
 
 rule render_fidelity_direct_shear:
@@ -137,12 +117,6 @@ rule run_fidelity_grouser_shear:
         f"{FIDELITY_RESULTS}/benchmarks/run_grouser_shear_{{level}}.tsv"
     script:
         "../scripts/run_fidelity_scene.py"
-
-
-def fidelity_runs(kind, folder="runs", suffix=""):
-    names = FIDELITY_BEDS if kind == "grouser_bed" else FIDELITY_LEVELS[kind]
-    prefix = "run_" if folder == "benchmarks" else ""
-    return [f"{FIDELITY_RESULTS}/{folder}/{prefix}{kind}_{name}{suffix}" for name in names]
 
 
 rule fidelity:

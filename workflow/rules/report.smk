@@ -52,7 +52,8 @@ rule study_report:
         convergence_tables=[f"{RECORDS_FOLDER}/ladders.csv", f"{RECORDS_FOLDER}/extrapolation.csv"],
         config=config,
         vehicle=config["vehicle"],
-        repository=workflow.basedir,
+        # a function: the repository is where the workflow is, not a file of it
+        repository=lambda wildcards: workflow.basedir,
     resources:
         **ANALYSIS_RESOURCES,
     log:

@@ -1,9 +1,15 @@
 """Automatic calibration of the DEM micro-parameters (Snakemake script)."""
+
 import logging
 import shutil
 
-from dpnc.autocalibration import (DirectShearTrials, SearchSpace, TrialLog, run_calibration,
-                                  write_calibrated_set)
+from dpnc.autocalibration import (
+    DirectShearTrials,
+    SearchSpace,
+    TrialLog,
+    run_calibration,
+    write_calibrated_set,
+)
 from dpnc.calibration_figures import plot_calibration_history
 from dpnc.io import atomic_output, configure_logging
 
@@ -16,22 +22,39 @@ if log.rows:
 
 
 def progress(row):
-    verdict = f"failed ({row['failure']})" if row["status"] == "failed" else (
-        f"c {row['cohesion_kpa']:.2f} kPa ({100 * row['cohesion_error_relative']:+.1f} %), "
-        f"phi {row['friction_angle_deg']:.2f} deg ({row['friction_angle_error_deg']:+.2f})")
+    verdict = (
+        f"failed ({row['failure']})"
+        if row["status"] == "failed"
+        else (
+            f"c {row['cohesion_kpa']:.2f} kPa ({100 * row['cohesion_error_relative']:+.1f} %), "
+            f"phi {row['friction_angle_deg']:.2f} deg ({row['friction_angle_error_deg']:+.2f})"
+        )
+    )
     values = ", ".join(f"{name} {row[name]:.4g}" for name in space.names)
-    logging.info("trial %d (%s, %s): %s -> %s, %.0f s CPU", row["trial"], row["stage"], row["fidelity"],
-                 values, verdict, row["cpu_time_s"])
+    logging.info(
+        "trial %d (%s, %s): %s -> %s, %.0f s CPU",
+        row["trial"],
+        row["stage"],
+        row["fidelity"],
+        values,
+        verdict,
+        row["cpu_time_s"],
+    )
 
 
-evaluate = DirectShearTrials(config, snakemake.params.workdir, workers=snakemake.threads,
-                             timeout_s=snakemake.params.timeout_s)
+evaluate = DirectShearTrials(
+    config, snakemake.params.workdir, workers=snakemake.threads, timeout_s=snakemake.params.timeout_s
+)
 best = run_calibration(config, evaluate, log, progress)
 document = write_calibrated_set(snakemake.output.calibrated, config, best, space)
 with atomic_output(snakemake.output.trials) as temporary:
     shutil.copyfile(snakemake.params.trial_log, temporary)
 plot_calibration_history(log.table(), config, snakemake.output.figure)
-logging.info("best confirmed set: %s (%s the goal, %s)", document["dem_soil"],
-             "within" if document["within_goal"] else "OUTSIDE",
-             "resolved" if document["resolved"] else "not resolved: the verdict is within the trial's "
-             "scatter (calibrate.resolve_runs adds packings)")
+logging.info(
+    "best confirmed set: %s (%s the goal, %s)",
+    document["dem_soil"],
+    "within" if document["within_goal"] else "OUTSIDE",
+    "resolved"
+    if document["resolved"]
+    else "not resolved: the verdict is within the trial's scatter (calibrate.resolve_runs adds packings)",
+)

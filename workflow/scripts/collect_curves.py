@@ -1,4 +1,5 @@
 """Collect the direct-shear curves into one tidy table, SI units (Snakemake script)."""
+
 import logging
 
 import pandas as pd

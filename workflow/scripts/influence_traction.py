@@ -1,11 +1,13 @@
 """Snakemake script: dynamic traction per lambda with and without the shear influence range.
 
 Inputs: ``fits`` (the track-shear fits table, whose ``grouser_height_m`` of each scene scales
-its law to the vehicle) and ``influence_fit`` (JSON of rule influence_range). Params: ``vehicle``, ``slips``, ``phases``, ``law`` and
-``model_grouser_height_mm``: l(j) is carried to the vehicle like the laws, by the ratio of the
-vehicle's grouser height to the model's (:meth:`dpnc.influence.InfluenceFit.scaled`).
+its law to the vehicle) and ``influence_fit`` (JSON of rule influence_range). Params:
+``vehicle``, ``slips``, ``phases``, ``law`` and ``model_grouser_height_mm``: l(j) is carried to
+the vehicle like the laws, by the ratio of the vehicle's grouser height to the model's
+(:meth:`dpnc.influence.InfluenceFit.scaled`).
 Outputs: ``table`` (CSV, :func:`dpnc.influence.influence_traction_table`) and ``figure``.
 """
+
 import json
 import logging
 from pathlib import Path
@@ -24,13 +26,22 @@ laws = track_laws_from_fits(fits, params.law, vehicle.grouser_height)
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
 scale = vehicle.grouser_height / (1e-3 * float(params.model_grouser_height_mm))
 influence = InfluenceFit.from_record(measured).scaled(scale)
-logging.info("influence length at full scale (x %.3g): l_max = %.3f m, j_l = %.4f m",
-             scale, influence.l_max, influence.j_l)
+logging.info(
+    "influence length at full scale (x %.3g): l_max = %.3f m, j_l = %.4f m",
+    scale,
+    influence.l_max,
+    influence.j_l,
+)
 table = influence_traction_table(laws, vehicle, params.slips, int(params.phases), influence)
 for row in table.itertuples():
-    logging.info("lambda %.2f, slip %.2f: Fd %.0f N, with influence range %.0f N (%+.2f %%)",
-                 row.grouser_ratio, row.slip, row.mean_n, row.mean_influence_n,
-                 100 * row.influence_change)
+    logging.info(
+        "lambda %.2f, slip %.2f: Fd %.0f N, with influence range %.0f N (%+.2f %%)",
+        row.grouser_ratio,
+        row.slip,
+        row.mean_n,
+        row.mean_influence_n,
+        100 * row.influence_change,
+    )
 with atomic_output(snakemake.output.table) as temporary:  # noqa: F821
     table.to_csv(temporary, index=False)
 plot_influence_traction(table, snakemake.output.figure)  # noqa: F821

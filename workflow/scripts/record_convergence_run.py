@@ -2,6 +2,7 @@
 named failure it ended in, with the commit and config it came from.  The record goes to the
 rule's output and, at once, into the tracked folder validation/convergence/runs, so that a study
 cut short keeps every run it finished."""
+
 import datetime
 import json
 import logging
@@ -23,16 +24,34 @@ bed_cpu_time = sum(read_benchmark(path)[0] for path in snakemake.input.bed_bench
 figures, failure = None, None
 if outcome["status"] == "ok":
     folder = Path(snakemake.input.run)
-    figures = measure(run, config, read_curve(folder / "curve.csv"),
-                      json.loads((folder / "summary.json").read_text()), cpu_time, wall_time, bed_cpu_time)
-    logging.info("%s: tau_max %.0f Pa, tau_res %.0f Pa, K_omega %.3g m, %.0f s CPU", run.name,
-                 figures["tau_max_pa"], figures["tau_res_pa"], figures["k_omega_m"], cpu_time)
+    figures = measure(
+        run,
+        config,
+        read_curve(folder / "curve.csv"),
+        json.loads((folder / "summary.json").read_text()),
+        cpu_time,
+        wall_time,
+        bed_cpu_time,
+    )
+    logging.info(
+        "%s: tau_max %.0f Pa, tau_res %.0f Pa, K_omega %.3g m, %.0f s CPU",
+        run.name,
+        figures["tau_max_pa"],
+        figures["tau_res_pa"],
+        figures["k_omega_m"],
+        cpu_time,
+    )
 else:
     failure = {"reason": outcome["reason"], "detail": outcome["detail"], "cpu_time_s": cpu_time}
     logging.warning("%s failed (%s): %s", run.name, outcome["reason"], outcome["detail"])
-document = record(run, config, figures, failure,
-                  commit=source_commit(excluded=[str(RECORDS_FOLDER)]),
-                  config_digest=store_config(config, RECORDS_FOLDER / "configs"),
-                  date=datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"))
+document = record(
+    run,
+    config,
+    figures,
+    failure,
+    commit=source_commit(excluded=[str(RECORDS_FOLDER)]),
+    config_digest=store_config(config, RECORDS_FOLDER / "configs"),
+    date=datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+)
 write_json(RECORDS_FOLDER / "runs" / f"{run.name}.json", document)
 write_json(snakemake.output.record, document)

@@ -1,4 +1,5 @@
 """Render one DEM scene template with its parameters (Snakemake script)."""
+
 import logging
 
 from dpnc.io import atomic_output, configure_logging

@@ -7,8 +7,8 @@ CSVs), ``recommendation`` (JSON), the fidelity study's ``fidelity_presets``,
 ``fidelity_ladders``, ``fidelity_seeds`` (CSVs) and ``fidelity_budget`` (JSON), the track check's
 ``track_check`` (CSV) and ``figures`` (the workflow's PNGs).
 Params: ``fidelity``, ``convergence_tables`` (the convergence study's committed ladder and
-extrapolation CSVs, shown if they exist), ``config`` (shown at the end), ``vehicle`` (its grouser ratio picks the
-curve compared with the paper's Fig. 11) and ``repository`` (for the git commit).
+extrapolation CSVs, shown if they exist), ``config`` (shown at the end), ``vehicle`` (its grouser
+ratio picks the curve compared with the paper's Fig. 11) and ``repository`` (for the git commit).
 Outputs: ``html`` and ``figures`` (copies of the input figures next to it), written atomically
 by :func:`dpnc.report.write_report`.
 """
@@ -39,8 +39,10 @@ def main(snakemake):
         fidelity=params.fidelity,
         calibration=read_summary(source.calibration, {}),
         # every table and JSON checked (issue 26): shape, finite numbers, strict JSON
-        fits={"direct_shear": read_fits_table(source.direct_shear_fits),
-              "grouser_shear": read_fits_table(source.grouser_shear_fits, identity=("grouser_ratio",))},
+        fits={
+            "direct_shear": read_fits_table(source.direct_shear_fits),
+            "grouser_shear": read_fits_table(source.grouser_shear_fits, identity=("grouser_ratio",)),
+        },
         trend=read_table(source.trend),
         traction=read_table(source.traction),
         series=read_table(source.series),

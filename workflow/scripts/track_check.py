@@ -6,6 +6,7 @@ scale, rule influence_range). Params: ``soil`` (the config's target soil: the Co
 limit), ``phases`` and ``law``. Outputs: ``table`` (CSV, :func:`dpnc.track_check.compare_case`
 rows) and ``figure``.
 """
+
 import json
 import logging
 from pathlib import Path
@@ -28,10 +29,19 @@ for series_path, summary_path in zip(snakemake.input.series, snakemake.input.sum
     series = read_track_series(series_path, summary_path)
     law = law_for_ratio(fits, params.law, series.ratio)
     row = compare_case(series, law, cohesion, friction_angle, int(params.phases), influence)
-    logging.info("lambda %g, slip %g: DEM mean %.4g N (period %.3g mm over %d peaks), eq. 4 %.4g N "
-                 "(%+.1f %%), with l(j) %.4g N; Coulomb limit %.4g N", series.ratio, series.slip,
-                 row["dem_mean_n"], 1e3 * row["dem_period_m"], row["dem_peaks"], row["model_mean_n"],
-                 100 * row["dem_over_model"], row["model_influence_mean_n"], row["coulomb_limit_n"])
+    logging.info(
+        "lambda %g, slip %g: DEM mean %.4g N (period %.3g mm over %d peaks), eq. 4 %.4g N "
+        "(%+.1f %%), with l(j) %.4g N; Coulomb limit %.4g N",
+        series.ratio,
+        series.slip,
+        row["dem_mean_n"],
+        1e3 * row["dem_period_m"],
+        row["dem_peaks"],
+        row["model_mean_n"],
+        100 * row["dem_over_model"],
+        row["model_influence_mean_n"],
+        row["coulomb_limit_n"],
+    )
     cases.append((series, law))
     rows.append(row)
 table = track_check_table(rows)

@@ -46,7 +46,10 @@ def main(snakemake):
     curves = track_laws_from_fits(fits, law_name, vehicle.grouser_height)
     logging.info(
         "traction of %s for %d curves (%s), slips %s",
-        vehicle.name, len(curves), law_name, list(params.slips),
+        vehicle.name,
+        len(curves),
+        law_name,
+        list(params.slips),
     )
 
     cases = grouser_ratio_study(curves, vehicle, params.slips, int(params.phases))
