@@ -80,6 +80,8 @@ vehicle:
 # The grouser track-shear scene (model scale; see docs/scenes.md, "Grouser track shear").
 grouser:
   lambdas: [0.4, 0.5, 0.6, 0.62, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.4]   # 0.62: Kunlong 500
+  packing_seeds: [1, 2, 3]     # one bed per seed, every lambda on each: the per-lambda scatter
+                               # and the intervals of the traction and the recommendation
   model_height_mm: 8.0         # target grouser height in the DEM; each lambda's h is adjusted so
                                # that whole pitches b = h / lambda fill the periodic bed
   bed_length_mm: 80.0          # period of the bed along the shear direction

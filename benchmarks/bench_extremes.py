@@ -39,11 +39,12 @@ def _missing(log: Path) -> str:
     return f"no curve yet: running, killed or stopped (see {log})"
 
 
-def _row(results: Path, ratio: str, target: float, tolerance: float) -> str:
-    curve = results / "dem" / f"grouser_shear_lambda{ratio}.csv"
+def _row(results: Path, ratio: str, seed: int, target: float, tolerance: float) -> str:
+    name = f"grouser_shear_lambda{ratio}_seed{seed}"
+    curve = results / "dem" / f"{name}.csv"
     if not curve.is_file():
-        return f"{ratio:>6} {_missing(results / 'logs' / f'run_grouser_shear_lambda{ratio}.log')}"
-    cpu, _ = read_benchmark(results / "benchmarks" / f"run_grouser_shear_lambda{ratio}.tsv")
+        return f"{ratio:>6} {_missing(results / 'logs' / f'run_{name}.log')}"
+    cpu, _ = read_benchmark(results / "benchmarks" / f"run_{name}.tsv")
     frame = pd.read_csv(curve)
     summary = json.loads(curve.with_suffix(".json").read_text())
     peak = frame["shear_stress_pa"].idxmax()
@@ -79,6 +80,7 @@ def main(argv=None) -> int:
     lambdas = [float(value) for value in config["grouser"]["lambdas"]]
     ratios = [format_wildcard(min(lambdas)), format_wildcard(max(lambdas))]
     target = grouser_normal_stress(config)
+    seed = int(config["grouser"]["packing_seeds"][0])  # the first seed's bed
     tolerance = float(config["dem_run"]["normal_stress_tolerance"])
     print(
         f"lambda {ratios[0]} and {ratios[1]} at a normal stress of {target / 1e3:.3f} kPa "
@@ -87,7 +89,9 @@ def main(argv=None) -> int:
     for fidelity in fidelities:
         results = Path("results") / fidelity
         if not arguments.no_run:
-            targets = [str(results / "dem" / f"grouser_shear_lambda{ratio}.csv") for ratio in ratios]
+            targets = [
+                str(results / "dem" / f"grouser_shear_lambda{ratio}_seed{seed}.csv") for ratio in ratios
+            ]
             command = [
                 "snakemake",
                 "-j",
@@ -112,7 +116,7 @@ def main(argv=None) -> int:
             f"{'(mm)':>8} {'(J)':>9} {'':>4}"
         )
         for ratio in ratios:
-            print(_row(results, ratio, target, tolerance))
+            print(_row(results, ratio, seed, target, tolerance))
     return 0
 
 

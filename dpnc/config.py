@@ -693,15 +693,24 @@ def _particle_parameters(config: Mapping[str, Any], preset: FidelityPreset) -> d
     }
 
 
-def grouser_bed_parameters(config: Mapping[str, Any], fidelity: str | None = None) -> dict[str, Any]:
-    """Template parameters (SI) of the periodic soil bed shared by every lambda."""
+def _bed_seed(config: Mapping[str, Any], packing_seed: int | None) -> int:
+    """A grouser bed's packing seed: ``packing_seed``, or by default the first of
+    ``direct_shear.packing_seeds`` (the studies with one bed: fidelity, convergence, track check)."""
+    return int(config["direct_shear"]["packing_seeds"][0] if packing_seed is None else packing_seed)
+
+
+def grouser_bed_parameters(
+    config: Mapping[str, Any], fidelity: str | None = None, packing_seed: int | None = None
+) -> dict[str, Any]:
+    """Template parameters (SI) of the periodic soil bed that every lambda shears on (one per
+    packing seed of the grouser sweep, ``grouser.packing_seeds``)."""
     preset = FidelityPreset.from_config(config, fidelity)
     grouser = config["grouser"]
     return {
         "description": f"grouser bed, fidelity {preset.name}",
         "bed_length_m": 1e-3 * float(grouser["bed_length_mm"]),
         "bed_depth_m": 1e-3 * float(grouser["bed_depth_mm"]),
-        "packing_seed": int(config["direct_shear"]["packing_seeds"][0]),
+        "packing_seed": _bed_seed(config, packing_seed),
         "normal_stress_pa": grouser_normal_stress(config),
         **_particle_parameters(config, preset),
         "blade_positions_m": [],
@@ -713,16 +722,21 @@ def grouser_bed_parameters(config: Mapping[str, Any], fidelity: str | None = Non
 
 
 def grouser_shear_parameters(
-    config: Mapping[str, Any], ratio: float, bed_state: str, fidelity: str | None = None
+    config: Mapping[str, Any],
+    ratio: float,
+    bed_state: str,
+    fidelity: str | None = None,
+    packing_seed: int | None = None,
 ) -> dict[str, Any]:
-    """Template parameters (SI) of the grouser track-shear scene at one lambda."""
+    """Template parameters (SI) of the grouser track-shear scene at one lambda, on the bed of
+    ``packing_seed`` (see :func:`grouser_bed_parameters`)."""
     preset = FidelityPreset.from_config(config, fidelity)
     geometry = grouser_geometry(config, ratio)
     return {
         "description": f"grouser shear at lambda {format_wildcard(ratio)}, fidelity {preset.name}",
         "fidelity": preset.name,
         "bed_state": str(bed_state),
-        "bed_packing_seed": int(config["direct_shear"]["packing_seeds"][0]),
+        "bed_packing_seed": _bed_seed(config, packing_seed),
         "grouser_ratio": geometry.ratio,
         "grouser_height_m": geometry.height,
         "grouser_spacing_m": geometry.spacing,

@@ -663,14 +663,19 @@ def study_runs(config: Mapping[str, Any], fidelity: str, results: Path | str = "
                 "direct_shear.py.j2",
                 direct_shear_parameters(level, sigma, packing_seed=int(seed)),
             )
-    add("grouser_bed", "grouser_bed.py.j2", grouser_bed_parameters(level))
-    for ratio in config["grouser"]["lambdas"]:
+    for seed in config["grouser"]["packing_seeds"]:
         add(
-            f"grouser_shear_lambda{format_wildcard(ratio)}",
-            "grouser_shear.py.j2",
-            grouser_shear_parameters(level, ratio, "bed"),
-            deps=["grouser_bed"],
+            f"grouser_bed_seed{seed}",
+            "grouser_bed.py.j2",
+            grouser_bed_parameters(level, packing_seed=int(seed)),
         )
+        for ratio in config["grouser"]["lambdas"]:
+            add(
+                f"grouser_shear_lambda{format_wildcard(ratio)}_seed{seed}",
+                "grouser_shear.py.j2",
+                grouser_shear_parameters(level, ratio, "bed", packing_seed=int(seed)),
+                deps=[f"grouser_bed_seed{seed}"],
+            )
     try:
         add("influence_range", "direct_shear.py.j2", influence_range_parameters(level))
     except ConfigError:

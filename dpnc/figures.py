@@ -16,6 +16,7 @@ from dpnc.curves import (
     ShearCurve,  # noqa: E402
     moving_average,  # noqa: E402
 )
+from dpnc.intervals import t_interval  # noqa: E402
 from dpnc.io import atomic_output  # noqa: E402
 
 
@@ -92,44 +93,59 @@ def plot_grouser_trend(
     """Paper Fig. 7: track-shear curves per lambda, and tau_max, tau_res, K_omega against lambda.
 
     ``features`` are :class:`dpnc.curves.CurveFeatures`, one per curve (model scale, SI), e.g.
-    from Wong's hump law fitted to each curve as in the paper.
+    from Wong's hump law fitted to each curve as in the paper. Several curves of one lambda (one
+    per packing seed) share its colour; the trend shows their mean with the
+    :func:`dpnc.intervals.t_interval` over them as error bars.
     """
     figure, (curve_axes, stress_axes) = plt.subplots(1, 2, figsize=(11, 4.2))
-    colors = plt.cm.plasma(np.linspace(0.0, 0.85, len(curves)))
-    for curve, ratio, color in zip(curves, ratios, colors):
+    distinct = sorted(set(ratios))
+    palette = dict(zip(distinct, plt.cm.plasma(np.linspace(0.0, 0.85, len(distinct)))))
+    labelled = set()
+    for curve, ratio in zip(curves, ratios):
         smooth = moving_average(curve.shear_displacement, curve.shear_stress, peak_window)
+        label = None if ratio in labelled else f"lambda = {ratio:g}"
+        labelled.add(ratio)
         curve_axes.plot(
-            1e3 * curve.shear_displacement, smooth / 1e3, color=color, label=f"lambda = {ratio:g}"
+            1e3 * curve.shear_displacement, smooth / 1e3, color=palette[ratio], label=label, linewidth=1.0
         )
     curve_axes.set_xlabel("plate displacement j (mm, model scale)")
     curve_axes.set_ylabel("shear stress tau (kPa)")
     curve_axes.set_title(f"Grouser track shear (moving average {1e3 * peak_window:g} mm)")
     curve_axes.legend(fontsize=7, ncol=2)
     curve_axes.grid(alpha=0.3)
-    order = np.argsort(ratios)
-    ratio_sorted = np.asarray(ratios)[order]
-    stress_axes.plot(
-        ratio_sorted, [features[i].peak_shear_stress / 1e3 for i in order], "o-", label="tau_max"
-    )
-    stress_axes.plot(
-        ratio_sorted, [features[i].residual_shear_stress / 1e3 for i in order], "s-", label="tau_res"
-    )
+
+    def trend(values):
+        """Per distinct lambda: the mean over its curves and the interval's half-widths."""
+        means, below, above = [], [], []
+        for ratio in distinct:
+            mean, low, high = t_interval([value for value, r in zip(values, ratios) if r == ratio])
+            means.append(mean)
+            below.append(0.0 if np.isnan(low) else mean - low)
+            above.append(0.0 if np.isnan(high) else high - mean)
+        return np.array(means), np.array([below, above])
+
+    for values, marker, label in (
+        ([feature.peak_shear_stress / 1e3 for feature in features], "o-", "tau_max"),
+        ([feature.residual_shear_stress / 1e3 for feature in features], "s-", "tau_res"),
+    ):
+        mean, error = trend(values)
+        stress_axes.errorbar(distinct, mean, yerr=error, fmt=marker, capsize=3, label=label)
     stress_axes.set_xlabel("grouser ratio lambda = h/b")
     stress_axes.set_ylabel("shear stress (kPa)")
     stress_axes.grid(alpha=0.3)
     modulus_axes = stress_axes.twinx()
-    modulus_axes.plot(
-        ratio_sorted,
-        [1e3 * features[i].displacement_at_peak for i in order],
-        "^--",
-        color="tab:green",
-        label="K_omega",
+    mean, error = trend([1e3 * feature.displacement_at_peak for feature in features])
+    modulus_axes.errorbar(
+        distinct, mean, yerr=error, fmt="^--", color="tab:green", capsize=3, label="K_omega"
     )
     modulus_axes.set_ylabel("K_omega (mm, model scale)")
     handles = stress_axes.get_legend_handles_labels()
     more = modulus_axes.get_legend_handles_labels()
     stress_axes.legend(handles[0] + more[0], handles[1] + more[1], fontsize=8)
-    stress_axes.set_title("Trend with lambda")
+    seeds = max(list(ratios).count(ratio) for ratio in distinct)
+    stress_axes.set_title(
+        "Trend with lambda" + (f" (mean of {seeds} seeds, 95 % interval)" if seeds > 1 else "")
+    )
     figure.tight_layout()
     with atomic_output(path) as temporary:
         figure.savefig(temporary, dpi=120)

@@ -44,6 +44,7 @@ __all__ = [
     "fits_tables",
     "paper_comparison",
     "recommendation_table",
+    "traction_interval_table",
     "render_report",
     "report_figures",
     "software_versions",
@@ -435,10 +436,13 @@ def fits_tables(fits: Mapping[str, pd.DataFrame]) -> list[Table]:
 
 
 def trend_table(trend: pd.DataFrame) -> Table:
-    """tau_max, tau_res and K_omega per lambda (``fits/grouser_trend.csv``, Fig. 7)."""
+    """tau_max, tau_res and K_omega per lambda and packing seed (``fits/grouser_trend.csv``, Fig. 7)."""
+    if "packing_seed" not in trend.columns:
+        trend = trend.assign(packing_seed=None)
     rows = tuple(
         (
             _fixed(row.grouser_ratio),
+            "" if row.packing_seed is None else str(row.packing_seed),
             _fixed(1e3 * row.model_grouser_spacing_m),
             str(row.grouser_count),
             _number(row.tau_max_pa / 1e3),
@@ -447,14 +451,16 @@ def trend_table(trend: pd.DataFrame) -> Table:
             _number(row.curve_peak_pa / 1e3),
             _number(row.curve_residual_pa / 1e3),
         )
-        for row in trend.sort_values("grouser_ratio").itertuples()
+        for row in trend.sort_values(["grouser_ratio", "packing_seed"]).itertuples()
     )
     return Table(
         title="Track shear per lambda (Fig. 7)",
-        caption="Wong's hump law (eq. 7) fitted per lambda, at model scale; the raw curve's "
-        "peak and residual (moving average) beside them.",
+        caption="Wong's hump law (eq. 7) fitted per lambda on each packing seed's bed, at model "
+        "scale; the raw curve's peak and residual (moving average) beside them. Fig. 7 shows the "
+        "mean over the seeds with its 95 % interval (fits/grouser_trend_intervals.csv).",
         columns=(
             "lambda (-)",
+            "seed",
             "spacing b (mm, model)",
             "grousers",
             "tau_max (kPa)",
@@ -785,36 +791,98 @@ def convergence_tables(ladders: pd.DataFrame, extrapolation: pd.DataFrame) -> li
 
 
 def recommendation_table(recommendation: Mapping[str, Any]) -> Table:
-    """Every candidate lambda of ``recommendation.json`` and whether it meets the limit."""
+    """Every candidate lambda of ``recommendation.json`` (:func:`dpnc.intervals.recommend_with_intervals`):
+    its mean traction over the packing seeds with the interval, its fluctuation, whether it meets
+    the limit and whether it can be told apart from the best."""
     chosen = recommendation["recommended"]
+    best = recommendation["best"]
     limit = 100 * recommendation["fluctuation_limit"]
-    verdict = (
-        f"Recommended: lambda = {chosen['grouser_ratio']:g} (grouser spacing "
-        f"{chosen['grouser_spacing_m']:.3f} m)."
-        if chosen
-        else f"No lambda qualifies: every candidate's fluctuation exceeds {limit:g} % at some slip."
-    )
+    confidence = 100 * recommendation["confidence"]
+    alike = {item["grouser_ratio"]: item for item in recommendation["indistinguishable"]}
+
+    def standing(candidate):
+        if chosen and candidate["grouser_ratio"] == chosen["grouser_ratio"]:
+            return "recommended"
+        if best and candidate["grouser_ratio"] == best["grouser_ratio"]:
+            return "best mean, not separated"
+        if candidate["grouser_ratio"] in alike:
+            needed = alike[candidate["grouser_ratio"]]["seeds_to_separate"]
+            return "alike the best" + (f" ({needed} seeds would separate)" if needed else "")
+        return ""
+
     rows = tuple(
         (
             _fixed(candidate["grouser_ratio"]),
-            _fixed(candidate["grouser_spacing_m"], 3),
+            str(candidate["seeds"]),
             _fixed(candidate["mean_traction_n"] / 1e3),
+            f"{_fixed(candidate['mean_traction_low_n'] / 1e3)} - "
+            f"{_fixed(candidate['mean_traction_high_n'] / 1e3)}"
+            if candidate["seeds"] > 1
+            else "(one seed)",
             _fixed(100 * candidate["max_fluctuation"], 1),
             _yes_no(candidate["meets_limit"]),
-            "recommended" if chosen and candidate["curve"] == chosen["curve"] else "",
+            standing(candidate),
         )
         for candidate in sorted(recommendation["candidates"], key=lambda item: item["grouser_ratio"])
     )
     return Table(
         title=f"Recommended lambda for {recommendation['vehicle']} ({recommendation['law']})",
-        caption=f"Criterion: {recommendation['criterion']}; limit {limit:g} %. {verdict}",
+        caption=(
+            f"Criterion: {recommendation['criterion']}; limit {limit:g} %, intervals {confidence:g} % "
+            f"(Student t over the packing seeds {', '.join(str(seed) for seed in recommendation['seeds'])}). "
+            f"{recommendation['verdict'][0].upper()}{recommendation['verdict'][1:]}."
+        ),
         columns=(
             "lambda (-)",
-            "spacing b (m)",
+            "seeds",
             "mean Fd over the slips (kN)",
+            f"{confidence:g} % interval (kN)",
             "largest fluctuation (%)",
             "meets the limit",
             "",
+        ),
+        rows=rows,
+    )
+
+
+def traction_interval_table(intervals: pd.DataFrame) -> Table:
+    """Fs, the mean Fd, Fd / Fs and the fluctuation per lambda and slip: the mean over the
+    packing seeds and its interval (``traction_intervals.csv``)."""
+
+    def spread(row, column, scale=1.0, decimals=2):
+        mean = _fixed(getattr(row, f"{column}_mean") * scale, decimals)
+        low, high = getattr(row, f"{column}_low"), getattr(row, f"{column}_high")
+        if math.isnan(low):
+            return mean
+        return f"{mean} ({_fixed(low * scale, decimals)} - {_fixed(high * scale, decimals)})"
+
+    rows = tuple(
+        (
+            _fixed(row.grouser_ratio),
+            _fixed(row.slip),
+            str(int(row.seeds)),
+            spread(row, "static_n", 1e-3),
+            spread(row, "mean_n", 1e-3),
+            spread(row, "ratio", 1.0, 3),
+            spread(row, "fluctuation", 100.0, 1),
+        )
+        for row in intervals.sort_values(["grouser_ratio", "slip"]).itertuples()
+    )
+    return Table(
+        title="Traction per lambda and slip over the packing seeds",
+        caption=(
+            "Mean over the seeds' beds, with its 95 % Student-t interval in brackets (none with one "
+            "seed): the static traction Fs, the period mean of Fd, Fd / Fs and the fluctuation "
+            "(max - min) / mean."
+        ),
+        columns=(
+            "lambda (-)",
+            "slip (-)",
+            "seeds",
+            "Fs (kN)",
+            "mean Fd (kN)",
+            "Fd / Fs (-)",
+            "fluctuation (%)",
         ),
         rows=rows,
     )
@@ -948,13 +1016,7 @@ def paper_comparison(
     chosen = recommendation["recommended"]
     agrees = chosen is not None and 0.6 - 1e-9 <= chosen["grouser_ratio"] <= 0.8 + 1e-9
     if chosen is None:
-        ours, verdict = (
-            "none",
-            (
-                f" Ours differs: no lambda keeps the fluctuation within "
-                f"{100 * recommendation['fluctuation_limit']:g} % at every slip."
-            ),
-        )
+        ours, verdict = "none", f" Ours differs: {recommendation['verdict']}."
     else:
         ours = f"{chosen['grouser_ratio']:g}"
         verdict = "" if agrees else " Ours differs: outside the paper's 0.6-0.8."
@@ -1025,6 +1087,7 @@ class ReportInputs:
     calibrated_set: Mapping[str, Any] | None = None  # the set the study uses, if calibrated
     track_check: pd.DataFrame | None = None  # results/<fidelity>/track_check/track_check.csv
     convergence: tuple[pd.DataFrame, pd.DataFrame] | None = None  # validation/convergence's tables
+    traction_intervals: pd.DataFrame | None = None  # traction/traction_intervals.csv (over seeds)
 
 
 def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPLATES_DIR) -> str:
@@ -1053,7 +1116,14 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
             ),
         ],
         "fits": [*fits_tables(inputs.fits), trend_table(inputs.trend)],
-        "traction": [*traction_tables(inputs.traction), recommendation_table(inputs.recommendation)],
+        "traction": [
+            *(
+                [traction_interval_table(inputs.traction_intervals)]
+                if inputs.traction_intervals is not None
+                else traction_tables(inputs.traction)
+            ),
+            recommendation_table(inputs.recommendation),
+        ],
         "track_check": [track_check_report_table(inputs.track_check)]
         if inputs.track_check is not None
         else [],

@@ -296,6 +296,8 @@ def law_for_ratio(fits: pd.DataFrame, law_name: str, ratio: float) -> ShearLaw:
             "the fits table has no grouser_ratio column: fit the grouser-shear "
             "curves again (their scene summaries give it)"
         )
+    if "packing_seed" in fits.columns:  # the sweep's first packing seed (the track check runs on one bed)
+        fits = fits[fits["packing_seed"] == fits["packing_seed"].min()]
     ratios = fits["grouser_ratio"].astype(float)
     rows = fits[(fits["law"] == law_name) & np.isclose(ratios, ratio, rtol=0, atol=1e-9)]
     if rows.empty:

@@ -39,7 +39,10 @@ def smoke_config(study_config: dict) -> dict:
     config["direct_shear"].update(
         normal_stresses_kpa=[25, 75], packing_seeds=[1], box_length_mm=30.0, box_height_mm=10.0
     )
-    config["grouser"].update(lambdas=[0.4, 1.4], model_height_mm=4.0, bed_length_mm=60.0, bed_depth_mm=12.0)
+    # two packing seeds: the per-lambda intervals and the recommendation over seeds run for real
+    config["grouser"].update(
+        lambdas=[0.4, 1.4], packing_seeds=[1, 2], model_height_mm=4.0, bed_length_mm=60.0, bed_depth_mm=12.0
+    )
     config["influence_range"].update(
         box_length_mm=40.0, box_height_mm=10.0, snapshot_displacements_mm=[0.5, 1.0]
     )

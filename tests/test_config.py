@@ -182,10 +182,11 @@ def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
     assert counts["run_direct_shear"] == stresses
     assert counts["calibration_check"] == 1
     assert counts["fit_laws"] == 2  # direct shear and grouser shear
+    seeds = len(study_config["grouser"]["packing_seeds"])
     ratios = len(study_config["grouser"]["lambdas"])
-    assert counts["render_grouser_shear"] == ratios
-    assert counts["run_grouser_shear"] == ratios
-    assert counts["run_grouser_bed"] == 1
+    assert counts["render_grouser_shear"] == ratios * seeds  # every lambda on every seed's bed
+    assert counts["run_grouser_shear"] == ratios * seeds
+    assert counts["run_grouser_bed"] == seeds
     assert counts["traction_study"] == 1
     for rule in ("render_influence_range", "run_influence_range", "influence_range", "influence_traction"):
         assert counts[rule] == 1

@@ -274,15 +274,17 @@ def test_the_schedule_keeps_the_dependencies_and_the_cores_busy():
 def test_the_study_runs_of_a_preset_leave_out_those_done(tmp_path, tiny_config):
     runs = cost.study_runs(tiny_config, "smoke", tmp_path)
     kinds = [run.kind for run in runs]
-    assert kinds.count("direct_shear") == 2 and kinds.count("grouser_shear") == 2
-    assert kinds.count("grouser_bed") == 1 and kinds.count("influence_range") == 1
+    # two lambdas on each of the two seeds' beds (tests/smoke.py)
+    assert kinds.count("direct_shear") == 2 and kinds.count("grouser_shear") == 4
+    assert kinds.count("grouser_bed") == 2 and kinds.count("influence_range") == 1
     assert kinds.count("track_bed") == 1 and kinds.count("track_check") == 1
     by_key = {run.key: run for run in runs}
-    assert by_key["grouser_shear_lambda0.4"].deps == {"grouser_bed"}
+    assert by_key["grouser_shear_lambda0.4_seed2"].deps == {"grouser_bed_seed2"}
     assert by_key["track_check/lambda1.4_slip0.2"].deps == {"track_check/bed_lambda1.4_slip0.2"}
     (tmp_path / "smoke" / "dem").mkdir(parents=True)
-    (tmp_path / "smoke" / "dem" / "grouser_bed.json").write_text("{}")
-    assert "grouser_bed" not in {run.key for run in cost.study_runs(tiny_config, "smoke", tmp_path)}
+    (tmp_path / "smoke" / "dem" / "grouser_bed_seed1.json").write_text("{}")
+    left = {run.key for run in cost.study_runs(tiny_config, "smoke", tmp_path)}
+    assert "grouser_bed_seed1" not in left and "grouser_bed_seed2" in left
 
 
 def test_the_calibration_runs_its_trial_budgets(config, tmp_path):

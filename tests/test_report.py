@@ -32,6 +32,7 @@ from dpnc.fidelity_figures import plot_fidelity_pareto
 from dpnc.figures import plot_direct_shear_calibration, plot_grouser_trend
 from dpnc.fit_figures import plot_classical_fits, plot_magic_formula_fits
 from dpnc.fitting import fit_curves, fits_table, law_params_from_row
+from dpnc.intervals import per_lambda_intervals, recommend_with_intervals
 from dpnc.laws import get_law, magic_formula
 from dpnc.report import (
     FIGURES,
@@ -42,7 +43,7 @@ from dpnc.report import (
     software_versions,
     write_report,
 )
-from dpnc.traction import grouser_ratio_study, recommend_grouser_ratio, traction_series, traction_table
+from dpnc.traction import grouser_ratio_study, traction_series, traction_table
 from dpnc.traction_figures import (
     plot_fluctuation_boxes,
     plot_periodicity,
@@ -165,7 +166,12 @@ def results(tmp_path_factory, study_config):
     }
     cases = grouser_ratio_study(laws, vehicle, [0.1, 0.3], phases=64)
     table, series = traction_table(cases), traction_series(cases)
-    recommendation = recommend_grouser_ratio(table, 0.5)
+    # a second packing seed 2 % stronger: the tables and the recommendation over seeds
+    second = table.assign(curve=table["curve"] + "_seed2", packing_seed=2)
+    for column in ("static_n", "mean_n", "min_n", "max_n"):
+        second[column] *= 1.02
+    table = pd.concat([table.assign(packing_seed=1), second], ignore_index=True)
+    recommendation = recommend_with_intervals(table, 0.5)
     recommendation.update(law="magic_formula", vehicle=vehicle.name)
     plot_static_and_dynamic(series, cases[0].curve, figures / "fig11_static_and_dynamic_traction.png")
     plot_periodicity(series, table, figures / "fig12_dynamic_traction_periods.png")
@@ -210,6 +216,11 @@ def results(tmp_path_factory, study_config):
         fidelity_seeds=seed_scatter_table(study, records),
         fidelity_budget=preset_for_budget(fidelity_presets, study.error_budget),
         figure_paths=sorted(figures.glob("*.png")),
+        traction_intervals=per_lambda_intervals(
+            table,
+            ("static_n", "mean_n", "min_n", "max_n", "fluctuation", "ratio"),
+            by=("grouser_ratio", "slip"),
+        ),
     )
     html_path = root / "report" / "index.html"
     write_report(inputs, html_path)
@@ -266,10 +277,14 @@ def test_the_report_shows_the_tables_the_config_and_the_versions(results):
     text = html.unescape(re.sub(r"<[^>]+>", " ", html_path.read_text()))
     assert f"{inputs.calibration['cohesion_kpa']:.2f}" in text
     assert "Magic Formula (eq. 8)" in text and "RMSE (kPa)" in text
-    for ratio in (0.4, 1.4):
-        assert f"Traction at lambda = {ratio:g}" in text
+    assert "Traction per lambda and slip over the packing seeds" in text
+    for row in inputs.traction_intervals.itertuples():  # each lambda and slip, mean (interval)
+        low, high = row.mean_n_low / 1e3, row.mean_n_high / 1e3
+        assert f"{row.mean_n_mean / 1e3:.2f} ({low:.2f} - {high:.2f})" in text
     assert "Fd / Fs (-)" in text and "Fs (kN)" in text
     assert "Recommended lambda for Kunlong 500" in text
+    verdict = inputs.recommendation["verdict"]
+    assert verdict[0].upper() + verdict[1:] in text
     assert "sqrt(R^2)" in text and "0.11-5.25 %" in text and "0.6-0.8" in text
     assert f"fidelity: {inputs.config['fidelity']}" in text  # the config, as YAML
     for name in ("yade", "snakemake", "dpnc", "git commit"):

@@ -14,6 +14,9 @@ from snakemake_output import assert_dem_runs_recorded, block_estimate, cost_bloc
 from dpnc.cost import read_job_cost
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(6)]
+# The tiny study's DEM runs: 2 direct shear, 2 grouser beds (one per packing seed) with 2 lambdas
+# on each, the influence range, a track-check bed and run, and 10 of the fidelity study.
+DEM_RUNS = 2 + 2 + 2 * 2 + 1 + 2 + 10
 
 
 @pytest.fixture(scope="module")
@@ -51,7 +54,10 @@ def test_every_run_has_a_log_and_a_benchmark(tiny_study):
     "kind, curves",
     [
         ("direct_shear", {"direct_shear_25kpa_seed1", "direct_shear_75kpa_seed1"}),
-        ("grouser_shear", {"grouser_shear_lambda0.4", "grouser_shear_lambda1.4"}),
+        (
+            "grouser_shear",
+            {f"grouser_shear_lambda{ratio}_seed{seed}" for ratio in ("0.4", "1.4") for seed in (1, 2)},
+        ),
     ],
 )
 def test_laws_are_fitted_to_every_curve(tiny_study, kind, curves):
@@ -60,7 +66,8 @@ def test_laws_are_fitted_to_every_curve(tiny_study, kind, curves):
     assert set(fits["curve"]) == curves
     assert set(fits["law"]) == {"janosi_hanamoto", "wong_peak", "wong_hump", "magic_formula"}
     # what each scene was travels from its summary into the table (issue 30, point 3)
-    assert set(fits["fidelity"]) == {"smoke"} and set(fits["packing_seed"]) == {1}
+    assert set(fits["fidelity"]) == {"smoke"}
+    assert set(fits["packing_seed"]) == ({1} if kind == "direct_shear" else {1, 2})
     if kind == "direct_shear":
         assert sorted(set(fits["target_normal_stress_pa"])) == [25e3, 75e3]
     else:
@@ -74,14 +81,32 @@ def test_laws_are_fitted_to_every_curve(tiny_study, kind, curves):
 def test_grouser_trend_and_traction_per_lambda(tiny_study):
     workdir, config, _ = tiny_study
     trend = pd.read_csv(workdir / "results/smoke/fits/grouser_trend.csv")
-    assert sorted(trend["grouser_ratio"]) == [0.4, 1.4]
+    assert sorted(zip(trend["grouser_ratio"], trend["packing_seed"])) == [
+        (0.4, 1),
+        (0.4, 2),
+        (1.4, 1),
+        (1.4, 2),
+    ]
     assert (trend["tau_max_pa"] >= trend["tau_res_pa"]).all()  # Kr <= 1
     assert (trend["k_omega_m"] > 0).all()
+    # per lambda: the mean over the two seeds' beds, inside its interval
+    intervals = pd.read_csv(workdir / "results/smoke/fits/grouser_trend_intervals.csv")
+    assert list(intervals["grouser_ratio"]) == [0.4, 1.4] and set(intervals["seeds"]) == {2}
+    for row in intervals.itertuples():
+        seeds = trend[trend["grouser_ratio"] == row.grouser_ratio]["tau_max_pa"]
+        assert row.tau_max_pa_mean == pytest.approx(seeds.mean())
+        assert row.tau_max_pa_low <= seeds.min() and seeds.max() <= row.tau_max_pa_high
     traction = pd.read_csv(workdir / "results/smoke/traction/traction.csv")
-    assert len(traction) == 2 * len(config["traction"]["slips"])
+    assert len(traction) == 2 * 2 * len(config["traction"]["slips"])  # lambdas x seeds x slips
     assert (traction["static_n"] >= 0).all() and (traction["mean_n"] >= 0).all()
+    traction_intervals = pd.read_csv(workdir / "results/smoke/traction/traction_intervals.csv")
+    assert len(traction_intervals) == 2 * len(config["traction"]["slips"])
+    assert (traction_intervals["mean_n_low"] <= traction_intervals["mean_n_mean"]).all()
     recommendation = json.loads((workdir / "results/smoke/traction/recommendation.json").read_text())
     assert recommendation["vehicle"] == config["vehicle"]["name"]
+    assert recommendation["seeds"] == [1, 2] and recommendation["verdict"]
+    if recommendation["recommended"] is None:  # named only where the intervals separate
+        assert recommendation["indistinguishable"] or recommendation["best"] is None
     assert (workdir / "results/smoke/report/index.html").stat().st_size > 10_000
 
 
@@ -144,7 +169,7 @@ def test_the_estimate_before_the_first_job_is_within_a_factor_of_2(tiny_study):
     runs, estimated = block_estimate(block)
     logs = _dem_logs(workdir)
     measured = [read_job_cost(log) for log in logs]
-    assert runs == len(logs) == 18 and None not in measured
+    assert runs == len(logs) == DEM_RUNS and None not in measured
     print(
         f"tiny study: estimated {estimated:.0f} s CPU for {runs} DEM runs, measured {sum(measured):.0f} s; "
         f"wall time {result.wall_time_s:.0f} s, estimated: {[line for line in block if 'total' in line]}"
@@ -158,16 +183,17 @@ def test_the_estimate_before_the_first_job_is_within_a_factor_of_2(tiny_study):
 def test_each_finished_dem_job_logs_the_cpu_time_done_and_left(tiny_study):
     _, _, result = tiny_study
     lines = [line for line in result.stderr.splitlines() if line.startswith("DEM progress: ")]
-    assert len(lines) == 18
-    assert lines[0].startswith("DEM progress: 1 of 18 runs done (") and "left" in lines[0]
-    assert lines[-1].startswith("DEM progress: 18 of 18 runs done (") and "about 0 s left" in lines[-1]
+    assert len(lines) == DEM_RUNS
+    assert lines[0].startswith(f"DEM progress: 1 of {DEM_RUNS} runs done (") and "left" in lines[0]
+    assert lines[-1].startswith(f"DEM progress: {DEM_RUNS} of {DEM_RUNS} runs done (")
+    assert "about 0 s left" in lines[-1]
     assert all("finish about" in line and "x their estimates" in line for line in lines)
 
 
 def test_a_dry_run_prints_the_block_from_this_machines_runs(tiny_study):
     workdir, _, _ = tiny_study
     block = cost_block(_dry_run(workdir, "--forceall"))
-    assert block[0].endswith("18 to run") and block_estimate(block)[0] == 18
+    assert block[0].endswith(f"{DEM_RUNS} to run") and block_estimate(block)[0] == DEM_RUNS
     assert any(line.startswith("  costs from: this machine") for line in block)
     assert any(line.startswith("  cheapest first result:") for line in block)
 
@@ -196,8 +222,8 @@ def test_adding_a_lambda_runs_only_the_new_case_and_the_aggregates(tiny_study):
     workdir, config, _ = tiny_study
     edited = _with_lambdas(workdir, config, [0.4, 0.8, 1.4])
     jobs = job_counts(_dry_run(workdir, "--configfile", edited))
-    assert jobs.pop("render_grouser_shear") == 1
-    assert jobs.pop("run_grouser_shear") == 1
+    assert jobs.pop("render_grouser_shear") == 2  # the new lambda on each seed's bed
+    assert jobs.pop("run_grouser_shear") == 2
     assert jobs.pop("fit_laws") == 1  # the grouser-shear fits only
     assert set(jobs) == {
         "grouser_trend",

@@ -18,7 +18,7 @@ if CALIBRATED_SET:
 RESULTS = f"results/{FIDELITY}"
 NORMAL_STRESSES_KPA = {format_wildcard(s): float(s) for s in config["direct_shear"]["normal_stresses_kpa"]}
 GROUSER_RATIOS = {format_wildcard(ratio): float(ratio) for ratio in config["grouser"]["lambdas"]}
-GROUSER_BED_STATE = f"{RESULTS}/dem/grouser_bed.yade.gz"
+GROUSER_SEEDS = [int(seed) for seed in config["grouser"]["packing_seeds"]]
 # Edits to the package are not a rerun trigger by themselves: rules name the modules they use.
 PACKAGE = Path(workflow.basedir) / "dpnc"
 
@@ -60,8 +60,16 @@ def scene_summaries(curves):
     return [curve.removesuffix(".csv") + ".json" for curve in curves]
 
 
+def grouser_bed_state(seed):
+    """The consolidated grouser bed of one packing seed (``seed``: a number or a wildcard)."""
+    return f"{RESULTS}/dem/grouser_bed_seed{seed}.yade.gz"
+
+
 def grouser_shear_curves(wildcards=None):
-    return expand(f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.csv", ratio=GROUSER_RATIOS)
+    """Every lambda on every seed's bed (the grouser sweep), lambda by lambda."""
+    return expand(
+        f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}_seed{{seed}}.csv", ratio=GROUSER_RATIOS, seed=GROUSER_SEEDS
+    )
 
 
 # ---- the fidelity study (workflow/rules/fidelity.smk) -------------------------------------------

@@ -27,8 +27,8 @@ rule run_grouser_bed:
     input:
         scene=rules.render_grouser_bed.output.scene,
     output:
-        state=GROUSER_BED_STATE,
-        summary=f"{RESULTS}/dem/grouser_bed.json",
+        state=grouser_bed_state("{seed}"),
+        summary=f"{RESULTS}/dem/grouser_bed_seed{{seed}}.json",
     params:
         timeout_s=DEM_TIMEOUT_S,
         precision="double",
@@ -37,9 +37,9 @@ rule run_grouser_bed:
     resources:
         **DEM_RESOURCES,
     log:
-        f"{RESULTS}/logs/run_grouser_bed.log",
+        f"{RESULTS}/logs/run_grouser_bed_seed{{seed}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/run_grouser_bed.tsv"
+        f"{RESULTS}/benchmarks/run_grouser_bed_seed{{seed}}.tsv"
     script:
         "../scripts/run_scene.py"
 
@@ -47,10 +47,10 @@ rule run_grouser_bed:
 rule run_grouser_shear:
     input:
         scene=rules.render_grouser_shear.output.scene,
-        bed=GROUSER_BED_STATE,
+        bed=grouser_bed_state("{seed}"),
     output:
-        curve=f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.csv",
-        summary=f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}.json",
+        curve=f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}_seed{{seed}}.csv",
+        summary=f"{RESULTS}/dem/grouser_shear_lambda{{ratio}}_seed{{seed}}.json",
     params:
         timeout_s=DEM_TIMEOUT_S,
         precision="double",
@@ -59,9 +59,9 @@ rule run_grouser_shear:
     resources:
         **DEM_RESOURCES,
     log:
-        f"{RESULTS}/logs/run_grouser_shear_lambda{{ratio}}.log",
+        f"{RESULTS}/logs/run_grouser_shear_lambda{{ratio}}_seed{{seed}}.log",
     benchmark:
-        f"{RESULTS}/benchmarks/run_grouser_shear_lambda{{ratio}}.tsv"
+        f"{RESULTS}/benchmarks/run_grouser_shear_lambda{{ratio}}_seed{{seed}}.tsv"
     script:
         "../scripts/run_scene.py"
 

@@ -37,9 +37,10 @@ rule grouser_trend:
         curves=grouser_shear_curves(),
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
         summaries=scene_summaries(grouser_shear_curves()),
-        package=package_sources("curves", "figures", "fitting", "laws", "io"),
+        package=package_sources("curves", "figures", "fitting", "intervals", "laws", "io"),
     output:
         table=f"{RESULTS}/fits/grouser_trend.csv",
+        intervals=f"{RESULTS}/fits/grouser_trend_intervals.csv",
         figure=report(f"{RESULTS}/figures/fig07_grouser_shear_trend.png",
                       caption="../report/fig07_grouser_shear_trend.rst", category="Shear-law fits",
                       subcategory="grouser_shear"),

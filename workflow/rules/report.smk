@@ -29,6 +29,7 @@ rule study_report:
         grouser_shear_fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
         trend=rules.grouser_trend.output.table,
         traction=rules.traction_study.output.table,
+        traction_intervals=rules.traction_study.output.intervals,
         series=rules.traction_study.output.series,
         recommendation=rules.traction_study.output.recommendation,
         fidelity_presets=rules.fidelity.output.presets,

@@ -27,12 +27,12 @@ rule render_grouser_bed:
         templates=template_sources("grouser_bed.py.j2"),
         package=package_sources("config", "scenes", "io", "vehicle"),
     output:
-        scene=f"{RESULTS}/scenes/grouser_bed.py",
+        scene=f"{RESULTS}/scenes/grouser_bed_seed{{seed}}.py",
     params:
         template="grouser_bed.py.j2",
-        parameters=grouser_bed_parameters(config),
+        parameters=lambda wildcards: grouser_bed_parameters(config, packing_seed=int(wildcards.seed)),
     log:
-        f"{RESULTS}/logs/render_grouser_bed.log",
+        f"{RESULTS}/logs/render_grouser_bed_seed{{seed}}.log",
     script:
         "../scripts/render_scene.py"
 
@@ -42,13 +42,17 @@ rule render_grouser_shear:
         templates=template_sources("grouser_shear.py.j2"),
         package=package_sources("config", "scenes", "io", "vehicle"),
     output:
-        scene=f"{RESULTS}/scenes/grouser_shear_lambda{{ratio}}.py",
+        scene=f"{RESULTS}/scenes/grouser_shear_lambda{{ratio}}_seed{{seed}}.py",
     params:
         template="grouser_shear.py.j2",
-        # the scene loads the shared bed by its absolute path (a script runnable by hand)
+        # the scene loads its seed's bed by its absolute path (a script runnable by hand)
         parameters=lambda wildcards: grouser_shear_parameters(
-            config, GROUSER_RATIOS[wildcards.ratio], str(Path(GROUSER_BED_STATE).resolve())),
+            config,
+            GROUSER_RATIOS[wildcards.ratio],
+            str(Path(grouser_bed_state(wildcards.seed)).resolve()),
+            packing_seed=int(wildcards.seed),
+        ),
     log:
-        f"{RESULTS}/logs/render_grouser_shear_lambda{{ratio}}.log",
+        f"{RESULTS}/logs/render_grouser_shear_lambda{{ratio}}_seed{{seed}}.log",
     script:
         "../scripts/render_scene.py"

@@ -4,9 +4,12 @@
 rule traction_study:
     input:
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
-        package=package_sources("laws", "curves", "fitting", "traction", "traction_figures", "vehicle", "io"),
+        package=package_sources(
+            "laws", "curves", "fitting", "intervals", "traction", "traction_figures", "vehicle", "io"
+        ),
     output:
         table=f"{RESULTS}/traction/traction.csv",
+        intervals=f"{RESULTS}/traction/traction_intervals.csv",
         series=f"{RESULTS}/traction/dynamic_traction_series.csv",
         recommendation=f"{RESULTS}/traction/recommendation.json",
         fig_static_dynamic=report(f"{RESULTS}/figures/fig11_static_and_dynamic_traction.png",

@@ -239,8 +239,8 @@ properties:
   grouser:
     type: object
     additionalProperties: false
-    required: [lambdas, model_height_mm, bed_length_mm, bed_depth_mm, grouser_thickness_mm,
-               normal_stress_kpa]
+    required: [lambdas, packing_seeds, model_height_mm, bed_length_mm, bed_depth_mm,
+               grouser_thickness_mm, normal_stress_kpa]
     properties:
       lambdas:
         description: Grouser height-to-spacing ratios lambda = h/b of the track-shear sweep (dimensionless).
@@ -248,6 +248,15 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: number, minimum: 0.1, maximum: 5.0}
+      packing_seeds:
+        description: >
+          Seeds of the grouser sweep's soil beds (one consolidated bed per seed; every lambda runs
+          on every bed). At least 3 give the per-lambda scatter and the intervals of the traction
+          and the recommendation; adding a seed runs only that seed's cases.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
       model_height_mm:
         description: Target grouser height h in the DEM model, mm; each lambda's h is adjusted so that whole pitches fill the bed.
         type: number

@@ -2,7 +2,9 @@
 
 As in the paper, the three come from Wong's hump law (eq. 7) fitted to the curve: tau_max,
 tau_res = Kr tau_max and K_omega = Kw.  The peak and residual read off the raw curve (moving
-average) stand beside them.
+average) stand beside them. Every lambda runs on each packing seed's bed: ``table`` has a row
+per curve (lambda and seed), ``intervals`` per lambda the mean over the seeds, their scatter and
+interval (:func:`dpnc.intervals.per_lambda_intervals`); Fig. 7 shows the means with the interval.
 """
 
 import logging
@@ -13,7 +15,10 @@ import pandas as pd
 from dpnc.curves import CurveFeatures, curve_features, read_curve, read_scene_summary
 from dpnc.figures import plot_grouser_trend
 from dpnc.fitting import law_params_from_row, read_fits_table
+from dpnc.intervals import per_lambda_intervals
 from dpnc.io import atomic_output, configure_logging
+
+TREND_QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m", "curve_peak_pa", "curve_residual_pa")
 
 configure_logging(snakemake.log[0])
 window = 1e-3 * snakemake.params.peak_window_mm
@@ -51,6 +56,7 @@ for curve, ratio in zip(curves, ratios):
         {
             "curve": curve.name,
             "grouser_ratio": ratio,
+            "packing_seed": summary["packing_seed"],
             "model_grouser_height_m": summary["grouser_height_m"],
             "model_grouser_spacing_m": summary["grouser_spacing_m"],
             "grouser_count": summary["grouser_count"],
@@ -62,7 +68,11 @@ for curve, ratio in zip(curves, ratios):
             "curve_displacement_at_peak_m": raw.displacement_at_peak,
         }
     )
+trend = pd.DataFrame(rows)
 with atomic_output(snakemake.output.table) as temporary:
-    pd.DataFrame(rows).to_csv(temporary, index=False)
+    trend.to_csv(temporary, index=False)
+# per lambda: the mean over the packing seeds and its interval (issue 28, point 1)
+with atomic_output(snakemake.output.intervals) as temporary:
+    per_lambda_intervals(trend, TREND_QUANTITIES).to_csv(temporary, index=False)
 plot_grouser_trend(curves, ratios, fitted_features, window, snakemake.output.figure)
 logging.info("grouser trend of %d curves written to %s", len(curves), snakemake.output.table)

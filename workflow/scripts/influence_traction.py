@@ -21,7 +21,10 @@ from dpnc.vehicle import Vehicle
 configure_logging(snakemake.log[0])  # noqa: F821 (Snakemake injects the snakemake object)
 params = snakemake.params  # noqa: F821
 vehicle = Vehicle.from_config(params.vehicle)
-fits = read_fits_table(snakemake.input.fits, identity=("grouser_ratio", "grouser_height_m"))  # noqa: F821
+fits = read_fits_table(snakemake.input.fits, identity=("grouser_ratio", "grouser_height_m", "packing_seed"))
+# the influence range's effect is a comparison of two models of one law: the laws of the first
+# packing seed's bed (the seeds' scatter is in the traction study's intervals)
+fits = fits[fits["packing_seed"] == fits["packing_seed"].min()]
 laws = track_laws_from_fits(fits, params.law, vehicle.grouser_height)
 measured = json.loads(Path(snakemake.input.influence_fit).read_text())  # noqa: F821
 scale = vehicle.grouser_height / (1e-3 * float(params.model_grouser_height_mm))

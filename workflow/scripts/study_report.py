@@ -59,6 +59,7 @@ def main(snakemake):
         calibrated_set=params.calibrated_set,
         track_check=read_table(source.track_check),
         convergence=_convergence_tables(params.convergence_tables),
+        traction_intervals=read_table(source.traction_intervals),
     )
     copies = write_report(inputs, snakemake.output.html)
     logging.info("report with %d figures written to %s", len(copies), snakemake.output.html)
