@@ -27,6 +27,8 @@ residual and the search carries on.
 from __future__ import annotations
 
 import copy
+import hashlib
+import json
 import math
 import resource
 from collections.abc import Callable, Mapping, Sequence
@@ -174,18 +176,56 @@ class BudgetExhausted(Exception):
     """The stage has run as many trials as its budget allows."""
 
 
+TRIALS_FOLDER = "validation/calibration"
+"""The tracked folder of the trial table (``trials.csv``) and the configs its rows name by hash
+(``configs/``): the calibration's trials accumulate from one machine to the next."""
+PROVENANCE_COLUMNS = ("scene_digest", "commit", "config")
+
+
+def trial_scene_digest(config: Mapping[str, Any], space: SearchSpace, fidelity: str) -> str:
+    """12 hex digits naming what a trial at ``fidelity`` measures, the searched parameters left
+    out: the direct-shear box, stresses and seeds, the preset, the other micro-parameters, the
+    run tolerances, the calibration check and the soil target. A recorded trial whose digest
+    differs came from another scene or target and is not reused."""
+    made = {
+        "fidelity": fidelity,
+        "preset": config["fidelity_presets"][fidelity],
+        "direct_shear": config["direct_shear"],
+        "dem_soil": {key: value for key, value in config["dem_soil"].items() if key not in space.names},
+        "normal_stress_tolerance": config["dem_run"]["normal_stress_tolerance"],
+        "calibrate_packing_seeds": config["calibrate"].get("packing_seeds"),
+        "calibration": config["calibration"],
+        "soil": config["soil"],
+    }
+    return hashlib.sha256(json.dumps(made, sort_keys=True, default=str).encode()).hexdigest()[:12]
+
+
 @dataclass
 class TrialLog:
-    """The table of every trial, kept on disk after each one (atomically)."""
+    """The table of every trial, kept on disk after each one (atomically).
+
+    With ``digest`` (fidelity -> :func:`trial_scene_digest`) each row records its scene digest,
+    the source commit and the config (by hash, ``provenance``: commit and config digest), and
+    only rows of the current digest take part in the search (``rows``); the others stay in the
+    file (``foreign``), so a table shared by several machines and configs keeps every trial."""
 
     path: Path
     space: SearchSpace
     rows: list[dict] = field(default_factory=list)
+    foreign: list[dict] = field(default_factory=list)
+    digest: Callable[[str], str] | None = None
+    provenance: Mapping[str, str] = field(default_factory=dict)
 
     @classmethod
-    def open(cls, path: Path | str, space: SearchSpace) -> TrialLog:
+    def open(
+        cls,
+        path: Path | str,
+        space: SearchSpace,
+        digest: Callable[[str], str] | None = None,
+        provenance: Mapping[str, str] | None = None,
+    ) -> TrialLog:
         path = Path(path)
-        log = cls(path=path, space=space)
+        log = cls(path=path, space=space, digest=digest, provenance=dict(provenance or {}))
         if path.is_file() and path.stat().st_size > 0:
             table = pd.read_csv(path, keep_default_na=False, na_values=[""])
             missing = [name for name in space.names if name not in table.columns]
@@ -194,7 +234,9 @@ class TrialLog:
                     f"{path}: the recorded trials lack the searched parameter(s) "
                     f"{', '.join(missing)}; move the file away to start a new calibration"
                 )
-            log.rows = table.to_dict(orient="records")
+            for row in table.to_dict(orient="records"):
+                ours = digest is None or row.get("scene_digest") == digest(str(row["fidelity"]))
+                (log.rows if ours else log.foreign).append(row)
         return log
 
     def _key(self, fidelity: str, values: Mapping[str, float]) -> tuple:
@@ -218,7 +260,7 @@ class TrialLog:
     ) -> dict:
         residuals = goal.residuals(result)
         row = {
-            "trial": len(self.rows) + 1,
+            "trial": len(self.rows) + len(self.foreign) + 1,
             "stage": stage,
             "fidelity": fidelity,
             **values,
@@ -237,17 +279,37 @@ class TrialLog:
             "cpu_time_s": result.cpu_time_s,
             "peak_stresses_kpa": ";".join(f"{tau / 1e3:.4f}" for tau in result.peak_stresses),
         }
+        if self.digest is not None:
+            row.update(scene_digest=self.digest(fidelity), **self.provenance)
         self.rows.append(row)
         self.write(self.path)
         return row
 
     def table(self) -> pd.DataFrame:
+        """Every trial of the file, this configuration's and the others', in trial order."""
         columns = ["trial", "stage", "fidelity", *self.space.names, *TRIAL_COLUMNS[3:]]
-        return pd.DataFrame(self.rows, columns=columns)
+        rows = sorted([*self.foreign, *self.rows], key=lambda row: int(row["trial"]))
+        if self.digest is not None or any("scene_digest" in row for row in rows):
+            columns += list(PROVENANCE_COLUMNS)
+        return pd.DataFrame(rows, columns=columns)
+
+    def own_table(self) -> pd.DataFrame:
+        """The trials of this configuration only (what the search used)."""
+        table = self.table()
+        return table[table["trial"].isin([row["trial"] for row in self.rows])]
 
     def write(self, path: Path | str) -> None:
         with atomic_output(path) as temporary:
             self.table().to_csv(temporary, index=False)
+
+
+def open_trial_table(config: Mapping[str, Any], path: Path | str, provenance=None) -> TrialLog:
+    """The trial table at ``path`` as this config's search sees it: only the rows of its
+    :func:`trial_scene_digest` take part (``rows``), the others are kept (``foreign``)."""
+    space = SearchSpace.from_config(config)
+    return TrialLog.open(
+        path, space, lambda fidelity: trial_scene_digest(config, space, fidelity), provenance
+    )
 
 
 def trial_result(row: Mapping[str, Any]) -> TrialResult:

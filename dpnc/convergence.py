@@ -46,6 +46,7 @@ from dpnc.config import (
     grouser_normal_stress,
     grouser_shear_parameters,
 )
+from dpnc.curves import read_summary
 from dpnc.fidelity import inertial_number, mean_disc_diameter_m
 
 SCENES = ("direct_shear", "grouser_shear")
@@ -356,7 +357,7 @@ def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
     and the failure's reason ("" if it ran)."""
     rows = []
     for path in paths:
-        document = json.loads(Path(path).read_text())
+        document = read_summary(path, {})  # strict JSON: a NaN figure is refused naming its key
         figures = document["figures"] or {}
         rows.append(
             {

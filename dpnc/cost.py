@@ -25,7 +25,6 @@ import csv
 import dataclasses
 import glob
 import heapq
-import json
 import math
 import os
 import re
@@ -48,6 +47,7 @@ from dpnc.config import (
     track_check_bed_parameters,
     track_check_parameters,
 )
+from dpnc.curves import read_summary
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 
@@ -442,7 +442,7 @@ def local_runs(
             if summary_path is None:
                 continue
             try:
-                summary = json.loads(summary_path.read_text())
+                summary = read_summary(summary_path, {})  # strict JSON
                 precision = "longdouble" if "_longdouble_" in benchmark.stem else "double"
                 work = work_from_summary(kind, summary, precision)
             except (OSError, ValueError, KeyError, TypeError):
@@ -470,7 +470,7 @@ def convergence_records(config: Mapping[str, Any], folder: Path | str | None = N
     configs: dict[str, dict] = {}
     for path in sorted((folder / "runs").glob("*.json")):
         try:
-            record = json.loads(path.read_text())
+            record = read_summary(path, {})  # strict JSON
             name = record["config"]
             if name not in configs:
                 import yaml
@@ -705,10 +705,10 @@ def calibration_works(config: Mapping[str, Any], trial_table: Path | str | None 
     stresses = config["direct_shear"]["normal_stresses_kpa"]
     done: dict[str, int] = {}
     if trial_table is not None and Path(trial_table).is_file():
-        import pandas as pd
+        from dpnc.autocalibration import open_trial_table
 
-        try:
-            trials = pd.read_csv(trial_table)
+        try:  # this config's trials only (the table keeps other configs' too)
+            trials = open_trial_table(config, trial_table).own_table()
             done = {str(stage): int(count) for stage, count in trials["stage"].value_counts().items()}
             done["resolve_runs"] = int(trials.loc[trials["stage"] == "resolve", "dem_runs"].sum())
         except (ValueError, KeyError):

@@ -27,7 +27,6 @@ SI units throughout: m, Pa, N.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 from collections.abc import Callable, Mapping, Sequence
@@ -39,6 +38,7 @@ import pandas as pd
 from numpy.typing import ArrayLike
 from scipy.optimize import minimize_scalar
 
+from dpnc.curves import SummaryKey, read_summary
 from dpnc.traction import ShearLaw, dynamic_traction
 from dpnc.vehicle import Vehicle
 
@@ -123,7 +123,13 @@ def read_displacement_fields(
     summary_path: os.PathLike | str, field_paths: Sequence[os.PathLike | str]
 ) -> list[DisplacementField]:
     """Every field the scene's summary lists, matched to ``field_paths`` by file name, by ``j``."""
-    summary = json.loads(Path(summary_path).read_text())
+    # checked: strict JSON, the box length a positive number (issue 26)
+    summary = read_summary(summary_path, {"box_length_m": SummaryKey(lambda value: value > 0, "> 0 m")})
+    if not isinstance(summary.get("snapshots"), list):
+        raise ValueError(
+            f"{summary_path}, key 'snapshots': missing or not a list (accepted: the "
+            f"influence scene's summary.json, which lists its snapshots)"
+        )
     by_name = {Path(path).name: Path(path) for path in field_paths}
     fields = []
     for record in summary["snapshots"]:

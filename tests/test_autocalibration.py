@@ -2,7 +2,10 @@
 a set within the goal within its budget, records every trial, resumes without redoing finished
 trials, and carries on past a failed one."""
 
+import copy
+
 import numpy as np
+import pandas as pd
 import pytest
 
 from dpnc.autocalibration import (
@@ -12,9 +15,11 @@ from dpnc.autocalibration import (
     TrialLog,
     TrialResult,
     calibrated_config,
+    open_trial_table,
     read_calibrated_set,
     run_calibration,
     trial_result,
+    trial_scene_digest,
     write_calibrated_set,
 )
 from dpnc.config import ConfigError, validate_config
@@ -364,3 +369,47 @@ def test_a_set_without_standard_errors_gets_one_packing_more_first(tmp_path, cal
     )
     steps = [extra for _, _, extra in packings.calls if extra > 0]
     assert steps[0] == 1 and len(steps) >= 2 and best["resolved"]
+
+
+def test_a_shared_trial_table_resumes_from_its_own_configs_rows_and_keeps_the_others(
+    tmp_path, calibrate_config
+):
+    """Issue 29, point 4: the tracked table gathers trials of several configs (machines); each
+    row names its scene digest, commit and config, and a search replays only its own rows."""
+    table = tmp_path / "trials.csv"
+    provenance = {"commit": "abc123", "config": "c0ffee000000"}
+    other = copy.deepcopy(calibrate_config)
+    other["soil"]["cohesion_kpa"] *= 1.1  # another target: its trials measure another goal
+    first = Counting()
+    run_calibration(other, first, open_trial_table(other, table, provenance))
+    recorded = pd.read_csv(table)
+    assert set(recorded["commit"]) == {"abc123"} and set(recorded["config"]) == {"c0ffee000000"}
+    assert recorded["scene_digest"].nunique() == 2  # explore at draft, confirm at standard
+
+    ours = Counting()
+    log = open_trial_table(calibrate_config, table, provenance)
+    assert log.rows == [] and len(log.foreign) == len(recorded)  # none of the other's reused
+    run_calibration(calibrate_config, ours, log)
+    assert len(ours.calls) > 0
+    both = pd.read_csv(table)
+    assert len(both) == len(recorded) + len(ours.calls)  # the other config's rows are kept
+    assert list(both["trial"]) == list(range(1, len(both) + 1))
+    assert len(open_trial_table(calibrate_config, table).own_table()) == len(ours.calls)
+
+    again = Counting()  # a rerun of either config finds every trial it needs in the table
+    run_calibration(calibrate_config, again, open_trial_table(calibrate_config, table, provenance))
+    run_calibration(other, again, open_trial_table(other, table, provenance))
+    assert again.calls == []
+
+
+def test_the_scene_digest_leaves_the_searched_parameters_out(calibrate_config):
+    space = SearchSpace.from_config(calibrate_config)
+    moved = copy.deepcopy(calibrate_config)
+    for name in space.names:
+        moved["dem_soil"][name] = moved["dem_soil"][name] * 1.01
+    assert trial_scene_digest(moved, space, "draft") == trial_scene_digest(calibrate_config, space, "draft")
+    assert trial_scene_digest(calibrate_config, space, "draft") != trial_scene_digest(
+        calibrate_config, space, "standard"
+    )
+    moved["direct_shear"]["box_length_mm"] += 1.0
+    assert trial_scene_digest(moved, space, "draft") != trial_scene_digest(calibrate_config, space, "draft")

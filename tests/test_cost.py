@@ -8,9 +8,11 @@ import math
 import subprocess
 import sys
 
+import pandas as pd
 import pytest
 
 from dpnc import cost
+from dpnc.autocalibration import SearchSpace, trial_scene_digest
 from dpnc.config import (
     PACKING_FRACTION,
     direct_shear_parameters,
@@ -295,8 +297,29 @@ def test_the_calibration_runs_its_trial_budgets(config, tmp_path):
     works = cost.calibration_works(config)
     assert len(works) == per_trial * (settings["explore_trials"] + settings["confirm_trials"])
     assert {work.kind for work in works} == {"direct_shear"}
+    # the trials of this config in the table are left out; another config's (a row of another
+    # scene digest, as a shared table holds) are not
+    space = SearchSpace.from_config(config)
+    confirm = settings["confirm_fidelity"] or config["fidelity"]
+    values = {name: config["dem_soil"][name] for name in space.names}
+    rows = [
+        {
+            "trial": trial,
+            "stage": stage,
+            "fidelity": fidelity,
+            **values,
+            "dem_runs": 8,
+            "scene_digest": digest,
+        }
+        for trial, stage, fidelity, digest in (
+            (1, "explore", "draft", trial_scene_digest(config, space, "draft")),
+            (2, "explore", "draft", trial_scene_digest(config, space, "draft")),
+            (3, "confirm", confirm, trial_scene_digest(config, space, confirm)),
+            (4, "explore", "draft", "0123456789ab"),
+        )
+    ]
     table = tmp_path / "trials.csv"
-    table.write_text("trial,stage,dem_runs\n1,explore,8\n2,explore,8\n3,confirm,8\n")
+    pd.DataFrame(rows).to_csv(table, index=False)
     assert len(cost.calibration_works(config, table)) == len(works) - 3 * per_trial
     config["calibrate"]["resolve_runs"] = 3
     assert len(cost.calibration_works(config)) == len(works) + 3

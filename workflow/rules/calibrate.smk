@@ -1,7 +1,8 @@
 # Automatic calibration of the DEM micro-parameters (snakemake -j2 calibrate): trials explored
 # at a cheap fidelity, confirmed and refined at the study's; the best set is written where the
-# study reads it (common.smk). The trial table under work/ survives an interruption: a rerun
-# replays the search from it and runs only the trials it lacks.
+# study reads it (common.smk). The trial table is tracked (validation/calibration/trials.csv,
+# commit it): it survives an interruption and the machine; a rerun replays the search from the
+# rows of its own config and runs only the trials it lacks.
 
 
 rule calibrate:
@@ -17,7 +18,8 @@ rule calibrate:
     params:
         # the config's own micro-parameters (the search starts there), not a calibrated set
         config={**config, "dem_soil": CONFIG_DEM_SOIL},
-        trial_log=f"{CALIBRATE_RESULTS}/work/trials.csv",
+        # the tracked trial table (validation/calibration): trials accumulate across machines
+        trial_log=CALIBRATION_TRIALS,
         workdir=f"{CALIBRATE_RESULTS}/work",
         timeout_s=DEM_TIMEOUT_S,
     threads: config["calibrate"]["parallel_runs"]  # a trial's DEM runs at once (capped by --cores)

@@ -3,7 +3,7 @@ from pathlib import Path
 
 from snakemake.logging import logger
 
-from dpnc.autocalibration import apply_calibrated_set
+from dpnc.autocalibration import TRIALS_FOLDER, apply_calibrated_set
 from dpnc.config import format_wildcard
 from dpnc.scenes import template_sources
 
@@ -11,6 +11,7 @@ FIDELITY = config["fidelity"]
 # A calibrated set (snakemake -j2 calibrate) replaces the config's micro-parameters in the study.
 CALIBRATE_RESULTS = "results/calibrate"
 CALIBRATED_DEM_SOIL = f"{CALIBRATE_RESULTS}/calibrated_dem_soil.yaml"
+CALIBRATION_TRIALS = f"{TRIALS_FOLDER}/trials.csv"  # tracked: the trials outlive a machine
 CONFIG_DEM_SOIL = dict(config["dem_soil"])
 CALIBRATED_SET = apply_calibrated_set(config, CALIBRATED_DEM_SOIL)
 if CALIBRATED_SET:

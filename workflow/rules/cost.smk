@@ -25,7 +25,7 @@ def _is_dem_job(job):
 def _job_works(dag, job):
     """The scenes a DEM job runs, from its rendering job's template and parameters."""
     if job.rule.name == "calibrate":
-        return dpnc_cost.calibration_works(config, f"{CALIBRATE_RESULTS}/work/trials.csv")
+        return dpnc_cost.calibration_works(config, CALIBRATION_TRIALS)
     render = next((dep for dep in dag.dependencies[job] if dep.rule.name.startswith("render_")), None)
     if render is None:
         return []

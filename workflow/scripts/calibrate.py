@@ -1,24 +1,36 @@
 """Automatic calibration of the DEM micro-parameters (Snakemake script)."""
 
 import logging
-import shutil
+from pathlib import Path
 
 from dpnc.autocalibration import (
     DirectShearTrials,
     SearchSpace,
-    TrialLog,
+    open_trial_table,
     run_calibration,
     write_calibrated_set,
 )
 from dpnc.calibration_figures import plot_calibration_history
 from dpnc.io import atomic_output, configure_logging
+from dpnc.provenance import source_commit, store_config
 
 configure_logging(snakemake.log[0])
 config = snakemake.params.config
 space = SearchSpace.from_config(config)
-log = TrialLog.open(snakemake.params.trial_log, space)
-if log.rows:
-    logging.info("resuming: %d trials recorded in %s", len(log.rows), snakemake.params.trial_log)
+trials_path = Path(snakemake.params.trial_log)
+# each new row names the commit (the table itself left out) and the config, stored by hash
+provenance = {
+    "commit": source_commit(excluded=[str(trials_path.parent)]),
+    "config": store_config(config, trials_path.parent / "configs"),
+}
+log = open_trial_table(config, trials_path, provenance)
+if log.rows or log.foreign:
+    logging.info(
+        "resuming: %d trials of this config recorded in %s (%d of other configs kept)",
+        len(log.rows),
+        trials_path,
+        len(log.foreign),
+    )
 
 
 def progress(row):
@@ -47,9 +59,9 @@ evaluate = DirectShearTrials(
 )
 best = run_calibration(config, evaluate, log, progress)
 document = write_calibrated_set(snakemake.output.calibrated, config, best, space)
-with atomic_output(snakemake.output.trials) as temporary:
-    shutil.copyfile(snakemake.params.trial_log, temporary)
-plot_calibration_history(log.table(), config, snakemake.output.figure)
+with atomic_output(snakemake.output.trials) as temporary:  # this config's trials
+    log.own_table().to_csv(temporary, index=False)
+plot_calibration_history(log.own_table(), config, snakemake.output.figure)
 logging.info(
     "best confirmed set: %s (%s the goal, %s)",
     document["dem_soil"],
