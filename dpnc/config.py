@@ -432,6 +432,16 @@ def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
     grouser = config["grouser"]
     for index, ratio in enumerate(study["grouser_lambdas"]):
         problems += _grouser_ratio_problems(f"convergence.grouser_lambdas[{index}]", ratio, grouser)
+    for target_key, cases_key in (
+        ("target_direct_shear_normal_stresses_kpa", "direct_shear_normal_stresses_kpa"),
+        ("target_grouser_lambdas", "grouser_lambdas"),
+    ):
+        for index, value in enumerate(study[target_key]):
+            if value not in study[cases_key]:
+                problems.append(
+                    f"config key 'convergence.{target_key}[{index}]': {value!r} is not a case "
+                    f"(accepted: one of convergence.{cases_key} = {study[cases_key]!r})"
+                )
     if base in presets and not problems:
         preset = presets[base]
         areas = [scene_area_m2(config, "direct_shear")] * bool(study["direct_shear_normal_stresses_kpa"]) + [

@@ -172,6 +172,7 @@ class ConvergenceStudy:
     cases: tuple[tuple[str, float], ...]  # (scene, normal stress kPa or lambda)
     speeds_m_s: tuple[float, ...]  # fastest first
     target_inertial_number: float
+    target_cases: frozenset[tuple[str, float]]  # the cases whose ladder descends to the target
     shear_local_damping: float
     damping_ladder: tuple[float, ...]  # most damped first
     damping_ladder_speed_m_s: float
@@ -190,6 +191,10 @@ class ConvergenceStudy:
         cases = [("direct_shear", stress) for stress in stresses] + [
             ("grouser_shear", float(ratio)) for ratio in study["grouser_lambdas"]
         ]
+        targets = [
+            ("direct_shear", grouser_stress_kpa if stress is None else float(stress))
+            for stress in study["target_direct_shear_normal_stresses_kpa"]
+        ] + [("grouser_shear", float(ratio)) for ratio in study["target_grouser_lambdas"]]
         base = ConvergenceRun(
             scene="direct_shear",
             case=stresses[0] if stresses else 0.0,
@@ -205,6 +210,7 @@ class ConvergenceStudy:
             cases=tuple(cases),
             speeds_m_s=tuple(float(v) for v in study["shear_speeds_m_s"]),
             target_inertial_number=float(study["target_inertial_number"]),
+            target_cases=frozenset(targets),
             shear_local_damping=float(study["shear_local_damping"]),
             damping_ladder=tuple(float(d) for d in study["damping_ladder"]),
             damping_ladder_speed_m_s=float(study["damping_ladder_speed_m_s"]),
@@ -223,9 +229,12 @@ class ConvergenceStudy:
         )
 
     def speed_ladder(self, config: Mapping[str, Any], scene: str, case: float) -> list[float]:
-        """The speeds a case runs at: fastest first, down to the first whose inertial number
-        is at or below the target (all of them if none is), and at least MINIMUM_RUNGS of them
-        (two to fit the rate law, one more to check it)."""
+        """The speeds a case runs at: fastest first; for a target case down to the first whose
+        inertial number is at or below the target (all of them if none is), and at least
+        MINIMUM_RUNGS of them (two to fit the rate law, one more to check it); for the others
+        the first MINIMUM_RUNGS (the rate extrapolation covers them, as issue 27 allows)."""
+        if (scene, case) not in self.target_cases:
+            return list(self.speeds_m_s[:MINIMUM_RUNGS])
         speeds = []
         for speed in self.speeds_m_s:
             speeds.append(speed)

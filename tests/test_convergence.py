@@ -40,16 +40,38 @@ def test_null_is_the_grouser_scenes_normal_stress(study_config, study):
     )
 
 
-def test_each_speed_ladder_reaches_the_target_inertial_number_in_at_least_three_rungs(study_config, study):
-    for (_scene, _case, ladder), rungs in study.ladders(study_config).items():
+def test_each_target_case_reaches_the_target_inertial_number_in_at_least_three_rungs(study_config, study):
+    targets = 0
+    for (scene, case, ladder), rungs in study.ladders(study_config).items():
         if ladder != "speed":
             continue
         inertial = [rung[0].inertial_number(study_config) for rung in rungs]
         assert len(rungs) >= MINIMUM_RUNGS
         assert inertial == sorted(inertial, reverse=True)
+        if (scene, case) not in study.target_cases:  # the extrapolation covers it
+            assert len(rungs) == MINIMUM_RUNGS
+            continue
+        targets += 1
         # it stops at the first rung at or below the target once it has three
         assert inertial[-1] <= study.target_inertial_number or len(rungs) == len(study.speeds_m_s)
         assert len(rungs) == MINIMUM_RUNGS or inertial[-2] > study.target_inertial_number
+    # issue 27, point 2: at least one direct shear and one grouser case reach I <= 1e-3
+    assert {scene for scene, _ in study.target_cases} == {"direct_shear", "grouser_shear"}
+    assert targets == len(study.target_cases)
+
+
+@pytest.mark.parametrize(
+    "key, value",
+    [
+        ("target_grouser_lambdas", [0.5]),
+        ("target_direct_shear_normal_stresses_kpa", [None, 50]),
+    ],
+)
+def test_a_target_case_that_is_not_a_case_is_refused(study_config, key, value):
+    config = copy.deepcopy(study_config)
+    config["convergence"][key] = value
+    with pytest.raises(ConfigError, match=rf"convergence\.{key}\[{len(value) - 1}\].*is not a case"):
+        validate_config(config)
 
 
 def test_every_rung_runs_on_every_seed_and_a_shared_run_once(study_config, study):
@@ -233,6 +255,8 @@ def smoke_convergence(tiny_config: dict) -> dict:
         shear_ramp_mm=0.2,
         shear_speeds_m_s=[0.8, 0.4, 0.2],
         target_inertial_number=1e-6,
+        target_direct_shear_normal_stresses_kpa=[25],
+        target_grouser_lambdas=[1.4],
         damping_ladder=[0.2, 0.0],
         damping_ladder_speed_m_s=0.8,
         packing_seeds=[1, 2],

@@ -490,7 +490,8 @@ properties:
     type: object
     additionalProperties: false
     required: [base_preset, direct_shear_normal_stresses_kpa, grouser_lambdas, shear_ramp_mm,
-               shear_local_damping, shear_speeds_m_s, target_inertial_number, damping_ladder,
+               shear_local_damping, shear_speeds_m_s, target_inertial_number,
+               target_direct_shear_normal_stresses_kpa, target_grouser_lambdas, damping_ladder,
                damping_ladder_speed_m_s, packing_seeds]
     properties:
       base_preset:
@@ -522,10 +523,27 @@ properties:
         uniqueItems: true
         items: {$ref: "#/$defs/fidelity_preset/properties/shear_speed_m_s"}
       target_inertial_number:
-        description: A case's speed ladder stops at its first speed whose inertial number is at or below this.
+        description: A target case's speed ladder stops at its first speed whose inertial number is at or below this (after at least 3 rungs).
         type: number
         minimum: 1.0e-6
         maximum: 1.0
+      target_direct_shear_normal_stresses_kpa:
+        description: >
+          The direct-shear cases (among direct_shear_normal_stresses_kpa; null is the grouser
+          scenes' stress) whose speed ladder descends to target_inertial_number; the others run
+          the first 3 speeds, where the rate extrapolation covers them (fitted on two, checked on
+          the third).
+        type: array
+        uniqueItems: true
+        items:
+          oneOf:
+            - {type: "null"}
+            - {type: number, minimum: 0.1, maximum: 1000.0}
+      target_grouser_lambdas:
+        description: The grouser cases (among grouser_lambdas) whose speed ladder descends to target_inertial_number; the others run the first 3 speeds.
+        type: array
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0.0, maximum: 10.0}
       damping_ladder:
         description: Local damping levels while shearing, most damped first, at damping_ladder_speed_m_s.
         type: array
