@@ -108,6 +108,7 @@ traction:
   slips: [0.02, 0.05, 0.1, 0.2, 0.3, 0.5, 0.8]
   phases_per_period: 256
   fluctuation_limit: 0.10
+  law: magic_formula           # the fitted law the traction uses (one of dpnc.laws.LAWS)
 
 # The DEM check of the dynamic traction model (paper eq. 4, issue 11; docs/track-check.md): a
 # track segment of n shoes (n b nearest contact_length_mm) slides over a bed at the slip speed;

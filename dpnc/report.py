@@ -16,11 +16,13 @@ from __future__ import annotations
 import importlib.metadata
 import math
 import platform
+import re
 import shutil
 import subprocess
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import jinja2
@@ -34,6 +36,7 @@ from dpnc.io import atomic_output
 
 __all__ = [
     "FIGURES",
+    "PAPER",
     "Comparison",
     "ReportInputs",
     "ReportFigure",
@@ -41,6 +44,7 @@ __all__ = [
     "calibration_table",
     "calibration_trials_table",
     "fidelity_tables",
+    "figure_caption",
     "fits_tables",
     "paper_comparison",
     "recommendation_table",
@@ -64,117 +68,30 @@ LAW_TITLES = {
     "magic_formula": "Magic Formula (eq. 8)",
 }
 
-# The figures the workflow makes, by file stem: (report section, title, caption with units).
+# The figures' captions, shared with ``snakemake --report`` (the rules' report(caption=...)): each
+# workflow/report/<name>.rst is a Jinja2 template of the config and the wildcards (as Snakemake
+# renders it) that starts with its title in bold, **<title>.**, and goes on with the caption.
+CAPTIONS_DIR = Path(__file__).resolve().parent.parent / "workflow" / "report"
+
+# The figures the workflow makes, by file stem: (report section, caption file in CAPTIONS_DIR,
+# the wildcards of the rule output it is).
 FIGURES = {
-    "fig05_direct_shear_envelope": (
-        "calibration",
-        "Fig. 5: direct shear and the Mohr-Coulomb envelope",
-        "Left: shear stress (kPa) on the stationary half against shear displacement (mm) at each "
-        "normal stress, raw (thin) and moving average (thick) with the peak marked. Right: the "
-        "peak shear stresses (kPa) against normal stress (kPa), the fitted Mohr-Coulomb line and "
-        "the target line c = 4.32 kPa, phi = 3.76 deg.",
-    ),
-    "calibration_history": (
-        "calibration",
-        "Automatic calibration: the history of the search",
-        "Cohesion c (kPa, left) and friction angle phi (deg, right) of every trial against the "
-        "trial number, by stage (explore at the cheap fidelity; confirm and refine at the "
-        "study's), with the target (line) and the goal band (grey); failed trials marked x.",
-    ),
-    "fig07_grouser_shear_trend": (
-        "fits",
-        "Fig. 7: grouser track shear against lambda",
-        "Left: track-shear curves, shear stress (kPa) against plate displacement (mm, model "
-        "scale), one per grouser ratio lambda = h / b. Right: tau_max and tau_res (kPa) and "
-        "K_omega (mm) of Wong's hump law (eq. 7) fitted to each curve, against lambda.",
-    ),
-    "fig08_direct_shear_classical_laws": (
-        "fits",
-        "Fig. 8: classical laws fitted to the direct-shear curves",
-        "DEM shear stress (kPa) against shear displacement (mm), points, one panel per normal "
-        "stress, with the Janosi-Hanamoto, Wong peak and Wong hump laws (eq. 5-7); R^2 in the "
-        "legend.",
-    ),
-    "fig08_grouser_shear_classical_laws": (
-        "fits",
-        "Fig. 8: classical laws fitted to the track-shear curves",
-        "DEM shear stress (kPa) against plate displacement (mm, model scale), one panel per "
-        "lambda, with the Janosi-Hanamoto, Wong peak and Wong hump laws (eq. 5-7); R^2 in the "
-        "legend.",
-    ),
-    "fig09_direct_shear_magic_formula": (
-        "fits",
-        "Fig. 9: Magic Formula fitted to the direct-shear curves",
-        "DEM shear stress (kPa) against shear displacement (mm), one panel per normal stress, "
-        "with the Magic Formula (eq. 8); R^2 in the legend.",
-    ),
-    "fig09_grouser_shear_magic_formula": (
-        "fits",
-        "Fig. 9: Magic Formula fitted to the track-shear curves",
-        "DEM shear stress (kPa) against plate displacement (mm, model scale), one panel per "
-        "lambda, with the Magic Formula (eq. 8); R^2 in the legend.",
-    ),
-    "fig11_static_and_dynamic_traction": (
-        "traction",
-        "Fig. 11: static and dynamic traction of the vehicle",
-        "Dynamic traction Fd (kN, eq. 4, solid) over three grouser periods t / T, and the static "
-        "traction Fs (kN, eq. 3, dashed), one colour per slip i, for the lambda nearest the "
-        "vehicle's own.",
-    ),
-    "fig12_dynamic_traction_periods": (
-        "traction",
-        "Fig. 12: periodicity of the dynamic traction",
-        "Left: Fd(t) / Fs (-) over three grouser periods at one slip, one line per lambda. "
-        "Right: period mean Fd / Fs (-) against lambda, one line per slip.",
-    ),
-    "fig13_dynamic_traction_boxes": (
-        "traction",
-        "Fig. 13: fluctuation of the dynamic traction",
-        "Box plot of Fd (kN) over one grouser period per lambda at one slip: quartiles, median, "
-        "mean, whiskers at the minimum and maximum; labels give the fluctuation "
-        "(max - min) / mean (%); hatched boxes exceed the design limit.",
-    ),
-    "traction_slip": (
-        "traction",
-        "Traction against slip",
-        "Static traction Fs (kN, dashed) and the period mean of Fd (kN, solid, band from its "
-        "minimum to its maximum) against slip i (-), one colour per lambda.",
-    ),
-    "fig15_displacement_fields": (
-        "influence",
-        "Fig. 15: displacement fields of the long direct-shear box",
-        "Discs coloured by their displacement magnitude (mm, clipped at j) at each shear "
-        "displacement j, positions in mm; the pushing wall, the shear plane (dotted) and the far "
-        "edge of the influence zone, wall + l(j), are marked.",
-    ),
-    "fig16_influence_length": (
-        "influence",
-        "Fig. 16: shear influence length",
-        "Influence length l (mm) measured from the DEM fields against shear displacement j (mm), "
-        "with the fit l_max (1 - exp(-j / j_l)).",
-    ),
-    "fidelity_pareto": (
-        "fidelity",
-        "Speed against accuracy: the Pareto front",
-        "Relative error (-, the largest of tau_max, tau_res and K_omega) against CPU time (s) of "
-        "each run of the fidelity study, log axes: ladder levels against the finest level of "
-        "their knob, presets (stars) against the finest preset, the presets' Pareto front "
-        "(dashed) and the error budget (dotted). A reference run is drawn at 1e-4.",
-    ),
-    "fig12_track_check_dem_and_model": (
-        "track_check",
-        "DEM check of eq. 4: a track whose grousers enter one after another",
-        "Traction (N per disc layer, model scale) of the DEM track segment against time (ms), "
-        "start-up periods shaded, with eq. 4's Fd from the same lambda's fitted track-shear law "
-        "at the model's contact (with and without the shear influence range), the static "
-        "traction Fs and the Coulomb limit A c + W tan(phi), one panel per lambda and slip.",
-    ),
-    "traction_influence_range": (
-        "influence",
-        "Dynamic traction with the shear influence range",
-        "Left: period mean of Fd (kN) against lambda without (solid) and with (dashed) the "
-        "influence range, one colour per slip. Right: the relative change.",
-    ),
+    "fig05_direct_shear_envelope": ("calibration", "fig05_direct_shear_envelope.rst", {}),
+    "calibration_history": ("calibration", "calibration_history.rst", {}),
+    "fig07_grouser_shear_trend": ("fits", "fig07_grouser_shear_trend.rst", {}),
+    "fig08_direct_shear_classical_laws": ("fits", "fig08_classical_laws.rst", {"kind": "direct_shear"}),
+    "fig08_grouser_shear_classical_laws": ("fits", "fig08_classical_laws.rst", {"kind": "grouser_shear"}),
+    "fig09_direct_shear_magic_formula": ("fits", "fig09_magic_formula.rst", {"kind": "direct_shear"}),
+    "fig09_grouser_shear_magic_formula": ("fits", "fig09_magic_formula.rst", {"kind": "grouser_shear"}),
+    "fig11_static_and_dynamic_traction": ("traction", "fig11_static_and_dynamic_traction.rst", {}),
+    "fig12_dynamic_traction_periods": ("traction", "fig12_dynamic_traction_periods.rst", {}),
+    "fig13_dynamic_traction_boxes": ("traction", "fig13_dynamic_traction_boxes.rst", {}),
+    "traction_slip": ("traction", "traction_slip.rst", {}),
+    "fig15_displacement_fields": ("influence", "fig15_displacement_fields.rst", {}),
+    "fig16_influence_length": ("influence", "fig16_influence_length.rst", {}),
+    "fidelity_pareto": ("fidelity", "fidelity_pareto.rst", {}),
+    "track_check_dem_and_model": ("track_check", "track_check_dem_and_model.rst", {}),
+    "traction_influence_range": ("influence", "traction_influence_range.rst", {}),
 }
 
 # Report sections in page order; a section with neither tables nor figures is left out.
@@ -246,8 +163,33 @@ def _yes_no(value: bool) -> str:
     return "yes" if value else "no"
 
 
-def report_figures(paths: Sequence[Path | str]) -> list[ReportFigure]:
-    """The report's figures for the image files ``paths``, in :data:`FIGURES` order.
+def figure_caption(
+    caption_file: str, config: Mapping[str, Any], wildcards: Mapping[str, str] | None = None
+) -> tuple[str, str]:
+    """(title, caption) of a figure from its caption file in :data:`CAPTIONS_DIR`, rendered with
+    ``config`` and ``wildcards`` as ``snakemake --report`` renders it; one line each.
+
+    Raises
+    ------
+    ValueError
+        For a caption file that does not start with its title in bold (``**<title>.**``).
+    jinja2.UndefinedError
+        For a config key or wildcard the caption uses and ``config`` or ``wildcards`` lacks.
+    """
+    path = CAPTIONS_DIR / caption_file
+    snakemake = SimpleNamespace(config=config, wildcards=SimpleNamespace(**(wildcards or {})))
+    text = jinja2.Environment(undefined=jinja2.StrictUndefined).from_string(path.read_text())
+    parts = re.fullmatch(r"\*\*(.+?)\.\*\*\s*(.*)", " ".join(text.render(snakemake=snakemake).split()))
+    if parts is None:
+        raise ValueError(f"{path}: a caption starts with its title in bold, **<title>.**")
+    return parts[1], parts[2]
+
+
+def report_figures(
+    paths: Sequence[Path | str], config: Mapping[str, Any] | None = None
+) -> list[ReportFigure]:
+    """The report's figures for the image files ``paths``, in :data:`FIGURES` order, with their
+    titles and captions from their caption files (:func:`figure_caption`, with ``config``).
 
     Raises
     ------
@@ -258,7 +200,12 @@ def report_figures(paths: Sequence[Path | str]) -> list[ReportFigure]:
     unknown = sorted(set(stems) - set(FIGURES))
     if unknown:
         raise KeyError(f"no caption for figure(s) {', '.join(unknown)}: add them to dpnc.report.FIGURES")
-    return [ReportFigure(stems[stem], *FIGURES[stem]) for stem in FIGURES if stem in stems]
+    figures = []
+    for stem, (section, caption_file, wildcards) in FIGURES.items():
+        if stem in stems:
+            title, caption = figure_caption(caption_file, config or {}, wildcards)
+            figures.append(ReportFigure(stems[stem], section, title, caption))
+    return figures
 
 
 def calibration_table(check: Mapping[str, Any]) -> Table:
@@ -912,6 +859,24 @@ def _fit_r(fits: pd.DataFrame, curve: str, law: str) -> float:
     return math.sqrt(r2) if r2 >= 0 else float("nan")
 
 
+# The paper's numbers the report sets ours beside (Song et al. 2023, section 4), in one table.
+PAPER = {
+    # |Fd(t) - Fs| / Fs over a grouser period for Kunlong 500 (Fig. 11): low, high
+    "relative_gap_over_period": (0.0011, 0.0525),
+    # |Fd / Fs - 1| of the period mean over lambda = 1.4 ... 0.4 (Fig. 12): low, high
+    "mean_gap_over_lambda": (0.007, 0.056),
+    # R of the laws fitted to the track-shear curves (Fig. 9): (law, lambda, R)
+    "fit_r": (
+        ("magic_formula", 1.2, 0.92),
+        ("magic_formula", 0.4, 0.90),
+        ("wong_hump", 1.2, 0.52),
+        ("wong_hump", 0.4, 0.27),
+    ),
+    # the recommended grouser ratio lambda = h / b (section 4.3): low, high
+    "recommended_lambda": (0.6, 0.8),
+}
+
+
 def paper_comparison(
     table: pd.DataFrame,
     series: pd.DataFrame,
@@ -919,24 +884,25 @@ def paper_comparison(
     recommendation: Mapping[str, Any],
     vehicle_grouser_ratio: float,
 ) -> list[Comparison]:
-    """The paper's headline numbers (Song et al. 2023, section 4) beside ours.
+    """The paper's headline numbers (Song et al. 2023, section 4; :data:`PAPER`) beside ours.
 
-    * |Fd - Fs| / Fs over a period for Kunlong 500 (paper 0.11-5.25 %, Fig. 11): ours over
-      every phase and slip of the lambda nearest the vehicle's own (``series``).
-    * |Fd / Fs - 1| of the period mean over lambda = 1.4 ... 0.4 (paper 0.7-5.6 %, Fig. 12):
-      ours over every lambda and slip of ``table``.
-    * R of the Magic Formula (0.92 at lambda 1.2, 0.90 at 0.4) and of Wong's law, eq. 7 (0.52,
-      0.27), Fig. 9: ours is sqrt(R^2) of the fit to the track-shear curve nearest that lambda.
-    * The recommended lambda (paper 0.6-0.8, section 4.3).
+    * |Fd - Fs| / Fs over a period for Kunlong 500 (Fig. 11): ours over every phase and slip
+      of the lambda nearest the vehicle's own (``series``).
+    * |Fd / Fs - 1| of the period mean over lambda = 1.4 ... 0.4 (Fig. 12): ours over every
+      lambda and slip of ``table``.
+    * R of the Magic Formula and of Wong's law, eq. 7, at two lambdas (Fig. 9): ours is
+      sqrt(R^2) of the fit to the track-shear curve nearest that lambda.
+    * The recommended lambda (section 4.3).
 
     Ranges agree when ours lies inside the paper's widened by 0.5 percentage points each side;
-    an R when it is within 0.05 of the paper's; the recommendation when it is in 0.6-0.8.
+    an R when it is within 0.05 of the paper's; the recommendation when it is in the paper's range.
     """
     slack = 0.005
     comparisons = []
 
     own_curve, own_ratio = _nearest_curve(series, vehicle_grouser_ratio)
-    paper_gap, our_gap = _Range(0.0011, 0.0525), _relative_gap_over_period(series, own_curve)
+    paper_gap = _Range(*PAPER["relative_gap_over_period"])
+    our_gap = _relative_gap_over_period(series, own_curve)
     agrees = _within(our_gap, paper_gap, slack)
     comparisons.append(
         Comparison(
@@ -958,7 +924,7 @@ def paper_comparison(
 
     mean_gap = (table["ratio"] - 1.0).abs()
     our_mean_gap = _Range(float(mean_gap.min()), float(mean_gap.max()))
-    paper_mean_gap = _Range(0.007, 0.056)
+    paper_mean_gap = _Range(*PAPER["mean_gap_over_lambda"])
     ratios = sorted(table["grouser_ratio"].unique())
     agrees = _within(our_mean_gap, paper_mean_gap, slack)
     comparisons.append(
@@ -979,13 +945,7 @@ def paper_comparison(
         )
     )
 
-    paper_r = (
-        ("magic_formula", 1.2, 0.92),
-        ("magic_formula", 0.4, 0.90),
-        ("wong_hump", 1.2, 0.52),
-        ("wong_hump", 0.4, 0.27),
-    )
-    for law, paper_ratio, paper_value in paper_r:
+    for law, paper_ratio, paper_value in PAPER["fit_r"]:
         curve, ratio = _nearest_curve(grouser_fits, paper_ratio)
         ours = _fit_r(grouser_fits, curve, law)
         agrees = math.isfinite(ours) and abs(ours - paper_value) <= 0.05
@@ -1014,16 +974,18 @@ def paper_comparison(
         )
 
     chosen = recommendation["recommended"]
-    agrees = chosen is not None and 0.6 - 1e-9 <= chosen["grouser_ratio"] <= 0.8 + 1e-9
+    low, high = PAPER["recommended_lambda"]
+    paper_range = f"{low:g}-{high:g}"
+    agrees = chosen is not None and low - 1e-9 <= chosen["grouser_ratio"] <= high + 1e-9
     if chosen is None:
         ours, verdict = "none", f" Ours differs: {recommendation['verdict']}."
     else:
         ours = f"{chosen['grouser_ratio']:g}"
-        verdict = "" if agrees else " Ours differs: outside the paper's 0.6-0.8."
+        verdict = "" if agrees else f" Ours differs: outside the paper's {paper_range}."
     comparisons.append(
         Comparison(
             quantity="Recommended grouser ratio lambda = h / b (section 4.3)",
-            paper="0.6-0.8",
+            paper=paper_range,
             ours=ours,
             agrees=agrees,
             note=f"Ours: recommendation.json, among lambda = "
@@ -1098,7 +1060,7 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
         autoescape=True,
         keep_trailing_newline=True,
     )
-    figures = report_figures(inputs.figure_paths)
+    figures = report_figures(inputs.figure_paths, inputs.config)
     comparisons = paper_comparison(
         inputs.traction,
         inputs.series,

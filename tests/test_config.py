@@ -16,9 +16,11 @@ from dpnc.config import (
     format_wildcard,
     grouser_normal_stress,
     grouser_shear_parameters,
+    load_schema,
     soil_strength,
     validate_config,
 )
+from dpnc.laws import LAWS
 from dpnc.vehicle import Vehicle
 
 
@@ -54,6 +56,7 @@ BAD_VALUES = [
     ("grouser.lambdas", [0.4, 9.0], "grouser.lambdas[1]", "<= 5.0"),
     ("grouser.lambdas", "0.4", "grouser.lambdas", "array"),
     ("traction.slips", [0.1, 1.5], "traction.slips[1]", "<= 1.0"),
+    ("traction.law", "pacejka", "traction.law", "one of 'janosi_hanamoto', 'wong_peak', 'wong_hump'"),
     ("vehicle.track_count", 0, "vehicle.track_count", ">= 1"),
     ("vehicle.mass_t", 0, "vehicle.mass_t", "> 0.0"),
     ("dem_soil.local_damping", 1.0, "dem_soil.local_damping", "< 1.0"),
@@ -85,6 +88,14 @@ def test_bad_value_names_key_and_range(config, key, value, named_key, accepted):
     message = str(raised.value)
     assert f"'{named_key}'" in message
     assert accepted in message
+
+
+def test_the_traction_law_is_a_fitted_law_magic_formula_by_default():
+    """traction.law names a law of dpnc.laws.LAWS (the schema lists them all); a config without
+    it keeps the Magic Formula the rules used before the key."""
+    law = load_schema()["properties"]["traction"]["properties"]["law"]
+    assert law["enum"] == list(LAWS)
+    assert law["default"] == "magic_formula"
 
 
 @pytest.mark.parametrize("section", ["", "soil", "fidelity_presets.draft", "dem_soil"])

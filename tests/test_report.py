@@ -37,6 +37,7 @@ from dpnc.laws import get_law, magic_formula
 from dpnc.report import (
     FIGURES,
     ReportInputs,
+    figure_caption,
     paper_comparison,
     render_report,
     report_figures,
@@ -252,13 +253,13 @@ def _references(html_path: Path) -> _References:
 
 
 def test_every_figure_is_in_the_report_with_a_caption(results):
-    root, _, html_path = results
+    root, inputs, html_path = results
     made = sorted(path.name for path in (root / "figures").glob("*.png"))
     assert len(made) == 11
     assert sorted(_references(html_path).images) == made
-    text = html_path.read_text()
-    for stem in (Path(name).stem for name in made):
-        assert html.escape(FIGURES[stem][1]) in text
+    text = html.unescape(html_path.read_text())
+    for figure in report_figures(made, inputs.config):
+        assert figure.title in text and figure.caption in text
 
 
 def test_the_report_folder_is_self_contained(results):
@@ -391,6 +392,49 @@ def test_every_image_loads_in_chromium(results, tmp_path):
     result = _chromium(tmp_path, "--window-size=1280,3000", f"--screenshot={screenshot}", html_path.as_uri())
     assert result.returncode == 0, result.stderr[-2000:]
     assert screenshot.stat().st_size > 10_000
+
+
+# A figure a rule writes: its output name, whether it is wrapped in report(...), its file stem and
+# its caption file (workflow/rules/*.smk).
+FIGURE_OUTPUT = re.compile(
+    r'(\w+)=(report\()?f"\{\w+\}/figures/([\w{}]+)\.png"(?:,\s*caption="\.\./report/([\w.]+)")?'
+)
+
+
+def test_every_figure_is_in_the_snakemake_report_with_a_caption_and_its_own_number():
+    """Every figure a rule writes is in ``snakemake --report`` (report(...)) with a caption file
+    of workflow/report/, and no two figures share a paper figure number (fig<NN>_)."""
+    declared = [
+        match.groups()
+        for path in sorted((REPO / "workflow" / "rules").glob("*.smk"))
+        for match in FIGURE_OUTPUT.finditer(path.read_text())
+    ]
+    assert len(declared) >= 15, declared  # the 15 of today
+    unwrapped = [stem for _, wrapped, stem, _ in declared if not wrapped]
+    assert unwrapped == []
+    assert [
+        stem for *_, stem, caption in declared if not (REPO / "workflow/report" / str(caption)).is_file()
+    ] == []
+    numbers = [stem.split("_")[0] for *_, stem, _ in declared if re.match(r"fig\d+_", stem)]
+    assert sorted(numbers) == sorted(set(numbers)), numbers
+    # the study report's captions are the same files (dpnc.report.FIGURES)
+    captions = {
+        stem.replace("{{kind}}", kind): caption
+        for *_, stem, caption in declared
+        for kind in ("direct_shear", "grouser_shear")
+    }
+    assert {stem: caption for stem, (_, caption, _) in FIGURES.items()} == {
+        stem: captions[stem] for stem in FIGURES
+    }
+
+
+def test_every_caption_renders_with_its_title_for_the_study_config(study_config):
+    for stem, (_, caption_file, wildcards) in FIGURES.items():
+        title, caption = figure_caption(caption_file, study_config, wildcards)
+        assert title and caption and "{" not in title + caption, stem
+    assert figure_caption("fig13_dynamic_traction_boxes.rst", study_config)[1].endswith(
+        f"design limit of {100 * study_config['traction']['fluctuation_limit']:g} %."
+    )
 
 
 def test_the_influence_range_figures_get_their_own_section():

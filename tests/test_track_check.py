@@ -170,7 +170,7 @@ def test_the_figure_draws_a_panel_per_case(tmp_path):
     law = partial(janosi_hanamoto, tau_max=5000.0, K=0.002)
     series = write_series(tmp_path, lambda u: sawtooth(u - 1e-9))
     table = track_check_table([compare_case(series, law, 4320.0, math.radians(3.76), phases=RECORDS)])
-    path = tmp_path / "fig12_track_check.png"
+    path = tmp_path / "track_check_dem_and_model.png"
     plot_track_check([(series, law)], table, path)
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
     with pytest.raises(KeyError):  # a case missing from the table is not drawn from nothing

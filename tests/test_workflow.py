@@ -121,7 +121,7 @@ def test_the_track_check_compares_each_case_with_eq_4(tiny_study):
         assert row["dem_mean_n"] > 0 and 0 < row["dem_cycle_max_n"] <= row["dem_max_n"]
         assert row["coulomb_limit_n"] > 0 and 0 <= row["dem_periodicity_p"] <= 1
         assert row["model_mean_n"] > 0 and row["static_n"] > 0
-    assert (workdir / "results/smoke/figures/fig12_track_check_dem_and_model.png").stat().st_size > 10_000
+    assert (workdir / "results/smoke/figures/track_check_dem_and_model.png").stat().st_size > 10_000
     assert (
         "DEM check of the dynamic traction model" in (workdir / "results/smoke/report/index.html").read_text()
     )

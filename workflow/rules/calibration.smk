@@ -5,7 +5,7 @@ rule calibration_check:
     input:
         curves=direct_shear_curves(),
         summaries=scene_summaries(direct_shear_curves()),
-        package=package_sources("calibration", "curves", "laws", "figures", "io"),
+        package=script_package("calibration_check"),
     output:
         peaks=f"{RESULTS}/calibration/peaks.csv",
         check=f"{RESULTS}/calibration/mohr_coulomb.json",

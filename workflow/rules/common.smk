@@ -1,10 +1,12 @@
 # Targets and helpers shared by the rules: result folders, wildcard values, package sources.
+import ast
+import functools
 from pathlib import Path
 
 from snakemake.logging import logger
 
 from dpnc.autocalibration import TRIALS_FOLDER, apply_calibrated_set
-from dpnc.config import format_wildcard
+from dpnc.config import format_wildcard, load_schema
 from dpnc.scenes import template_sources
 
 FIDELITY = config["fidelity"]
@@ -20,12 +22,72 @@ RESULTS = f"results/{FIDELITY}"
 NORMAL_STRESSES_KPA = {format_wildcard(s): float(s) for s in config["direct_shear"]["normal_stresses_kpa"]}
 GROUSER_RATIOS = {format_wildcard(ratio): float(ratio) for ratio in config["grouser"]["lambdas"]}
 GROUSER_SEEDS = [int(seed) for seed in config["grouser"]["packing_seeds"]]
-# Edits to the package are not a rerun trigger by themselves: rules name the modules they use.
+# The fitted law the traction, the influence-range traction and the track check use: the
+# config's traction.law, else the schema's default.
+TRACTION_LAW = config["traction"].get(
+    "law", load_schema()["properties"]["traction"]["properties"]["law"]["default"])
+# Edits to the package are not a rerun trigger by themselves: a rule's package= input is the
+# modules it uses, computed from its script's imports (script_package).
 PACKAGE = Path(workflow.basedir) / "dpnc"
+SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
 
 
 def package_sources(*modules):
+    """The package's modules named by hand (a rule whose list is not computed)."""
     return [str(PACKAGE / f"{module}.py") for module in modules]
+
+
+@functools.cache
+def _package_imports(path):
+    """The names of the package's modules that the Python file ``path`` imports, anywhere in it
+    (a function's own imports too): ``import dpnc.x``, ``from dpnc.x import ...``, ``from dpnc
+    import x`` (``__init__`` for a name of the package's own, such as ``__version__``) and, inside
+    the package, ``from .x import ...``."""
+    tree = ast.parse(Path(path).read_text(), filename=str(path))
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                parts = alias.name.split(".")
+                if parts[0] == "dpnc":
+                    names.add(parts[1] if len(parts) > 1 else "__init__")
+        elif isinstance(node, ast.ImportFrom):
+            parts = node.module.split(".") if node.module else []
+            if node.level == 0 and parts[:1] != ["dpnc"]:
+                continue
+            if node.level > 1:
+                raise ValueError(f"{path}: a relative import from outside the package, level {node.level}")
+            inner = parts[1:] if node.level == 0 else parts
+            if inner:
+                names.add(inner[0])
+            else:  # from dpnc import x: a module, or a name of dpnc/__init__.py
+                names.update(alias.name if (PACKAGE / f"{alias.name}.py").exists() else "__init__"
+                             for alias in node.names)
+    return frozenset(names)
+
+
+def script_package(script, *modules):
+    """A rule's package= input: the package's modules that workflow/scripts/<script>.py imports,
+    directly or through other modules of the package, and ``modules`` (those whose functions the
+    rule calls on the Snakefile side, such as dpnc.config's scene parameters of a rendering) with
+    what they import in turn; sorted paths."""
+    found, todo = set(), [*_package_imports(SCRIPTS / f"{script}.py"), *modules]
+    while todo:
+        name = todo.pop()
+        if name in found:
+            continue
+        path = PACKAGE / f"{name}.py"
+        if not path.exists():
+            raise ValueError(f"{script}: imports dpnc.{name}, which is not {path}")
+        found.add(name)
+        todo.extend(_package_imports(path))
+    return [str(PACKAGE / f"{name}.py") for name in sorted(found)]
+
+
+def scene_sources(template, module="config"):
+    """A rendering's inputs: the template with the partials it includes, and the package modules
+    that build its parameters (``module``, on the Snakefile side) and render it."""
+    return {"templates": template_sources(template), "package": script_package("render_scene", module)}
 
 
 # What a job that runs no DEM asks of a cluster (profiles/slurm; a local run ignores runtime and

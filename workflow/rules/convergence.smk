@@ -16,26 +16,22 @@ wildcard_constraints:
 localrules: render_convergence_scene, render_convergence_bed
 
 
-rule render_convergence_bed:
+use rule render_grouser_bed as render_convergence_bed with:
     input:
-        templates=template_sources("grouser_bed.py.j2"),
-        package=package_sources("config", "scenes", "io", "vehicle", "convergence"),
+        **scene_sources("grouser_bed.py.j2", "convergence"),
     output:
         scene=f"{CONVERGENCE_RESULTS}/scenes/{{convergence_bed}}.py",
     params:
-        template="grouser_bed.py.j2",
         parameters=lambda wildcards: CONVERGENCE_BEDS[wildcards.convergence_bed].bed_parameters(config),
     log:
         f"{CONVERGENCE_RESULTS}/logs/render_{{convergence_bed}}.log",
-    script:
-        "../scripts/render_scene.py"
 
 
-rule render_convergence_scene:
+use rule render_direct_shear as render_convergence_scene with:
     input:
         templates=lambda wildcards: template_sources(
             CONVERGENCE_TEMPLATES[CONVERGENCE_RUNS[wildcards.convergence_run].scene]),
-        package=package_sources("config", "scenes", "io", "vehicle", "convergence"),
+        package=script_package("render_scene", "convergence"),
     output:
         scene=f"{CONVERGENCE_RESULTS}/scenes/{{convergence_run}}.py",
     params:
@@ -43,32 +39,24 @@ rule render_convergence_scene:
         parameters=convergence_scene_parameters,
     log:
         f"{CONVERGENCE_RESULTS}/logs/render_{{convergence_run}}.log",
-    script:
-        "../scripts/render_scene.py"
 
 
-rule run_convergence_bed:
+use rule run_fidelity_direct_shear as run_convergence_bed with:
     input:
         scene=rules.render_convergence_bed.output.scene,
     output:
         # the scene's files and outcome.json, or outcome.json alone naming why the run failed
         run=directory(f"{CONVERGENCE_RESULTS}/runs/{{convergence_bed}}"),
     params:
-        timeout_s=DEM_TIMEOUT_S,
         precision="double",
         files=["bed.yade.gz", "summary.json"],
-    threads: DEM_THREADS
-    resources:
-        **DEM_RESOURCES,
     log:
         f"{CONVERGENCE_RESULTS}/logs/run_{{convergence_bed}}.log",
     benchmark:
         f"{CONVERGENCE_RESULTS}/benchmarks/run_{{convergence_bed}}.tsv"
-    script:
-        "../scripts/run_fidelity_scene.py"
 
 
-rule run_convergence_scene:
+use rule run_fidelity_direct_shear as run_convergence_scene with:
     input:
         scene=rules.render_convergence_scene.output.scene,
         bed=convergence_bed_run,
@@ -76,18 +64,12 @@ rule run_convergence_scene:
         # the scene's files and outcome.json, or outcome.json alone naming why the run failed
         run=directory(f"{CONVERGENCE_RESULTS}/runs/{{convergence_run}}"),
     params:
-        timeout_s=DEM_TIMEOUT_S,
         precision="double",
         files=["curve.csv", "summary.json"],
-    threads: DEM_THREADS
-    resources:
-        **DEM_RESOURCES,
     log:
         f"{CONVERGENCE_RESULTS}/logs/run_{{convergence_run}}.log",
     benchmark:
         f"{CONVERGENCE_RESULTS}/benchmarks/run_{{convergence_run}}.tsv"
-    script:
-        "../scripts/run_fidelity_scene.py"
 
 
 rule record_convergence_run:
@@ -97,7 +79,7 @@ rule record_convergence_run:
         bed_benchmark=lambda wildcards: [
             f"{CONVERGENCE_RESULTS}/benchmarks/run_{Path(bed).name}.tsv"
             for bed in convergence_bed_run(wildcards)],
-        package=package_sources("convergence", "fitting", "curves", "provenance", "io", "runner"),
+        package=script_package("record_convergence_run"),
     output:
         record=f"{CONVERGENCE_RESULTS}/records/{{convergence_run}}.json",
     params:
@@ -111,7 +93,7 @@ rule record_convergence_run:
 rule convergence:
     input:
         new_records=[f"{CONVERGENCE_RESULTS}/records/{name}.json" for name in CONVERGENCE_NEW_RUNS],
-        package=package_sources("convergence", "convergence_figures", "io"),
+        package=script_package("convergence_study"),
     output:
         ladders=f"{RECORDS_FOLDER}/ladders.csv",
         extrapolation=f"{RECORDS_FOLDER}/extrapolation.csv",

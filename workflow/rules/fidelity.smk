@@ -7,26 +7,25 @@ wildcard_constraints:
     level=r"[a-z0-9._]+",
 
 
-rule render_fidelity_direct_shear:
+# renderings, like those of scenes.smk: no cluster job
+localrules: render_fidelity_direct_shear, render_fidelity_grouser_bed, render_fidelity_grouser_shear
+
+
+use rule render_direct_shear as render_fidelity_direct_shear with:
     input:
-        templates=template_sources("direct_shear.py.j2"),
-        package=package_sources("config", "scenes", "io", "fidelity"),
+        **scene_sources("direct_shear.py.j2", "fidelity"),
     output:
         scene=f"{FIDELITY_RESULTS}/scenes/direct_shear_{{level}}.py",
     params:
-        template="direct_shear.py.j2",
         parameters=lambda wildcards: fidelity_direct_shear_parameters(
             config, FIDELITY_STUDY, FIDELITY_LEVELS["direct_shear"][wildcards.level]),
     log:
         f"{FIDELITY_RESULTS}/logs/render_direct_shear_{{level}}.log",
-    script:
-        "../scripts/render_scene.py"
 
 
-rule render_fidelity_grouser_bed:
+use rule render_direct_shear as render_fidelity_grouser_bed with:
     input:
-        templates=template_sources("grouser_bed.py.j2"),
-        package=package_sources("config", "scenes", "io", "vehicle", "fidelity"),
+        **scene_sources("grouser_bed.py.j2", "fidelity"),
     output:
         scene=f"{FIDELITY_RESULTS}/scenes/grouser_bed_{{level}}.py",
     params:
@@ -34,14 +33,11 @@ rule render_fidelity_grouser_bed:
         parameters=lambda wildcards: fidelity_grouser_bed_parameters(config, FIDELITY_BEDS[wildcards.level]),
     log:
         f"{FIDELITY_RESULTS}/logs/render_grouser_bed_{{level}}.log",
-    script:
-        "../scripts/render_scene.py"
 
 
-rule render_fidelity_grouser_shear:
+use rule render_direct_shear as render_fidelity_grouser_shear with:
     input:
-        templates=template_sources("grouser_shear.py.j2"),
-        package=package_sources("config", "scenes", "io", "vehicle", "fidelity"),
+        **scene_sources("grouser_shear.py.j2", "fidelity"),
     output:
         scene=f"{FIDELITY_RESULTS}/scenes/grouser_shear_{{level}}.py",
     params:
@@ -51,8 +47,6 @@ rule render_fidelity_grouser_shear:
             str((Path(fidelity_bed_run(wildcards)) / "bed.yade.gz").resolve())),
     log:
         f"{FIDELITY_RESULTS}/logs/render_grouser_shear_{{level}}.log",
-    script:
-        "../scripts/render_scene.py"
 
 
 rule run_fidelity_direct_shear:
@@ -76,28 +70,24 @@ rule run_fidelity_direct_shear:
         "../scripts/run_fidelity_scene.py"
 
 
-rule run_fidelity_grouser_bed:
+# Every other run of the fidelity and convergence studies is this rule (use rule ... with:) with
+# its own scene, run folder, precision, the scene's files it keeps, log and benchmark.
+use rule run_fidelity_direct_shear as run_fidelity_grouser_bed with:
     input:
         scene=rules.render_fidelity_grouser_bed.output.scene,
     output:
         # the scene's files and outcome.json, or outcome.json alone naming why the run failed
         run=directory(f"{FIDELITY_RESULTS}/runs/grouser_bed_{{level}}"),
     params:
-        timeout_s=DEM_TIMEOUT_S,
         precision=fidelity_precision("grouser_bed"),
         files=["bed.yade.gz", "summary.json"],
-    threads: DEM_THREADS
-    resources:
-        **DEM_RESOURCES,
     log:
         f"{FIDELITY_RESULTS}/logs/run_grouser_bed_{{level}}.log",
     benchmark:
         f"{FIDELITY_RESULTS}/benchmarks/run_grouser_bed_{{level}}.tsv"
-    script:
-        "../scripts/run_fidelity_scene.py"
 
 
-rule run_fidelity_grouser_shear:
+use rule run_fidelity_direct_shear as run_fidelity_grouser_shear with:
     input:
         scene=rules.render_fidelity_grouser_shear.output.scene,
         bed=fidelity_bed_run,
@@ -105,18 +95,12 @@ rule run_fidelity_grouser_shear:
         # the scene's files and outcome.json, or outcome.json alone naming why the run failed
         run=directory(f"{FIDELITY_RESULTS}/runs/grouser_shear_{{level}}"),
     params:
-        timeout_s=DEM_TIMEOUT_S,
         precision=fidelity_precision("grouser_shear"),
         files=["curve.csv", "summary.json"],
-    threads: DEM_THREADS
-    resources:
-        **DEM_RESOURCES,
     log:
         f"{FIDELITY_RESULTS}/logs/run_grouser_shear_{{level}}.log",
     benchmark:
         f"{FIDELITY_RESULTS}/benchmarks/run_grouser_shear_{{level}}.tsv"
-    script:
-        "../scripts/run_fidelity_scene.py"
 
 
 rule fidelity:
@@ -126,7 +110,7 @@ rule fidelity:
         grouser_runs=fidelity_runs("grouser_shear"),
         grouser_benchmarks=fidelity_runs("grouser_shear", "benchmarks", ".tsv"),
         bed_benchmarks=fidelity_runs("grouser_bed", "benchmarks", ".tsv"),
-        package=package_sources("fidelity", "fitting", "curves", "config", "io", "runner", "fidelity_figures"),
+        package=script_package("fidelity_study", "config"),
     output:
         ladders=f"{FIDELITY_RESULTS}/fidelity_ladders.csv",
         seeds=f"{FIDELITY_RESULTS}/fidelity_seed_scatter.csv",

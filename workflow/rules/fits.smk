@@ -13,7 +13,7 @@ rule fit_laws:
         curves=lambda wildcards: CURVES_OF_KIND[wildcards.kind](),
         # each curve's scene summary (what the scene was), written beside it by its run
         summaries=lambda wildcards: scene_summaries(CURVES_OF_KIND[wildcards.kind]()),
-        package=package_sources("laws", "fitting", "curves", "fit_figures", "io"),
+        package=script_package("fit_laws"),
     output:
         table=f"{RESULTS}/fits/{{kind}}_fits.csv",
         fig_classical=report(f"{RESULTS}/figures/fig08_{{kind}}_classical_laws.png",
@@ -37,7 +37,7 @@ rule grouser_trend:
         curves=grouser_shear_curves(),
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
         summaries=scene_summaries(grouser_shear_curves()),
-        package=package_sources("curves", "figures", "fitting", "intervals", "laws", "io"),
+        package=script_package("grouser_trend"),
     output:
         table=f"{RESULTS}/fits/grouser_trend.csv",
         intervals=f"{RESULTS}/fits/grouser_trend_intervals.csv",

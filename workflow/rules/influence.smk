@@ -13,22 +13,16 @@ INFLUENCE_FIT = f"{RESULTS}/influence/influence_fit.json"
 localrules: render_influence_range
 
 
-rule render_influence_range:
-    input:
-        templates=template_sources("direct_shear.py.j2"),
-        package=package_sources("config", "scenes", "io", "vehicle"),
+use rule render_direct_shear as render_influence_range with:
     output:
         scene=f"{RESULTS}/scenes/influence_range.py",
     params:
-        template="direct_shear.py.j2",
         parameters=influence_range_parameters(config),
     log:
         f"{RESULTS}/logs/render_influence_range.log",
-    script:
-        "../scripts/render_scene.py"
 
 
-rule run_influence_range:
+use rule run_direct_shear as run_influence_range with:
     input:
         scene=rules.render_influence_range.output.scene,
     output:
@@ -36,31 +30,26 @@ rule run_influence_range:
         summary=f"{RESULTS}/dem/influence_range.json",
         **INFLUENCE_FIELDS,
     params:
-        timeout_s=DEM_TIMEOUT_S,
-        precision="double",
         outputs={"curve.csv": "curve", "summary.json": "summary",
                  **{Path(path).name: name for name, path in INFLUENCE_FIELDS.items()}},
-    threads: DEM_THREADS
-    resources:
-        **DEM_RESOURCES,
     log:
         f"{RESULTS}/logs/run_influence_range.log",
     benchmark:
         f"{RESULTS}/benchmarks/run_influence_range.tsv"
-    script:
-        "../scripts/run_scene.py"
 
 
 rule influence_range:
     input:
         summary=rules.run_influence_range.output.summary,
         fields=list(INFLUENCE_FIELDS.values()),
-        package=package_sources("influence", "influence_figures", "io"),
+        package=script_package("influence_range"),
     output:
         lengths=f"{RESULTS}/influence/influence_lengths.csv",
         fit=INFLUENCE_FIT,
-        fig_fields=f"{RESULTS}/figures/fig15_displacement_fields.png",
-        fig_length=f"{RESULTS}/figures/fig16_influence_length.png",
+        fig_fields=report(f"{RESULTS}/figures/fig15_displacement_fields.png",
+                          caption="../report/fig15_displacement_fields.rst", category="Influence range"),
+        fig_length=report(f"{RESULTS}/figures/fig16_influence_length.png",
+                          caption="../report/fig16_influence_length.rst", category="Influence range"),
     params:
         threshold=config["influence_range"]["threshold"],
         bin_width_mm=config["influence_range"]["bin_width_mm"],
@@ -76,17 +65,17 @@ rule influence_traction:
     input:
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
         influence_fit=INFLUENCE_FIT,
-        package=package_sources("influence", "influence_figures", "curves", "fitting", "laws", "traction",
-                                "vehicle", "io"),
+        package=script_package("influence_traction"),
     output:
         table=f"{RESULTS}/influence/traction_influence.csv",
-        figure=f"{RESULTS}/figures/traction_influence_range.png",
+        figure=report(f"{RESULTS}/figures/traction_influence_range.png",
+                      caption="../report/traction_influence_range.rst", category="Influence range"),
     params:
         vehicle=config["vehicle"],
         slips=config["traction"]["slips"],
         phases=config["traction"]["phases_per_period"],
         model_grouser_height_mm=config["grouser"]["model_height_mm"],
-        law="magic_formula",
+        law=TRACTION_LAW,
     resources:
         **ANALYSIS_RESOURCES,
     log:

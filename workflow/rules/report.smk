@@ -1,5 +1,6 @@
 # The study report: one self-contained HTML page (figures copied next to it) with the key
 # tables, our numbers beside the paper's, the config and the software versions.
+from dpnc.report import CAPTIONS_DIR, FIGURES
 
 REPORT_FIGURES = [
     rules.calibration_check.output.figure,
@@ -39,7 +40,9 @@ rule study_report:
         track_check=rules.track_check.output.table,
         figures=REPORT_FIGURES,
         templates=[str(Path(workflow.basedir) / "templates/report/report.html.j2")],
-        package=package_sources("report", "io", "vehicle"),
+        # the figures' titles and captions: the files snakemake --report shows
+        captions=sorted({str(CAPTIONS_DIR / caption) for _, caption, _ in FIGURES.values()}),
+        package=script_package("study_report"),
     output:
         html=f"{RESULTS}/report/index.html",
         figures=[f"{RESULTS}/report/{Path(figure).name}" for figure in

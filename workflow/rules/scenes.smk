@@ -6,10 +6,13 @@ from dpnc.config import direct_shear_parameters, grouser_bed_parameters, grouser
 localrules: render_direct_shear, render_grouser_bed, render_grouser_shear
 
 
+# The rendering of a scene: its template filled with its parameters (dpnc.config computes them
+# from the config, on the Snakefile side). Every rendering, here and in the influence, track
+# check, fidelity and convergence rules, is this rule with its own scene (use rule ... with:):
+# the template and package modules where they differ (scene_sources), output, parameters, log.
 rule render_direct_shear:
     input:
-        templates=template_sources("direct_shear.py.j2"),
-        package=package_sources("config", "scenes", "io"),
+        **scene_sources("direct_shear.py.j2"),
     output:
         scene=f"{RESULTS}/scenes/direct_shear_{{sigma}}kpa_seed{{seed}}.py",
     params:
@@ -22,10 +25,9 @@ rule render_direct_shear:
         "../scripts/render_scene.py"
 
 
-rule render_grouser_bed:
+use rule render_direct_shear as render_grouser_bed with:
     input:
-        templates=template_sources("grouser_bed.py.j2"),
-        package=package_sources("config", "scenes", "io", "vehicle"),
+        **scene_sources("grouser_bed.py.j2"),
     output:
         scene=f"{RESULTS}/scenes/grouser_bed_seed{{seed}}.py",
     params:
@@ -33,14 +35,11 @@ rule render_grouser_bed:
         parameters=lambda wildcards: grouser_bed_parameters(config, packing_seed=int(wildcards.seed)),
     log:
         f"{RESULTS}/logs/render_grouser_bed_seed{{seed}}.log",
-    script:
-        "../scripts/render_scene.py"
 
 
-rule render_grouser_shear:
+use rule render_direct_shear as render_grouser_shear with:
     input:
-        templates=template_sources("grouser_shear.py.j2"),
-        package=package_sources("config", "scenes", "io", "vehicle"),
+        **scene_sources("grouser_shear.py.j2"),
     output:
         scene=f"{RESULTS}/scenes/grouser_shear_lambda{{ratio}}_seed{{seed}}.py",
     params:
@@ -54,5 +53,3 @@ rule render_grouser_shear:
         ),
     log:
         f"{RESULTS}/logs/render_grouser_shear_lambda{{ratio}}_seed{{seed}}.log",
-    script:
-        "../scripts/render_scene.py"

@@ -19,47 +19,33 @@ wildcard_constraints:
 localrules: render_track_bed, render_track_check
 
 
-rule render_track_bed:
-    input:
-        templates=template_sources("grouser_bed.py.j2"),
-        package=package_sources("config", "scenes", "io", "vehicle"),
+use rule render_grouser_bed as render_track_bed with:
     output:
         scene=f"{RESULTS}/scenes/track_check/bed_lambda{{ratio}}_slip{{slip}}.py",
     params:
-        template="grouser_bed.py.j2",
         parameters=lambda wildcards: track_check_bed_parameters(config, TRACK_RATIOS[wildcards.ratio],
                                                                 TRACK_SLIPS[wildcards.slip]),
     log:
         f"{RESULTS}/logs/render_track_bed_lambda{{ratio}}_slip{{slip}}.log",
-    script:
-        "../scripts/render_scene.py"
 
 
-rule run_track_bed:
+use rule run_direct_shear as run_track_bed with:
     input:
         scene=rules.render_track_bed.output.scene,
     output:
         state=TRACK_BED,
         summary=f"{RESULTS}/dem/track_check/bed_lambda{{ratio}}_slip{{slip}}.json",
     params:
-        timeout_s=DEM_TIMEOUT_S,
-        precision="double",
         outputs={"bed.yade.gz": "state", "summary.json": "summary"},
-    threads: DEM_THREADS
-    resources:
-        **DEM_RESOURCES,
     log:
         f"{RESULTS}/logs/run_track_bed_lambda{{ratio}}_slip{{slip}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/run_track_bed_lambda{{ratio}}_slip{{slip}}.tsv"
-    script:
-        "../scripts/run_scene.py"
 
 
-rule render_track_check:
+use rule render_direct_shear as render_track_check with:
     input:
-        templates=template_sources("track_check.py.j2"),
-        package=package_sources("config", "scenes", "io", "vehicle"),
+        **scene_sources("track_check.py.j2"),
     output:
         scene=f"{RESULTS}/scenes/track_check/lambda{{ratio}}_slip{{slip}}.py",
     params:
@@ -70,11 +56,9 @@ rule render_track_check:
             str(Path(TRACK_BED.format(ratio=wildcards.ratio, slip=wildcards.slip)).resolve())),
     log:
         f"{RESULTS}/logs/render_track_check_lambda{{ratio}}_slip{{slip}}.log",
-    script:
-        "../scripts/render_scene.py"
 
 
-rule run_track_check:
+use rule run_direct_shear as run_track_check with:
     input:
         scene=rules.render_track_check.output.scene,
         bed=TRACK_BED,
@@ -82,18 +66,11 @@ rule run_track_check:
         series=f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}.csv",
         summary=f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}.json",
     params:
-        timeout_s=DEM_TIMEOUT_S,
-        precision="double",
         outputs={"series.csv": "series", "summary.json": "summary"},
-    threads: DEM_THREADS
-    resources:
-        **DEM_RESOURCES,
     log:
         f"{RESULTS}/logs/run_track_check_lambda{{ratio}}_slip{{slip}}.log",
     benchmark:
         f"{RESULTS}/benchmarks/run_track_check_lambda{{ratio}}_slip{{slip}}.tsv"
-    script:
-        "../scripts/run_scene.py"
 
 
 rule track_check:
@@ -102,16 +79,15 @@ rule track_check:
         summaries=[f"{case}.json" for case in TRACK_CASES],
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
         influence_fit=INFLUENCE_FIT,
-        package=package_sources("track_check", "track_check_figures", "traction", "curves", "fitting", "laws",
-                                "influence", "io"),
+        package=script_package("track_check"),
     output:
         table=f"{RESULTS}/track_check/track_check.csv",
-        figure=report(f"{RESULTS}/figures/fig12_track_check_dem_and_model.png",
-                      caption="../report/fig12_track_check.rst", category="Traction"),
+        figure=report(f"{RESULTS}/figures/track_check_dem_and_model.png",
+                      caption="../report/track_check_dem_and_model.rst", category="Traction"),
     params:
         soil=config["soil"],
         phases=config["traction"]["phases_per_period"],
-        law="magic_formula",
+        law=TRACTION_LAW,
     resources:
         **ANALYSIS_RESOURCES,
     log:

@@ -4,9 +4,7 @@
 rule traction_study:
     input:
         fits=f"{RESULTS}/fits/grouser_shear_fits.csv",
-        package=package_sources(
-            "laws", "curves", "fitting", "intervals", "traction", "traction_figures", "vehicle", "io"
-        ),
+        package=script_package("traction_study"),
     output:
         table=f"{RESULTS}/traction/traction.csv",
         intervals=f"{RESULTS}/traction/traction_intervals.csv",
@@ -25,7 +23,7 @@ rule traction_study:
         slips=config["traction"]["slips"],
         phases=config["traction"]["phases_per_period"],
         fluctuation_limit=config["traction"]["fluctuation_limit"],
-        law="magic_formula",
+        law=TRACTION_LAW,
     resources:
         **ANALYSIS_RESOURCES,
     log:

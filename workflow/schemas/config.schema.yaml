@@ -344,6 +344,13 @@ properties:
         type: number
         exclusiveMinimum: 0.0
         maximum: 10.0
+      law:
+        description: >-
+          The fitted track-shear law (a name of dpnc.laws.LAWS) whose parameters give the static
+          and dynamic traction, the influence-range traction and the track check's eq. 4.
+        type: string
+        enum: [janosi_hanamoto, wong_peak, wong_hump, magic_formula]
+        default: magic_formula
   track_check:
     description: >
       The DEM check of the dynamic traction model (paper eq. 4; issue 11): a track segment whose

@@ -6,11 +6,16 @@ from pathlib import Path
 from dpnc.convergence import write_convergence_tables
 from dpnc.io import configure_logging
 
-configure_logging(snakemake.log[0])
-write_convergence_tables(
-    snakemake.config,
-    sorted(Path(snakemake.params.records).glob("*.json")),
-    snakemake.output.ladders,
-    snakemake.output.extrapolation,
-    snakemake.output.figure,
-)
+
+def main(snakemake):
+    configure_logging(snakemake.log[0])
+    write_convergence_tables(
+        snakemake.config,
+        sorted(Path(snakemake.params.records).glob("*.json")),
+        snakemake.output.ladders,
+        snakemake.output.extrapolation,
+        snakemake.output.figure,
+    )
+
+
+main(snakemake)  # noqa: F821 (Snakemake injects the snakemake object)

@@ -20,59 +20,66 @@ from dpnc.io import atomic_output, configure_logging
 
 TREND_QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m", "curve_peak_pa", "curve_residual_pa")
 
-configure_logging(snakemake.log[0])
-window = 1e-3 * snakemake.params.peak_window_mm
-# each curve's scene summary (the JSON beside it, an input too) says what the scene was (its
-# lambda, grouser height and spacing) and how many rows it wrote
-summaries = {Path(path).stem: read_scene_summary(path, "grouser_shear") for path in snakemake.input.curves}
-curves = [
-    read_curve(path, expected_rows=summaries[Path(path).stem]["curve_rows"])
-    for path in snakemake.input.curves
-]
-fits = read_fits_table(snakemake.input.fits, curves=[curve.name for curve in curves])
-hump = {
-    row["curve"]: law_params_from_row(row)[1]
-    for row in fits[fits["law"] == "wong_hump"].to_dict(orient="records")
-}
-unfitted = [curve.name for curve in curves if curve.name not in hump]
-if unfitted:
-    raise ValueError(
-        f"{snakemake.input.fits}: no wong_hump row for curve(s) {', '.join(unfitted)} "
-        f"(accepted: a fits table of every grouser-shear curve)"
-    )
-rows, fitted_features = [], []
-ratios = [float(summaries[curve.name]["grouser_ratio"]) for curve in curves]
-for curve, ratio in zip(curves, ratios):
-    params = hump[curve.name]
-    fitted = CurveFeatures(
-        peak_shear_stress=params["tau_max"],
-        residual_shear_stress=params["Kr"] * params["tau_max"],
-        displacement_at_peak=params["Kw"],
-    )
-    raw = curve_features(curve.shear_displacement, curve.shear_stress, window)
-    summary = summaries[curve.name]
-    fitted_features.append(fitted)
-    rows.append(
-        {
-            "curve": curve.name,
-            "grouser_ratio": ratio,
-            "packing_seed": summary["packing_seed"],
-            "model_grouser_height_m": summary["grouser_height_m"],
-            "model_grouser_spacing_m": summary["grouser_spacing_m"],
-            "grouser_count": summary["grouser_count"],
-            "tau_max_pa": fitted.peak_shear_stress,
-            "tau_res_pa": fitted.residual_shear_stress,
-            "k_omega_m": fitted.displacement_at_peak,
-            "curve_peak_pa": raw.peak_shear_stress,
-            "curve_residual_pa": raw.residual_shear_stress,
-            "curve_displacement_at_peak_m": raw.displacement_at_peak,
-        }
-    )
-trend = pd.DataFrame(rows)
-with atomic_output(snakemake.output.table) as temporary:
-    trend.to_csv(temporary, index=False)
-# per lambda: the mean over the packing seeds and its interval (issue 28, point 1)
-with atomic_output(snakemake.output.intervals) as temporary:
-    per_lambda_intervals(trend, TREND_QUANTITIES).to_csv(temporary, index=False)
-plot_grouser_trend(curves, ratios, fitted_features, window, snakemake.output.figure)
-logging.info("grouser trend of %d curves written to %s", len(curves), snakemake.output.table)
+
+def main(snakemake):
+    configure_logging(snakemake.log[0])
+    window = 1e-3 * snakemake.params.peak_window_mm
+    # each curve's scene summary (the JSON beside it, an input too) says what the scene was (its
+    # lambda, grouser height and spacing) and how many rows it wrote
+    summaries = {
+        Path(path).stem: read_scene_summary(path, "grouser_shear") for path in snakemake.input.curves
+    }
+    curves = [
+        read_curve(path, expected_rows=summaries[Path(path).stem]["curve_rows"])
+        for path in snakemake.input.curves
+    ]
+    fits = read_fits_table(snakemake.input.fits, curves=[curve.name for curve in curves])
+    hump = {
+        row["curve"]: law_params_from_row(row)[1]
+        for row in fits[fits["law"] == "wong_hump"].to_dict(orient="records")
+    }
+    unfitted = [curve.name for curve in curves if curve.name not in hump]
+    if unfitted:
+        raise ValueError(
+            f"{snakemake.input.fits}: no wong_hump row for curve(s) {', '.join(unfitted)} "
+            f"(accepted: a fits table of every grouser-shear curve)"
+        )
+    rows, fitted_features = [], []
+    ratios = [float(summaries[curve.name]["grouser_ratio"]) for curve in curves]
+    for curve, ratio in zip(curves, ratios):
+        params = hump[curve.name]
+        fitted = CurveFeatures(
+            peak_shear_stress=params["tau_max"],
+            residual_shear_stress=params["Kr"] * params["tau_max"],
+            displacement_at_peak=params["Kw"],
+        )
+        raw = curve_features(curve.shear_displacement, curve.shear_stress, window)
+        summary = summaries[curve.name]
+        fitted_features.append(fitted)
+        rows.append(
+            {
+                "curve": curve.name,
+                "grouser_ratio": ratio,
+                "packing_seed": summary["packing_seed"],
+                "model_grouser_height_m": summary["grouser_height_m"],
+                "model_grouser_spacing_m": summary["grouser_spacing_m"],
+                "grouser_count": summary["grouser_count"],
+                "tau_max_pa": fitted.peak_shear_stress,
+                "tau_res_pa": fitted.residual_shear_stress,
+                "k_omega_m": fitted.displacement_at_peak,
+                "curve_peak_pa": raw.peak_shear_stress,
+                "curve_residual_pa": raw.residual_shear_stress,
+                "curve_displacement_at_peak_m": raw.displacement_at_peak,
+            }
+        )
+    trend = pd.DataFrame(rows)
+    with atomic_output(snakemake.output.table) as temporary:
+        trend.to_csv(temporary, index=False)
+    # per lambda: the mean over the packing seeds and its interval (issue 28, point 1)
+    with atomic_output(snakemake.output.intervals) as temporary:
+        per_lambda_intervals(trend, TREND_QUANTITIES).to_csv(temporary, index=False)
+    plot_grouser_trend(curves, ratios, fitted_features, window, snakemake.output.figure)
+    logging.info("grouser trend of %d curves written to %s", len(curves), snakemake.output.table)
+
+
+main(snakemake)  # noqa: F821 (Snakemake injects the snakemake object)

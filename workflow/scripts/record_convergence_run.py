@@ -15,43 +15,48 @@ from dpnc.io import configure_logging, write_json
 from dpnc.provenance import source_commit, store_config
 from dpnc.runner import read_outcome
 
-configure_logging(snakemake.log[0])
-run = snakemake.params.run
-config = snakemake.config
-outcome = read_outcome(snakemake.input.run)
-cpu_time, wall_time = read_benchmark(snakemake.input.benchmark)
-bed_cpu_time = sum(read_benchmark(path)[0] for path in snakemake.input.bed_benchmark)
-figures, failure = None, None
-if outcome["status"] == "ok":
-    folder = Path(snakemake.input.run)
-    figures = measure(
+
+def main(snakemake):
+    configure_logging(snakemake.log[0])
+    run = snakemake.params.run
+    config = snakemake.config
+    outcome = read_outcome(snakemake.input.run)
+    cpu_time, wall_time = read_benchmark(snakemake.input.benchmark)
+    bed_cpu_time = sum(read_benchmark(path)[0] for path in snakemake.input.bed_benchmark)
+    figures, failure = None, None
+    if outcome["status"] == "ok":
+        folder = Path(snakemake.input.run)
+        figures = measure(
+            run,
+            config,
+            read_curve(folder / "curve.csv"),
+            json.loads((folder / "summary.json").read_text()),
+            cpu_time,
+            wall_time,
+            bed_cpu_time,
+        )
+        logging.info(
+            "%s: tau_max %.0f Pa, tau_res %.0f Pa, K_omega %.3g m, %.0f s CPU",
+            run.name,
+            figures["tau_max_pa"],
+            figures["tau_res_pa"],
+            figures["k_omega_m"],
+            cpu_time,
+        )
+    else:
+        failure = {"reason": outcome["reason"], "detail": outcome["detail"], "cpu_time_s": cpu_time}
+        logging.warning("%s failed (%s): %s", run.name, outcome["reason"], outcome["detail"])
+    document = record(
         run,
         config,
-        read_curve(folder / "curve.csv"),
-        json.loads((folder / "summary.json").read_text()),
-        cpu_time,
-        wall_time,
-        bed_cpu_time,
+        figures,
+        failure,
+        commit=source_commit(excluded=[str(RECORDS_FOLDER)]),
+        config_digest=store_config(config, RECORDS_FOLDER / "configs"),
+        date=datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
     )
-    logging.info(
-        "%s: tau_max %.0f Pa, tau_res %.0f Pa, K_omega %.3g m, %.0f s CPU",
-        run.name,
-        figures["tau_max_pa"],
-        figures["tau_res_pa"],
-        figures["k_omega_m"],
-        cpu_time,
-    )
-else:
-    failure = {"reason": outcome["reason"], "detail": outcome["detail"], "cpu_time_s": cpu_time}
-    logging.warning("%s failed (%s): %s", run.name, outcome["reason"], outcome["detail"])
-document = record(
-    run,
-    config,
-    figures,
-    failure,
-    commit=source_commit(excluded=[str(RECORDS_FOLDER)]),
-    config_digest=store_config(config, RECORDS_FOLDER / "configs"),
-    date=datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
-)
-write_json(RECORDS_FOLDER / "runs" / f"{run.name}.json", document)
-write_json(snakemake.output.record, document)
+    write_json(RECORDS_FOLDER / "runs" / f"{run.name}.json", document)
+    write_json(snakemake.output.record, document)
+
+
+main(snakemake)  # noqa: F821 (Snakemake injects the snakemake object)
