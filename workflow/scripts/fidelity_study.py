@@ -1,11 +1,10 @@
 """The fidelity study's tables, the preset within the error budget and the Pareto figure
 (Snakemake script).  A run that ended in a named failure is a row with its reason."""
 
-import json
 import logging
 from pathlib import Path
 
-from dpnc.curves import read_curve, summary_curve_rows
+from dpnc.curves import read_curve, read_summary, summary_curve_rows
 from dpnc.fidelity import (
     FidelityStudy,
     failed_run,
@@ -49,7 +48,7 @@ def main(snakemake):
                     scene,
                     level,
                     data,
-                    json.loads(summary.read_text()),
+                    read_summary(summary, {}),
                     read_benchmark(benchmark),
                     config,
                     normal_stress[scene],

@@ -8,10 +8,9 @@ the vehicle like the laws, by the ratio of the vehicle's grouser height to the m
 Outputs: ``table`` (CSV, :func:`dpnc.influence.influence_traction_table`) and ``figure``.
 """
 
-import json
 import logging
-from pathlib import Path
 
+from dpnc.curves import read_summary
 from dpnc.fitting import read_fits_table, track_laws_from_fits
 from dpnc.influence import InfluenceFit, influence_traction_table
 from dpnc.influence_figures import plot_influence_traction
@@ -30,7 +29,7 @@ def main(snakemake):
     # packing seed's bed (the seeds' scatter is in the traction study's intervals)
     fits = fits[fits["packing_seed"] == fits["packing_seed"].min()]
     laws = track_laws_from_fits(fits, params.law, vehicle.grouser_height)
-    measured = json.loads(Path(snakemake.input.influence_fit).read_text())
+    measured = read_summary(snakemake.input.influence_fit, {})
     scale = vehicle.grouser_height / (1e-3 * float(params.model_grouser_height_mm))
     influence = InfluenceFit.from_record(measured).scaled(scale)
     logging.info(

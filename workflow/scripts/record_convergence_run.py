@@ -4,12 +4,11 @@ rule's output and, at once, into the tracked folder validation/convergence/runs,
 cut short keeps every run it finished."""
 
 import datetime
-import json
 import logging
 from pathlib import Path
 
 from dpnc.convergence import RECORDS_FOLDER, measure, record
-from dpnc.curves import read_curve
+from dpnc.curves import read_curve, read_summary
 from dpnc.fidelity import read_benchmark
 from dpnc.io import configure_logging, write_json
 from dpnc.provenance import source_commit, store_config
@@ -30,7 +29,7 @@ def main(snakemake):
             run,
             config,
             read_curve(folder / "curve.csv"),
-            json.loads((folder / "summary.json").read_text()),
+            read_summary(folder / "summary.json", {}),
             cpu_time,
             wall_time,
             bed_cpu_time,

@@ -7,11 +7,10 @@ limit), ``phases`` and ``law``. Outputs: ``table`` (CSV, :func:`dpnc.track_check
 rows) and ``figure``.
 """
 
-import json
 import logging
-from pathlib import Path
 
 from dpnc.config import soil_strength
+from dpnc.curves import read_summary
 from dpnc.fitting import read_fits_table
 from dpnc.influence import InfluenceFit
 from dpnc.io import atomic_output, configure_logging
@@ -23,7 +22,7 @@ def main(snakemake):
     configure_logging(snakemake.log[0])
     params = snakemake.params
     fits = read_fits_table(snakemake.input.fits, identity=("grouser_ratio",))
-    measured = json.loads(Path(snakemake.input.influence_fit).read_text())
+    measured = read_summary(snakemake.input.influence_fit, {})
     influence = InfluenceFit.from_record(measured)
     cohesion, friction_angle = soil_strength(params.soil)
     cases, rows = [], []
