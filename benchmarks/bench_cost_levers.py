@@ -32,7 +32,7 @@ import numpy as np  # noqa: E402
 
 from dpnc.config import load_config  # noqa: E402
 from dpnc.convergence import QUANTITIES, RECORDS_FOLDER, ConvergenceStudy, measure  # noqa: E402
-from dpnc.curves import read_curve  # noqa: E402
+from dpnc.curves import read_curve, read_summary  # noqa: E402
 from dpnc.runner import SceneFailed, run_scene  # noqa: E402
 from dpnc.scenes import render_scene  # noqa: E402
 
@@ -72,7 +72,7 @@ def _recorded(run) -> dict | None:
     path = REPO / RECORDS_FOLDER / "runs" / f"{run.name}.json"
     if not path.exists():
         return None
-    document = json.loads(path.read_text())
+    document = read_summary(path, {})  # strict JSON
     return None if document["failure"] else document["figures"]
 
 
@@ -98,7 +98,7 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
     files, cpu = _run(
         TEMPLATES[run.scene], run.parameters(lever_config, bed_state), folder, ["curve.csv", "summary.json"]
     )
-    summary = json.loads(files["summary.json"].read_text())
+    summary = read_summary(files["summary.json"], {})
     return {
         **measure(
             run, lever_config, read_curve(files["curve.csv"]), summary, cpu, summary["wall_time_s"], bed_cpu

@@ -12,7 +12,6 @@ core per run, runs one after another.  A benchmark prints figures; it asserts no
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import tempfile
 from pathlib import Path
@@ -21,6 +20,7 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
 from dpnc.config import direct_shear_parameters, load_config  # noqa: E402
+from dpnc.curves import read_summary  # noqa: E402
 from dpnc.runner import run_scene  # noqa: E402
 from dpnc.scenes import render_scene  # noqa: E402
 
@@ -44,7 +44,7 @@ def measure(
     if record_and_monitor:
         outputs["curve.csv"] = workdir / f"{name}.csv"
     run_scene(script, outputs, workdir / f"{name}.log", timeout_s=6 * 3600, threads=1)
-    summary = json.loads(outputs["summary.json"].read_text())
+    summary = read_summary(outputs["summary.json"], {})
     summary["shear_distance_mm"] = 1e3 * parameters["shear_distance_m"]
     summary["shear_particle_steps_per_s"] = (
         summary["particles"] * summary["shear_steps"] / summary["shear_wall_time_s"]

@@ -16,15 +16,14 @@ go to Snakemake (``-- --configfile my.yaml``).
 from __future__ import annotations
 
 import argparse
-import json
 import subprocess
 import sys
 from pathlib import Path
 
-import pandas as pd
 import yaml
 
 from dpnc.config import format_wildcard, grouser_normal_stress
+from dpnc.curves import read_scene_summary, read_table
 from dpnc.fidelity import read_benchmark
 from dpnc.runner import FAILURE_MARKER, failure_line
 
@@ -45,8 +44,8 @@ def _row(results: Path, ratio: str, seed: int, target: float, tolerance: float) 
     if not curve.is_file():
         return f"{ratio:>6} {_missing(results / 'logs' / f'run_{name}.log')}"
     cpu, _ = read_benchmark(results / "benchmarks" / f"run_{name}.tsv")
-    frame = pd.read_csv(curve)
-    summary = json.loads(curve.with_suffix(".json").read_text())
+    summary = read_scene_summary(curve, "grouser_shear")
+    frame = read_table(curve, ("shear_stress_pa", "normal_stress_pa"))
     peak = frame["shear_stress_pa"].idxmax()
     drift = max(abs(frame["normal_stress_pa"] - target)) / target
     return (

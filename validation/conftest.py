@@ -16,6 +16,7 @@ from draft_scenes import run_in
 from study_fixtures import REPO, config, pytest_collection_modifyitems, study_config  # noqa: F401
 
 from dpnc.config import grouser_bed_parameters
+from dpnc.curves import read_summary
 from dpnc.io import atomic_output, strict_json
 from dpnc.provenance import source_commit, store_config
 
@@ -35,7 +36,7 @@ def grouser_bed(tmp_path_factory, study_config):
         "grouser_bed.py.j2",
         grouser_bed_parameters(study_config, "draft"),
     )
-    return outputs["bed.yade.gz"], json.loads(outputs["summary.json"].read_text())
+    return outputs["bed.yade.gz"], read_summary(outputs["summary.json"], {})
 
 
 @pytest.hookimpl(hookwrapper=True)
