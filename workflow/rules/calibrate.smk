@@ -8,8 +8,7 @@
 rule calibrate:
     input:
         templates=template_sources("direct_shear.py.j2"),
-        package=package_sources("autocalibration", "calibration", "config", "scenes", "runner",
-                                "curves", "io", "calibration_figures"),
+        package=script_package("calibrate"),
     output:
         calibrated=CALIBRATED_DEM_SOIL,
         trials=f"{CALIBRATE_RESULTS}/trials.csv",

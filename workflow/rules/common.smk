@@ -32,11 +32,6 @@ PACKAGE = Path(workflow.basedir) / "dpnc"
 SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
 
 
-def package_sources(*modules):
-    """The package's modules named by hand (a rule whose list is not computed)."""
-    return [str(PACKAGE / f"{module}.py") for module in modules]
-
-
 @functools.cache
 def _package_imports(path):
     """The names of the package's modules that the Python file ``path`` imports, anywhere in it
