@@ -459,8 +459,9 @@ def traction_tables(table: pd.DataFrame) -> list[Table]:
     return tables
 
 
-def track_check_report_table(table: pd.DataFrame) -> Table:
-    """The DEM track against eq. 4 per lambda and slip (``track_check.csv``)."""
+def track_check_report_table(table: pd.DataFrame, law: str = "magic_formula") -> Table:
+    """The DEM track against eq. 4 per lambda and slip (``track_check.csv``); ``law`` is the
+    fitted law eq. 4 used (``traction.law``)."""
     return Table(
         title="DEM track segment against eq. 4 (model scale, per disc layer)",
         caption=(
@@ -471,7 +472,7 @@ def track_check_report_table(table: pd.DataFrame) -> Table:
             "periods recorded (a p above 0.05 says that they do not show a cycle through the "
             "discs' noise: a weak one needs more of them, track_check.steady_periods); mean traction; "
             "fluctuation (max - min) / mean; mean over Fs of the same law. Eq. 4 from the lambda's "
-            "fitted Magic Formula at the same "
+            f"fitted {LAW_TITLES.get(law, law)} at the same "
             "contact L = n b, without and with the influence range l(j). The DEM differs "
             "from eq. 4 where its assumptions fail: the rigid track shares the load among "
             "the shoes by the soil's stiffness, not evenly (the front shoe's share of the "
@@ -1086,7 +1087,11 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
             ),
             recommendation_table(inputs.recommendation),
         ],
-        "track_check": [track_check_report_table(inputs.track_check)]
+        "track_check": [
+            track_check_report_table(
+                inputs.track_check, inputs.config.get("traction", {}).get("law", "magic_formula")
+            )
+        ]
         if inputs.track_check is not None
         else [],
         "fidelity": fidelity_tables(
