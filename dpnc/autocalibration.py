@@ -27,8 +27,6 @@ residual and the search carries on.
 from __future__ import annotations
 
 import copy
-import hashlib
-import json
 import math
 import resource
 from collections.abc import Callable, Mapping, Sequence
@@ -45,6 +43,7 @@ from scipy.optimize import least_squares
 from dpnc.calibration import fit_mohr_coulomb
 from dpnc.config import direct_shear_parameters, validate_config
 from dpnc.io import atomic_output
+from dpnc.provenance import json_digest
 
 # residual of a trial that failed: far outside any tolerance, so the search turns away from it
 FAILED_RESIDUAL = 50.0
@@ -197,7 +196,7 @@ def trial_scene_digest(config: Mapping[str, Any], space: SearchSpace, fidelity: 
         "calibration": config["calibration"],
         "soil": config["soil"],
     }
-    return hashlib.sha256(json.dumps(made, sort_keys=True, default=str).encode()).hexdigest()[:12]
+    return json_digest(made)
 
 
 @dataclass

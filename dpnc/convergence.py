@@ -26,7 +26,6 @@ slowest, does it predict the slowest run's seed mean within that rung's seed sca
 
 from __future__ import annotations
 
-import hashlib
 import json
 import math
 from collections.abc import Iterable, Mapping, Sequence
@@ -48,6 +47,7 @@ from dpnc.config import (
 )
 from dpnc.curves import read_summary
 from dpnc.fidelity import inertial_number, mean_disc_diameter_m
+from dpnc.provenance import json_digest
 
 SCENES = ("direct_shear", "grouser_shear")
 QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m")
@@ -139,8 +139,7 @@ class ConvergenceRun:
         made = {"scene": self.scene, "parameters": scene_only(self.parameters(config, "bed"))}
         if self.scene == "grouser_shear":
             made["bed"] = scene_only(self.bed_parameters(config))
-        text = json.dumps(made, sort_keys=True, default=str)
-        return hashlib.sha256(text.encode()).hexdigest()[:12]
+        return json_digest(made)
 
     def bed_parameters(self, config: Mapping[str, Any]) -> dict[str, Any]:
         return grouser_bed_parameters(self.scene_config(config))

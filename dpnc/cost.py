@@ -88,15 +88,15 @@ TRACK_SETTLE_TIME_S = 0.011
 RENDER_CPU_S = 1.5
 ANALYSIS_CPU_S = 6.0
 
-KINDS = (
+SCENE_KINDS = (
     "direct_shear",
     "grouser_bed",
     "grouser_shear",
     "influence_range",
     "track_bed",
     "track_check",
-    "calibration",
 )
+KINDS = (*SCENE_KINDS, "calibration")
 KIND_NAMES = {
     "direct_shear": "direct shear",
     "grouser_bed": "grouser bed",
@@ -381,14 +381,7 @@ def measured_job_cpu_s(log_path: Path | str | None, benchmark_path: Path | str |
 def kind_of_run_name(name: str) -> str | None:
     """The scene kind of a DEM job from its benchmark's name (``run_grouser_bed_r2_s1``)."""
     name = name.removeprefix("run_")
-    for kind in (
-        "direct_shear",
-        "grouser_bed",
-        "grouser_shear",
-        "influence_range",
-        "track_bed",
-        "track_check",
-    ):
+    for kind in SCENE_KINDS:
         if name.startswith(kind):
             return kind
     return None

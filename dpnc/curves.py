@@ -122,11 +122,13 @@ class SummaryKey:
     name: bool = False
 
 
-def _positive(accepted: str) -> SummaryKey:
+def positive_key(accepted: str) -> SummaryKey:
+    """A summary number that must be > 0 (``accepted``: the range in words, with the unit)."""
     return SummaryKey(lambda value: value > 0, accepted)
 
 
-def _whole_at_least(least: int) -> SummaryKey:
+def whole_number_key(least: int) -> SummaryKey:
+    """A summary count: a whole number >= ``least``."""
     return SummaryKey(lambda value: value >= least and _is_whole(value), f"a whole number >= {least}")
 
 
@@ -140,19 +142,19 @@ PRESET_NAME = SummaryKey(
 SCENE_SUMMARY_KEYS: dict[str, dict[str, SummaryKey]] = {
     "direct_shear": {
         "fidelity": PRESET_NAME,
-        "packing_seed": _whole_at_least(0),
-        "target_normal_stress_pa": _positive("> 0 Pa"),
-        "curve_rows": _whole_at_least(0),
+        "packing_seed": whole_number_key(0),
+        "target_normal_stress_pa": positive_key("> 0 Pa"),
+        "curve_rows": whole_number_key(0),
     },
     "grouser_shear": {
         "fidelity": PRESET_NAME,
-        "packing_seed": _whole_at_least(0),
-        "target_normal_stress_pa": _positive("> 0 Pa"),
-        "grouser_ratio": _positive("h / b > 0"),
-        "grouser_height_m": _positive("> 0 m"),
-        "grouser_spacing_m": _positive("> 0 m"),
-        "grouser_count": _whole_at_least(2),
-        "curve_rows": _whole_at_least(0),
+        "packing_seed": whole_number_key(0),
+        "target_normal_stress_pa": positive_key("> 0 Pa"),
+        "grouser_ratio": positive_key("h / b > 0"),
+        "grouser_height_m": positive_key("> 0 m"),
+        "grouser_spacing_m": positive_key("> 0 m"),
+        "grouser_count": whole_number_key(2),
+        "curve_rows": whole_number_key(0),
     },
 }
 

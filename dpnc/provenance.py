@@ -9,6 +9,7 @@ first 12 hex digits of its SHA-256).
 from __future__ import annotations
 
 import hashlib
+import json
 import subprocess
 from collections.abc import Mapping, Sequence
 from pathlib import Path
@@ -42,6 +43,12 @@ def source_commit(repository: Path | str = REPOSITORY, excluded: Sequence[str] =
     except (OSError, subprocess.CalledProcessError):
         return "unknown (not a git checkout)"
     return head + ("+uncommitted" if changed else "")
+
+
+def json_digest(made: object) -> str:
+    """12 hex digits of the SHA-256 of ``made`` as sorted-key JSON (other objects by str): the
+    name of what a scene or a trial measures (convergence records, calibration trials)."""
+    return hashlib.sha256(json.dumps(made, sort_keys=True, default=str).encode()).hexdigest()[:12]
 
 
 def config_digest(config: Mapping) -> tuple[str, str]:

@@ -546,6 +546,20 @@ def _status(row) -> str:
     return "reference" if row.reference else ""
 
 
+def _figure_cells(row) -> tuple[str, ...]:
+    """tau_max, tau_res, K_omega, their errors and the status of a fidelity preset or ladder row
+    (the columns ``quantities`` and "status" of :func:`fidelity_tables`)."""
+    return (
+        _number(row.tau_max_pa / 1e3),
+        _number(row.tau_res_pa / 1e3),
+        _number(1e3 * row.k_omega_m),
+        _percent(row.error_tau_max),
+        _percent(row.error_tau_res),
+        _percent(row.error_k_omega),
+        _status(row),
+    )
+
+
 def fidelity_tables(
     presets: pd.DataFrame, ladders: pd.DataFrame, seeds: pd.DataFrame, budget: Mapping[str, Any]
 ) -> list[Table]:
@@ -564,13 +578,7 @@ def fidelity_tables(
             row.preset,
             str(row.particles),
             _number(row.cpu_time_s),
-            _number(row.tau_max_pa / 1e3),
-            _number(row.tau_res_pa / 1e3),
-            _number(1e3 * row.k_omega_m),
-            _percent(row.error_tau_max),
-            _percent(row.error_tau_res),
-            _percent(row.error_k_omega),
-            _status(row),
+            *_figure_cells(row),
         )
         for row in presets.itertuples()
     )
@@ -582,13 +590,7 @@ def fidelity_tables(
             str(row.particles),
             _number(row.cpu_time_s),
             _number(row.inertial_number),
-            _number(row.tau_max_pa / 1e3),
-            _number(row.tau_res_pa / 1e3),
-            _number(1e3 * row.k_omega_m),
-            _percent(row.error_tau_max),
-            _percent(row.error_tau_res),
-            _percent(row.error_k_omega),
-            _status(row),
+            *_figure_cells(row),
         )
         for row in ladders.itertuples()
     )

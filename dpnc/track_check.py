@@ -26,7 +26,14 @@ import numpy as np
 import pandas as pd
 from scipy.signal import find_peaks
 
-from dpnc.curves import SummaryKey, read_numeric_csv, read_summary, summary_curve_rows
+from dpnc.curves import (
+    SummaryKey,
+    positive_key,
+    read_numeric_csv,
+    read_summary,
+    summary_curve_rows,
+    whole_number_key,
+)
 from dpnc.fitting import law_params_from_row
 from dpnc.laws import get_law
 from dpnc.traction import ShearLaw, coulomb_shear_strength, dynamic_traction, dynamic_traction_at
@@ -85,30 +92,18 @@ class TrackSeries:
 
 SERIES_COLUMNS = ("period", "steady", "phase_m", "traction_n")
 """The series columns the check reads (the scene writes more: templates/track_check.py.j2)."""
-SUMMARY_KEYS = (
-    "grouser_spacing_m",
-    "grouser_ratio",
-    "slip",
-    "pitches_in_contact",
-    "width_m",
-    "normal_stress_pa",
-    "track_speed_m_s",
-    "grouser_height_m",
-)
-# the physical range of each summary key
+# the summary keys the check needs, each with its physical range
 SUMMARY_RANGES = {
-    "grouser_spacing_m": SummaryKey(lambda value: value > 0, "> 0 m"),
-    "grouser_ratio": SummaryKey(lambda value: value > 0, "> 0"),
+    "grouser_spacing_m": positive_key("> 0 m"),
+    "grouser_ratio": positive_key("> 0"),
     "slip": SummaryKey(lambda value: 0 <= value <= 1, "a slip in [0, 1]"),
-    "pitches_in_contact": SummaryKey(
-        lambda value: value >= 1 and float(value).is_integer(), "a whole number >= 1"
-    ),
-    "width_m": SummaryKey(lambda value: value > 0, "> 0 m"),
-    "normal_stress_pa": SummaryKey(lambda value: value > 0, "> 0 Pa"),
+    "pitches_in_contact": whole_number_key(1),
+    "width_m": positive_key("> 0 m"),
+    "normal_stress_pa": positive_key("> 0 Pa"),
     "track_speed_m_s": SummaryKey(lambda value: value >= 0, ">= 0 m/s"),
-    "grouser_height_m": SummaryKey(lambda value: value > 0, "> 0 m"),
+    "grouser_height_m": positive_key("> 0 m"),
 }
-assert tuple(SUMMARY_RANGES) == SUMMARY_KEYS
+SUMMARY_KEYS = tuple(SUMMARY_RANGES)
 
 
 def read_track_series(curve_path: os.PathLike | str, summary_path: os.PathLike | str) -> TrackSeries:

@@ -83,9 +83,10 @@ def main(snakemake):
     # the figures show the curves on the first seed's bed (the intervals are in the tables)
     first_seed = int(table["packing_seed"].min())
     shown = table[table["packing_seed"] == first_seed]
-    shown_series = series[series["curve"].isin(set(shown["curve"]))]
+    shown_curves = set(shown["curve"])
+    shown_series = series[series["curve"].isin(shown_curves)]
     own_ratio_curve = min(
-        (case for case in cases if case.curve in set(shown["curve"])),
+        (case for case in cases if case.curve in shown_curves),
         key=lambda case: abs(case.vehicle.grouser_ratio - vehicle.grouser_ratio),
     ).curve
     plot_static_and_dynamic(shown_series, own_ratio_curve, snakemake.output.fig_static_dynamic)
