@@ -19,10 +19,12 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from dpnc.config import direct_shear_parameters, load_config  # noqa: E402
+from dpnc.config import load_config  # noqa: E402
 from dpnc.curves import read_summary  # noqa: E402
 from dpnc.runner import run_scene  # noqa: E402
 from dpnc.scenes import render_scene  # noqa: E402
+from dpnc.scenes.direct_shear import direct_shear_parameters  # noqa: E402
+from dpnc.scenes.shared import SceneFidelity  # noqa: E402
 
 
 def measure(
@@ -33,7 +35,9 @@ def measure(
     record_and_monitor: bool,
     workdir: Path,
 ) -> dict:
-    parameters = direct_shear_parameters(config, normal_stress_kpa, fidelity)
+    parameters = direct_shear_parameters(
+        config, normal_stress_kpa, SceneFidelity.from_preset(config, fidelity)
+    )
     if shear_distance_mm is not None:
         parameters["shear_distance_m"] = 1e-3 * shear_distance_mm
     parameters["record_and_monitor"] = record_and_monitor

@@ -22,10 +22,11 @@ from pathlib import Path
 
 import yaml
 
-from dpnc.config import format_wildcard, grouser_normal_stress
+from dpnc.config import format_wildcard
 from dpnc.curves import read_scene_summary, read_table
 from dpnc.fidelity import read_benchmark
 from dpnc.runner import FAILURE_MARKER, failure_line
+from dpnc.scenes.geometry import grouser_normal_stress
 
 
 def _missing(log: Path) -> str:

@@ -41,9 +41,11 @@ import yaml
 from scipy.optimize import least_squares
 
 from dpnc.calibration import fit_mohr_coulomb
-from dpnc.config import direct_shear_parameters, validate_config
+from dpnc.config import validate_config
 from dpnc.io import atomic_output
 from dpnc.provenance import json_digest
+from dpnc.scenes.direct_shear import direct_shear_parameters
+from dpnc.scenes.shared import SceneFidelity
 
 # residual of a trial that failed: far outside any tolerance, so the search turns away from it
 FAILED_RESIDUAL = 50.0
@@ -600,6 +602,7 @@ class DirectShearTrials:
         from dpnc.scenes import render_scene
 
         trial_config = calibrated_config(self.config, values)
+        preset = SceneFidelity.from_preset(trial_config, fidelity)
         shear = self.config["direct_shear"]
         seeds = list(self.config["calibrate"].get("packing_seeds") or shear["packing_seeds"])
         seeds += [max(seeds) + extra for extra in range(1, int(extra_packings) + 1)]
@@ -616,7 +619,7 @@ class DirectShearTrials:
             scene = folder / f"{name}.py"
             text = render_scene(
                 "direct_shear.py.j2",
-                direct_shear_parameters(trial_config, sigma, fidelity=fidelity, packing_seed=seed),
+                direct_shear_parameters(trial_config, sigma, preset, seed),
             )
             curve, summary = folder / f"{name}.csv", folder / f"{name}.json"
             ran = not (

@@ -441,8 +441,9 @@ def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentPars
 
 
 def _convergence_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    from dpnc.config import ConfigError, estimated_shear_wall_time_s, load_config, scene_area_m2
+    from dpnc.config import ConfigError, load_config
     from dpnc.convergence import RECORDS_FOLDER, ConvergenceStudy, missing_runs, write_convergence_tables
+    from dpnc.scenes.estimates import estimated_shear_wall_time_s, scene_area_m2
 
     try:
         config = load_config(args.config)

@@ -1,8 +1,9 @@
-"""The study configuration: validation against the schema, and the records the scenes need.
+"""The study configuration: validation against the schema, and the conversions to SI.
 
 Every error names the config key and what it accepts, and all errors are reported at once,
 before any job starts.  The config holds units in its key names (``sigma_kpa``, ``h_mm``);
-the functions here convert to SI for the scenes.
+the scenes' SI parameters are built in ``dpnc.scenes`` (docs/layers.md: the scene geometry this
+validation checks sits below this module, the scene builders above it).
 """
 
 from __future__ import annotations
@@ -10,12 +11,14 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import jsonschema
 import yaml
+
+from dpnc.scenes.estimates import estimated_shear_wall_time_s, scene_area_m2
+from dpnc.scenes.geometry import grouser_normal_stress, track_pitches_and_problem
 
 SCHEMA_PATH = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -160,7 +163,8 @@ WILDCARD_SCALARS = (
     ("convergence", "shear_local_damping"),
     ("convergence", "damping_ladder_speed_m_s"),
 )
-PRESET_WILDCARDS = ("radius_scale", "shear_speed_m_s", "shear_distance_mm", "record_interval_mm")
+# A fidelity preset's knobs (every one of them names the fidelity study's runs, too).
+PRESET_KNOBS = ("radius_scale", "shear_speed_m_s", "shear_distance_mm", "record_interval_mm")
 
 
 def _file_name_problem(key: str, value: Any) -> str | None:
@@ -181,7 +185,7 @@ def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
     scalars += [
         (f"fidelity_presets.{preset}.{knob}", levels[knob])
         for preset, levels in config["fidelity_presets"].items()
-        for knob in PRESET_WILDCARDS
+        for knob in PRESET_KNOBS
     ]
     scalars += [
         (f"fidelity_study.ladders.{knob}[{index}]", value)
@@ -269,13 +273,13 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
             f"track_check.lambdas = {check['lambdas']!r}, in their order)"
         )
     for index, ratio in enumerate(check["lambdas"]):
-        if not any(_same_ratio(ratio, swept) for swept in grouser["lambdas"]):
+        if not any(same_ratio(ratio, swept) for swept in grouser["lambdas"]):
             problems.append(
                 f"config key 'track_check.lambdas[{index}]': {ratio!r} is not one of "
                 f"grouser.lambdas (accepted: a lambda of the grouser sweep, whose fitted "
                 f"law the check compares; add {ratio!r} to grouser.lambdas)"
             )
-        elif (problem := _track_pitches(config, ratio)[1]) is not None:
+        elif (problem := track_pitches_and_problem(config, ratio)[1]) is not None:
             problems.append(problem)
     ramp = config["dem_soil"]["shear_ramp_mm"]
     for name, preset in sorted(presets.items()):
@@ -340,68 +344,6 @@ def _calibrate_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) ->
             f"confirm_trials >= confirm_candidates)"
         )
     return problems
-
-
-# The shear's cost before it runs (a bound for the timeout check): YADE's stiffness time stepper
-# took 0.22 of the single-disc estimate sqrt(m / kn) times the safety factor, and one core moved
-# 3.6e5 to 6.7e5 particle-steps a second (draft direct shear at 3.6 and 100 kPa, the other core
-# busy; validation/convergence, 2026-12-17).
-TIMESTEP_FRACTION_OF_DISC_ESTIMATE = 0.22
-PARTICLE_STEPS_PER_S = 5e5
-PACKING_FRACTION = 0.84
-
-
-def scene_area_m2(config: Mapping[str, Any], scene: str) -> float:
-    """The packed area of a scene: the direct-shear box or the periodic grouser bed, m2."""
-    if scene == "direct_shear":
-        return 1e-6 * config["direct_shear"]["box_length_mm"] * config["direct_shear"]["box_height_mm"]
-    return 1e-6 * config["grouser"]["bed_length_mm"] * config["grouser"]["bed_depth_mm"]
-
-
-def estimated_timestep_s(
-    radius_min_m: float,
-    radius_max_m: float,
-    particle_density_kg_m3: float,
-    young_modulus_pa: float,
-    timestep_safety: float,
-) -> float:
-    """The time step a scene will take: TIMESTEP_FRACTION_OF_DISC_ESTIMATE of the lightest
-    disc's sqrt(m / kn) (thickness the mean diameter), times the safety factor."""
-    disc_estimate = math.sqrt(
-        particle_density_kg_m3 * math.pi * radius_min_m * (radius_min_m + radius_max_m) / young_modulus_pa
-    )
-    return TIMESTEP_FRACTION_OF_DISC_ESTIMATE * timestep_safety * disc_estimate
-
-
-def estimated_particles(radius_min_m: float, radius_max_m: float, area_m2: float) -> float:
-    """Discs that pack ``area_m2`` at PACKING_FRACTION (the templates' particle_count)."""
-    disc_area = math.pi * (radius_min_m**2 + radius_min_m * radius_max_m + radius_max_m**2) / 3.0
-    return PACKING_FRACTION * area_m2 / disc_area
-
-
-def estimated_shear_wall_time_s(
-    config: Mapping[str, Any],
-    radius_scale: float,
-    shear_distance_mm: float,
-    shear_ramp_mm: float,
-    shear_speed_m_s: float,
-    area_m2: float,
-) -> float:
-    """Seconds of wall time for one core to shear a packing of ``area_m2`` (the scene's box or
-    bed) by ``shear_distance_mm`` at ``shear_speed_m_s`` after a ramp of ``shear_ramp_mm``."""
-    shear, soil = config["direct_shear"], config["dem_soil"]
-    radius_min = 1e-3 * shear["radius_min_mm"] * radius_scale
-    radius_max = 1e-3 * shear["radius_max_mm"] * radius_scale
-    timestep = estimated_timestep_s(
-        radius_min,
-        radius_max,
-        shear["particle_density_kg_m3"],
-        1e6 * soil["young_modulus_mpa"],
-        soil["timestep_safety"],
-    )
-    # the constant-acceleration ramp takes as long as twice its length at full speed
-    duration = 1e-3 * (shear_distance_mm + shear_ramp_mm) / shear_speed_m_s
-    return duration / timestep * estimated_particles(radius_min, radius_max, area_m2) / PARTICLE_STEPS_PER_S
 
 
 def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
@@ -479,7 +421,7 @@ def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
     return problems
 
 
-def _same_ratio(ratio: float, other: float) -> bool:
+def same_ratio(ratio: float, other: float) -> bool:
     """Two lambdas of the config are the same one (as written, up to float rounding)."""
     return math.isclose(float(ratio), float(other), rel_tol=0, abs_tol=1e-9)
 
@@ -555,29 +497,6 @@ def load_config(path: Path | str) -> dict:
     return config
 
 
-@dataclass(frozen=True)
-class FidelityPreset:
-    """A speed-accuracy preset of the DEM scenes, SI units."""
-
-    name: str
-    radius_scale: float
-    shear_speed: float  # m/s
-    shear_distance: float  # m
-    record_interval: float  # m
-
-    @classmethod
-    def from_config(cls, config: Mapping[str, Any], name: str | None = None) -> FidelityPreset:
-        name = config["fidelity"] if name is None else name
-        preset = config["fidelity_presets"][name]
-        return cls(
-            name=name,
-            radius_scale=float(preset["radius_scale"]),
-            shear_speed=float(preset["shear_speed_m_s"]),
-            shear_distance=1e-3 * float(preset["shear_distance_mm"]),
-            record_interval=1e-3 * float(preset["record_interval_mm"]),
-        )
-
-
 def format_wildcard(value: float) -> str:
     """A number as it appears in file names: ``25`` not ``25.0``, ``0.3`` not ``0.30000000000000004``."""
     text = f"{float(value):.6g}"
@@ -590,348 +509,3 @@ def soil_strength(soil: Mapping[str, Any]) -> tuple[float, float]:
     """The target soil's Mohr-Coulomb strength from a config's ``soil`` section: cohesion c in Pa
     and friction angle phi in rad."""
     return 1e3 * float(soil["cohesion_kpa"]), math.radians(float(soil["friction_angle_deg"]))
-
-
-def dem_soil_parameters(config: Mapping[str, Any]) -> dict[str, float]:
-    """The bonded-soil micro-parameters in SI, keyed as the scene templates name them."""
-    soil = config["dem_soil"]
-    return {
-        "young_modulus_pa": 1e6 * float(soil["young_modulus_mpa"]),
-        "stiffness_ratio": float(soil["stiffness_ratio"]),
-        "contact_friction": float(soil["contact_friction"]),
-        "bond_strength_pa": 1e3 * float(soil["bond_strength_kpa"]),
-        "rolling_stiffness": float(soil["rolling_stiffness"]),
-        "rolling_friction": float(soil["rolling_friction"]),
-        "local_damping": float(soil["local_damping"]),
-        "shear_local_damping": float(soil["shear_local_damping"]),
-        "shear_ramp_m": 1e-3 * float(soil["shear_ramp_mm"]),
-        "timestep_safety": float(soil["timestep_safety"]),
-        "monitor_interval_steps": int(soil["monitor_interval_steps"]),
-    }
-
-
-LABEL_PARAMETERS = ("fidelity", "bed_packing_seed")
-"""Template parameters that only label a scene (written to its summary, so that the scene's
-identity travels with its results) and change nothing in it: the bed's packing seed is also among
-the bed's own parameters."""
-
-
-def direct_shear_parameters(
-    config: Mapping[str, Any],
-    normal_stress_kpa: float,
-    fidelity: str | None = None,
-    packing_seed: int | None = None,
-) -> dict[str, Any]:
-    """Template parameters (SI) of the direct-shear scene at one normal stress and packing
-    seed (default: the first of ``direct_shear.packing_seeds``)."""
-    preset = FidelityPreset.from_config(config, fidelity)
-    shear = config["direct_shear"]
-    return {
-        "description": f"direct shear at {format_wildcard(normal_stress_kpa)} kPa, fidelity {preset.name}",
-        "fidelity": preset.name,
-        "box_length_m": 1e-3 * float(shear["box_length_mm"]),
-        "box_height_m": 1e-3 * float(shear["box_height_mm"]),
-        "packing_seed": int(shear["packing_seeds"][0] if packing_seed is None else packing_seed),
-        "normal_stress_pa": 1e3 * float(normal_stress_kpa),
-        "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
-        "shear_speed_m_s": preset.shear_speed,
-        "shear_distance_m": preset.shear_distance,
-        "record_interval_m": preset.record_interval,
-        **_particle_parameters(config, preset),
-        "record_and_monitor": True,
-        "snapshot_displacements_m": [],
-        "output_csv": "curve.csv",
-        "output_summary": "summary.json",
-    }
-
-
-@dataclass(frozen=True)
-class GrouserGeometry:
-    """Grousers of one lambda at model scale: whole pitches fill the periodic bed (SI)."""
-
-    ratio: float  # lambda = h / b
-    height: float  # m
-    spacing: float  # m
-    count: int  # pitches in the bed's period
-    thickness: float = 0.0  # m, of one grouser along the track
-
-    @classmethod
-    def for_ratio(
-        cls, ratio: float, target_height: float, bed_length: float, thickness: float = 0.0
-    ) -> GrouserGeometry:
-        """The pitch count nearest to bed_length * lambda / target_height (at least two: the
-        periodic cell takes no body longer than half its period); the height is then adjusted,
-        lambda kept exactly."""
-        count = max(2, int(round(bed_length * ratio / target_height)))
-        spacing = bed_length / count
-        return cls(
-            ratio=float(ratio),
-            height=ratio * spacing,
-            spacing=spacing,
-            count=count,
-            thickness=float(thickness),
-        )
-
-
-def grouser_geometry(config: Mapping[str, Any], ratio: float) -> GrouserGeometry:
-    grouser = config["grouser"]
-    return GrouserGeometry.for_ratio(
-        ratio,
-        1e-3 * grouser["model_height_mm"],
-        1e-3 * grouser["bed_length_mm"],
-        1e-3 * float(grouser["grouser_thickness_mm"]),
-    )
-
-
-def grouser_normal_stress(config: Mapping[str, Any]) -> float:
-    """Pa: the configured grouser normal stress, or the vehicle's mean ground pressure."""
-    configured = config["grouser"]["normal_stress_kpa"]
-    if configured is not None:
-        return 1e3 * float(configured)
-    from dpnc.vehicle import Vehicle
-
-    return Vehicle.from_config(config["vehicle"]).mean_ground_pressure
-
-
-def _particle_parameters(config: Mapping[str, Any], preset: FidelityPreset) -> dict[str, Any]:
-    shear = config["direct_shear"]
-    return {
-        "radius_min_m": 1e-3 * float(shear["radius_min_mm"]) * preset.radius_scale,
-        "radius_max_m": 1e-3 * float(shear["radius_max_mm"]) * preset.radius_scale,
-        "particle_density_kg_m3": float(shear["particle_density_kg_m3"]),
-        **dem_soil_parameters(config),
-    }
-
-
-def _bed_seed(config: Mapping[str, Any], packing_seed: int | None) -> int:
-    """A grouser bed's packing seed: ``packing_seed``, or by default the first of
-    ``direct_shear.packing_seeds`` (the studies with one bed: fidelity, convergence, track check)."""
-    return int(config["direct_shear"]["packing_seeds"][0] if packing_seed is None else packing_seed)
-
-
-def grouser_bed_parameters(
-    config: Mapping[str, Any], fidelity: str | None = None, packing_seed: int | None = None
-) -> dict[str, Any]:
-    """Template parameters (SI) of the periodic soil bed that every lambda shears on (one per
-    packing seed of the grouser sweep, ``grouser.packing_seeds``)."""
-    preset = FidelityPreset.from_config(config, fidelity)
-    grouser = config["grouser"]
-    return {
-        "description": f"grouser bed, fidelity {preset.name}",
-        "bed_length_m": 1e-3 * float(grouser["bed_length_mm"]),
-        "bed_depth_m": 1e-3 * float(grouser["bed_depth_mm"]),
-        "packing_seed": _bed_seed(config, packing_seed),
-        "normal_stress_pa": grouser_normal_stress(config),
-        **_particle_parameters(config, preset),
-        "blade_positions_m": [],
-        "blade_height_m": 0.0,
-        "blade_thickness_m": 0.0,
-        "output_state": "bed.yade.gz",
-        "output_summary": "summary.json",
-    }
-
-
-def grouser_shear_parameters(
-    config: Mapping[str, Any],
-    ratio: float,
-    bed_state: str,
-    fidelity: str | None = None,
-    packing_seed: int | None = None,
-) -> dict[str, Any]:
-    """Template parameters (SI) of the grouser track-shear scene at one lambda, on the bed of
-    ``packing_seed`` (see :func:`grouser_bed_parameters`)."""
-    preset = FidelityPreset.from_config(config, fidelity)
-    geometry = grouser_geometry(config, ratio)
-    return {
-        "description": f"grouser shear at lambda {format_wildcard(ratio)}, fidelity {preset.name}",
-        "fidelity": preset.name,
-        "bed_state": str(bed_state),
-        "bed_packing_seed": _bed_seed(config, packing_seed),
-        "grouser_ratio": geometry.ratio,
-        "grouser_height_m": geometry.height,
-        "grouser_spacing_m": geometry.spacing,
-        "grouser_count": geometry.count,
-        "grouser_thickness_m": geometry.thickness,
-        "normal_stress_pa": grouser_normal_stress(config),
-        "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
-        "shear_speed_m_s": preset.shear_speed,
-        "shear_distance_m": preset.shear_distance,
-        "record_interval_m": preset.record_interval,
-        **_particle_parameters(config, preset),
-        "output_csv": "curve.csv",
-        "output_summary": "summary.json",
-    }
-
-
-TRACK_CHECK_PITCHES = (2, 40)  # fewest and most shoes in contact of a track-check case
-
-
-def _track_pitches(config: Mapping[str, Any], ratio: float) -> tuple[int, str | None]:
-    """n for the track check at one lambda (see track_pitches_in_contact) and the problem with
-    it, None if it is within TRACK_CHECK_PITCHES."""
-    spacing = grouser_geometry(config, ratio).spacing
-    length = 1e-3 * float(config["track_check"]["contact_length_mm"])
-    pitches = max(1, round(length / spacing))
-    low, high = TRACK_CHECK_PITCHES
-    if low <= pitches <= high:
-        return pitches, None
-    return pitches, (
-        f"config key 'track_check.contact_length_mm': {length * 1e3:g} mm is {pitches} "
-        f"pitch(es) of {spacing * 1e3:.3g} mm at lambda {ratio:g} (accepted: a length "
-        f"of {low} to {high} pitches at every lambda of track_check.lambdas)"
-    )
-
-
-def track_pitches_in_contact(config: Mapping[str, Any], ratio: float) -> int:
-    """n, the shoes in contact of the track check at one lambda: the whole number of pitches
-    whose length n b is nearest track_check.contact_length_mm (the model's contact L = n b)."""
-    pitches, problem = _track_pitches(config, ratio)
-    if problem:
-        raise ConfigError(problem)
-    return pitches
-
-
-def track_steady_periods(config: Mapping[str, Any], ratio: float) -> int:
-    """Periods the track check records after its start-up at one lambda: track_check.
-    steady_periods, or, when that is a list, its entry at the lambda's place in
-    track_check.lambdas."""
-    check = config["track_check"]
-    periods = check["steady_periods"]
-    if not isinstance(periods, list):
-        return int(periods)
-    for index, checked in enumerate(check["lambdas"]):
-        if _same_ratio(ratio, checked):
-            return int(periods[index])
-    raise ConfigError(
-        f"lambda {ratio:g} is not one of track_check.lambdas ({check['lambdas']!r}), "
-        f"so config key 'track_check.steady_periods' has no entry for it"
-    )
-
-
-def _track_periods(config: Mapping[str, Any], ratio: float) -> int:
-    return track_pitches_in_contact(config, ratio) + track_steady_periods(config, ratio)
-
-
-def track_check_bed_length(config: Mapping[str, Any], ratio: float, slip: float) -> float:
-    """m: the periodic bed of the track check at one lambda and slip: the contact, a margin of
-    free bed at each end, and the (1 - i) b the track advances per entering grouser."""
-    check = config["track_check"]
-    spacing = grouser_geometry(config, ratio).spacing
-    return spacing * (
-        2 * int(check["margin_pitches"])
-        + track_pitches_in_contact(config, ratio)
-        + (_track_periods(config, ratio) - 1) * (1.0 - float(slip))
-    )
-
-
-def track_blade_positions(config: Mapping[str, Any], ratio: float, slip: float) -> list[float]:
-    """m: x of every grouser of a track-check run, in the order they enter: the initial shoes
-    front first (the rear one's plate starts margin_pitches pitches into the cell), then one
-    per later period, (1 - i) b ahead of the one before (in the soil's frame the front advances
-    b - i b per period)."""
-    check = config["track_check"]
-    spacing = grouser_geometry(config, ratio).spacing
-    pitches = track_pitches_in_contact(config, ratio)
-    front = (int(check["margin_pitches"]) + pitches) * spacing
-    initial = [front - slot * spacing for slot in range(pitches)]
-    later = [
-        front + period * (1.0 - float(slip)) * spacing for period in range(1, _track_periods(config, ratio))
-    ]
-    return initial + later
-
-
-def track_check_bed_parameters(
-    config: Mapping[str, Any], ratio: float, slip: float, fidelity: str | None = None
-) -> dict[str, Any]:
-    """Template parameters (SI) of the track check's bed at one lambda and slip: the grouser-bed
-    scene in a longer cell, consolidated with the run's grousers in place."""
-    geometry = grouser_geometry(config, ratio)
-    parameters = grouser_bed_parameters(config, fidelity)
-    parameters.update(
-        {
-            "description": f"track-check bed at lambda {format_wildcard(ratio)}, slip "
-            f"{format_wildcard(slip)}, fidelity {FidelityPreset.from_config(config, fidelity).name}",
-            "bed_length_m": track_check_bed_length(config, ratio, slip),
-            "blade_positions_m": track_blade_positions(config, ratio, slip),
-            "blade_height_m": geometry.height,
-            "blade_thickness_m": geometry.thickness,
-        }
-    )
-    return parameters
-
-
-def track_check_parameters(
-    config: Mapping[str, Any], ratio: float, slip: float, bed_state: str, fidelity: str | None = None
-) -> dict[str, Any]:
-    """Template parameters (SI) of the track check at one lambda and slip: the grousers of the
-    grouser sweep's case at that lambda, sliding at the fidelity's shear speed."""
-    preset = FidelityPreset.from_config(config, fidelity)
-    geometry = grouser_geometry(config, ratio)
-    check = config["track_check"]
-    return {
-        "description": f"track check at lambda {format_wildcard(ratio)}, slip "
-        f"{format_wildcard(slip)}, fidelity {preset.name}",
-        "bed_state": str(bed_state),
-        "grouser_ratio": geometry.ratio,
-        "grouser_height_m": geometry.height,
-        "grouser_spacing_m": geometry.spacing,
-        "grouser_thickness_m": geometry.thickness,
-        "pitches_in_contact": track_pitches_in_contact(config, ratio),
-        "steady_periods": track_steady_periods(config, ratio),
-        "margin_pitches": int(check["margin_pitches"]),
-        "slip": float(slip),
-        "blade_positions_m": track_blade_positions(config, ratio, slip),
-        "slip_speed_m_s": preset.shear_speed,
-        "records_per_period": int(check["records_per_period"]),
-        "normal_stress_pa": grouser_normal_stress(config),
-        "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
-        **_particle_parameters(config, preset),
-        "output_csv": "series.csv",
-        "output_summary": "summary.json",
-    }
-
-
-def influence_range_normal_stress(config: Mapping[str, Any]) -> float:
-    """Pa: ``influence_range.normal_stress_kpa``, or (null) the grouser scenes' normal stress
-    (:func:`grouser_normal_stress`: by default the vehicle's mean ground pressure), so that the
-    influence length and the track-shear laws it modifies share one stress."""
-    configured = config["influence_range"]["normal_stress_kpa"]
-    if configured is not None:
-        return 1e3 * float(configured)
-    return grouser_normal_stress(config)
-
-
-def influence_snapshot_displacements(config: Mapping[str, Any], fidelity: str | None = None) -> list[float]:
-    """m: ``influence_range.snapshot_displacements_mm`` that the fidelity's shear distance
-    reaches (the shear-influence scene shears as far as the direct-shear scenes), sorted."""
-    preset = FidelityPreset.from_config(config, fidelity)
-    snapshots = sorted(1e-3 * float(j) for j in config["influence_range"]["snapshot_displacements_mm"])
-    return [j for j in snapshots if j <= preset.shear_distance * (1 + 1e-9)]
-
-
-def influence_range_parameters(config: Mapping[str, Any], fidelity: str | None = None) -> dict[str, Any]:
-    """Template parameters (SI) of the shear-influence scene (docs/model.md section 5.3): the
-    direct-shear scene in the ``influence_range`` box, writing displacement fields at the
-    snapshot displacements the fidelity's shear distance reaches."""
-    influence = config["influence_range"]
-    parameters = direct_shear_parameters(config, 1e-3 * influence_range_normal_stress(config), fidelity)
-    snapshots = influence_snapshot_displacements(config, fidelity)
-    if not snapshots:
-        preset = FidelityPreset.from_config(config, fidelity)
-        raise ConfigError(
-            f"config key 'influence_range.snapshot_displacements_mm': none of "
-            f"{influence['snapshot_displacements_mm']!r} mm is reached by fidelity "
-            f"{preset.name!r} (shear_distance_mm = {1e3 * preset.shear_distance:g})"
-        )
-    parameters.update(
-        {
-            "description": f"shear influence range, {influence['box_length_mm']:g} x "
-            f"{influence['box_height_mm']:g} mm at "
-            f"{1e-3 * parameters['normal_stress_pa']:.4g} kPa, fidelity "
-            f"{FidelityPreset.from_config(config, fidelity).name}",
-            "box_length_m": 1e-3 * float(influence["box_length_mm"]),
-            "box_height_m": 1e-3 * float(influence["box_height_mm"]),
-            "snapshot_displacements_m": snapshots,
-        }
-    )
-    return parameters

@@ -36,18 +36,15 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from dpnc.config import (
-    LABEL_PARAMETERS,
-    direct_shear_parameters,
-    format_wildcard,
-    grouser_bed_parameters,
-    grouser_geometry,
-    grouser_normal_stress,
-    grouser_shear_parameters,
-)
+from dpnc.config import format_wildcard
 from dpnc.curves import read_summary
 from dpnc.fidelity import inertial_number, mean_disc_diameter_m
 from dpnc.provenance import json_digest
+from dpnc.scenes.direct_shear import direct_shear_parameters
+from dpnc.scenes.geometry import grouser_geometry, grouser_normal_stress
+from dpnc.scenes.grouser_bed import grouser_bed_parameters
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
+from dpnc.scenes.shared import LABEL_PARAMETERS, SceneFidelity
 
 SCENES = ("direct_shear", "grouser_shear")
 QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m")
@@ -93,35 +90,29 @@ class ConvergenceRun:
         """The periodic bed a grouser run loads: only the discs and the seed make it."""
         return f"grouser_bed_r{format_wildcard(self.radius_scale)}_s{self.packing_seed}"
 
-    def scene_config(self, config: Mapping[str, Any]) -> dict:
-        """A copy of ``config`` whose fidelity preset, shear knobs and packing seed are this
-        run's; the consolidation's damping and time step stay the config's."""
-        level = {
-            **config,
-            "fidelity": "convergence",
-            "fidelity_presets": {
-                "convergence": {
-                    "radius_scale": self.radius_scale,
-                    "shear_speed_m_s": self.shear_speed_m_s,
-                    "shear_distance_mm": self.shear_distance_mm,
-                    "record_interval_mm": self.record_interval_mm,
-                }
-            },
-            "dem_soil": {
-                **config["dem_soil"],
+    def scene_fidelity(self, config: Mapping[str, Any]) -> SceneFidelity:
+        """The run as the scene builders take it (named "convergence"): its discs, distances,
+        speed, shear damping and ramp; the consolidation's damping and time step stay the
+        config's."""
+        return SceneFidelity.from_knobs(
+            config,
+            "convergence",
+            {
+                "radius_scale": self.radius_scale,
+                "shear_speed_m_s": self.shear_speed_m_s,
+                "shear_distance_mm": self.shear_distance_mm,
+                "record_interval_mm": self.record_interval_mm,
                 "shear_local_damping": self.shear_local_damping,
                 "shear_ramp_mm": self.shear_ramp_mm,
             },
-            "direct_shear": {**config["direct_shear"], "packing_seeds": [self.packing_seed]},
-        }
-        return level
+        )
 
     def parameters(self, config: Mapping[str, Any], bed_state: str | None = None) -> dict[str, Any]:
-        """The scene template's parameters (SI)."""
-        level = self.scene_config(config)
+        """The scene template's parameters (SI), on the run's packing seed."""
+        fidelity = self.scene_fidelity(config)
         if self.scene == "direct_shear":
-            return direct_shear_parameters(level, self.case)
-        return grouser_shear_parameters(level, self.case, str(bed_state))
+            return direct_shear_parameters(config, self.case, fidelity, self.packing_seed)
+        return grouser_shear_parameters(config, self.case, str(bed_state), fidelity, self.packing_seed)
 
     def scene_digest(self, config: Mapping[str, Any]) -> str:
         """12 hex digits of the SHA-256 of everything that makes the scene (its template's
@@ -142,7 +133,7 @@ class ConvergenceRun:
         return json_digest(made)
 
     def bed_parameters(self, config: Mapping[str, Any]) -> dict[str, Any]:
-        return grouser_bed_parameters(self.scene_config(config))
+        return grouser_bed_parameters(config, self.scene_fidelity(config), self.packing_seed)
 
     def normal_stress_pa(self, config: Mapping[str, Any]) -> float:
         return 1e3 * self.case if self.scene == "direct_shear" else grouser_normal_stress(config)

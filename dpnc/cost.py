@@ -35,19 +35,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from dpnc.config import (
-    ConfigError,
-    direct_shear_parameters,
-    estimated_particles,
-    estimated_timestep_s,
-    format_wildcard,
-    grouser_bed_parameters,
-    grouser_shear_parameters,
-    influence_range_parameters,
-    track_check_bed_parameters,
-    track_check_parameters,
-)
+from dpnc.config import ConfigError, format_wildcard
 from dpnc.curves import read_summary
+from dpnc.scenes.direct_shear import direct_shear_parameters, influence_range_parameters
+from dpnc.scenes.estimates import estimated_particles, estimated_timestep_s
+from dpnc.scenes.grouser_bed import grouser_bed_parameters, track_check_bed_parameters
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
+from dpnc.scenes.shared import SceneFidelity
+from dpnc.scenes.track_check import track_check_parameters
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 
@@ -141,7 +136,7 @@ def modelled_cpu_s(work: float, ratio: float = 1.0) -> float:
 
 
 def _timestep(parameters: Mapping[str, Any]) -> float:
-    """The time step the scene will take (dpnc.config.estimated_timestep_s)."""
+    """The time step the scene will take (dpnc.scenes.estimates.estimated_timestep_s)."""
     return estimated_timestep_s(
         float(parameters["radius_min_m"]),
         float(parameters["radius_max_m"]),
@@ -174,7 +169,7 @@ def grouser_settle_time_s(ratio: float, height_m: float) -> float:
 
 
 def track_bed_length_m(parameters: Mapping[str, Any]) -> float:
-    """The track check's bed from its run's parameters (dpnc.config.track_check_bed_length)."""
+    """The track check's bed from its run's parameters (dpnc.scenes.shared.track_check_bed_length)."""
     pitches = int(parameters["pitches_in_contact"])
     periods = pitches + int(parameters["steady_periods"])
     return float(parameters["grouser_spacing_m"]) * (
@@ -639,7 +634,7 @@ def study_runs(config: Mapping[str, Any], fidelity: str, results: Path | str = "
     """The DEM runs of the study without the fidelity study (the target
     without_fidelity_study) at ``fidelity``, those whose summaries are under ``results`` left
     out: direct shear, the grouser bed and shear, the influence scene, the track check."""
-    level = {**config, "fidelity": fidelity}
+    preset = SceneFidelity.from_preset(config, fidelity)
     folder = Path(results) / fidelity / "dem"
     depth = 1e-3 * float(config["grouser"]["bed_depth_mm"])
     runs = []
@@ -654,35 +649,37 @@ def study_runs(config: Mapping[str, Any], fidelity: str, results: Path | str = "
             add(
                 f"direct_shear_{format_wildcard(sigma)}kpa_seed{seed}",
                 "direct_shear.py.j2",
-                direct_shear_parameters(level, sigma, packing_seed=int(seed)),
+                direct_shear_parameters(config, sigma, preset, int(seed)),
             )
     for seed in config["grouser"]["packing_seeds"]:
         add(
             f"grouser_bed_seed{seed}",
             "grouser_bed.py.j2",
-            grouser_bed_parameters(level, packing_seed=int(seed)),
+            grouser_bed_parameters(config, preset, int(seed)),
         )
         for ratio in config["grouser"]["lambdas"]:
             add(
                 f"grouser_shear_lambda{format_wildcard(ratio)}_seed{seed}",
                 "grouser_shear.py.j2",
-                grouser_shear_parameters(level, ratio, "bed", packing_seed=int(seed)),
+                grouser_shear_parameters(config, ratio, "bed", preset, int(seed)),
                 deps=[f"grouser_bed_seed{seed}"],
             )
     try:
-        add("influence_range", "direct_shear.py.j2", influence_range_parameters(level))
+        add("influence_range", "direct_shear.py.j2", influence_range_parameters(config, preset))
     except ConfigError:
         pass  # no snapshot within this fidelity's shear: the study refuses it anyway
     for ratio in config["track_check"]["lambdas"]:
         for slip in config["track_check"]["slips"]:
             case = f"lambda{format_wildcard(ratio)}_slip{format_wildcard(slip)}"
             add(
-                f"track_check/bed_{case}", "grouser_bed.py.j2", track_check_bed_parameters(level, ratio, slip)
+                f"track_check/bed_{case}",
+                "grouser_bed.py.j2",
+                track_check_bed_parameters(config, ratio, slip, preset),
             )
             add(
                 f"track_check/{case}",
                 "track_check.py.j2",
-                track_check_parameters(level, ratio, slip, "bed"),
+                track_check_parameters(config, ratio, slip, "bed", preset),
                 deps=[f"track_check/bed_{case}"],
             )
     return runs
@@ -710,10 +707,10 @@ def calibration_works(config: Mapping[str, Any], trial_table: Path | str | None 
     depth = 1e-3 * float(config["grouser"]["bed_depth_mm"])
 
     def trial(fidelity):
-        level = {**config, "fidelity": fidelity}
+        preset = SceneFidelity.from_preset(config, fidelity)
         return [
             work_from_parameters(
-                "direct_shear.py.j2", direct_shear_parameters(level, sigma, packing_seed=int(seed)), depth
+                "direct_shear.py.j2", direct_shear_parameters(config, sigma, preset, int(seed)), depth
             )
             for sigma in stresses
             for seed in seeds

@@ -16,7 +16,6 @@ the reference of its ladder; ``error`` is the largest of the three.
 
 from __future__ import annotations
 
-import copy
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
@@ -25,12 +24,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from dpnc.config import (
-    direct_shear_parameters,
-    format_wildcard,
-    grouser_bed_parameters,
-    grouser_shear_parameters,
-)
+from dpnc.config import format_wildcard
+from dpnc.scenes.direct_shear import direct_shear_parameters
+from dpnc.scenes.grouser_bed import grouser_bed_parameters
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
+from dpnc.scenes.shared import SceneFidelity
 
 KNOBS = ("radius_scale", "shear_speed_m_s", "local_damping", "timestep_safety", "precision")
 SCENES = ("direct_shear", "grouser_shear")
@@ -64,27 +62,23 @@ class FidelityLevel:
     def knob_value(self, knob: str) -> Any:
         return getattr(self, knob)
 
-    def scene_config(self, config: Mapping[str, Any]) -> dict:
-        """A copy of ``config`` whose fidelity preset and soil knobs are this level's."""
-        level_config = copy.deepcopy(dict(config))
-        level_config["fidelity_presets"] = {
-            self.name: {
+    def scene_fidelity(self, config: Mapping[str, Any]) -> SceneFidelity:
+        """The level as the scene builders take it, named by the level: its preset knobs and its
+        damping throughout, consolidation and shear (as the ladder has measured it); the shear
+        ramp is the config's."""
+        return SceneFidelity.from_knobs(
+            config,
+            self.name,
+            {
                 "radius_scale": self.radius_scale,
                 "shear_speed_m_s": self.shear_speed_m_s,
                 "shear_distance_mm": self.shear_distance_mm,
                 "record_interval_mm": self.record_interval_mm,
-            }
-        }
-        level_config["fidelity"] = self.name
-        # the level's damping throughout, consolidation and shear (as the ladder has measured it)
-        level_config["dem_soil"] = {
-            **config["dem_soil"],
-            "local_damping": self.local_damping,
-            "shear_local_damping": self.local_damping,
-            "timestep_safety": self.timestep_safety,
-        }
-        level_config["direct_shear"] = {**config["direct_shear"], "packing_seeds": [self.packing_seed]}
-        return level_config
+                "local_damping": self.local_damping,
+                "shear_local_damping": self.local_damping,
+                "timestep_safety": self.timestep_safety,
+            },
+        )
 
 
 def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
@@ -176,17 +170,24 @@ class FidelityStudy:
 def fidelity_direct_shear_parameters(
     config: Mapping[str, Any], study: FidelityStudy, level: FidelityLevel
 ) -> dict[str, Any]:
-    return direct_shear_parameters(level.scene_config(config), study.normal_stress_kpa)
+    """The direct-shear scene of a level, at the study's normal stress on the level's seed."""
+    return direct_shear_parameters(
+        config, study.normal_stress_kpa, level.scene_fidelity(config), level.packing_seed
+    )
 
 
 def fidelity_grouser_bed_parameters(config: Mapping[str, Any], level: FidelityLevel) -> dict[str, Any]:
-    return grouser_bed_parameters(level.scene_config(config))
+    """The periodic bed of a level (a :meth:`FidelityStudy.bed_level`) on the level's seed."""
+    return grouser_bed_parameters(config, level.scene_fidelity(config), level.packing_seed)
 
 
 def fidelity_grouser_shear_parameters(
     config: Mapping[str, Any], study: FidelityStudy, level: FidelityLevel, bed_state: str
 ) -> dict[str, Any]:
-    return grouser_shear_parameters(level.scene_config(config), study.grouser_ratio, bed_state)
+    """The grouser scene of a level, at the study's lambda on the bed ``bed_state``."""
+    return grouser_shear_parameters(
+        config, study.grouser_ratio, bed_state, level.scene_fidelity(config), level.packing_seed
+    )
 
 
 def mean_disc_diameter_m(config: Mapping[str, Any], radius_scale: float) -> float:

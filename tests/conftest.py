@@ -10,7 +10,7 @@ from draft_scenes import run_in
 from smoke import smoke_config
 from study_fixtures import config, pytest_collection_modifyitems, study_config  # noqa: F401
 
-from dpnc.config import grouser_bed_parameters
+from dpnc.scenes.grouser_bed import grouser_bed_parameters
 
 
 @pytest.fixture(scope="session")

@@ -9,19 +9,13 @@ from snakemake_output import job_counts, run_snakemake
 
 from dpnc.config import (
     ConfigError,
-    FidelityPreset,
-    GrouserGeometry,
     config_problems,
-    direct_shear_parameters,
     format_wildcard,
-    grouser_normal_stress,
-    grouser_shear_parameters,
     load_schema,
     soil_strength,
     validate_config,
 )
 from dpnc.laws import LAWS
-from dpnc.vehicle import Vehicle
 
 
 def test_study_config_is_valid(study_config):
@@ -123,26 +117,6 @@ def test_every_problem_is_reported_at_once(config):
     assert len(config_problems(config)) == 2
 
 
-def test_user_preset_is_accepted(config):
-    config["fidelity_presets"]["quick"] = dict(config["fidelity_presets"]["draft"])
-    config["fidelity"] = "quick"
-    validate_config(config)
-    assert FidelityPreset.from_config(config).name == "quick"
-
-
-def test_scene_parameters_are_si(study_config):
-    parameters = direct_shear_parameters(study_config, 25, "draft")
-    preset = study_config["fidelity_presets"]["draft"]
-    assert parameters["normal_stress_pa"] == 25e3
-    assert parameters["radius_max_m"] == pytest.approx(
-        1e-3 * study_config["direct_shear"]["radius_max_mm"] * preset["radius_scale"]
-    )
-    assert parameters["shear_distance_m"] == pytest.approx(1e-3 * preset["shear_distance_mm"])
-    assert parameters["young_modulus_pa"] == pytest.approx(
-        1e6 * study_config["dem_soil"]["young_modulus_mpa"]
-    )
-
-
 def test_soil_strength_is_si(study_config):
     """c in Pa and phi in rad: at 10 kPa the Coulomb strength of the target soil is c + 10 kPa tan(phi)."""
     soil = {**study_config["soil"], "cohesion_kpa": 2.5, "friction_angle_deg": 45.0}
@@ -203,31 +177,6 @@ def test_dry_run_lists_the_expected_jobs(tmp_path, study_config):
         assert counts[rule] == 1
     first_seed = study_config["direct_shear"]["packing_seeds"][0]
     assert f"results/draft/dem/direct_shear_25kpa_seed{first_seed}.csv" in result.stdout
-
-
-@pytest.mark.parametrize("ratio", [0.4, 0.62, 0.75, 1.0, 1.4, 2.0])
-def test_grouser_geometry_keeps_lambda_and_fills_the_period(ratio):
-    geometry = GrouserGeometry.for_ratio(ratio, target_height=8e-3, bed_length=80e-3)
-    assert geometry.height / geometry.spacing == pytest.approx(ratio)
-    assert geometry.count * geometry.spacing == pytest.approx(80e-3)
-    assert geometry.count >= 2
-    # the nearest whole pitch count: the height is within half a pitch of the target
-    assert abs(geometry.height - 8e-3) <= 0.5 * ratio * 80e-3 / geometry.count + 1e-12
-
-
-def test_grouser_normal_stress_defaults_to_the_ground_pressure(config):
-    config["grouser"]["normal_stress_kpa"] = None
-    assert grouser_normal_stress(config) == pytest.approx(
-        Vehicle.from_config(config["vehicle"]).mean_ground_pressure
-    )
-    config["grouser"]["normal_stress_kpa"] = 10.0
-    assert grouser_normal_stress(config) == pytest.approx(10e3)
-
-
-def test_grouser_scene_parameters(study_config):
-    parameters = grouser_shear_parameters(study_config, 0.4, "/some/bed.yade.gz", "draft")
-    assert parameters["grouser_height_m"] / parameters["grouser_spacing_m"] == pytest.approx(0.4)
-    assert parameters["bed_state"] == "/some/bed.yade.gz"
 
 
 @pytest.mark.parametrize(

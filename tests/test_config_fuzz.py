@@ -13,19 +13,14 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from study_fixtures import REPO
 
-from dpnc.config import (
-    ConfigError,
-    direct_shear_parameters,
-    grouser_bed_parameters,
-    grouser_normal_stress,
-    grouser_shear_parameters,
-    influence_range_parameters,
-    load_config,
-    track_check_parameters,
-    validate_config,
-)
+from dpnc.config import ConfigError, load_config, validate_config
 from dpnc.convergence import ConvergenceStudy
 from dpnc.fidelity import FidelityStudy
+from dpnc.scenes.direct_shear import direct_shear_parameters, influence_range_parameters
+from dpnc.scenes.geometry import grouser_normal_stress
+from dpnc.scenes.grouser_bed import grouser_bed_parameters
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
+from dpnc.scenes.track_check import track_check_parameters
 
 STUDY = load_config(REPO / "config.yaml")
 NAMED_KEY = re.compile(r"(config key|missing config key|unknown config key)")

@@ -14,7 +14,7 @@ import pytest
 import yaml
 from snakemake_output import job_counts, run_snakemake
 
-from dpnc.config import ConfigError, grouser_normal_stress, validate_config
+from dpnc.config import ConfigError, validate_config
 from dpnc.convergence import (
     MINIMUM_RUNGS,
     ConvergenceStudy,
@@ -24,6 +24,7 @@ from dpnc.convergence import (
     ladder_table,
     rate_law,
 )
+from dpnc.scenes.geometry import grouser_normal_stress
 
 
 @pytest.fixture

@@ -13,16 +13,12 @@ import pytest
 
 from dpnc import cost
 from dpnc.autocalibration import SearchSpace, trial_scene_digest
-from dpnc.config import (
-    PACKING_FRACTION,
-    direct_shear_parameters,
-    grouser_bed_parameters,
-    grouser_shear_parameters,
-    influence_range_parameters,
-    track_check_bed_length,
-    track_check_bed_parameters,
-    track_check_parameters,
-)
+from dpnc.scenes.direct_shear import direct_shear_parameters, influence_range_parameters
+from dpnc.scenes.estimates import PACKING_FRACTION
+from dpnc.scenes.grouser_bed import grouser_bed_parameters, track_check_bed_parameters
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
+from dpnc.scenes.shared import SceneFidelity, track_check_bed_length
+from dpnc.scenes.track_check import track_check_parameters
 
 DEPTH = 0.020
 
@@ -104,27 +100,28 @@ def test_the_recorded_runs_steps_are_the_models(config):
     """RECORDED_RUNS's steps of the docs' runs are what the model gives them today (regenerate
     them when the model changes)."""
     cases = {
-        "paper, 50 kPa": ("direct_shear.py.j2", lambda c: direct_shear_parameters(c, 50.0), "paper"),
+        "paper, 50 kPa": ("direct_shear.py.j2", lambda c, f: direct_shear_parameters(c, 50.0, f), "paper"),
         "standard, lambda 1.4": (
             "grouser_shear.py.j2",
-            lambda c: grouser_shear_parameters(c, 1.4, "b"),
+            lambda c, f: grouser_shear_parameters(c, 1.4, "b", f),
             "standard",
         ),
         "draft, lambda 0.4, slip 0.3": (
             "track_check.py.j2",
-            lambda c: track_check_parameters(c, 0.4, 0.3, "b"),
+            lambda c, f: track_check_parameters(c, 0.4, 0.3, "b", f),
             "draft",
         ),
         "standard, lambda 0.62, slip 0.1": (
             "track_check.py.j2",
-            lambda c: track_check_parameters(c, 0.62, 0.1, "b"),
+            lambda c, f: track_check_parameters(c, 0.62, 0.1, "b", f),
             "standard",
         ),
         "draft, 160 x 40 mm": ("direct_shear.py.j2", influence_range_parameters, "draft"),
     }
     recorded = {label: (particles, steps) for _, label, particles, steps, _, _ in cost.RECORDED_RUNS}
-    for label, (template, parameters, fidelity) in cases.items():
-        work = cost.work_from_parameters(template, parameters({**config, "fidelity": fidelity}), DEPTH)
+    for label, (template, parameters, preset) in cases.items():
+        fidelity = SceneFidelity.from_preset(config, preset)
+        work = cost.work_from_parameters(template, parameters(config, fidelity), DEPTH)
         particles, steps = recorded[label]
         assert work.particles == pytest.approx(particles, rel=0.01), label
         assert work.steps == pytest.approx(steps, rel=0.01), label

@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 from draft_scenes import run_in, scene_outputs
 
-from dpnc.config import direct_shear_parameters
 from dpnc.curves import read_curve
 from dpnc.runner import SceneFailed, run_scene
 from dpnc.scenes import render_scene
+from dpnc.scenes.direct_shear import direct_shear_parameters
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(1)]
 

@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dpnc.config import ConfigError, direct_shear_parameters, validate_config
+from dpnc.config import ConfigError, validate_config
 from dpnc.fidelity import (
     KNOBS,
     FidelityStudy,
@@ -18,9 +18,12 @@ from dpnc.fidelity import (
     ladder_table,
     pareto_front,
     preset_for_budget,
+    preset_level,
     preset_table,
     seed_scatter_table,
 )
+from dpnc.scenes.direct_shear import direct_shear_parameters
+from dpnc.scenes.shared import LABEL_PARAMETERS, SceneFidelity
 
 
 @pytest.fixture
@@ -80,6 +83,22 @@ def test_level_scene_parameters_carry_the_levels_knobs(study_config, study):
         direct_shear_parameters(study_config, 50)["local_damping"]
         == study_config["dem_soil"]["local_damping"]
     )
+
+
+def test_a_presets_level_builds_the_presets_scene(config, study):
+    """The level of a preset makes the scene the preset makes; only the labels (the level's
+    name) differ. (A level damps its shear as it consolidates: the config does too here.)"""
+    config["dem_soil"]["shear_local_damping"] = config["dem_soil"]["local_damping"]
+    level = preset_level(config, "draft")
+    by_level = fidelity_direct_shear_parameters(config, study, level)
+    by_preset = direct_shear_parameters(
+        config, study.normal_stress_kpa, SceneFidelity.from_preset(config, "draft"), level.packing_seed
+    )
+    labels = {"description", *LABEL_PARAMETERS}
+    assert by_level["fidelity"] == level.name != by_preset["fidelity"]
+    assert {key: value for key, value in by_level.items() if key not in labels} == {
+        key: value for key, value in by_preset.items() if key not in labels
+    }
 
 
 @pytest.mark.parametrize(

@@ -13,8 +13,10 @@ from pathlib import Path
 import pytest
 from snakemake_output import run_snakemake
 
-from dpnc.config import ConfigError, direct_shear_parameters, load_config, validate_config
+from dpnc.config import ConfigError, load_config, validate_config
 from dpnc.scenes import TEMPLATES_DIR, render_scene
+from dpnc.scenes.direct_shear import direct_shear_parameters
+from dpnc.scenes.shared import SceneFidelity
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -54,7 +56,7 @@ def test_every_key_that_names_a_preset_takes_only_plain_names(config, key):
 def test_a_description_with_python_in_it_stays_a_string_of_the_scene(study_config, tmp_path):
     """The scene's description is a literal constant, not docstring text: whatever it holds,
     the rendered scene parses to the same statements and reads it back as given."""
-    parameters = direct_shear_parameters(study_config, 50, "draft")
+    parameters = direct_shear_parameters(study_config, 50, SceneFidelity.from_preset(study_config, "draft"))
     plain = ast.parse(render_scene("direct_shear.py.j2", parameters))
     parameters["description"] = INJECTION
     tree = ast.parse(render_scene("direct_shear.py.j2", parameters))

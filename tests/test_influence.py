@@ -230,11 +230,14 @@ def test_laws_are_read_from_the_fits_table_and_scaled(vehicle):
 
 
 def test_the_snapshots_are_clipped_to_the_fidelity(study_config):
-    from dpnc.config import grouser_normal_stress, influence_range_parameters
+    from dpnc.scenes.direct_shear import influence_range_parameters
+    from dpnc.scenes.geometry import grouser_normal_stress
+    from dpnc.scenes.shared import SceneFidelity
 
-    draft = influence_range_parameters(study_config, "draft")
+    draft = influence_range_parameters(study_config, SceneFidelity.from_preset(study_config, "draft"))
     assert draft["snapshot_displacements_m"] == pytest.approx([1e-3, 5e-3])
-    assert influence_range_parameters(study_config, "paper")["snapshot_displacements_m"] == pytest.approx(
+    paper = SceneFidelity.from_preset(study_config, "paper")
+    assert influence_range_parameters(study_config, paper)["snapshot_displacements_m"] == pytest.approx(
         [1e-3, 5e-3, 10e-3, 15e-3]
     )
     assert (draft["box_length_m"], draft["box_height_m"]) == pytest.approx((0.16, 0.04))
@@ -242,14 +245,17 @@ def test_the_snapshots_are_clipped_to_the_fidelity(study_config):
 
 
 def test_a_set_normal_stress_and_no_reachable_snapshot(config):
-    from dpnc.config import ConfigError, direct_shear_parameters, influence_range_parameters
+    from dpnc.config import ConfigError
+    from dpnc.scenes.direct_shear import direct_shear_parameters, influence_range_parameters
+    from dpnc.scenes.shared import SceneFidelity
 
+    draft = SceneFidelity.from_preset(config, "draft")
     config["influence_range"]["normal_stress_kpa"] = 10
-    assert influence_range_parameters(config, "draft")["normal_stress_pa"] == pytest.approx(1e4)
+    assert influence_range_parameters(config, draft)["normal_stress_pa"] == pytest.approx(1e4)
     config["influence_range"]["snapshot_displacements_mm"] = [20]
     with pytest.raises(ConfigError, match="snapshot_displacements_mm"):
-        influence_range_parameters(config, "draft")
-    assert direct_shear_parameters(config, 50, "draft")["snapshot_displacements_m"] == []
+        influence_range_parameters(config, draft)
+    assert direct_shear_parameters(config, 50, draft)["snapshot_displacements_m"] == []
 
 
 def test_the_fit_is_read_back_from_its_json_record():

@@ -7,7 +7,7 @@ from __future__ import annotations
 import pytest
 from influence_scene import assert_fields_round_trip, run_influence_scene
 
-from dpnc.config import influence_range_parameters
+from dpnc.scenes.direct_shear import influence_range_parameters
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(1)]
 

@@ -1,17 +1,126 @@
-"""Scene rendering: strict parameters, literal values, standalone scripts."""
+"""The scenes: their parameters (SI, from the config and one fidelity; dpnc.scenes' builders)
+and their rendering (strict parameters, literal values, standalone scripts)."""
 
 import ast
 
 import jinja2
 import pytest
 
-from dpnc.config import direct_shear_parameters
+from dpnc.config import PRESET_KNOBS, validate_config
 from dpnc.scenes import python_literal, render_scene, template_sources
+from dpnc.scenes.direct_shear import direct_shear_parameters, influence_range_parameters
+from dpnc.scenes.geometry import GrouserGeometry, grouser_normal_stress
+from dpnc.scenes.grouser_bed import grouser_bed_parameters, track_check_bed_parameters
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
+from dpnc.scenes.shared import LABEL_PARAMETERS, SOIL_KNOBS, SceneFidelity
+from dpnc.scenes.track_check import track_check_parameters
+from dpnc.vehicle import Vehicle
 
 
 @pytest.fixture
-def parameters(study_config):
-    return direct_shear_parameters(study_config, 50, "draft")
+def draft(study_config):
+    return SceneFidelity.from_preset(study_config, "draft")
+
+
+@pytest.fixture
+def parameters(study_config, draft):
+    return direct_shear_parameters(study_config, 50, draft)
+
+
+def every_scene(config, fidelity):
+    """(template, parameters) of one case of every builder at ``fidelity``."""
+    ratio, slip = config["track_check"]["lambdas"][0], config["track_check"]["slips"][0]
+    return {
+        "direct shear": ("direct_shear.py.j2", direct_shear_parameters(config, 25, fidelity)),
+        "influence range": ("direct_shear.py.j2", influence_range_parameters(config, fidelity)),
+        "grouser bed": ("grouser_bed.py.j2", grouser_bed_parameters(config, fidelity)),
+        "grouser shear": ("grouser_shear.py.j2", grouser_shear_parameters(config, ratio, "/bed", fidelity)),
+        "track-check bed": ("grouser_bed.py.j2", track_check_bed_parameters(config, ratio, slip, fidelity)),
+        "track check": ("track_check.py.j2", track_check_parameters(config, ratio, slip, "/bed", fidelity)),
+    }
+
+
+def test_a_user_preset_is_the_scenes_fidelity(config):
+    config["fidelity_presets"]["quick"] = dict(config["fidelity_presets"]["draft"], radius_scale=3)
+    config["fidelity"] = "quick"
+    validate_config(config)
+    fidelity = SceneFidelity.from_preset(config)
+    assert fidelity.name == "quick"
+    assert fidelity.radius_scale == 3.0 and isinstance(fidelity.radius_scale, float)
+
+
+def test_a_preset_in_si_with_the_configs_soil_knobs(study_config, draft):
+    preset, soil = study_config["fidelity_presets"]["draft"], study_config["dem_soil"]
+    assert draft.shear_speed_m_s == preset["shear_speed_m_s"]
+    assert draft.shear_distance_m == pytest.approx(1e-3 * preset["shear_distance_mm"])
+    assert draft.record_interval_m == pytest.approx(1e-3 * preset["record_interval_mm"])
+    assert draft.shear_ramp_m == pytest.approx(1e-3 * soil["shear_ramp_mm"])
+    assert (draft.local_damping, draft.shear_local_damping, draft.timestep_safety) == (
+        soil["local_damping"],
+        soil["shear_local_damping"],
+        soil["timestep_safety"],
+    )
+
+
+def test_a_studys_knobs_replace_the_soil_knobs_they_name(study_config):
+    knobs = {knob: study_config["fidelity_presets"]["draft"][knob] for knob in PRESET_KNOBS}
+    fidelity = SceneFidelity.from_knobs(study_config, "level", {**knobs, "shear_local_damping": 0.07})
+    assert fidelity.shear_local_damping == 0.07
+    assert fidelity.local_damping == study_config["dem_soil"]["local_damping"]
+    assert SceneFidelity.from_knobs(study_config, "draft", knobs) == SceneFidelity.from_preset(
+        study_config, "draft"
+    )
+
+
+def test_every_builder_takes_every_knob_of_its_fidelity(study_config, draft):
+    changed = SceneFidelity.from_knobs(
+        study_config,
+        "changed",
+        {
+            "radius_scale": 2 * draft.radius_scale,
+            "shear_speed_m_s": 0.5 * draft.shear_speed_m_s,
+            "shear_distance_mm": 1e3 * draft.shear_distance_m,
+            "record_interval_mm": 1e3 * draft.record_interval_m,
+            "local_damping": 0.11,
+            "shear_local_damping": 0.07,
+            "timestep_safety": 0.3,
+            "shear_ramp_mm": 0.25,
+        },
+    )
+    for name, (_, parameters) in every_scene(study_config, changed).items():
+        base = dict(every_scene(study_config, draft)[name][1])
+        assert parameters["radius_min_m"] == pytest.approx(2 * base["radius_min_m"]), name
+        speed = parameters.get("shear_speed_m_s", parameters.get("slip_speed_m_s"))
+        if speed is not None:
+            assert speed == pytest.approx(0.5 * draft.shear_speed_m_s), name
+        assert (parameters["local_damping"], parameters["shear_local_damping"]) == (0.11, 0.07), name
+        assert (parameters["timestep_safety"], parameters["shear_ramp_m"]) == (0.3, 0.25e-3), name
+        assert "fidelity changed" in parameters["description"], name
+
+
+def test_a_fidelity_by_name_is_refused_with_the_way_to_build_one(study_config):
+    with pytest.raises(TypeError, match=r"SceneFidelity.from_preset\(config, 'draft'\)"):
+        direct_shear_parameters(study_config, 25, "draft")
+
+
+def test_the_labels_are_the_fidelitys_name_and_the_beds_seed(study_config, draft):
+    shear = grouser_shear_parameters(study_config, 0.4, "/bed", draft, packing_seed=7)
+    assert {name: shear[name] for name in LABEL_PARAMETERS} == {"fidelity": "draft", "bed_packing_seed": 7}
+    assert set(SOIL_KNOBS) <= set(study_config["dem_soil"])
+
+
+@pytest.mark.parametrize("case", ["direct shear", "influence range", "grouser shear", "track check"])
+def test_every_scene_renders_with_its_builders_parameters(study_config, draft, case):
+    template, parameters = every_scene(study_config, draft)[case]
+    tree = ast.parse(render_scene(template, parameters))
+    assigned = {
+        node.targets[0].id: ast.literal_eval(node.value)
+        for node in tree.body
+        if isinstance(node, ast.Assign)
+        and isinstance(node.targets[0], ast.Name)
+        and isinstance(node.value, ast.Constant)
+    }
+    assert assigned["NORMAL_STRESS"] == parameters["normal_stress_pa"]
 
 
 def test_rendered_scene_is_python_with_its_parameters_on_top(parameters):
@@ -83,3 +192,40 @@ def test_template_sources_list_the_partials():
         "health.py.j2",
         "recorder.py.j2",
     } <= names
+
+
+def test_scene_parameters_are_si(study_config, parameters):
+    preset = study_config["fidelity_presets"]["draft"]
+    assert direct_shear_parameters(study_config, 25)["normal_stress_pa"] == 25e3
+    assert parameters["radius_max_m"] == pytest.approx(
+        1e-3 * study_config["direct_shear"]["radius_max_mm"] * preset["radius_scale"]
+    )
+    assert parameters["shear_distance_m"] == pytest.approx(1e-3 * preset["shear_distance_mm"])
+    assert parameters["young_modulus_pa"] == pytest.approx(
+        1e6 * study_config["dem_soil"]["young_modulus_mpa"]
+    )
+
+
+@pytest.mark.parametrize("ratio", [0.4, 0.62, 0.75, 1.0, 1.4, 2.0])
+def test_grouser_geometry_keeps_lambda_and_fills_the_period(ratio):
+    geometry = GrouserGeometry.for_ratio(ratio, target_height=8e-3, bed_length=80e-3)
+    assert geometry.height / geometry.spacing == pytest.approx(ratio)
+    assert geometry.count * geometry.spacing == pytest.approx(80e-3)
+    assert geometry.count >= 2
+    # the nearest whole pitch count: the height is within half a pitch of the target
+    assert abs(geometry.height - 8e-3) <= 0.5 * ratio * 80e-3 / geometry.count + 1e-12
+
+
+def test_grouser_normal_stress_defaults_to_the_ground_pressure(config):
+    config["grouser"]["normal_stress_kpa"] = None
+    assert grouser_normal_stress(config) == pytest.approx(
+        Vehicle.from_config(config["vehicle"]).mean_ground_pressure
+    )
+    config["grouser"]["normal_stress_kpa"] = 10.0
+    assert grouser_normal_stress(config) == pytest.approx(10e3)
+
+
+def test_grouser_scene_parameters(study_config, draft):
+    parameters = grouser_shear_parameters(study_config, 0.4, "/some/bed.yade.gz", draft)
+    assert parameters["grouser_height_m"] / parameters["grouser_spacing_m"] == pytest.approx(0.4)
+    assert parameters["bed_state"] == "/some/bed.yade.gz"

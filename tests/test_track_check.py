@@ -116,7 +116,9 @@ def test_a_lambda_without_a_fit_is_refused_by_name():
 def test_each_lambda_gets_the_pitches_nearest_the_contact_length(study_config):
     import copy
 
-    from dpnc.config import ConfigError, grouser_geometry, track_pitches_in_contact, validate_config
+    from dpnc.config import ConfigError, validate_config
+    from dpnc.scenes.geometry import grouser_geometry
+    from dpnc.scenes.shared import track_pitches_in_contact
 
     config = copy.deepcopy(study_config)
     length = 1e-3 * config["track_check"]["contact_length_mm"]
@@ -148,7 +150,8 @@ def test_the_mean_cycle_repeats_at_every_steady_row(tmp_path):
 def test_steady_periods_are_one_for_all_lambdas_or_one_per_lambda(study_config):
     import copy
 
-    from dpnc.config import track_check_bed_length, track_check_parameters, track_steady_periods
+    from dpnc.scenes.shared import track_check_bed_length, track_steady_periods
+    from dpnc.scenes.track_check import track_check_parameters
 
     config = copy.deepcopy(study_config)
     config["track_check"].update({"lambdas": [0.4, 0.62, 1.4], "steady_periods": [8, 20, 6]})

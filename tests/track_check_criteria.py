@@ -11,7 +11,8 @@ from pathlib import Path
 import yaml
 from snakemake_output import run_snakemake
 
-from dpnc.config import soil_strength, track_steady_periods
+from dpnc.config import soil_strength
+from dpnc.scenes.shared import track_steady_periods
 from dpnc.track_check import PERIODICITY_SIGNIFICANCE, TrackSeries, dem_statistics, read_track_series
 
 

@@ -15,10 +15,11 @@ import pytest
 from draft_scenes import run_in
 from study_fixtures import REPO, config, pytest_collection_modifyitems, study_config  # noqa: F401
 
-from dpnc.config import grouser_bed_parameters
 from dpnc.curves import read_summary
 from dpnc.io import atomic_output, strict_json
 from dpnc.provenance import source_commit, store_config
+from dpnc.scenes.grouser_bed import grouser_bed_parameters
+from dpnc.scenes.shared import SceneFidelity
 
 # One JSON file per validation (its module's name without "test_"), one entry per test; the
 # configs the entries came from, by the first 12 hex digits of their SHA-256.
@@ -34,7 +35,7 @@ def grouser_bed(tmp_path_factory, study_config):
     outputs = run_in(
         tmp_path_factory.mktemp("grouser_bed"),
         "grouser_bed.py.j2",
-        grouser_bed_parameters(study_config, "draft"),
+        grouser_bed_parameters(study_config, SceneFidelity.from_preset(study_config, "draft")),
     )
     return outputs["bed.yade.gz"], read_summary(outputs["summary.json"], {})
 

@@ -7,8 +7,9 @@ import numpy as np
 import pytest
 from influence_scene import assert_fields_round_trip, run_influence_scene
 
-from dpnc.config import influence_range_parameters
 from dpnc.influence import influence_lengths, read_displacement_fields
+from dpnc.scenes.direct_shear import influence_range_parameters
+from dpnc.scenes.shared import SceneFidelity
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(12)]
 
@@ -19,7 +20,7 @@ def influence_run(tmp_path_factory, study_config):
 
     The study's box, not a smaller one: in an 80 mm box the zone already spans the whole box
     at j = 1 mm, so l(j) could not grow."""
-    parameters = influence_range_parameters(study_config, "draft")
+    parameters = influence_range_parameters(study_config, SceneFidelity.from_preset(study_config, "draft"))
     return run_influence_scene(tmp_path_factory.mktemp("influence_range"), parameters)
 
 

@@ -17,9 +17,11 @@ import numpy as np
 import pytest
 from draft_scenes import run_in
 
-from dpnc.config import direct_shear_parameters, grouser_normal_stress, grouser_shear_parameters
 from dpnc.curves import peak_shear_stress, read_curve
 from dpnc.runner import SceneFailed
+from dpnc.scenes.direct_shear import direct_shear_parameters
+from dpnc.scenes.geometry import grouser_normal_stress
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(10)]
 

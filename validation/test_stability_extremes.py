@@ -39,10 +39,12 @@ from stability_criteria import (
     strength_limit_pa,
 )
 
-from dpnc.config import direct_shear_parameters, grouser_shear_parameters
 from dpnc.curves import read_curve
 from dpnc.fitting import fit_law
 from dpnc.runner import SceneFailed
+from dpnc.scenes.direct_shear import direct_shear_parameters
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
+from dpnc.scenes.shared import SceneFidelity
 from dpnc.traction import dynamic_traction, full_scale_law
 from dpnc.vehicle import Vehicle
 
@@ -50,6 +52,11 @@ pytestmark = [pytest.mark.stability, pytest.mark.dem, pytest.mark.wall_minutes(1
 
 
 # --- direct shear: normal stress, time step, precision ---------------------------------------
+
+
+def draft_direct_shear(config: dict, normal_stress_kpa: float) -> dict:
+    """The direct-shear scene's parameters at draft fidelity."""
+    return direct_shear_parameters(config, normal_stress_kpa, SceneFidelity.from_preset(config, "draft"))
 
 
 def run_direct_shear(folder, parameters: dict, precision: str = "double"):
@@ -60,7 +67,7 @@ def run_direct_shear(folder, parameters: dict, precision: str = "double"):
 @pytest.fixture(scope="module")
 def reference_run(tmp_path_factory, study_config):
     """The draft direct shear at 50 kPa as configured (double, time step 0.5 of critical)."""
-    parameters = direct_shear_parameters(study_config, REFERENCE_STRESS_KPA, "draft")
+    parameters = draft_direct_shear(study_config, REFERENCE_STRESS_KPA)
     return run_direct_shear(tmp_path_factory.mktemp("reference"), parameters)
 
 
@@ -105,7 +112,7 @@ def assert_within_replicate_scatter(run, reference, config):
 def test_direct_shear_at_extreme_normal_stress_is_plausible(
     tmp_path, study_config, normal_stress_kpa, validation_record
 ):
-    parameters = direct_shear_parameters(study_config, normal_stress_kpa, "draft")
+    parameters = draft_direct_shear(study_config, normal_stress_kpa)
     curve, summary = run_direct_shear(tmp_path, parameters)
     validation_record(draft_config(study_config), run_figures((curve, summary), parameters, study_config))
     assert_plausible(curve, parameters, study_config)
@@ -115,7 +122,7 @@ def test_direct_shear_at_extreme_normal_stress_is_plausible(
 @pytest.mark.dem
 def test_the_reference_run_is_plausible(reference_run, study_config, validation_record):
     curve, _ = reference_run
-    parameters = direct_shear_parameters(study_config, REFERENCE_STRESS_KPA, "draft")
+    parameters = draft_direct_shear(study_config, REFERENCE_STRESS_KPA)
     validation_record(draft_config(study_config), run_figures(reference_run, parameters, study_config))
     assert_plausible(curve, parameters, study_config)
 
@@ -124,7 +131,7 @@ def test_the_reference_run_is_plausible(reference_run, study_config, validation_
 def test_a_time_step_near_critical_agrees_with_the_default(
     tmp_path, study_config, reference_run, validation_record
 ):
-    parameters = direct_shear_parameters(study_config, REFERENCE_STRESS_KPA, "draft")
+    parameters = draft_direct_shear(study_config, REFERENCE_STRESS_KPA)
     parameters["timestep_safety"] = NEAR_CRITICAL_SAFETY
     run = run_direct_shear(tmp_path, parameters)
     validation_record(
@@ -144,7 +151,7 @@ def test_a_time_step_near_critical_agrees_with_the_default(
 
 @pytest.mark.dem
 def test_a_time_step_beyond_the_stability_limit_is_a_named_failure(tmp_path, study_config, validation_record):
-    parameters = direct_shear_parameters(study_config, REFERENCE_STRESS_KPA, "draft")
+    parameters = draft_direct_shear(study_config, REFERENCE_STRESS_KPA)
     parameters["timestep_safety"] = BEYOND_LIMIT_SAFETY
     with pytest.raises(SceneFailed) as raised:
         run_direct_shear(tmp_path, parameters)
@@ -163,7 +170,7 @@ def test_a_time_step_beyond_the_stability_limit_is_a_named_failure(tmp_path, stu
 
 @pytest.mark.dem
 def test_long_double_agrees_with_double(tmp_path, study_config, reference_run, validation_record):
-    parameters = direct_shear_parameters(study_config, REFERENCE_STRESS_KPA, "draft")
+    parameters = draft_direct_shear(study_config, REFERENCE_STRESS_KPA)
     run = run_direct_shear(tmp_path, parameters, precision="longdouble")
     validation_record(
         draft_config(study_config),
@@ -185,7 +192,9 @@ def test_long_double_agrees_with_double(tmp_path, study_config, reference_run, v
 def grouser_run(request, tmp_path_factory, study_config, grouser_bed):
     """(parameters, curve, summary) of a 2 mm grouser shear on the draft bed, per lambda."""
     bed_state, _ = grouser_bed
-    parameters = grouser_shear_parameters(study_config, request.param, str(bed_state), "draft")
+    parameters = grouser_shear_parameters(
+        study_config, request.param, str(bed_state), SceneFidelity.from_preset(study_config, "draft")
+    )
     parameters["shear_distance_m"] = GROUSER_SHEAR_DISTANCE_M
     outputs = run_in(
         tmp_path_factory.mktemp(f"grouser_lambda{request.param:g}"), "grouser_shear.py.j2", parameters

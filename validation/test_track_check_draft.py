@@ -12,7 +12,7 @@ import pytest
 from snakemake_output import assert_dem_runs_recorded
 from track_check_criteria import assert_periodic_and_below_the_coulomb_limit, run_track_cases, soil_statistics
 
-from dpnc.config import track_steady_periods
+from dpnc.scenes.shared import track_steady_periods
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(30)]
 

@@ -32,57 +32,77 @@ PACKAGE = Path(workflow.basedir) / "dpnc"
 SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
 
 
+def _module_path(name):
+    """The file of the package's module ``name``, dotted below dpnc: ``config`` is dpnc/config.py,
+    ``scenes.geometry`` dpnc/scenes/geometry.py, ``scenes`` (a package) dpnc/scenes/__init__.py and
+    ``__init__`` dpnc/__init__.py."""
+    path = PACKAGE.joinpath(*name.split("."))
+    return path / "__init__.py" if path.is_dir() else path.with_suffix(".py")
+
+
 @functools.cache
 def _package_imports(path):
-    """The names of the package's modules that the Python file ``path`` imports, anywhere in it
-    (a function's own imports too): ``import dpnc.x``, ``from dpnc.x import ...``, ``from dpnc
-    import x`` (``__init__`` for a name of the package's own, such as ``__version__``) and, inside
-    the package, ``from .x import ...``."""
-    tree = ast.parse(Path(path).read_text(), filename=str(path))
+    """The package's modules (dotted below dpnc, see _module_path) that the Python file ``path``
+    imports, anywhere in it (a function's own imports too): ``import dpnc.x``, ``from dpnc.x
+    import ...``, ``from dpnc.x import y`` with y a module (x and x.y), ``from dpnc import x``
+    (``__init__`` for a name of the package's own, such as ``__version__``) and, inside the
+    package, ``from .x import ...`` (from the importing module's own package)."""
+    path = Path(path).resolve()
+    tree = ast.parse(path.read_text(), filename=str(path))
+    inside = path.is_relative_to(PACKAGE.resolve())
+    here = path.parent.relative_to(PACKAGE.resolve()).parts if inside else ()
     names = set()
     for node in ast.walk(tree):
         if isinstance(node, ast.Import):
             for alias in node.names:
                 parts = alias.name.split(".")
                 if parts[0] == "dpnc":
-                    names.add(parts[1] if len(parts) > 1 else "__init__")
+                    names.add(".".join(parts[1:]) or "__init__")
         elif isinstance(node, ast.ImportFrom):
             parts = node.module.split(".") if node.module else []
             if node.level == 0 and parts[:1] != ["dpnc"]:
                 continue
-            if node.level > 1:
+            if node.level and (not inside or node.level - 1 > len(here)):
                 raise ValueError(f"{path}: a relative import from outside the package, level {node.level}")
-            inner = parts[1:] if node.level == 0 else parts
-            if inner:
-                names.add(inner[0])
-            else:  # from dpnc import x: a module, or a name of dpnc/__init__.py
-                names.update(alias.name if (PACKAGE / f"{alias.name}.py").exists() else "__init__"
-                             for alias in node.names)
+            package = parts[1:] if node.level == 0 else [*here[: len(here) - node.level + 1], *parts]
+            if package:
+                names.add(".".join(package))
+            for alias in node.names:  # a module imported by name; from dpnc import a name of its own
+                inner = ".".join([*package, alias.name])
+                if _module_path(inner).exists():
+                    names.add(inner)
+                elif not package:
+                    names.add("__init__")
     return frozenset(names)
 
 
 def script_package(script, *modules):
     """A rule's package= input: the package's modules that workflow/scripts/<script>.py imports,
-    directly or through other modules of the package, and ``modules`` (those whose functions the
-    rule calls on the Snakefile side, such as dpnc.config's scene parameters of a rendering) with
-    what they import in turn; sorted paths."""
+    directly or through other modules of the package (a package's __init__.py with each of its
+    modules), and ``modules`` (those whose functions the rule calls on the Snakefile side, such
+    as dpnc.scenes' builder of a rendering) with what they import in turn; sorted paths."""
     found, todo = set(), [*_package_imports(SCRIPTS / f"{script}.py"), *modules]
     while todo:
         name = todo.pop()
         if name in found:
             continue
-        path = PACKAGE / f"{name}.py"
+        path = _module_path(name)
         if not path.exists():
             raise ValueError(f"{script}: imports dpnc.{name}, which is not {path}")
         found.add(name)
         todo.extend(_package_imports(path))
-    return [str(PACKAGE / f"{name}.py") for name in sorted(found)]
+        if "." in name:  # importing dpnc.x.y runs dpnc/x/__init__.py first
+            todo.append(name.rpartition(".")[0])
+    return [str(_module_path(name)) for name in sorted(found)]
 
 
-def scene_sources(template, module="config"):
+def scene_sources(template, *modules):
     """A rendering's inputs: the template with the partials it includes, and the package modules
-    that build its parameters (``module``, on the Snakefile side) and render it."""
-    return {"templates": template_sources(template), "package": script_package("render_scene", module)}
+    that build its parameters (the template's builder in dpnc.scenes, and ``modules`` that call
+    it, on the Snakefile side) and render it."""
+    builder = f"scenes.{Path(template).name.removesuffix('.py.j2')}"
+    return {"templates": template_sources(template),
+            "package": script_package("render_scene", builder, *modules)}
 
 
 # What a job that runs no DEM asks of a cluster (profiles/slurm; a local run ignores runtime and
@@ -131,9 +151,9 @@ def grouser_shear_curves(wildcards=None):
 
 
 # ---- the fidelity study (workflow/rules/fidelity.smk) -------------------------------------------
-from dpnc.config import grouser_normal_stress
 from dpnc.fidelity import (SCENES, FidelityStudy, fidelity_direct_shear_parameters,
                            fidelity_grouser_bed_parameters, fidelity_grouser_shear_parameters)
+from dpnc.scenes.geometry import grouser_normal_stress
 
 FIDELITY_STUDY = FidelityStudy.from_config(config)
 FIDELITY_RESULTS = "results/fidelity_study"

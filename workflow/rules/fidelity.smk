@@ -110,7 +110,7 @@ rule fidelity:
         grouser_runs=fidelity_runs("grouser_shear"),
         grouser_benchmarks=fidelity_runs("grouser_shear", "benchmarks", ".tsv"),
         bed_benchmarks=fidelity_runs("grouser_bed", "benchmarks", ".tsv"),
-        package=script_package("fidelity_study", "config"),
+        package=script_package("fidelity_study", "scenes.geometry"),
     output:
         ladders=f"{FIDELITY_RESULTS}/fidelity_ladders.csv",
         seeds=f"{FIDELITY_RESULTS}/fidelity_seed_scatter.csv",

@@ -1,7 +1,7 @@
 # The shear influence range (paper section 4.3, Fig. 14-16; docs/model.md section 5.3): the
 # direct-shear scene in the long influence_range box writes the particles' displacement fields;
 # l(j) is measured from them, fitted, and modifies the dynamic traction of every lambda.
-from dpnc.config import influence_range_parameters, influence_snapshot_displacements
+from dpnc.scenes.direct_shear import influence_range_parameters, influence_snapshot_displacements
 
 # the snapshots the fidelity's shear distance reaches, as the scene names them (mm)
 INFLUENCE_SNAPSHOTS_MM = [format_wildcard(1e3 * j) for j in influence_snapshot_displacements(config)]

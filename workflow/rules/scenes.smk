@@ -1,12 +1,14 @@
 # Render the DEM scenes from templates/ into standalone YADE scripts.
-from dpnc.config import direct_shear_parameters, grouser_bed_parameters, grouser_shear_parameters
+from dpnc.scenes.direct_shear import direct_shear_parameters
+from dpnc.scenes.grouser_bed import grouser_bed_parameters
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
 
 # A rendering fills a template in about a second: it runs where Snakemake runs, never as a
 # cluster job that would wait in the queue for it.
 localrules: render_direct_shear, render_grouser_bed, render_grouser_shear
 
 
-# The rendering of a scene: its template filled with its parameters (dpnc.config computes them
+# The rendering of a scene: its template filled with its parameters (dpnc.scenes computes them
 # from the config, on the Snakefile side). Every rendering, here and in the influence, track
 # check, fidelity and convergence rules, is this rule with its own scene (use rule ... with:):
 # the template and package modules where they differ (scene_sources), output, parameters, log.

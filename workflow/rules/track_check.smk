@@ -2,7 +2,8 @@
 # of track_check a bed (the grouser-bed scene in a cell long enough for the run, consolidated
 # with the run's grousers in place), and on it a track segment sliding at that slip, whose grousers enter one pitch apart; the series are set beside
 # eq. 4 from the same lambda's fitted track-shear law at the model's contact.
-from dpnc.config import track_check_bed_parameters, track_check_parameters
+from dpnc.scenes.grouser_bed import track_check_bed_parameters
+from dpnc.scenes.track_check import track_check_parameters
 
 TRACK_RATIOS = {format_wildcard(ratio): float(ratio) for ratio in config["track_check"]["lambdas"]}
 TRACK_SLIPS = {format_wildcard(slip): float(slip) for slip in config["track_check"]["slips"]}
