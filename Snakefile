@@ -15,17 +15,17 @@ for config_path in workflow.configfiles:
 validate_config(config)
 
 
+# One rule file per study (each with its scenes' renderings and runs), after the shared helpers;
+# a study that reuses another's rules (use rule ... with:) or results comes after it.
 include: "workflow/rules/common.smk"
-include: "workflow/rules/scenes.smk"
-include: "workflow/rules/dem.smk"
-include: "workflow/rules/calibration.smk"
-include: "workflow/rules/calibrate.smk"
-include: "workflow/rules/fits.smk"
+include: "workflow/rules/direct_shear.smk"
+include: "workflow/rules/grouser_sweep.smk"
 include: "workflow/rules/traction.smk"
 include: "workflow/rules/influence.smk"
+include: "workflow/rules/track_check.smk"
 include: "workflow/rules/fidelity.smk"
 include: "workflow/rules/convergence.smk"
-include: "workflow/rules/track_check.smk"
+include: "workflow/rules/calibrate.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/cost.smk"
 

@@ -137,7 +137,7 @@ def test_dem_jobs_ask_slurm_for_the_rules_threads_memory_and_runtime(cluster_run
     _, _, jobs = cluster_run
     dem_jobs = [line.split("|") for line in jobs if _rule_of(line.split("|")[0]) == "run_direct_shear"]
     assert dem_jobs, jobs
-    runtime_min = int(study_config["dem_run"]["timeout_min"]) + 5  # dem.smk
+    runtime_min = int(study_config["dem_run"]["timeout_min"]) + 5  # common.smk, DEM_RESOURCES
     for _, _, _, cpus, memory, time_limit in dem_jobs:
         assert int(cpus) == study_config["dem_run"]["threads"]
         assert memory == "2000M"

@@ -729,7 +729,7 @@ def run_script(name: str, **snakemake) -> None:
 
 
 def calibration_params(config) -> SimpleNamespace:
-    """The params of rule calibration_check (workflow/rules/calibration.smk)."""
+    """The params of rule calibration_check (workflow/rules/direct_shear.smk)."""
     soil, calibration = config["soil"], config["calibration"]
     return SimpleNamespace(
         cohesion_kpa=soil["cohesion_kpa"],

@@ -1,4 +1,6 @@
-# Targets and helpers shared by the rules: result folders, wildcard values, package sources.
+# Targets and helpers that the study files (workflow/rules/*.smk, one per study) use. Result
+# folders, wildcard values, package sources, job resources, and each study's runs with the
+# functions that name their files (Snakemake's linter wants a rule file's functions here).
 import ast
 import functools
 from pathlib import Path
@@ -123,6 +125,7 @@ wildcard_constraints:
     seed=r"\d+",
 
 
+# ---- the soil study and the grouser sweep (direct_shear.smk, grouser_sweep.smk) ------------------
 # Direct-shear runs: every normal stress once per packing seed (replicates), in one fixed order
 # that the curve list and the per-curve parameters share.
 DIRECT_SHEAR_RUNS = [(sigma, int(seed)) for sigma in NORMAL_STRESSES_KPA
@@ -150,7 +153,7 @@ def grouser_shear_curves(wildcards=None):
     )
 
 
-# ---- the fidelity study (workflow/rules/fidelity.smk) -------------------------------------------
+# ---- the fidelity study (fidelity.smk) -----------------------------------------------------------
 from dpnc.fidelity import (SCENES, FidelityStudy, fidelity_direct_shear_parameters,
                            fidelity_grouser_bed_parameters, fidelity_grouser_shear_parameters)
 from dpnc.scenes.geometry import grouser_normal_stress
@@ -179,7 +182,7 @@ def fidelity_runs(kind, folder="runs", suffix=""):
     return [f"{FIDELITY_RESULTS}/{folder}/{prefix}{kind}_{name}{suffix}" for name in names]
 
 
-# ---- the convergence study (workflow/rules/convergence.smk) -------------------------------------
+# ---- the convergence study (convergence.smk) -----------------------------------------------------
 from dpnc.convergence import RECORDS_FOLDER, ConvergenceStudy, missing_runs
 
 CONVERGENCE_STUDY = ConvergenceStudy.from_config(config)

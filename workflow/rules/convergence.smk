@@ -6,6 +6,7 @@
 # reruns: not on a machine without results/, not after an edit of the package (the records name
 # their commit). A record of another scene (its soil, geometry or scene parameters changed since:
 # the record's scene_digest) does not count, and its run runs again. To rerun one, delete it.
+# Its runs and the functions that name their files are in common.smk.
 
 
 wildcard_constraints:

@@ -1,13 +1,14 @@
 # The speed-accuracy study (snakemake -j2 fidelity): the reference scenes over a ladder of each
 # knob and at each preset, their cost and error side by side, and the Pareto front.
-# Every run is named by all its knobs, so a level that two ladders share runs once.
+# Every run is named by all its knobs, so a level that two ladders share runs once. Its runs and
+# the functions that name their files are in common.smk.
 
 
 wildcard_constraints:
     level=r"[a-z0-9._]+",
 
 
-# renderings, like those of scenes.smk: no cluster job
+# renderings, like every rendering (direct_shear.smk): no cluster job
 localrules: render_fidelity_direct_shear, render_fidelity_grouser_bed, render_fidelity_grouser_shear
 
 

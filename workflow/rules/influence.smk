@@ -9,7 +9,7 @@ INFLUENCE_FIELDS = {f"field{index}": f"{RESULTS}/dem/influence_range/displacemen
                     for index, j in enumerate(INFLUENCE_SNAPSHOTS_MM)}
 INFLUENCE_FIT = f"{RESULTS}/influence/influence_fit.json"
 
-# a rendering, like those of scenes.smk: no cluster job
+# a rendering, like every rendering (direct_shear.smk): no cluster job
 localrules: render_influence_range
 
 

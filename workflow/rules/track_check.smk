@@ -1,7 +1,8 @@
-# The DEM check of the dynamic traction model (paper eq. 4, issue 11): for each lambda and slip
-# of track_check a bed (the grouser-bed scene in a cell long enough for the run, consolidated
-# with the run's grousers in place), and on it a track segment sliding at that slip, whose grousers enter one pitch apart; the series are set beside
-# eq. 4 from the same lambda's fitted track-shear law at the model's contact.
+# The track check, the DEM check of the dynamic traction model (paper eq. 4, issue 11;
+# docs/model.md section 5.4): for each lambda and slip of track_check a bed (the grouser-bed
+# scene in a cell long enough for the run, consolidated with the run's grousers in place), and
+# on it a track segment sliding at that slip, whose grousers enter one pitch apart; the series
+# are set beside eq. 4 from the same lambda's fitted track-shear law at the model's contact.
 from dpnc.scenes.grouser_bed import track_check_bed_parameters
 from dpnc.scenes.track_check import track_check_parameters
 
@@ -16,7 +17,7 @@ wildcard_constraints:
     slip=r"\d+(\.\d+)?",
 
 
-# renderings, like those of scenes.smk: no cluster job
+# renderings, like every rendering (direct_shear.smk): no cluster job
 localrules: render_track_bed, render_track_check
 
 
