@@ -18,6 +18,13 @@ each (a trial is one parameter set: every normal stress on every packing seed):
    one on target (its c scatters by some 13 % at standard); the resolved set's verdict stands at
    two standard errors.
 
+With ``calibrate.search: gaussian_process`` the explore and confirm stages choose their trials
+with :mod:`dpnc.gp_search` instead: a Gaussian-process model of the residuals over the unit cube,
+fitted to every clean trial at the stage's fidelity, puts each trial where the goal is most
+likely, and the stage stops once a trial is GP_STOP_PROBABILITY likely within it (or its budget
+is spent); the confirm stage's model is the explore stage's plus a model of how the confirm
+fidelity departs from it (multi-fidelity), so it needs few dear trials.
+
 Every trial is recorded in a table (parameters, c, phi, errors, DEM runs, CPU time, or the
 named reason it failed).  The search is deterministic, so an interrupted calibration replays its
 path from the table and runs only the trials it has not run; a failed trial counts as a large
@@ -42,11 +49,16 @@ from scipy.optimize import least_squares
 
 from dpnc.calibration import fit_mohr_coulomb
 from dpnc.config import validate_config
+from dpnc.gp_search import Observations, ResidualModel, initial_design, propose, within_tolerance_probability
 from dpnc.io import atomic_output
 from dpnc.provenance import json_digest
 from dpnc.scenes.direct_shear import direct_shear_parameters
 from dpnc.scenes.shared import SceneFidelity
 
+SEARCHES = ("trust_region", "gaussian_process")  # calibrate.search
+# the Gaussian-process search stops once a trial is this likely within the goal (its model's
+# estimate of the trials' mean there; the resolve stage then shows the ensemble's)
+GP_STOP_PROBABILITY = 0.95
 # residual of a trial that failed: far outside any tolerance, so the search turns away from it
 FAILED_RESIDUAL = 50.0
 TRIAL_COLUMNS = (
@@ -156,6 +168,16 @@ class Goal:
     def resolves(self, result: TrialResult) -> bool:
         """Whether the trial's standard errors are within half the tolerances."""
         return bool(self.runs_to_resolve(result) <= fitted_runs(result))
+
+    def residual_errors(self, result: TrialResult) -> np.ndarray:
+        """The residuals' standard errors (of the trial's fit over its packings), in the
+        residuals' units; nan where the fit has none."""
+        return np.array(
+            [
+                result.cohesion_standard_error / (self.cohesion_tolerance * self.cohesion),
+                result.friction_angle_standard_error_deg / self.friction_angle_tolerance_deg,
+            ]
+        )
 
     def residuals(self, result: TrialResult) -> np.ndarray:
         if result.failure:
@@ -344,11 +366,13 @@ class CalibrationPlan:
     confirm_trials: int  # trials at the confirm fidelity, candidates included
     finite_difference_step: float  # in the unit cube of the bounds
     resolve_runs: int = 0  # DEM runs the resolve stage may add to the best confirmed set
+    search: str = "trust_region"  # or "gaussian_process" (SEARCHES)
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> CalibrationPlan:
         settings = config["calibrate"]
         return cls(
+            search=settings.get("search", "trust_region"),
             explore_fidelity=settings["explore_fidelity"],
             confirm_fidelity=settings["confirm_fidelity"] or config["fidelity"],
             explore_trials=int(settings["explore_trials"]),
@@ -410,6 +434,76 @@ def _search(
         pass
 
 
+def _observations(
+    log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str
+) -> tuple[Observations | None, np.ndarray, np.ndarray]:
+    """The clean trials at ``fidelity`` as a Gaussian process's observations (``None`` if there
+    are none), the unit points of all its trials and of those that failed."""
+    rows = [row for row in log.rows if row["fidelity"] == fidelity]
+    dimension = len(space.names)
+    tried = np.array([space.unit(row) for row in rows]).reshape(-1, dimension)
+    failed = np.array([space.unit(row) for row in rows if row["status"] != "ok"]).reshape(-1, dimension)
+    clean = [trial_result(row) for row in rows if row["status"] == "ok"]
+    if not clean:
+        return None, tried, failed
+    observations = Observations.of(
+        [space.unit(row) for row in rows if row["status"] == "ok"],
+        [goal.residuals(result) for result in clean],
+        [goal.residual_errors(result) for result in clean],
+    )
+    return observations, tried, failed
+
+
+def residual_model(log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str, prior=None):
+    """The Gaussian-process model of the residuals over the unit cube from the clean trials at
+    ``fidelity`` (``prior``: the mean of a cheaper fidelity's model), or ``None`` without any."""
+    observations, _, _ = _observations(log, space, goal, fidelity)
+    return None if observations is None else ResidualModel(observations, prior)
+
+
+def _gaussian_process_search(
+    space: SearchSpace,
+    goal: Goal,
+    log: TrialLog,
+    evaluate: Evaluate,
+    stage: str,
+    fidelity: str,
+    start: np.ndarray,
+    budget: int,
+    progress,
+    prior=None,
+) -> None:
+    """Trials chosen by a Gaussian-process model of the residuals (:mod:`dpnc.gp_search`) until
+    ``budget`` trials of ``stage`` ran at ``fidelity`` or the model gives one of its trials a
+    probability of GP_STOP_PROBABILITY or more of being within the goal (the stopping rule;
+    whether the ensemble over packings is, is the resolve stage's to show).  Without ``prior``
+    the first 2 d + 1 trials are ``start`` and a Sobol design; with one (a cheaper fidelity's
+    model) the first is ``start`` and every later one is chosen by the model of how this
+    fidelity departs from the cheaper.  Every clean trial at ``fidelity`` in the table informs
+    the model, whichever stage or machine ran it, so the search resumes from the table."""
+    dimension = len(space.names)
+    design = initial_design(dimension, 1 if prior is not None else 2 * dimension + 1, start)
+    ran = sum(row["stage"] == stage and row["fidelity"] == fidelity for row in log.rows)
+    while ran < budget:
+        observations, tried, failed = _observations(log, space, goal, fidelity)
+        untried = [point for point in design if log.find(fidelity, space.values(point)) is None]
+        if untried and (observations is None or observations.count < len(design)):
+            point = untried[0]
+        elif observations is None:
+            return  # every design point failed: nothing to model
+        else:
+            model = ResidualModel(observations, prior)
+            mean, deviation = model.predict(observations.points)
+            if within_tolerance_probability(mean, deviation).max() >= GP_STOP_PROBABILITY:
+                return
+            point, _ = propose(model, tried, failed, dimension)
+        values = space.values(point)
+        if log.find(fidelity, values) is not None:
+            return  # the model asks for a trial it has: it has nothing more to learn here
+        progress(log.record(stage, fidelity, values, evaluate(fidelity, values), goal))
+        ran += 1
+
+
 def forward_differences(residuals, unit: np.ndarray, step: float) -> np.ndarray:
     """Jacobian by forward differences with an absolute ``step`` in the unit cube, taken
     backward where a forward step would leave it.  (scipy's own steps are relative to the
@@ -457,6 +551,33 @@ def run_calibration(
         CalibrationPlan.from_config(config),
     )
     start = space.unit({name: config["dem_soil"][name] for name in space.names})
+    stages = _gaussian_process_calibration if plan.search == "gaussian_process" else _trust_region_calibration
+    best = stages(space, goal, plan, log, evaluate, start, progress)
+    if best is not None and plan.resolve_runs > 0:
+        best = _resolve(
+            space,
+            goal,
+            log,
+            evaluate,
+            best,
+            plan.resolve_runs,
+            len(config["direct_shear"]["normal_stresses_kpa"]),
+            progress,
+        )
+    return best
+
+
+def _trust_region_calibration(
+    space: SearchSpace,
+    goal: Goal,
+    plan: CalibrationPlan,
+    log: TrialLog,
+    evaluate: Evaluate,
+    start: np.ndarray,
+    progress,
+) -> dict | None:
+    """Explore, confirm and refine with the trust-region search (the module docstring); returns
+    the best clean confirm or refine trial, ``None`` if none ran."""
     _search(
         space,
         goal,
@@ -471,7 +592,7 @@ def run_calibration(
     )
     candidates = best_trials(log, "explore", plan.confirm_candidates)
     if not candidates:
-        candidates = [{name: config["dem_soil"][name] for name in space.names}]
+        candidates = [space.values(start)]
     for candidate in candidates:
         values = {name: float(candidate[name]) for name in space.names}
         if log.find(plan.confirm_fidelity, values) is None:
@@ -504,19 +625,53 @@ def run_calibration(
         and row["fidelity"] == plan.confirm_fidelity
         and row["status"] == "ok"
     ]
-    best = min(final, key=lambda row: row["objective"]) if final else None
-    if best is not None and plan.resolve_runs > 0:
-        best = _resolve(
-            space,
-            goal,
-            log,
-            evaluate,
-            best,
-            plan.resolve_runs,
-            len(config["direct_shear"]["normal_stresses_kpa"]),
-            progress,
-        )
-    return best
+    return min(final, key=lambda row: row["objective"]) if final else None
+
+
+def _gaussian_process_calibration(
+    space: SearchSpace,
+    goal: Goal,
+    plan: CalibrationPlan,
+    log: TrialLog,
+    evaluate: Evaluate,
+    start: np.ndarray,
+    progress,
+) -> dict | None:
+    """Explore and confirm with the Gaussian-process search: the explore budget at the cheap
+    fidelity, then the confirm budget at the study's from the explore's most promising trial,
+    its model departing from the explore's (multi-fidelity; one search if the two fidelities
+    are the same).  Returns the confirm fidelity's best clean trial, ``None`` if none ran."""
+    _gaussian_process_search(
+        space, goal, log, evaluate, "explore", plan.explore_fidelity, start, plan.explore_trials, progress
+    )
+    explore_model = residual_model(log, space, goal, plan.explore_fidelity)
+    prior = None
+    confirm_start = start
+    if explore_model is not None:
+        points = np.array([space.unit(row) for row in _clean_trials(log, "explore")])
+        if len(points):
+            mean, deviation = explore_model.predict(points)
+            confirm_start = points[int(np.argmax(within_tolerance_probability(mean, deviation)))]
+        if plan.confirm_fidelity != plan.explore_fidelity:
+            prior = lambda units: explore_model.predict(units)[0]  # noqa: E731
+    _gaussian_process_search(
+        space,
+        goal,
+        log,
+        evaluate,
+        "confirm",
+        plan.confirm_fidelity,
+        confirm_start,
+        plan.confirm_trials,
+        progress,
+        prior=prior,
+    )
+    final = [
+        row
+        for row in log.rows
+        if row["fidelity"] == plan.confirm_fidelity and row["status"] == "ok" and row["stage"] != "resolve"
+    ]
+    return min(final, key=lambda row: row["objective"]) if final else None
 
 
 def _resolve(

@@ -108,7 +108,9 @@ def test_every_trial_is_recorded_with_its_figures(tmp_path, calibrate_config):
     assert table["contact_friction"].between(*bounds["contact_friction"]).all()
 
 
-def test_an_interrupted_calibration_resumes_without_redoing_trials(tmp_path, calibrate_config):
+@pytest.mark.parametrize("search", ["trust_region", "gaussian_process"])
+def test_an_interrupted_calibration_resumes_without_redoing_trials(tmp_path, calibrate_config, search):
+    calibrate_config["calibrate"]["search"] = search
     space = SearchSpace.from_config(calibrate_config)
     whole = Counting()
     expected = run_calibration(calibrate_config, whole, TrialLog.open(tmp_path / "whole.csv", space))

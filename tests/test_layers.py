@@ -37,6 +37,7 @@ LAYERS = {
         "convergence",
         "convergence_figures",
         "autocalibration",
+        "gp_search",
         "calibration_figures",
         "cost",
     },

@@ -568,8 +568,8 @@ properties:
 
   calibrate:
     description: >-
-      Automatic calibration of the DEM micro-parameters (snakemake -j2 calibrate): scipy least
-      squares on the c and phi errors, explored on a cheap fidelity and confirmed at the study's.
+      Automatic calibration of the DEM micro-parameters (snakemake -j2 calibrate): a search on the
+      c and phi errors (calibrate.search), explored on a cheap fidelity and confirmed at the study's.
     type: object
     additionalProperties: false
     required: [parameters, explore_fidelity, confirm_fidelity, explore_trials, confirm_candidates,
@@ -637,6 +637,13 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: integer, minimum: 0}
+      search:
+        description: >-
+          How the next trial is chosen: trust_region (scipy's least squares, finite-difference
+          Jacobians) or gaussian_process (a Gaussian-process model of c and phi over the bounds
+          from every trial so far; the confirm stage's model departs from the explore stage's).
+          Absent: trust_region.
+        enum: [trust_region, gaussian_process]
       resolve_runs:
         description: >-
           DEM runs the resolve stage may add to the best confirmed set (0: no resolve stage). It runs

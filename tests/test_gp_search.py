@@ -1,0 +1,123 @@
+"""The Gaussian-process search (issue 29, point 3): its model, its choice of the next trial, and
+the calibration it drives, with a synthetic soil in place of the DEM runs (as
+tests/test_autocalibration.py does for the trust-region search)."""
+
+import numpy as np
+import pytest
+from test_autocalibration import Counting
+
+from dpnc.autocalibration import (
+    GP_STOP_PROBABILITY,
+    Goal,
+    SearchSpace,
+    TrialLog,
+    residual_model,
+    run_calibration,
+)
+from dpnc.gp_search import (
+    FAILED_CLEARANCE,
+    SMALLEST_SPACING,
+    Observations,
+    ResidualModel,
+    initial_design,
+    propose,
+    resolved_within_goal,
+    within_tolerance_probability,
+)
+
+
+def plane(points):
+    """Residuals of a soil linear in its parameters, on target at (0.6, 0.3)."""
+    points = np.atleast_2d(points)
+    return np.column_stack([8.0 * (points[:, 0] - 0.6), 5.0 * (points[:, 1] - 0.3) + points[:, 0] - 0.6])
+
+
+def test_the_model_reproduces_a_smooth_residual_and_knows_where_it_is_unsure():
+    rng = np.random.default_rng(3)
+    points = rng.random((12, 2))
+    model = ResidualModel(Observations.of(points, plane(points), np.full((12, 2), 0.05)))
+    queries = np.array([[0.5, 0.5], [0.2, 0.8], [0.6, 0.3]])
+    mean, deviation = model.predict(queries)
+    assert np.abs(mean - plane(queries)).max() < 0.3
+    assert (deviation < 0.3).all()
+    # far outside the trials (the cube's corner, none near it) the model is less sure
+    _, far = model.predict(np.array([[1.0, 1.0]]))
+    _, near = model.predict(points[:1])
+    assert (far > near).all()
+
+
+def test_the_next_trial_goes_where_the_goal_is_most_likely_and_clear_of_the_trials():
+    rng = np.random.default_rng(5)
+    points = rng.random((10, 2))
+    model = ResidualModel(Observations.of(points, plane(points), np.full((10, 2), 0.05)))
+    failed = np.array([[0.62, 0.32]])  # a failed trial right at the target
+    point, probability = propose(model, points, failed, 2)
+    assert np.abs(plane(point)).max() < 1.0  # within the goal
+    assert probability > 0.5
+    assert np.abs(points - point).max(axis=1).min() >= SMALLEST_SPACING
+    assert np.abs(failed - point).max(axis=1).min() >= FAILED_CLEARANCE
+
+
+def test_the_initial_design_starts_at_the_start_and_is_the_same_every_time():
+    first = initial_design(2, 5, [0.25, 0.75])
+    assert first.shape == (5, 2)
+    assert first[0].tolist() == [0.25, 0.75]
+    assert np.array_equal(first, initial_design(2, 5, [0.25, 0.75]))
+    assert len({tuple(point) for point in first}) == 5
+
+
+def test_probability_and_resolution_of_the_goal():
+    mean = np.array([[0.0, 0.0], [0.9, 0.0], [3.0, 0.0]])
+    deviation = np.array([[0.1, 0.1], [0.5, 0.1], [0.1, 0.1]])
+    probability = within_tolerance_probability(mean, deviation)
+    assert probability[0] > 0.99 and 0.3 < probability[1] < 0.7 and probability[2] < 1e-6
+    assert resolved_within_goal(mean, deviation).tolist() == [True, False, False]
+
+
+def test_observations_refuse_what_they_cannot_model():
+    with pytest.raises(ValueError, match="do not match"):
+        Observations.of([[0.1, 0.2]], [[1.0, 2.0], [3.0, 4.0]], [[0.1, 0.1]])
+    with pytest.raises(ValueError, match="finite"):
+        Observations.of([[0.1, 0.2]], [[np.nan, 2.0]], [[0.1, 0.1]])
+    # a trial without standard errors takes the largest of the others'
+    observations = Observations.of(
+        [[0.1, 0.2], [0.3, 0.4]], [[1.0, 2.0], [3.0, 4.0]], [[0.2, np.nan], [0.1, 0.3]]
+    )
+    assert observations.errors[0, 1] == pytest.approx(0.3)
+
+
+@pytest.fixture
+def gp_config(config):
+    config["fidelity"] = "standard"
+    config["calibrate"].update(
+        explore_trials=10, confirm_candidates=1, confirm_trials=4, search="gaussian_process"
+    )
+    return config
+
+
+def test_the_gaussian_process_calibration_meets_the_goal_within_its_budget(tmp_path, gp_config):
+    evaluate = Counting()
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(gp_config))
+    best = run_calibration(gp_config, evaluate, log)
+    stages = [row["stage"] for row in log.rows]
+    assert 5 <= stages.count("explore") <= 10  # the Sobol design first, then the model's choices
+    assert 1 <= stages.count("confirm") <= 4
+    assert best is not None and best["fidelity"] == "standard" and best["within_goal"]
+    assert len(evaluate.calls) == len(log.rows)
+    # it stops once its model gives a trial the goal: the confirm stage, starting from the
+    # explore stage's model (draft is 15 % weaker), needs fewer trials than its budget
+    model = residual_model(log, log.space, Goal.from_config(gp_config), "standard")
+    points = np.array([log.space.unit(row) for row in log.rows if row["fidelity"] == "standard"])
+    assert within_tolerance_probability(*model.predict(points)).max() >= GP_STOP_PROBABILITY or (
+        stages.count("confirm") == 4
+    )
+
+
+def test_a_failed_trial_is_avoided_and_the_gaussian_process_search_goes_on(tmp_path, gp_config):
+    evaluate = Counting(fail_at={2})
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(gp_config))
+    best = run_calibration(gp_config, evaluate, log)
+    failed = [log.space.unit(row) for row in log.rows if row["status"] == "failed"]
+    later = [log.space.unit(row) for row in log.rows[5:]]  # chosen by the model
+    assert len(failed) == 1 and best is not None and best["within_goal"]
+    assert all(np.abs(point - failed[0]).max() >= FAILED_CLEARANCE for point in later)
