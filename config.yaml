@@ -57,6 +57,7 @@ dem_soil:
   young_modulus_mpa: 5.0
   stiffness_ratio: 1.0
   contact_friction: 0.01
+  consolidation_contact_friction: null  # while packings consolidate (null: contact_friction)
   bond_strength_kpa: 20.0
   rolling_stiffness: 0.0
   rolling_friction: 0.0

@@ -36,6 +36,7 @@ from __future__ import annotations
 import copy
 import math
 import resource
+import threading
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -52,9 +53,11 @@ from dpnc.config import validate_config
 from dpnc.gp_search import Observations, ResidualModel, initial_design, propose, within_tolerance_probability
 from dpnc.io import atomic_output
 from dpnc.provenance import json_digest
-from dpnc.scenes.direct_shear import direct_shear_parameters
-from dpnc.scenes.shared import SceneFidelity
+from dpnc.scenes.direct_shear import direct_shear_packing_parameters, direct_shear_parameters
+from dpnc.scenes.shared import SceneFidelity, consolidation_friction
 
+# a packing's parameters that only name it or its files (not what it is made of)
+PACKING_LABELS = ("description", "output_state", "output_summary")
 SEARCHES = ("trust_region", "gaussian_process")  # calibrate.search
 # the Gaussian-process search stops once a trial is this likely within the goal (its model's
 # estimate of the trials' mean there; the resolve stage then shows the ensemble's)
@@ -215,6 +218,8 @@ def trial_scene_digest(config: Mapping[str, Any], space: SearchSpace, fidelity: 
         "preset": config["fidelity_presets"][fidelity],
         "direct_shear": config["direct_shear"],
         "dem_soil": {key: value for key, value in config["dem_soil"].items() if key not in space.names},
+        # the trials' packings consolidate with it (trial_config), searched or not
+        "consolidation_friction": consolidation_friction(config),
         "normal_stress_tolerance": config["dem_run"]["normal_stress_tolerance"],
         "calibrate_packing_seeds": config["calibrate"].get("packing_seeds"),
         "calibration": config["calibration"],
@@ -728,6 +733,16 @@ def calibrated_config(config: Mapping[str, Any], values: Mapping[str, float]) ->
     return updated
 
 
+def trial_config(config: Mapping[str, Any], values: Mapping[str, float]) -> dict:
+    """The config a trial of ``values`` runs: :func:`calibrated_config`, its packings
+    consolidated with ``config``'s consolidation friction whatever contact friction the trial
+    searches, so that every trial shears the same packings (and the calibrated set keeps that
+    friction: :func:`write_calibrated_set`)."""
+    updated = calibrated_config(config, values)
+    updated["dem_soil"]["consolidation_contact_friction"] = consolidation_friction(config)
+    return updated
+
+
 def _children_cpu_time() -> float:
     """s of CPU used so far by this process's finished child processes (the DEM scenes)."""
     usage = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -741,7 +756,12 @@ class DirectShearTrials:
     ``extra_packings`` adds that many seeds after the largest configured one (the resolve
     stage).  A run whose curve is already in the set's folder, from the same rendered scene, is
     read back rather than run again (an interrupted trial, or a resolve step pooling the runs
-    before it); ``dem_runs`` counts the runs that ran."""
+    before it); ``dem_runs`` counts the runs that ran.
+
+    Every trial shears the same packings (common random numbers, issue 29 points 1 and 2): the
+    packing of each normal stress, seed and fidelity is consolidated once, with the config's
+    consolidation friction (:func:`trial_config`), into ``workdir/packings/`` and loaded by
+    every run that shears it; a trial's CPU time includes the packings it prepared."""
 
     def __init__(
         self, config: Mapping[str, Any], workdir: Path | str, workers: int = 1, timeout_s: float = 3600.0
@@ -750,14 +770,43 @@ class DirectShearTrials:
         self.workdir = Path(workdir)
         self.workers = max(1, int(workers))
         self.timeout_s = timeout_s
+        self._packing_locks: dict[str, threading.Lock] = {}
+        self._locks_lock = threading.Lock()
+
+    def packing(self, config: Mapping[str, Any], normal_stress_kpa: float, preset, seed: int) -> Path:
+        """The consolidated packing at this normal stress, fidelity and seed (absolute path),
+        prepared on first use; named by the digest of what it is made of, so a packing of other
+        discs, box or micro-parameters is never loaded in its place."""
+        from dpnc.runner import run_scene
+        from dpnc.scenes import render_scene
+
+        parameters = direct_shear_packing_parameters(config, normal_stress_kpa, preset, seed)
+        made = {key: value for key, value in parameters.items() if key not in PACKING_LABELS}
+        digest = json_digest(made)
+        folder = (self.workdir / "packings").resolve()
+        state = folder / f"{digest}.yade.gz"
+        with self._locks_lock:
+            lock = self._packing_locks.setdefault(digest, threading.Lock())
+        with lock:
+            if not state.is_file():
+                folder.mkdir(parents=True, exist_ok=True)
+                script = folder / f"{digest}.py"
+                script.write_text(render_scene("direct_shear_packing.py.j2", parameters))
+                run_scene(
+                    script,
+                    {"packing.yade.gz": state, "summary.json": folder / f"{digest}.json"},
+                    folder / f"{digest}.log",
+                    timeout_s=self.timeout_s,
+                )
+        return state
 
     def __call__(self, fidelity: str, values: Mapping[str, float], extra_packings: int = 0) -> TrialResult:
         from dpnc.curves import peak_shear_stress, read_curve
         from dpnc.runner import SceneFailed, run_scene
         from dpnc.scenes import render_scene
 
-        trial_config = calibrated_config(self.config, values)
-        preset = SceneFidelity.from_preset(trial_config, fidelity)
+        config = trial_config(self.config, values)
+        preset = SceneFidelity.from_preset(config, fidelity)
         shear = self.config["direct_shear"]
         seeds = list(self.config["calibrate"].get("packing_seeds") or shear["packing_seeds"])
         seeds += [max(seeds) + extra for extra in range(1, int(extra_packings) + 1)]
@@ -772,9 +821,10 @@ class DirectShearTrials:
             sigma, seed = case
             name = f"direct_shear_{sigma:g}kpa_seed{seed}"
             scene = folder / f"{name}.py"
+            packing = self.packing(config, sigma, preset, seed)
             text = render_scene(
                 "direct_shear.py.j2",
-                direct_shear_parameters(trial_config, sigma, preset, seed),
+                direct_shear_parameters(config, sigma, preset, seed, packing_state=str(packing)),
             )
             curve, summary = folder / f"{name}.csv", folder / f"{name}.json"
             ran = not (
@@ -817,7 +867,13 @@ def write_calibrated_set(
     """The file the study reads (``dem_soil`` values of the best confirmed trial) with where they
     came from; ``dem_soil`` is empty when no confirmed trial ran cleanly."""
     document = {
-        "dem_soil": {} if best is None else {name: float(best[name]) for name in space.names},
+        "dem_soil": {}
+        if best is None
+        else {
+            **{name: float(best[name]) for name in space.names},
+            # the friction the trials' packings consolidated with (trial_config)
+            "consolidation_contact_friction": consolidation_friction(config),
+        },
         "fidelity": None if best is None else best["fidelity"],
         "trial": None if best is None else int(best["trial"]),
         "cohesion_kpa": None if best is None else float(best["cohesion_kpa"]),

@@ -44,7 +44,7 @@ from dpnc.scenes.direct_shear import direct_shear_parameters
 from dpnc.scenes.geometry import grouser_geometry, grouser_normal_stress
 from dpnc.scenes.grouser_bed import grouser_bed_parameters
 from dpnc.scenes.grouser_shear import grouser_shear_parameters
-from dpnc.scenes.shared import LABEL_PARAMETERS, SceneFidelity
+from dpnc.scenes.shared import LABEL_PARAMETERS, UNSET_WHEN_NULL, SceneFidelity
 
 SCENES = ("direct_shear", "grouser_shear")
 QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m")
@@ -125,6 +125,7 @@ class ConvergenceRun:
                 key: value
                 for key, value in parameters.items()
                 if key not in ("bed_state", "output_csv", "output_summary", "output_state", *LABEL_PARAMETERS)
+                and not (key in UNSET_WHEN_NULL and value is None)
             }
 
         made = {"scene": self.scene, "parameters": scene_only(self.parameters(config, "bed"))}

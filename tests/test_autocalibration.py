@@ -18,11 +18,14 @@ from dpnc.autocalibration import (
     open_trial_table,
     read_calibrated_set,
     run_calibration,
+    trial_config,
     trial_result,
     trial_scene_digest,
     write_calibrated_set,
 )
 from dpnc.config import ConfigError, validate_config
+from dpnc.scenes.direct_shear import direct_shear_packing_parameters
+from dpnc.scenes.shared import SceneFidelity
 
 
 def synthetic_soil(fidelity, values, scatter_pa=0.0):
@@ -406,6 +409,13 @@ def test_a_shared_trial_table_resumes_from_its_own_configs_rows_and_keeps_the_ot
 
 def test_the_scene_digest_leaves_the_searched_parameters_out(calibrate_config):
     space = SearchSpace.from_config(calibrate_config)
+    # the trials' packings consolidate with the config's consolidation friction (trial_config):
+    # with it null, that is the config's contact friction, the search's start, and a table of
+    # trials from another start consolidated other packings
+    moved = copy.deepcopy(calibrate_config)
+    moved["dem_soil"]["contact_friction"] *= 1.5
+    assert trial_scene_digest(moved, space, "draft") != trial_scene_digest(calibrate_config, space, "draft")
+    calibrate_config["dem_soil"]["consolidation_contact_friction"] = 0.01
     moved = copy.deepcopy(calibrate_config)
     for name in space.names:
         moved["dem_soil"][name] = moved["dem_soil"][name] * 1.01
@@ -415,3 +425,28 @@ def test_the_scene_digest_leaves_the_searched_parameters_out(calibrate_config):
     )
     moved["direct_shear"]["box_length_mm"] += 1.0
     assert trial_scene_digest(moved, space, "draft") != trial_scene_digest(calibrate_config, space, "draft")
+
+
+def test_every_trial_shears_the_packings_of_the_configs_consolidation_friction(tmp_path, calibrate_config):
+    """Common random numbers (issue 29, points 1 and 2): trials that search the contact friction
+    consolidate with the config's, so they load the same packings; the calibrated set keeps
+    that friction, so the study consolidates as its trials did."""
+    base_friction = calibrate_config["dem_soil"]["contact_friction"]
+    draft = SceneFidelity.from_preset(calibrate_config, "draft")
+    packings = [
+        direct_shear_packing_parameters(
+            trial_config(calibrate_config, {"bond_strength_kpa": strength, "contact_friction": friction}),
+            50,
+            draft,
+        )
+        for strength, friction in ((12.0, 0.0), (30.0, 0.04))
+    ]
+    assert packings[0] == packings[1] and packings[0]["consolidation_friction"] == base_friction
+    best = {"bond_strength_kpa": 30.0, "contact_friction": 0.04, "fidelity": "draft", "trial": 3}
+    best.update(cohesion_kpa=4.3, friction_angle_deg=3.8, within_goal=True, resolved=False)
+    document = write_calibrated_set(
+        tmp_path / "set.yaml", calibrate_config, best, SearchSpace.from_config(calibrate_config)
+    )
+    assert document["dem_soil"]["consolidation_contact_friction"] == base_friction
+    study = calibrated_config(calibrate_config, document["dem_soil"])
+    assert direct_shear_packing_parameters(study, 50, draft) == packings[0]

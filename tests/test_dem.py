@@ -19,7 +19,8 @@ from draft_scenes import run_in, scene_outputs
 from dpnc.curves import read_curve
 from dpnc.runner import SceneFailed, run_scene
 from dpnc.scenes import render_scene
-from dpnc.scenes.direct_shear import direct_shear_parameters
+from dpnc.scenes.direct_shear import direct_shear_packing_parameters, direct_shear_parameters
+from dpnc.scenes.grouser_shear import grouser_shear_parameters
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(1)]
 
@@ -233,3 +234,88 @@ def test_the_monitor_every_few_steps_holds_the_stress_in_fewer_calls(tmp_path, t
     every_step = json.loads(smoke_run["outputs"]["summary.json"].read_text())
     assert summary["shear_steps"] == pytest.approx(every_step["shear_steps"], rel=0.05)
     assert curve.shear_displacement[-1] == pytest.approx(parameters["shear_distance_m"], rel=0.02)
+
+
+@pytest.fixture(scope="module")
+def loaded_packing_run(tmp_path_factory, tiny_config, smoke_run):
+    """The smoke run's scene on a packing consolidated once by templates/direct_shear_packing.py.j2
+    (the calibration's trials share theirs so: issue 29, point 1)."""
+    tmp_path = tmp_path_factory.mktemp("loaded_packing")
+    packing = run_in(
+        tmp_path / "packing", "direct_shear_packing.py.j2", direct_shear_packing_parameters(tiny_config, 50)
+    )
+    parameters = direct_shear_parameters(tiny_config, 50, packing_state=str(packing["packing.yade.gz"]))
+    return packing, run_in(tmp_path / "shear", "direct_shear.py.j2", parameters, timeout_s=600)
+
+
+def test_a_run_on_a_loaded_packing_shears_what_consolidating_itself_would(loaded_packing_run, smoke_run):
+    """The same discs, box, servo state and steps: the curve of the run that consolidated its own
+    packing, to the round-off of the saved state (the last digits of the peak)."""
+    packing, outputs = loaded_packing_run
+    own = read_curve(smoke_run["outputs"]["curve.csv"])
+    loaded = read_curve(outputs["curve.csv"])
+    summary = json.loads(outputs["summary.json"].read_text())
+    own_summary = json.loads(smoke_run["outputs"]["summary.json"].read_text())
+    assert summary["packing_loaded"] is True and own_summary["packing_loaded"] is False
+    assert summary["consolidation_steps"] == own_summary["consolidation_steps"]
+    assert summary["particles"] == own_summary["particles"]
+    assert loaded.shear_stress.max() == pytest.approx(own.shear_stress.max(), rel=1e-6)
+    assert loaded.shear_stress[:5] == pytest.approx(own.shear_stress[:5], rel=1e-6)
+
+
+def test_a_packing_of_other_micro_parameters_is_refused(tmp_path, tiny_config, loaded_packing_run):
+    packing, _ = loaded_packing_run
+    config = copy.deepcopy(tiny_config)
+    config["dem_soil"]["young_modulus_mpa"] *= 2
+    parameters = direct_shear_parameters(config, 50, packing_state=str(packing["packing.yade.gz"]))
+    with pytest.raises(SceneFailed) as raised:
+        run_in(tmp_path, "direct_shear.py.j2", parameters, timeout_s=600)
+    assert "young_modulus_pa" in raised.value.detail and "prepare the packing again" in raised.value.detail
+    assert not any(path.exists() for path in scene_outputs(parameters, tmp_path).values())
+
+
+def test_a_packing_consolidated_without_friction_is_sheared_at_the_contact_friction(tmp_path, tiny_config):
+    """dem_soil.consolidation_contact_friction: the packing no longer depends on the contact
+    friction (two frictions, one packing), and the shear runs at each one's own."""
+    config = copy.deepcopy(tiny_config)
+    config["dem_soil"]["consolidation_contact_friction"] = 0.0
+    packing = run_in(
+        tmp_path / "packing", "direct_shear_packing.py.j2", direct_shear_packing_parameters(config, 50)
+    )
+    peaks = {}
+    for friction in (0.0, 0.3):
+        config["dem_soil"]["contact_friction"] = friction
+        assert direct_shear_packing_parameters(config, 50)["consolidation_friction"] == 0.0
+        parameters = direct_shear_parameters(config, 50, packing_state=str(packing["packing.yade.gz"]))
+        outputs = run_in(tmp_path / f"shear_{friction}", "direct_shear.py.j2", parameters, timeout_s=600)
+        peaks[friction] = read_curve(outputs["curve.csv"]).shear_stress.max()
+    assert peaks[0.3] > 1.05 * peaks[0.0]  # the friction of the shear is the contact friction
+
+
+def test_a_grouser_bed_is_sheared_at_the_contact_friction_it_was_not_consolidated_with(
+    tmp_path, tiny_config, grouser_bed
+):
+    """The grouser scenes load their bed with the consolidation's friction and shear at the
+    contact friction (templates/partials/bonded_soil.py.j2, install_bonds): the shared smoke bed
+    consolidated at the study's contact friction, sheared at another."""
+    bed_state, _ = grouser_bed
+    config = copy.deepcopy(tiny_config)
+    consolidated_with = config["dem_soil"]["contact_friction"]
+    config["dem_soil"].update(consolidation_contact_friction=consolidated_with, contact_friction=0.3)
+    outputs = run_in(
+        tmp_path / "shear",
+        "grouser_shear.py.j2",
+        grouser_shear_parameters(config, 1.4, str(bed_state)),
+        timeout_s=600,
+    )
+    assert read_curve(outputs["curve.csv"]).shear_stress.max() > 0
+    # without it, the scene expects a bed consolidated at 0.3 and refuses this one by name
+    config["dem_soil"]["consolidation_contact_friction"] = None
+    with pytest.raises(SceneFailed) as raised:
+        run_in(
+            tmp_path / "refused",
+            "grouser_shear.py.j2",
+            grouser_shear_parameters(config, 1.4, str(bed_state)),
+            timeout_s=600,
+        )
+    assert "frictionAngle" in raised.value.detail and "prepare the bed again" in raised.value.detail

@@ -2,13 +2,19 @@
 and their rendering (strict parameters, literal values, standalone scripts)."""
 
 import ast
+import copy
 
 import jinja2
 import pytest
 
 from dpnc.config import PRESET_KNOBS, validate_config
 from dpnc.scenes import python_literal, render_scene, template_sources
-from dpnc.scenes.direct_shear import direct_shear_parameters, influence_range_parameters
+from dpnc.scenes.direct_shear import (
+    PACKING_KEYS,
+    direct_shear_packing_parameters,
+    direct_shear_parameters,
+    influence_range_parameters,
+)
 from dpnc.scenes.geometry import GrouserGeometry, grouser_normal_stress
 from dpnc.scenes.grouser_bed import grouser_bed_parameters, track_check_bed_parameters
 from dpnc.scenes.grouser_shear import grouser_shear_parameters
@@ -32,6 +38,10 @@ def every_scene(config, fidelity):
     ratio, slip = config["track_check"]["lambdas"][0], config["track_check"]["slips"][0]
     return {
         "direct shear": ("direct_shear.py.j2", direct_shear_parameters(config, 25, fidelity)),
+        "direct-shear packing": (
+            "direct_shear_packing.py.j2",
+            direct_shear_packing_parameters(config, 25, fidelity),
+        ),
         "influence range": ("direct_shear.py.j2", influence_range_parameters(config, fidelity)),
         "grouser bed": ("grouser_bed.py.j2", grouser_bed_parameters(config, fidelity)),
         "grouser shear": ("grouser_shear.py.j2", grouser_shear_parameters(config, ratio, "/bed", fidelity)),
@@ -93,8 +103,9 @@ def test_every_builder_takes_every_knob_of_its_fidelity(study_config, draft):
         speed = parameters.get("shear_speed_m_s", parameters.get("slip_speed_m_s"))
         if speed is not None:
             assert speed == pytest.approx(0.5 * draft.shear_speed_m_s), name
-        assert (parameters["local_damping"], parameters["shear_local_damping"]) == (0.11, 0.07), name
-        assert (parameters["timestep_safety"], parameters["shear_ramp_m"]) == (0.3, 0.25e-3), name
+        assert (parameters["local_damping"], parameters["timestep_safety"]) == (0.11, 0.3), name
+        if name != "direct-shear packing":  # a packing is never sheared
+            assert (parameters["shear_local_damping"], parameters["shear_ramp_m"]) == (0.07, 0.25e-3), name
         assert "fidelity changed" in parameters["description"], name
 
 
@@ -109,7 +120,9 @@ def test_the_labels_are_the_fidelitys_name_and_the_beds_seed(study_config, draft
     assert set(SOIL_KNOBS) <= set(study_config["dem_soil"])
 
 
-@pytest.mark.parametrize("case", ["direct shear", "influence range", "grouser shear", "track check"])
+@pytest.mark.parametrize(
+    "case", ["direct shear", "direct-shear packing", "influence range", "grouser shear", "track check"]
+)
 def test_every_scene_renders_with_its_builders_parameters(study_config, draft, case):
     template, parameters = every_scene(study_config, draft)[case]
     tree = ast.parse(render_scene(template, parameters))
@@ -229,3 +242,26 @@ def test_grouser_scene_parameters(study_config, draft):
     parameters = grouser_shear_parameters(study_config, 0.4, "/some/bed.yade.gz", draft)
     assert parameters["grouser_height_m"] / parameters["grouser_spacing_m"] == pytest.approx(0.4)
     assert parameters["bed_state"] == "/some/bed.yade.gz"
+
+
+def test_a_packing_is_made_of_what_a_runs_consolidation_depends_on(study_config, draft):
+    """The packing a direct shear loads has the run's discs, box, stress, seed and soil, its
+    consolidation friction, and nothing of the bond strength or of the shear's friction."""
+    run = direct_shear_parameters(study_config, 50, draft, packing_seed=2)
+    packing = direct_shear_packing_parameters(study_config, 50, draft, packing_seed=2)
+    assert {key: packing[key] for key in PACKING_KEYS} == {key: run[key] for key in PACKING_KEYS}
+    assert packing["consolidation_friction"] == run["contact_friction"]  # null: the contact friction
+    config = copy.deepcopy(study_config)
+    config["dem_soil"].update(
+        consolidation_contact_friction=0.0, contact_friction=0.04, bond_strength_kpa=30.0
+    )
+    other = direct_shear_packing_parameters(config, 50, draft, packing_seed=2)
+    assert other == {**packing, "consolidation_friction": 0.0}
+    assert render_scene("direct_shear_packing.py.j2", other) != render_scene(
+        "direct_shear_packing.py.j2", packing
+    )
+    assert (
+        direct_shear_parameters(config, 50, draft, packing_state="/p.yade.gz")["packing_state"]
+        == "/p.yade.gz"
+    )
+    assert run["packing_state"] is None and run["consolidation_contact_friction"] is None

@@ -9,7 +9,8 @@ their SI parameters (docs/model.md section 5; docs/layers.md draws the layers).
   every builder takes (:class:`~dpnc.scenes.shared.SceneFidelity`), the soil's parameters, the
   bed's seed, the track check's grouser positions;
 - the builders: ``dpnc.scenes.direct_shear`` (``templates/direct_shear.py.j2``: direct shear and
-  the influence-range scene), ``dpnc.scenes.grouser_bed`` (``grouser_bed.py.j2``: the grouser
+  the influence-range scene; ``direct_shear_packing.py.j2``: the consolidated packing a direct
+  shear may load), ``dpnc.scenes.grouser_bed`` (``grouser_bed.py.j2``: the grouser
   sweep's beds and the track check's), ``dpnc.scenes.grouser_shear`` (``grouser_shear.py.j2``)
   and ``dpnc.scenes.track_check`` (``track_check.py.j2``).
 

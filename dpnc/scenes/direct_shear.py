@@ -9,7 +9,13 @@ from typing import Any
 
 from dpnc.config import ConfigError, format_wildcard
 from dpnc.scenes.geometry import grouser_normal_stress
-from dpnc.scenes.shared import SceneFidelity, packing_seed_or_first, particle_parameters, scene_fidelity
+from dpnc.scenes.shared import (
+    SceneFidelity,
+    consolidation_friction,
+    packing_seed_or_first,
+    particle_parameters,
+    scene_fidelity,
+)
 
 
 def direct_shear_parameters(
@@ -17,10 +23,13 @@ def direct_shear_parameters(
     normal_stress_kpa: float,
     fidelity: SceneFidelity | None = None,
     packing_seed: int | None = None,
+    packing_state: str | None = None,
 ) -> dict[str, Any]:
     """Template parameters (SI) of the direct-shear scene at one normal stress, fidelity
     (default: the config's preset) and packing seed (default: the first of
-    ``direct_shear.packing_seeds``)."""
+    ``direct_shear.packing_seeds``); with ``packing_state`` (an absolute path) it loads that
+    consolidated packing (:func:`direct_shear_packing_parameters`) instead of consolidating
+    its own."""
     fidelity = scene_fidelity(config, fidelity)
     shear = config["direct_shear"]
     return {
@@ -29,6 +38,7 @@ def direct_shear_parameters(
         "box_length_m": 1e-3 * float(shear["box_length_mm"]),
         "box_height_m": 1e-3 * float(shear["box_height_mm"]),
         "packing_seed": packing_seed_or_first(config, packing_seed),
+        "packing_state": None if packing_state is None else str(packing_state),
         "normal_stress_pa": 1e3 * float(normal_stress_kpa),
         "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
         "shear_speed_m_s": fidelity.shear_speed_m_s,
@@ -38,6 +48,50 @@ def direct_shear_parameters(
         "record_and_monitor": True,
         "snapshot_displacements_m": [],
         "output_csv": "curve.csv",
+        "output_summary": "summary.json",
+    }
+
+
+PACKING_KEYS = (
+    "box_length_m",
+    "box_height_m",
+    "radius_min_m",
+    "radius_max_m",
+    "particle_density_kg_m3",
+    "packing_seed",
+    "normal_stress_pa",
+    "shear_distance_m",
+    "young_modulus_pa",
+    "stiffness_ratio",
+    "rolling_stiffness",
+    "rolling_friction",
+    "local_damping",
+    "timestep_safety",
+    "monitor_interval_steps",
+)
+"""The direct-shear parameters a consolidated packing depends on (templates/
+direct_shear_packing.py.j2; its contact friction is the consolidation's)."""
+
+
+def direct_shear_packing_parameters(
+    config: Mapping[str, Any],
+    normal_stress_kpa: float,
+    fidelity: SceneFidelity | None = None,
+    packing_seed: int | None = None,
+) -> dict[str, Any]:
+    """Template parameters (SI) of the consolidated packing that direct-shear runs at this
+    normal stress, fidelity and seed can load (:func:`direct_shear_parameters` with
+    ``packing_state``): everything a run's consolidation depends on, its contact friction
+    :func:`dpnc.scenes.shared.consolidation_friction`, and not the bond strength, the contact
+    friction of the shear or anything of the shear but the length its box's covers allow."""
+    fidelity = scene_fidelity(config, fidelity)
+    scene = direct_shear_parameters(config, normal_stress_kpa, fidelity, packing_seed)
+    return {
+        "description": f"direct-shear packing at {format_wildcard(normal_stress_kpa)} kPa, seed "
+        f"{scene['packing_seed']}, fidelity {fidelity.name}",
+        **{key: scene[key] for key in PACKING_KEYS},
+        "consolidation_friction": consolidation_friction(config),
+        "output_state": "packing.yade.gz",
         "output_summary": "summary.json",
     }
 

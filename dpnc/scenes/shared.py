@@ -18,6 +18,11 @@ LABEL_PARAMETERS = ("fidelity", "bed_packing_seed")
 identity travels with its results) and change nothing in it: the bed's packing seed is also among
 the bed's own parameters."""
 
+UNSET_WHEN_NULL = ("consolidation_contact_friction", "packing_state")
+"""Template parameters added after scenes had been recorded, whose null leaves a scene as it was
+(the contact friction while consolidating, the packing a direct shear may load): a scene's
+digest leaves them out while they are null, so the records made before them still count."""
+
 SOIL_KNOBS = ("local_damping", "shear_local_damping", "timestep_safety", "shear_ramp_mm")
 """The numerical knobs of ``dem_soil`` that a fidelity may set for its scenes (the fidelity
 study's damping and time-step ladders, the convergence study's shear damping and ramp)."""
@@ -83,6 +88,7 @@ def dem_soil_parameters(config: Mapping[str, Any], fidelity: SceneFidelity) -> d
         "young_modulus_pa": 1e6 * float(soil["young_modulus_mpa"]),
         "stiffness_ratio": float(soil["stiffness_ratio"]),
         "contact_friction": float(soil["contact_friction"]),
+        "consolidation_contact_friction": _optional_float(soil["consolidation_contact_friction"]),
         "bond_strength_pa": 1e3 * float(soil["bond_strength_kpa"]),
         "rolling_stiffness": float(soil["rolling_stiffness"]),
         "rolling_friction": float(soil["rolling_friction"]),
@@ -92,6 +98,18 @@ def dem_soil_parameters(config: Mapping[str, Any], fidelity: SceneFidelity) -> d
         "timestep_safety": fidelity.timestep_safety,
         "monitor_interval_steps": int(soil["monitor_interval_steps"]),
     }
+
+
+def _optional_float(value: Any) -> float | None:
+    return None if value is None else float(value)
+
+
+def consolidation_friction(config: Mapping[str, Any]) -> float:
+    """The contact friction the config's packings consolidate with: ``dem_soil.
+    consolidation_contact_friction``, or (null) its ``contact_friction``."""
+    soil = config["dem_soil"]
+    configured = soil["consolidation_contact_friction"]
+    return float(soil["contact_friction"] if configured is None else configured)
 
 
 def particle_parameters(config: Mapping[str, Any], fidelity: SceneFidelity) -> dict[str, Any]:

@@ -135,9 +135,9 @@ properties:
     description: DEM micro-parameters of the bonded soil (YADE CohFrictMat).
     type: object
     additionalProperties: false
-    required: [young_modulus_mpa, stiffness_ratio, contact_friction, bond_strength_kpa,
-               rolling_stiffness, rolling_friction, local_damping, shear_local_damping, shear_ramp_mm,
-               timestep_safety, monitor_interval_steps]
+    required: [young_modulus_mpa, stiffness_ratio, contact_friction, consolidation_contact_friction,
+               bond_strength_kpa, rolling_stiffness, rolling_friction, local_damping, shear_local_damping,
+               shear_ramp_mm, timestep_safety, monitor_interval_steps]
     properties:
       young_modulus_mpa:
         description: Contact modulus E, MPa (kn = 2 E R1 R2 / (R1 + R2)).
@@ -152,6 +152,14 @@ properties:
       contact_friction:
         description: Contact friction coefficient (tangent of the contact friction angle).
         type: number
+        minimum: 0.0
+        maximum: 1.0
+      consolidation_contact_friction:
+        description: >-
+          Contact friction while a packing consolidates, before its bonds (null: contact_friction).
+          Set, the packings do not depend on contact_friction, so the trials of a calibration that
+          searches it share theirs (the calibrated set keeps the value it was calibrated with).
+        type: [number, "null"]
         minimum: 0.0
         maximum: 1.0
       bond_strength_kpa:
