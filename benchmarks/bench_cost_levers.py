@@ -35,6 +35,7 @@ from dpnc.convergence import QUANTITIES, RECORDS_FOLDER, ConvergenceStudy, measu
 from dpnc.curves import read_curve, read_summary  # noqa: E402
 from dpnc.runner import SceneFailed, run_scene  # noqa: E402
 from dpnc.scenes import render_scene  # noqa: E402
+from dpnc.scenes.direct_shear import direct_shear_packing_parameters, direct_shear_parameters  # noqa: E402
 
 # lever name -> the dem_soil keys it sets
 LEVERS = {
@@ -42,7 +43,11 @@ LEVERS = {
     "timestep0.8": {"timestep_safety": 0.8},
     "monitor4": {"monitor_interval_steps": 4},
     "both": {"timestep_safety": 0.8, "monitor_interval_steps": 4},
+    # a direct shear on the case's consolidated packing (templates/direct_shear_packing.py.j2),
+    # made once per normal stress and seed for every rung: its CPU goes to the bed column
+    "packing": {},
 }
+PACKING_LEVERS = ("packing",)
 TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
 
 
@@ -85,6 +90,29 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
     folder = workdir / lever / run.name
     bed_cpu = 0.0
     bed_state = None
+    if lever in PACKING_LEVERS and run.scene == "direct_shear":
+        fidelity = run.scene_fidelity(lever_config)
+        packing_folder = workdir / lever / f"{run.case_name}_packing_s{run.packing_seed}"
+        if not (packing_folder / "packing.yade.gz").exists():
+            _, bed_cpu = _run(
+                "direct_shear_packing.py.j2",
+                direct_shear_packing_parameters(lever_config, run.case, fidelity, run.packing_seed),
+                packing_folder,
+                ["packing.yade.gz", "summary.json"],
+            )
+        parameters = direct_shear_parameters(
+            lever_config,
+            run.case,
+            fidelity,
+            run.packing_seed,
+            packing_state=str((packing_folder / "packing.yade.gz").resolve()),
+        )
+        files, cpu = _run(TEMPLATES[run.scene], parameters, folder, ["curve.csv", "summary.json"])
+        summary = read_summary(files["summary.json"], {})
+        figures = measure(
+            run, lever_config, read_curve(files["curve.csv"]), summary, cpu, summary["wall_time_s"], bed_cpu
+        )
+        return {**figures, "source": "run"}
     if run.scene == "grouser_shear":
         bed_folder = workdir / lever / run.bed_name
         if not (bed_folder / "bed.yade.gz").exists():
