@@ -486,9 +486,16 @@ def _convergence_command(args: argparse.Namespace, parser: argparse.ArgumentPars
     if args.tables:
         paths = sorted(records.glob("*.json"))
         write_convergence_tables(
-            config, paths, RECORDS_FOLDER / "ladders.csv", RECORDS_FOLDER / "extrapolation.csv"
+            config,
+            paths,
+            RECORDS_FOLDER / "ladders.csv",
+            RECORDS_FOLDER / "extrapolation.csv",
+            preset_check_path=RECORDS_FOLDER / "preset_check.csv",
         )
-        print(f"wrote {RECORDS_FOLDER}/ladders.csv and extrapolation.csv from {len(paths)} records")
+        print(
+            f"wrote {RECORDS_FOLDER}/ladders.csv, extrapolation.csv and preset_check.csv "
+            f"from {len(paths)} records"
+        )
         return 0
     if args.missing:
         for name in missing:

@@ -520,14 +520,78 @@ def extrapolation_table(
     return pd.DataFrame(rows)
 
 
+def preset_check_table(ladders: pd.DataFrame, extrapolation: pd.DataFrame) -> pd.DataFrame:
+    """Is a preset at each speed of the speed ladders on the converged side (issue 27, point 4)?
+    One row per speed, case and quantity: the rung's seed mean against its reference, and whether
+    it is within the reference's scatter.  The reference is the case's slowest rung that ran on
+    two seeds or more (allowed: that rung's seed standard deviation) or, at that slowest rung
+    itself, the extrapolated q0 (allowed: the rung's own seed standard deviation plus q0's
+    uncertainty, as the held-out check allows); a speed the case did not run has no row.  A
+    speed is converged when every one of its rows is within."""
+    rows = []
+    speed_rungs = ladders[(ladders["ladder"] == "speed") & (ladders["seeds_ran"] >= 2)]
+    for (scene, case), rungs in speed_rungs.groupby(["scene", "case"], sort=False):
+        slowest = rungs.loc[rungs["inertial_number"].idxmin()]
+        for _, rung in rungs.iterrows():
+            for quantity in QUANTITIES:
+                value, spread = rung[f"{quantity}_mean"], rung[f"{quantity}_std"]
+                if rung.name != slowest.name:
+                    reference, allowed, kind = (
+                        slowest[f"{quantity}_mean"],
+                        slowest[f"{quantity}_std"],
+                        "slowest",
+                    )
+                else:
+                    fit = extrapolation[
+                        (extrapolation["case"] == case) & (extrapolation["quantity"] == quantity)
+                    ]
+                    if fit.empty or not np.isfinite(fit["q0"].iloc[0]):
+                        continue
+                    reference, kind = float(fit["q0"].iloc[0]), "extrapolated"
+                    allowed = spread + float(fit["q0_std"].iloc[0])
+                rows.append(
+                    {
+                        "shear_speed_m_s": rung["shear_speed_m_s"],
+                        "scene": scene,
+                        "case": case,
+                        "quantity": quantity,
+                        "inertial_number": rung["inertial_number"],
+                        "value": value,
+                        "value_std": spread,
+                        "reference": reference,
+                        "reference_kind": kind,
+                        "allowed": allowed,
+                        "within": bool(abs(value - reference) <= allowed),
+                    }
+                )
+    return pd.DataFrame(
+        rows,
+        columns=[
+            "shear_speed_m_s",
+            "scene",
+            "case",
+            "quantity",
+            "inertial_number",
+            "value",
+            "value_std",
+            "reference",
+            "reference_kind",
+            "allowed",
+            "within",
+        ],
+    )
+
+
 def write_convergence_tables(
     config: Mapping[str, Any],
     record_paths: Iterable[Path | str],
     ladders_path: Path | str,
     extrapolation_path: Path | str,
     figure_path: Path | str | None = None,
+    preset_check_path: Path | str | None = None,
 ) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """The ladder and extrapolation tables (CSV) and the figure, from the records that exist."""
+    """The ladder, extrapolation and preset-check tables (CSV) and the figure, from the records
+    that exist."""
     import logging
 
     from dpnc.io import atomic_output
@@ -541,7 +605,10 @@ def write_convergence_tables(
     )
     ladders = ladder_table(study, config, records)
     extrapolation = extrapolation_table(study, config, records)
-    for table, path in ((ladders, ladders_path), (extrapolation, extrapolation_path)):
+    tables = [(ladders, ladders_path), (extrapolation, extrapolation_path)]
+    if preset_check_path is not None:
+        tables.append((preset_check_table(ladders, extrapolation), preset_check_path))
+    for table, path in tables:
         with atomic_output(path) as temporary:
             table.to_csv(temporary, index=False, float_format="%.6g")
     if figure_path is not None:

@@ -22,6 +22,7 @@ from dpnc.convergence import (
     extrapolation_table,
     fit_rate_law,
     ladder_table,
+    preset_check_table,
     rate_law,
 )
 from dpnc.scenes.geometry import grouser_normal_stress
@@ -211,6 +212,33 @@ def test_the_check_fails_where_the_slowest_rung_leaves_the_trend(study_config, s
 
     table = extrapolation_table(study, study_config, _synthetic_records(study_config, study, value))
     assert not table[table["quantity"] == "tau_max_pa"]["prediction_within_scatter"].any()
+
+
+def _preset_check(study_config, study, value):
+    records = _synthetic_records(study_config, study, value)
+    ladders = ladder_table(study, study_config, records)
+    return preset_check_table(ladders, extrapolation_table(study, study_config, records))
+
+
+def test_a_speed_whose_figures_sit_within_the_slowest_rungs_scatter_is_converged(study_config, study):
+    """A rate dependence far below the seed scatter: every speed is on the converged side, its
+    reference the slowest rung of its case (or, at that rung, the extrapolated value)."""
+    check = _preset_check(
+        study_config,
+        study,
+        lambda run: 3000.0 * (1 + run.inertial_number(study_config)) + 200.0 * (run.packing_seed - 2),
+    )
+    assert check["within"].all()
+    slowest = check.groupby("case")["inertial_number"].transform("min")
+    assert (check[check["inertial_number"] == slowest]["reference_kind"] == "extrapolated").all()
+    assert (check[check["inertial_number"] > slowest]["reference_kind"] == "slowest").all()
+
+
+def test_a_speed_whose_figures_move_beyond_the_scatter_is_not_converged(study_config, study):
+    check = _preset_check(study_config, study, _rate_dependent(study_config, scatter=10.0))
+    tau_max = check[check["quantity"] == "tau_max_pa"]
+    fastest = tau_max["shear_speed_m_s"] == tau_max["shear_speed_m_s"].max()
+    assert not tau_max[fastest]["within"].any()  # 50 I of 3 kPa against 10 Pa of scatter
 
 
 @pytest.mark.parametrize(

@@ -98,6 +98,7 @@ rule convergence:
     output:
         ladders=f"{RECORDS_FOLDER}/ladders.csv",
         extrapolation=f"{RECORDS_FOLDER}/extrapolation.csv",
+        preset_check=f"{RECORDS_FOLDER}/preset_check.csv",
         figure=report(f"{CONVERGENCE_RESULTS}/figures/convergence.png",
                       caption="../report/convergence.rst", category="Fidelity"),
     params:

@@ -15,6 +15,7 @@ def main(snakemake):
         snakemake.output.ladders,
         snakemake.output.extrapolation,
         snakemake.output.figure,
+        snakemake.output.preset_check,
     )
 
 
