@@ -20,6 +20,7 @@ from dpnc.curves import read_curve
 from dpnc.runner import SceneFailed, run_scene
 from dpnc.scenes import render_scene
 from dpnc.scenes.direct_shear import direct_shear_packing_parameters, direct_shear_parameters
+from dpnc.scenes.geometry import grouser_normal_stress
 from dpnc.scenes.grouser_shear import grouser_shear_parameters
 
 pytestmark = [pytest.mark.dem, pytest.mark.wall_minutes(1)]
@@ -308,7 +309,18 @@ def test_a_grouser_bed_is_sheared_at_the_contact_friction_it_was_not_consolidate
         grouser_shear_parameters(config, 1.4, str(bed_state)),
         timeout_s=600,
     )
-    assert read_curve(outputs["curve.csv"]).shear_stress.max() > 0
+    curve = read_curve(outputs["curve.csv"])
+    assert curve.shear_stress.max() > 0
+    # the plate's reading split (issue 28, point 3): the smooth plate between the grousers takes
+    # no shear, the grousers' faces all of it; the soil below the tips bears the normal stress
+    columns = curve.columns
+    assert columns["shear_stress_between_grousers_pa"] == pytest.approx(
+        0.0, abs=1e-6 * curve.shear_stress.max()
+    )
+    assert columns["shear_stress_grouser_faces_pa"] == pytest.approx(curve.shear_stress, rel=1e-9)
+    target = grouser_normal_stress(config)
+    assert np.median(columns["tip_plane_normal_stress_pa"]) == pytest.approx(target, rel=0.3)
+    assert np.median(columns["tip_plane_shear_stress_pa"]) > 0
     # without it, the scene expects a bed consolidated at 0.3 and refuses this one by name
     config["dem_soil"]["consolidation_contact_friction"] = None
     with pytest.raises(SceneFailed) as raised:
