@@ -46,8 +46,9 @@ LEVERS = {
     # a direct shear on the case's consolidated packing (templates/direct_shear_packing.py.j2),
     # made once per normal stress and seed for every rung: its CPU goes to the bed column
     "packing": {},
+    "packing_timestep0.8": {"timestep_safety": 0.8},
 }
-PACKING_LEVERS = ("packing",)
+PACKING_LEVERS = ("packing", "packing_timestep0.8")
 TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
 
 
