@@ -25,6 +25,8 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
+import numpy as np  # noqa: E402
+
 from dpnc.autocalibration import (  # noqa: E402
     SEARCHES,
     CalibrationPlan,
@@ -92,6 +94,31 @@ def summary_line(search: str, rows: list[dict]) -> str:
     return f"{search:18} {len(rows):6d} {runs:8d} {cpu:9.0f}  {reached:24} {best_text}"
 
 
+def common_packing_scatter(rows: list[dict], space: SearchSpace) -> str:
+    """Common random numbers (issue 29, point 2): how far the trials' c and phi stray from an
+    affine fit over the parameters (trials on the same packings, so a difference between two
+    nearby trials carries that scatter) against a trial's own standard errors (over its
+    packings)."""
+    clean = [row for row in rows if row["status"] == "ok"]
+    if len(clean) < len(space.names) + 3:
+        return f"common packings: {len(clean)} clean trials, too few for an affine fit"
+    units = np.array([space.unit(row) for row in clean])
+    design = np.hstack([np.ones((len(clean), 1)), units])
+    parts = []
+    for column, error, unit in (
+        ("cohesion_kpa", "cohesion_standard_error_kpa", "kPa"),
+        ("friction_angle_deg", "friction_angle_standard_error_deg", "deg"),
+    ):
+        values = np.array([float(row[column]) for row in clean])
+        coefficients, *_ = np.linalg.lstsq(design, values, rcond=None)
+        residuals = values - design @ coefficients
+        spread = float(np.sqrt(np.sum(residuals**2) / (len(clean) - design.shape[1])))
+        errors = [float(row[error]) for row in clean if np.isfinite(float(row[error]))]
+        own = f"{np.mean(errors):.3g} {unit}" if errors else "none"
+        parts.append(f"{column.split('_')[0]} {spread:.3g} {unit} about the fit, a trial's own {own}")
+    return "common packings: " + "; ".join(parts)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", default=str(REPO / "config.yaml"))
@@ -135,7 +162,9 @@ def main() -> None:
             )
 
         explore(config, search, evaluate, log, arguments.trials, progress)
-        lines.append(summary_line(search, [row for row in log.rows if row["fidelity"] == arguments.fidelity]))
+        rows = [row for row in log.rows if row["fidelity"] == arguments.fidelity]
+        lines.append(summary_line(search, rows))
+        lines.append(f"{'':18} {common_packing_scatter(rows, log.space)}")
     print(
         f"{'search':18} {'trials':>6} {'DEM runs':>8} {'CPU s':>9}  {'first within the goal':24} best trial"
     )
