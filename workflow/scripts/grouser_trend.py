@@ -10,6 +10,7 @@ interval (:func:`dpnc.intervals.per_lambda_intervals`); Fig. 7 shows the means w
 import logging
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 
 from dpnc.curves import CurveFeatures, curve_features, read_curve, read_scene_summary
@@ -18,7 +19,29 @@ from dpnc.fitting import law_params_from_row, read_fits_table
 from dpnc.intervals import per_lambda_intervals
 from dpnc.io import atomic_output, configure_logging
 
-TREND_QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m", "curve_peak_pa", "curve_residual_pa")
+TREND_QUANTITIES = (
+    "tau_max_pa",
+    "tau_res_pa",
+    "k_omega_m",
+    "curve_peak_pa",
+    "curve_residual_pa",
+    "tip_plane_shear_at_peak_pa",
+    "tip_plane_normal_at_peak_pa",
+)
+
+CURVE_COLUMNS = (
+    "shear_displacement_m",
+    "shear_stress_pa",
+    "tip_plane_shear_stress_pa",
+    "tip_plane_normal_stress_pa",
+)
+
+
+def mean_near(curve, column: str, displacement: float, window: float) -> float:
+    """The mean of a curve's ``column`` over the rows within half ``window`` of ``displacement``
+    (the moving average the raw peak is read with)."""
+    near = np.abs(curve.shear_displacement - displacement) <= 0.5 * window + 1e-12
+    return float(np.mean(curve.columns[column][near]))
 
 
 def main(snakemake):
@@ -30,7 +53,7 @@ def main(snakemake):
         Path(path).stem: read_scene_summary(path, "grouser_shear") for path in snakemake.input.curves
     }
     curves = [
-        read_curve(path, expected_rows=summaries[Path(path).stem]["curve_rows"])
+        read_curve(path, required=CURVE_COLUMNS, expected_rows=summaries[Path(path).stem]["curve_rows"])
         for path in snakemake.input.curves
     ]
     fits = read_fits_table(snakemake.input.fits, curves=[curve.name for curve in curves])
@@ -70,6 +93,14 @@ def main(snakemake):
                 "curve_peak_pa": raw.peak_shear_stress,
                 "curve_residual_pa": raw.residual_shear_stress,
                 "curve_displacement_at_peak_m": raw.displacement_at_peak,
+                # where the peak traction goes (issue 28, point 3; docs/scenes.md): the shear
+                # and normal stress on the grousers' tip plane at the raw peak
+                "tip_plane_shear_at_peak_pa": mean_near(
+                    curve, "tip_plane_shear_stress_pa", raw.displacement_at_peak, window
+                ),
+                "tip_plane_normal_at_peak_pa": mean_near(
+                    curve, "tip_plane_normal_stress_pa", raw.displacement_at_peak, window
+                ),
             }
         )
     trend = pd.DataFrame(rows)
