@@ -32,6 +32,7 @@ import yaml
 
 from dpnc import __version__
 from dpnc.autocalibration import TRIAL_COLUMNS
+from dpnc.config import soil_strength
 from dpnc.io import atomic_output
 
 __all__ = [
@@ -418,6 +419,58 @@ def trend_table(trend: pd.DataFrame) -> Table:
         ),
         rows=rows,
     )
+
+
+TIP_PLANE_COLUMNS = ("tip_plane_shear_at_peak_pa", "tip_plane_normal_at_peak_pa")
+
+
+def traction_split_table(trend: pd.DataFrame, soil: Mapping[str, Any]) -> list[Table]:
+    """Where the grouser scene's peak traction goes (issue 28, point 3): per lambda and seed the
+    curve's peak against the shear the soil bears on the grousers' tip plane at that peak, and
+    that shear against the target soil's Coulomb strength at the plane's normal stress.  No
+    table for a trend without the tip-plane columns (curves made before 2026-12-18)."""
+    if not set(TIP_PLANE_COLUMNS) <= set(trend.columns):
+        return []
+    if "packing_seed" not in trend.columns:
+        trend = trend.assign(packing_seed=None)
+    cohesion, friction = soil_strength(soil)
+    rows = []
+    for row in trend.sort_values(["grouser_ratio", "packing_seed"]).itertuples():
+        strength = cohesion + row.tip_plane_normal_at_peak_pa * math.tan(friction)
+        rows.append(
+            (
+                _fixed(row.grouser_ratio),
+                "" if row.packing_seed is None else str(row.packing_seed),
+                _number(row.curve_peak_pa / 1e3),
+                _number(row.tip_plane_shear_at_peak_pa / 1e3),
+                _number(row.tip_plane_shear_at_peak_pa / row.curve_peak_pa),
+                _number(row.tip_plane_normal_at_peak_pa / 1e3),
+                _number(strength / 1e3),
+                _number(row.tip_plane_shear_at_peak_pa / strength),
+            )
+        )
+    return [
+        Table(
+            title="Where the peak traction goes",
+            caption="At each curve's raw peak: the shear that the soil below the grousers' tips "
+            "exerts on the soil above them (every disc contact across the tip plane, over the "
+            "plate's area), its share of the plate's reading (the rest enters the soil below the "
+            "tips through the grousers, or is the soil's inertia; the smooth plate between the "
+            "grousers takes none), and that shear against the target soil's Coulomb strength "
+            "c + sigma tan phi at the plane's normal stress (docs/scenes.md).",
+            columns=(
+                "lambda (-)",
+                "seed",
+                "curve peak (kPa)",
+                "tip-plane shear (kPa)",
+                "share of the peak",
+                "tip-plane normal (kPa)",
+                "target strength there (kPa)",
+                "shear / strength",
+            ),
+            rows=tuple(rows),
+        )
+    ]
 
 
 def traction_tables(table: pd.DataFrame) -> list[Table]:
@@ -1080,7 +1133,11 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
                 else []
             ),
         ],
-        "fits": [*fits_tables(inputs.fits), trend_table(inputs.trend)],
+        "fits": [
+            *fits_tables(inputs.fits),
+            trend_table(inputs.trend),
+            *traction_split_table(inputs.trend, inputs.config["soil"]),
+        ],
         "traction": [
             *(
                 [traction_interval_table(inputs.traction_intervals)]

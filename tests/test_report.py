@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import html
 import json
+import math
 import re
 import shutil
 import subprocess
@@ -42,6 +43,7 @@ from dpnc.report import (
     render_report,
     report_figures,
     software_versions,
+    traction_split_table,
     write_report,
 )
 from dpnc.traction import grouser_ratio_study, traction_series, traction_table
@@ -154,6 +156,9 @@ def results(tmp_path_factory, study_config):
                 "k_omega_m": f.displacement_at_peak,
                 "curve_peak_pa": f.peak_shear_stress,
                 "curve_residual_pa": f.residual_shear_stress,
+                # the tip plane at the peak: 45 % of it, at the grouser scenes' normal stress
+                "tip_plane_shear_at_peak_pa": 0.45 * f.peak_shear_stress,
+                "tip_plane_normal_at_peak_pa": 3567.0,
             }
             for c, ratio, f in zip(grouser, ratios, features)
         ]
@@ -290,6 +295,21 @@ def test_the_report_shows_the_tables_the_config_and_the_versions(results):
     assert f"fidelity: {inputs.config['fidelity']}" in text  # the config, as YAML
     for name in ("yade", "snakemake", "dpnc", "git commit"):
         assert name in inputs.versions and inputs.versions[name] in text
+
+
+def test_the_report_shows_where_the_peak_traction_goes(results):
+    """Issue 28, point 3: the tip plane's share of each curve's peak, and its shear against the
+    target's Coulomb strength at the plane's normal stress."""
+    _, inputs, html_path = results
+    text = html.unescape(re.sub(r"<[^>]+>", " ", html_path.read_text()))
+    assert "Where the peak traction goes" in text
+    (table,) = traction_split_table(inputs.trend, inputs.config["soil"])
+    strength = 4.32 + 3.567 * math.tan(math.radians(3.76))  # kPa, the target at 3.567 kPa
+    first = inputs.trend.sort_values("grouser_ratio").iloc[0]
+    assert table.rows[0][4] == "0.45"
+    assert float(table.rows[0][6]) == pytest.approx(strength, rel=1e-3)
+    assert float(table.rows[0][7]) == pytest.approx(0.45 * first.curve_peak_pa / 1e3 / strength, rel=1e-2)
+    assert traction_split_table(inputs.trend.drop(columns=["tip_plane_shear_at_peak_pa"]), {}) == []
 
 
 def test_the_report_shows_the_fidelity_study(results):
