@@ -33,8 +33,7 @@ from dpnc.autocalibration import (  # noqa: E402
     DirectShearTrials,
     Goal,
     SearchSpace,
-    _gaussian_process_search,
-    _search,
+    explore,
     fitted_runs,
     open_trial_table,
     trial_result,
@@ -43,33 +42,6 @@ from dpnc.config import load_config  # noqa: E402
 from dpnc.provenance import source_commit, store_config  # noqa: E402
 
 COMPARISON_FOLDER = REPO / "validation" / "calibration" / "search_comparison"
-
-
-def explore(config: dict, search: str, evaluate, log, trials: int, progress) -> None:
-    """The explore stage of ``search`` at the config's explore fidelity, ``trials`` at most."""
-    space, goal, plan = (
-        SearchSpace.from_config(config),
-        Goal.from_config(config),
-        CalibrationPlan.from_config(config),
-    )
-    start = space.unit({name: config["dem_soil"][name] for name in space.names})
-    if search == "gaussian_process":
-        _gaussian_process_search(
-            space, goal, log, evaluate, "explore", plan.explore_fidelity, start, trials, progress
-        )
-    else:
-        _search(
-            space,
-            goal,
-            log,
-            evaluate,
-            "explore",
-            plan.explore_fidelity,
-            start,
-            trials,
-            plan.finite_difference_step,
-            progress,
-        )
 
 
 def summary_line(search: str, rows: list[dict]) -> str:
@@ -147,7 +119,9 @@ def main() -> None:
     lines = []
     for search in arguments.searches:
         config = copy.deepcopy(base)
-        config["calibrate"].update(search=search, explore_fidelity=arguments.fidelity)
+        config["calibrate"].update(
+            search=search, explore_fidelity=arguments.fidelity, explore_trials=arguments.trials
+        )
         provenance = {
             "commit": source_commit(excluded=[str(tables.parent)]),
             "config": store_config(config, tables.parent / "configs"),
@@ -161,7 +135,18 @@ def main() -> None:
                 flush=True,
             )
 
-        explore(config, search, evaluate, log, arguments.trials, progress)
+        config["calibrate"]["explore_trials"] = arguments.trials
+        space = SearchSpace.from_config(config)
+        start = space.unit({name: config["dem_soil"][name] for name in space.names})
+        explore(
+            space,
+            Goal.from_config(config),
+            CalibrationPlan.from_config(config),
+            log,
+            evaluate,
+            start,
+            progress,
+        )
         rows = [row for row in log.rows if row["fidelity"] == arguments.fidelity]
         lines.append(summary_line(search, rows))
         lines.append(f"{'':18} {common_packing_scatter(rows, log.space)}")

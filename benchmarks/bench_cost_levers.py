@@ -90,7 +90,6 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
     lever_config["dem_soil"].update(LEVERS[lever])
     folder = workdir / lever / run.name
     bed_cpu = 0.0
-    bed_state = None
     if lever in PACKING_LEVERS and run.scene == "direct_shear":
         fidelity = run.scene_fidelity(lever_config)
         packing_folder = workdir / lever / f"{run.case_name}_packing_s{run.packing_seed}"
@@ -108,25 +107,20 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
             run.packing_seed,
             packing_state=str((packing_folder / "packing.yade.gz").resolve()),
         )
-        files, cpu = _run(TEMPLATES[run.scene], parameters, folder, ["curve.csv", "summary.json"])
-        summary = read_summary(files["summary.json"], {})
-        figures = measure(
-            run, lever_config, read_curve(files["curve.csv"]), summary, cpu, summary["wall_time_s"], bed_cpu
-        )
-        return {**figures, "source": "run"}
-    if run.scene == "grouser_shear":
-        bed_folder = workdir / lever / run.bed_name
-        if not (bed_folder / "bed.yade.gz").exists():
-            _, bed_cpu = _run(
-                "grouser_bed.py.j2",
-                run.bed_parameters(lever_config),
-                bed_folder,
-                ["bed.yade.gz", "summary.json"],
-            )
-        bed_state = str(bed_folder / "bed.yade.gz")
-    files, cpu = _run(
-        TEMPLATES[run.scene], run.parameters(lever_config, bed_state), folder, ["curve.csv", "summary.json"]
-    )
+    else:
+        bed_state = None
+        if run.scene == "grouser_shear":
+            bed_folder = workdir / lever / run.bed_name
+            if not (bed_folder / "bed.yade.gz").exists():
+                _, bed_cpu = _run(
+                    "grouser_bed.py.j2",
+                    run.bed_parameters(lever_config),
+                    bed_folder,
+                    ["bed.yade.gz", "summary.json"],
+                )
+            bed_state = str(bed_folder / "bed.yade.gz")
+        parameters = run.parameters(lever_config, bed_state)
+    files, cpu = _run(TEMPLATES[run.scene], parameters, folder, ["curve.csv", "summary.json"])
     summary = read_summary(files["summary.json"], {})
     return {
         **measure(

@@ -447,14 +447,15 @@ def _observations(
     rows = [row for row in log.rows if row["fidelity"] == fidelity]
     dimension = len(space.names)
     tried = np.array([space.unit(row) for row in rows]).reshape(-1, dimension)
-    failed = np.array([space.unit(row) for row in rows if row["status"] != "ok"]).reshape(-1, dimension)
-    clean = [trial_result(row) for row in rows if row["status"] == "ok"]
-    if not clean:
+    clean = np.array([row["status"] == "ok" for row in rows], dtype=bool)
+    failed = tried[~clean]
+    if not clean.any():
         return None, tried, failed
+    results = [trial_result(row) for row, ok in zip(rows, clean, strict=True) if ok]
     observations = Observations.of(
-        [space.unit(row) for row in rows if row["status"] == "ok"],
-        [goal.residuals(result) for result in clean],
-        [goal.residual_errors(result) for result in clean],
+        tried[clean],
+        [goal.residuals(result) for result in results],
+        [goal.residual_errors(result) for result in results],
     )
     return observations, tried, failed
 
@@ -572,6 +573,46 @@ def run_calibration(
     return best
 
 
+def explore(
+    space: SearchSpace,
+    goal: Goal,
+    plan: CalibrationPlan,
+    log: TrialLog,
+    evaluate: Evaluate,
+    start: np.ndarray,
+    progress=lambda row: None,
+) -> None:
+    """The explore stage of ``plan.search`` at the explore fidelity, from ``start``, for at most
+    ``plan.explore_trials`` trials."""
+    if plan.search == "gaussian_process":
+        _gaussian_process_search(
+            space, goal, log, evaluate, "explore", plan.explore_fidelity, start, plan.explore_trials, progress
+        )
+    else:
+        _search(
+            space,
+            goal,
+            log,
+            evaluate,
+            "explore",
+            plan.explore_fidelity,
+            start,
+            plan.explore_trials,
+            plan.finite_difference_step,
+            progress,
+        )
+
+
+def _best_clean(log: TrialLog, fidelity: str, stages: Sequence[str]) -> dict | None:
+    """The clean trial of least objective among those of ``stages`` at ``fidelity``."""
+    rows = [
+        row
+        for row in log.rows
+        if row["stage"] in stages and row["fidelity"] == fidelity and row["status"] == "ok"
+    ]
+    return min(rows, key=lambda row: row["objective"]) if rows else None
+
+
 def _trust_region_calibration(
     space: SearchSpace,
     goal: Goal,
@@ -583,18 +624,7 @@ def _trust_region_calibration(
 ) -> dict | None:
     """Explore, confirm and refine with the trust-region search (the module docstring); returns
     the best clean confirm or refine trial, ``None`` if none ran."""
-    _search(
-        space,
-        goal,
-        log,
-        evaluate,
-        "explore",
-        plan.explore_fidelity,
-        start,
-        plan.explore_trials,
-        plan.finite_difference_step,
-        progress,
-    )
+    explore(space, goal, plan, log, evaluate, start, progress)
     candidates = best_trials(log, "explore", plan.confirm_candidates)
     if not candidates:
         candidates = [space.values(start)]
@@ -623,14 +653,7 @@ def _trust_region_calibration(
             progress,
             jacobian=affine_jacobian(log, space, goal, "explore"),
         )
-    final = [
-        row
-        for row in log.rows
-        if row["stage"] in ("confirm", "refine")
-        and row["fidelity"] == plan.confirm_fidelity
-        and row["status"] == "ok"
-    ]
-    return min(final, key=lambda row: row["objective"]) if final else None
+    return _best_clean(log, plan.confirm_fidelity, ("confirm", "refine"))
 
 
 def _gaussian_process_calibration(
@@ -645,10 +668,9 @@ def _gaussian_process_calibration(
     """Explore and confirm with the Gaussian-process search: the explore budget at the cheap
     fidelity, then the confirm budget at the study's from the explore's most promising trial,
     its model departing from the explore's (multi-fidelity; one search if the two fidelities
-    are the same).  Returns the confirm fidelity's best clean trial, ``None`` if none ran."""
-    _gaussian_process_search(
-        space, goal, log, evaluate, "explore", plan.explore_fidelity, start, plan.explore_trials, progress
-    )
+    are the same: the explore trials count then).  Returns the confirm fidelity's best clean
+    trial, ``None`` if none ran."""
+    explore(space, goal, plan, log, evaluate, start, progress)
     explore_model = residual_model(log, space, goal, plan.explore_fidelity)
     prior = None
     confirm_start = start
@@ -671,12 +693,7 @@ def _gaussian_process_calibration(
         progress,
         prior=prior,
     )
-    final = [
-        row
-        for row in log.rows
-        if row["fidelity"] == plan.confirm_fidelity and row["status"] == "ok" and row["stage"] != "resolve"
-    ]
-    return min(final, key=lambda row: row["objective"]) if final else None
+    return _best_clean(log, plan.confirm_fidelity, ("explore", "confirm"))
 
 
 def _resolve(

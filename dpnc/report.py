@@ -383,10 +383,14 @@ def fits_tables(fits: Mapping[str, pd.DataFrame]) -> list[Table]:
     return tables
 
 
+def _with_packing_seed(trend: pd.DataFrame) -> pd.DataFrame:
+    """A trend table with its ``packing_seed`` column (empty for a table made before seeds)."""
+    return trend if "packing_seed" in trend.columns else trend.assign(packing_seed=None)
+
+
 def trend_table(trend: pd.DataFrame) -> Table:
     """tau_max, tau_res and K_omega per lambda and packing seed (``fits/grouser_trend.csv``, Fig. 7)."""
-    if "packing_seed" not in trend.columns:
-        trend = trend.assign(packing_seed=None)
+    trend = _with_packing_seed(trend)
     rows = tuple(
         (
             _fixed(row.grouser_ratio),
@@ -431,8 +435,7 @@ def traction_split_table(trend: pd.DataFrame, soil: Mapping[str, Any]) -> list[T
     table for a trend without the tip-plane columns (curves made before 2026-12-18)."""
     if not set(TIP_PLANE_COLUMNS) <= set(trend.columns):
         return []
-    if "packing_seed" not in trend.columns:
-        trend = trend.assign(packing_seed=None)
+    trend = _with_packing_seed(trend)
     cohesion, friction = soil_strength(soil)
     rows = []
     for row in trend.sort_values(["grouser_ratio", "packing_seed"]).itertuples():

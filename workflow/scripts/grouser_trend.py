@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from dpnc.curves import CurveFeatures, curve_features, read_curve, read_scene_summary
+from dpnc.curves import CurveFeatures, curve_features, moving_average, read_curve, read_scene_summary
 from dpnc.figures import plot_grouser_trend
 from dpnc.fitting import law_params_from_row, read_fits_table
 from dpnc.intervals import per_lambda_intervals
@@ -38,10 +38,10 @@ CURVE_COLUMNS = (
 
 
 def mean_near(curve, column: str, displacement: float, window: float) -> float:
-    """The mean of a curve's ``column`` over the rows within half ``window`` of ``displacement``
-    (the moving average the raw peak is read with)."""
-    near = np.abs(curve.shear_displacement - displacement) <= 0.5 * window + 1e-12
-    return float(np.mean(curve.columns[column][near]))
+    """A curve's ``column`` at ``displacement`` (a row's), averaged as the raw peak is read: the
+    moving average over ``window`` (:func:`dpnc.curves.moving_average`)."""
+    smooth = moving_average(curve.shear_displacement, curve.columns[column], window)
+    return float(smooth[int(np.argmin(np.abs(curve.shear_displacement - displacement)))])
 
 
 def main(snakemake):
