@@ -162,12 +162,15 @@ convergence:
   grouser_lambdas: [0.4, 0.62, 1.4]
   shear_ramp_mm: 0.5
   shear_local_damping: 0.0      # of the speed ladder: no drag on the discs a boundary carries
-  shear_speeds_m_s: [0.1, 0.05, 0.025, 0.0125, 0.00625]   # fastest first
+  shear_speeds_m_s: [0.1, 0.05, 0.025, 0.0125, 0.00625, 0.003125]   # fastest first
   target_inertial_number: 1.0e-3   # a target case's speed ladder stops at its first speed at or below
   target_direct_shear_normal_stresses_kpa: [null]   # the cases that descend to the target (one
   target_grouser_lambdas: [0.62, 0.4]               # of each scene, lambda 0.4 too: its three rungs
                                                     # leave its q0 open); the others run 3 speeds,
                                                     # which the rate extrapolation covers
+  past_target_direct_shear_normal_stresses_kpa: []  # target cases that go one speed further:
+  past_target_grouser_lambdas: [0.62]               # lambda 0.62's K_omega still rises at the
+                                                    # target (docs/convergence.md)
   damping_ladder: [0.2, 0.1, 0.05, 0.02, 0.0]          # most damped first
   damping_ladder_speed_m_s: 0.05
   packing_seeds: [1, 2, 3]

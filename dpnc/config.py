@@ -377,11 +377,14 @@ def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
     for target_key, cases_key in (
         ("target_direct_shear_normal_stresses_kpa", "direct_shear_normal_stresses_kpa"),
         ("target_grouser_lambdas", "grouser_lambdas"),
+        ("past_target_direct_shear_normal_stresses_kpa", "target_direct_shear_normal_stresses_kpa"),
+        ("past_target_grouser_lambdas", "target_grouser_lambdas"),
     ):
         for index, value in enumerate(study[target_key]):
             if value not in study[cases_key]:
+                what = "a target case" if cases_key.startswith("target") else "a case"
                 problems.append(
-                    f"config key 'convergence.{target_key}[{index}]': {value!r} is not a case "
+                    f"config key 'convergence.{target_key}[{index}]': {value!r} is not {what} "
                     f"(accepted: one of convergence.{cases_key} = {study[cases_key]!r})"
                 )
     if base in presets and not problems:

@@ -6,7 +6,8 @@ ground pressure, among them) and the grouser scene at a few lambdas, all with th
 discs, shear distance and record interval and a ramped start.  Each case runs
 
 * a speed ladder at the study's shear damping, fastest first, down to the first speed whose
-  inertial number is at or below ``target_inertial_number``;
+  inertial number is at or below ``target_inertial_number`` (a past-target case one speed
+  further, to see whether a figure still moving at the target levels off);
 * a damping ladder at one speed;
 
 on every packing seed.  The packing of a seed is the same on every rung (the consolidation's
@@ -164,6 +165,7 @@ class ConvergenceStudy:
     speeds_m_s: tuple[float, ...]  # fastest first
     target_inertial_number: float
     target_cases: frozenset[tuple[str, float]]  # the cases whose ladder descends to the target
+    past_target_cases: frozenset[tuple[str, float]]  # target cases that take one rung more
     shear_local_damping: float
     damping_ladder: tuple[float, ...]  # most damped first
     damping_ladder_speed_m_s: float
@@ -182,10 +184,16 @@ class ConvergenceStudy:
         cases = [("direct_shear", stress) for stress in stresses] + [
             ("grouser_shear", float(ratio)) for ratio in study["grouser_lambdas"]
         ]
-        targets = [
-            ("direct_shear", grouser_stress_kpa if stress is None else float(stress))
-            for stress in study["target_direct_shear_normal_stresses_kpa"]
-        ] + [("grouser_shear", float(ratio)) for ratio in study["target_grouser_lambdas"]]
+
+        def named_cases(prefix: str) -> frozenset[tuple[str, float]]:
+            return frozenset(
+                [
+                    ("direct_shear", grouser_stress_kpa if stress is None else float(stress))
+                    for stress in study[f"{prefix}_direct_shear_normal_stresses_kpa"]
+                ]
+                + [("grouser_shear", float(ratio)) for ratio in study[f"{prefix}_grouser_lambdas"]]
+            )
+
         base = ConvergenceRun(
             scene="direct_shear",
             case=stresses[0] if stresses else 0.0,
@@ -201,7 +209,8 @@ class ConvergenceStudy:
             cases=tuple(cases),
             speeds_m_s=tuple(float(v) for v in study["shear_speeds_m_s"]),
             target_inertial_number=float(study["target_inertial_number"]),
-            target_cases=frozenset(targets),
+            target_cases=named_cases("target"),
+            past_target_cases=named_cases("past_target"),
             shear_local_damping=float(study["shear_local_damping"]),
             damping_ladder=tuple(float(d) for d in study["damping_ladder"]),
             damping_ladder_speed_m_s=float(study["damping_ladder_speed_m_s"]),
@@ -222,8 +231,9 @@ class ConvergenceStudy:
     def speed_ladder(self, config: Mapping[str, Any], scene: str, case: float) -> list[float]:
         """The speeds a case runs at: fastest first; for a target case down to the first whose
         inertial number is at or below the target (all of them if none is), and at least
-        MINIMUM_RUNGS of them (two to fit the rate law, one more to check it); for the others
-        the first MINIMUM_RUNGS (the rate extrapolation covers them, as issue 27 allows)."""
+        MINIMUM_RUNGS of them (two to fit the rate law, one more to check it), a past-target case
+        one speed further; for the others the first MINIMUM_RUNGS (the rate extrapolation covers
+        them, as issue 27 allows)."""
         if (scene, case) not in self.target_cases:
             return list(self.speeds_m_s[:MINIMUM_RUNGS])
         speeds = []
@@ -235,7 +245,8 @@ class ConvergenceStudy:
             )
             if reached and len(speeds) >= MINIMUM_RUNGS:
                 break
-        return speeds
+        past = int((scene, case) in self.past_target_cases)
+        return list(self.speeds_m_s[: len(speeds) + past])
 
     def ladders(self, config: Mapping[str, Any]) -> dict[tuple[str, float, str], list[list[ConvergenceRun]]]:
         """(scene, case, ladder) -> the ladder's rungs, each a list of one run per seed."""

@@ -54,12 +54,25 @@ def test_each_target_case_reaches_the_target_inertial_number_in_at_least_three_r
             assert len(rungs) == MINIMUM_RUNGS
             continue
         targets += 1
+        if (scene, case) in study.past_target_cases:  # one rung past the one that reached it
+            assert inertial[-1] < inertial[-2] <= study.target_inertial_number
+            inertial = inertial[:-1]
         # it stops at the first rung at or below the target once it has three
-        assert inertial[-1] <= study.target_inertial_number or len(rungs) == len(study.speeds_m_s)
-        assert len(rungs) == MINIMUM_RUNGS or inertial[-2] > study.target_inertial_number
+        assert inertial[-1] <= study.target_inertial_number or len(inertial) == len(study.speeds_m_s)
+        assert len(inertial) == MINIMUM_RUNGS or inertial[-2] > study.target_inertial_number
     # issue 27, point 2: at least one direct shear and one grouser case reach I <= 1e-3
     assert {scene for scene, _ in study.target_cases} == {"direct_shear", "grouser_shear"}
     assert targets == len(study.target_cases)
+    assert study.past_target_cases <= study.target_cases
+
+
+def test_a_past_target_case_runs_one_speed_more_than_as_a_target(study_config):
+    config = copy.deepcopy(study_config)
+    config["convergence"]["past_target_grouser_lambdas"] = [0.62]
+    past = ConvergenceStudy.from_config(config).speed_ladder(config, "grouser_shear", 0.62)
+    config["convergence"]["past_target_grouser_lambdas"] = []
+    target = ConvergenceStudy.from_config(config).speed_ladder(config, "grouser_shear", 0.62)
+    assert past[:-1] == target and past[-1] < target[-1]
 
 
 @pytest.mark.parametrize(
@@ -67,12 +80,15 @@ def test_each_target_case_reaches_the_target_inertial_number_in_at_least_three_r
     [
         ("target_grouser_lambdas", [0.5]),
         ("target_direct_shear_normal_stresses_kpa", [None, 50]),
+        ("past_target_grouser_lambdas", [1.4]),
+        ("past_target_direct_shear_normal_stresses_kpa", [25]),
     ],
 )
 def test_a_target_case_that_is_not_a_case_is_refused(study_config, key, value):
     config = copy.deepcopy(study_config)
     config["convergence"][key] = value
-    with pytest.raises(ConfigError, match=rf"convergence\.{key}\[{len(value) - 1}\].*is not a case"):
+    refusal = rf"convergence\.{key}\[{len(value) - 1}\].*is not a (target )?case"
+    with pytest.raises(ConfigError, match=refusal):
         validate_config(config)
 
 
@@ -286,6 +302,8 @@ def smoke_convergence(tiny_config: dict) -> dict:
         target_inertial_number=1e-6,
         target_direct_shear_normal_stresses_kpa=[25],
         target_grouser_lambdas=[1.4],
+        past_target_direct_shear_normal_stresses_kpa=[],
+        past_target_grouser_lambdas=[],
         damping_ladder=[0.2, 0.0],
         damping_ladder_speed_m_s=0.8,
         packing_seeds=[1, 2],

@@ -506,8 +506,9 @@ properties:
     additionalProperties: false
     required: [base_preset, direct_shear_normal_stresses_kpa, grouser_lambdas, shear_ramp_mm,
                shear_local_damping, shear_speeds_m_s, target_inertial_number,
-               target_direct_shear_normal_stresses_kpa, target_grouser_lambdas, damping_ladder,
-               damping_ladder_speed_m_s, packing_seeds]
+               target_direct_shear_normal_stresses_kpa, target_grouser_lambdas,
+               past_target_direct_shear_normal_stresses_kpa, past_target_grouser_lambdas,
+               damping_ladder, damping_ladder_speed_m_s, packing_seeds]
     properties:
       base_preset:
         description: The preset (a key of fidelity_presets) whose discs, shear distance and record interval every run uses.
@@ -556,6 +557,19 @@ properties:
             - {type: number, minimum: 0.1, maximum: 1000.0}
       target_grouser_lambdas:
         description: The grouser cases (among grouser_lambdas) whose speed ladder descends to target_inertial_number; the others run the first 3 speeds.
+        type: array
+        uniqueItems: true
+        items: {type: number, exclusiveMinimum: 0.0, maximum: 10.0}
+      past_target_direct_shear_normal_stresses_kpa:
+        description: Target direct-shear cases (among target_direct_shear_normal_stresses_kpa) whose speed ladder goes one speed past the target, to see whether a figure still moving there levels off.
+        type: array
+        uniqueItems: true
+        items:
+          oneOf:
+            - {type: "null"}
+            - {type: number, minimum: 0.1, maximum: 1000.0}
+      past_target_grouser_lambdas:
+        description: Target grouser cases (among target_grouser_lambdas) whose speed ladder goes one speed past the target.
         type: array
         uniqueItems: true
         items: {type: number, exclusiveMinimum: 0.0, maximum: 10.0}
