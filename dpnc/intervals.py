@@ -38,6 +38,35 @@ def t_interval(values: Sequence[float], confidence: float = CONFIDENCE) -> tuple
     return mean, mean - half, mean + half
 
 
+def slope_interval(
+    x: Sequence[float],
+    y: Sequence[float],
+    covariates: Sequence[Sequence[float]] = (),
+    confidence: float = CONFIDENCE,
+) -> tuple[float, float, float]:
+    """Least-squares slope of ``y`` on ``x`` (with an intercept and any ``covariates``, each a
+    column as long as ``x``) and its two-sided Student-t interval ``(slope, low, high)`` from the
+    residual scatter; NaN bounds where the points leave no degree of freedom."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    design = np.column_stack([np.ones_like(x), x, *(np.asarray(c, dtype=float) for c in covariates)])
+    if x.size != y.size or design.shape[0] != x.size:
+        raise ValueError(f"x, y and the covariates need one value per point, got {x.size} and {y.size}")
+    if not (np.all(np.isfinite(design)) and np.all(np.isfinite(y))):
+        raise ValueError("a slope needs finite values")
+    coefficients, _, rank, _ = np.linalg.lstsq(design, y, rcond=None)
+    if rank < design.shape[1]:
+        raise ValueError(f"the slope is not determined: x takes {np.unique(x).size} distinct values")
+    slope = float(coefficients[1])
+    freedom = x.size - design.shape[1]
+    if freedom < 1:
+        return slope, math.nan, math.nan
+    residual = y - design @ coefficients
+    variance = float(residual @ residual) / freedom
+    standard_error = math.sqrt(variance * float(np.linalg.inv(design.T @ design)[1, 1]))
+    half = float(stats.t.ppf(0.5 + confidence / 2.0, freedom)) * standard_error
+    return slope, slope - half, slope + half
+
+
 def _half_width(std: float, seeds: int, confidence: float) -> float:
     return float(stats.t.ppf(0.5 + confidence / 2, seeds - 1)) * std / math.sqrt(seeds)
 

@@ -32,6 +32,7 @@ import yaml
 
 from dpnc import __version__
 from dpnc.autocalibration import TRIAL_COLUMNS
+from dpnc.conclusions import NOT_MEASURED, Conclusion, conclusions_table, study_conclusions
 from dpnc.config import soil_strength
 from dpnc.io import atomic_output
 
@@ -44,6 +45,7 @@ __all__ = [
     "Table",
     "calibration_table",
     "calibration_trials_table",
+    "conclusions_report_table",
     "fidelity_tables",
     "figure_caption",
     "fits_tables",
@@ -97,6 +99,7 @@ FIGURES = {
 
 # Report sections in page order; a section with neither tables nor figures is left out.
 SECTIONS = {
+    "conclusions": "Conclusions and the packing scatter",
     "calibration": "Calibration of the DEM soil",
     "fits": "Shear laws fitted to the DEM curves",
     "traction": "Static and dynamic traction",
@@ -796,6 +799,55 @@ def convergence_tables(ladders: pd.DataFrame, extrapolation: pd.DataFrame) -> li
     ]
 
 
+CONCLUSIONS_FILE = "conclusions.csv"
+"""The conclusions' table, next to the report page (:func:`write_report`)."""
+
+
+def conclusions_report_table(conclusions: Sequence[Conclusion]) -> Table:
+    """Every conclusion of the study: the paper's claim and figure, ours with its interval,
+    whether ours holds beyond the packing scatter and, where it does, whether it says what the
+    paper says (:mod:`dpnc.conclusions`)."""
+
+    def same(conclusion: Conclusion) -> str:
+        if conclusion.agrees is None:
+            return "-" if conclusion.beyond_scatter != NOT_MEASURED else "not measured"
+        return _yes_no(conclusion.agrees)
+
+    rows = tuple(
+        (
+            conclusion.topic,
+            conclusion.claim,
+            conclusion.paper,
+            conclusion.ours,
+            conclusion.beyond_scatter,
+            same(conclusion),
+            conclusion.note,
+        )
+        for conclusion in conclusions
+    )
+    return Table(
+        title="The study's conclusions, each against the packing scatter",
+        caption=(
+            "Each claim of the paper tested on this run's tables (dpnc.conclusions; "
+            f"{CONCLUSIONS_FILE} next to this page). Beyond the scatter: our estimate's 95 % "
+            "interval over the packing seeds excludes no effect (yes), includes it (no), does so "
+            "for some cases only (in part), or the scatter is not measured (one packing). Same as "
+            "the paper: only where ours is beyond the scatter; '-' where it is not, so that it "
+            "neither agrees nor differs."
+        ),
+        columns=(
+            "topic",
+            "claim",
+            "paper",
+            "ours (95 % interval)",
+            "beyond the scatter",
+            "same as the paper",
+            "how ours is computed",
+        ),
+        rows=rows,
+    )
+
+
 def recommendation_table(recommendation: Mapping[str, Any]) -> Table:
     """Every candidate lambda of ``recommendation.json`` (:func:`dpnc.intervals.recommend_with_intervals`):
     its mean traction over the packing seeds with the interval, its fluctuation, whether it meets
@@ -1109,6 +1161,19 @@ class ReportInputs:
     track_check: pd.DataFrame | None = None  # results/<fidelity>/track_check/track_check.csv
     convergence: tuple[pd.DataFrame, pd.DataFrame] | None = None  # validation/convergence's tables
     traction_intervals: pd.DataFrame | None = None  # traction/traction_intervals.csv (over seeds)
+    influence_fit: Mapping[str, Any] | None = None  # influence/influence_fit.json
+    influence_traction: pd.DataFrame | None = None  # influence/traction_influence.csv
+
+    def conclusions(self) -> list[Conclusion]:
+        """The study's conclusions with whether each holds beyond the scatter (dpnc.conclusions)."""
+        return study_conclusions(
+            self.trend,
+            self.fits["grouser_shear"],
+            self.traction,
+            self.recommendation,
+            self.influence_fit,
+            self.influence_traction,
+        )
 
 
 def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPLATES_DIR) -> str:
@@ -1128,6 +1193,7 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
         inputs.vehicle_grouser_ratio,
     )
     tables = {
+        "conclusions": [conclusions_report_table(inputs.conclusions())],
         "calibration": [
             calibration_table(inputs.calibration),
             *(
@@ -1182,12 +1248,15 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
 
 
 def write_report(inputs: ReportInputs, html_path: Path | str) -> list[Path]:
-    """Write the page to ``html_path`` and copy the figures next to it, each atomically.
+    """Write the page to ``html_path``, copy the figures next to it and write the conclusions'
+    table there (``conclusions.csv``), each atomically.
 
     Returns the paths of the copied figures.
     """
     html_path = Path(html_path)
     html = render_report(inputs)
+    with atomic_output(html_path.parent / CONCLUSIONS_FILE) as temporary:
+        conclusions_table(inputs.conclusions()).to_csv(temporary, index=False)
     copies = []
     for figure in inputs.figure_paths:
         copy = html_path.parent / Path(figure).name

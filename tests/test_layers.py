@@ -27,6 +27,7 @@ LAYERS = {
         "fit_figures",
         "figures",
         "intervals",
+        "conclusions",
         "influence",
         "influence_figures",
         "track_check",

@@ -36,6 +36,7 @@ from dpnc.fitting import fit_curves, fits_table, law_params_from_row
 from dpnc.intervals import per_lambda_intervals, recommend_with_intervals
 from dpnc.laws import get_law, magic_formula
 from dpnc.report import (
+    CONCLUSIONS_FILE,
     FIGURES,
     ReportInputs,
     figure_caption,
@@ -227,6 +228,12 @@ def results(tmp_path_factory, study_config):
             ("static_n", "mean_n", "min_n", "max_n", "fluctuation", "ratio"),
             by=("grouser_ratio", "slip"),
         ),
+        # the influence range of one packing, taking 30 % off every lambda's traction: beyond the
+        # two seeds' interval (2 % apart, one degree of freedom: about +- 13 %)
+        influence_fit={"l_max_m": 0.02, "j_l_m": 0.002, "rmse_m": 1e-4, "points": 5, "saturated": True},
+        influence_traction=table[table["packing_seed"] == 1][["curve", "grouser_ratio", "slip"]].assign(
+            influence_change=-0.3
+        ),
     )
     html_path = root / "report" / "index.html"
     write_report(inputs, html_path)
@@ -295,6 +302,22 @@ def test_the_report_shows_the_tables_the_config_and_the_versions(results):
     assert f"fidelity: {inputs.config['fidelity']}" in text  # the config, as YAML
     for name in ("yade", "snakemake", "dpnc", "git commit"):
         assert name in inputs.versions and inputs.versions[name] in text
+
+
+def test_the_report_opens_with_every_conclusion_against_the_scatter(results):
+    _, inputs, html_path = results
+    page = html_path.read_text()
+    assert page.index('id="conclusions"') < page.index('id="calibration"')
+    text = html.unescape(re.sub(r"<[^>]+>", " ", page))
+    assert "The study's conclusions, each against the packing scatter" in text
+    written = pd.read_csv(html_path.parent / CONCLUSIONS_FILE)
+    assert list(written["claim"]) == [conclusion.claim for conclusion in inputs.conclusions()]
+    for row in written.itertuples():
+        assert row.claim in text and row.ours in text and row.paper in text
+    overestimate = written[written["claim"].str.contains("overestimates")].iloc[0]
+    assert overestimate.beyond_scatter == "yes" and overestimate.agrees
+    saturation = written[written["claim"].str.contains("saturates")].iloc[0]
+    assert saturation.beyond_scatter == "not measured"
 
 
 def test_the_report_shows_where_the_peak_traction_goes(results):

@@ -1,6 +1,6 @@
 # The study report: one self-contained HTML page (figures copied next to it) with the key
 # tables, our numbers beside the paper's, the config and the software versions.
-from dpnc.report import CAPTIONS_DIR, FIGURES
+from dpnc.report import CAPTIONS_DIR, CONCLUSIONS_FILE, FIGURES
 
 REPORT_FIGURES = [
     rules.calibration_check.output.figure,
@@ -38,6 +38,8 @@ rule study_report:
         fidelity_seeds=rules.fidelity.output.seeds,
         fidelity_budget=rules.fidelity.output.budget,
         track_check=rules.track_check.output.table,
+        influence_fit=rules.influence_range.output.fit,
+        influence_traction=rules.influence_traction.output.table,
         figures=REPORT_FIGURES,
         templates=[str(Path(workflow.basedir) / "templates/report/report.html.j2")],
         # the figures' titles and captions: the files snakemake --report shows
@@ -45,6 +47,7 @@ rule study_report:
         package=script_package("study_report"),
     output:
         html=f"{RESULTS}/report/index.html",
+        conclusions=f"{RESULTS}/report/{CONCLUSIONS_FILE}",
         figures=[f"{RESULTS}/report/{Path(figure).name}" for figure in
                  REPORT_FIGURES + ([CALIBRATION_HISTORY["figure"]] if CALIBRATION_HISTORY else [])],
     params:

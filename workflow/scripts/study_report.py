@@ -5,12 +5,14 @@ Inputs: ``calibration`` (``mohr_coulomb.json``), ``direct_shear_fits`` and ``gro
 ``series`` (:func:`dpnc.traction.traction_table` and :func:`dpnc.traction.traction_series`
 CSVs), ``recommendation`` (JSON), the fidelity study's ``fidelity_presets``,
 ``fidelity_ladders``, ``fidelity_seeds`` (CSVs) and ``fidelity_budget`` (JSON), the track check's
-``track_check`` (CSV) and ``figures`` (the workflow's PNGs).
+``track_check`` (CSV), the influence range's ``influence_fit`` (JSON) and ``influence_traction``
+(CSV) and ``figures`` (the workflow's PNGs).
 Params: ``fidelity``, ``convergence_tables`` (the convergence study's committed ladder and
 extrapolation CSVs, shown if they exist), ``config`` (shown at the end), ``vehicle`` (its grouser
 ratio picks the curve compared with the paper's Fig. 11) and ``repository`` (for the git commit).
-Outputs: ``html`` and ``figures`` (copies of the input figures next to it), written atomically
-by :func:`dpnc.report.write_report`.
+Outputs: ``html``, ``conclusions`` (the conclusions' table, :mod:`dpnc.conclusions`) and
+``figures`` (copies of the input figures next to it), written atomically by
+:func:`dpnc.report.write_report`.
 """
 
 import logging
@@ -60,6 +62,8 @@ def main(snakemake):
         track_check=read_table(source.track_check),
         convergence=_convergence_tables(params.convergence_tables),
         traction_intervals=read_table(source.traction_intervals),
+        influence_fit=read_summary(source.influence_fit, {}),
+        influence_traction=read_table(source.influence_traction),
     )
     copies = write_report(inputs, snakemake.output.html)
     logging.info("report with %d figures written to %s", len(copies), snakemake.output.html)
