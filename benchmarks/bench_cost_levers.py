@@ -23,6 +23,7 @@ import math
 import resource
 import sys
 import tempfile
+from dataclasses import replace
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parent.parent
@@ -49,6 +50,10 @@ LEVERS = {
     "packing_timestep0.8": {"timestep_safety": 0.8},
 }
 PACKING_LEVERS = ("packing", "packing_timestep0.8")
+# lever name -> the run's own knobs it sets: not a cost lever but an accuracy check (a finer
+# record interval resolves the grouser curve's early peak, which K_omega is read from)
+RUN_LEVERS = {"record0.01": {"record_interval_mm": 0.01}}
+LEVERS.update({name: {} for name in RUN_LEVERS})
 TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
 
 
@@ -88,6 +93,7 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
         return {**figures, "source": "record"}
     lever_config = copy.deepcopy(config)
     lever_config["dem_soil"].update(LEVERS[lever])
+    run = replace(run, **RUN_LEVERS.get(lever, {}))
     folder = workdir / lever / run.name
     bed_cpu = 0.0
     if lever in PACKING_LEVERS and run.scene == "direct_shear":
@@ -191,6 +197,9 @@ def main() -> None:
             print(
                 f"{case:<28}{lever:<13}{cpu:>10.1f}{bed:>10.1f}{speed_up:>9.2f}" + "".join(cells), flush=True
             )
+            if all("peak_displacement_m" in v for v in values):  # records before 2026-12-18 lack it
+                at_peak = " ".join(f"{1e3 * v['peak_displacement_m']:.2f}" for v in values)
+                print(f"{'':<41}displacement at the moving-average peak, mm, seed by seed: {at_peak}")
 
 
 if __name__ == "__main__":

@@ -315,14 +315,15 @@ def measure(
     bed_cpu_time_s: float = 0.0,
 ) -> dict[str, Any]:
     """A finished run's record figures: tau_max, tau_res = Kr tau_max and K_omega = Kw of Wong's
-    hump law fitted to the curve, the moving-average peak the calibration reads, the moving
+    hump law fitted to the curve, the moving-average peak the calibration reads and the shear
+    displacement at it (K_omega as the paper reads it off the curve, Fig. 7), the moving
     side's reading above the stationary side's, the normal stress's largest drift, the cost."""
     from dpnc.curves import peak_shear_stress
     from dpnc.fitting import fit_law
 
     fit = fit_law("wong_hump", curve.shear_displacement, curve.shear_stress)
     window = 1e-3 * float(config["calibration"]["peak_window_mm"])
-    peak, _ = peak_shear_stress(curve.shear_displacement, curve.shear_stress, window)
+    peak, at_peak = peak_shear_stress(curve.shear_displacement, curve.shear_stress, window)
     stress = run.normal_stress_pa(config)
     return {
         "tau_max_pa": float(fit.params["tau_max"]),
@@ -330,6 +331,7 @@ def measure(
         "k_omega_m": float(fit.params["Kw"]),
         "fit_rmse_pa": float(fit.rmse),
         "peak_moving_average_pa": float(peak),
+        "peak_displacement_m": float(at_peak),
         "moving_minus_stationary_mean_pa": float(summary["moving_minus_stationary_mean_pa"]),
         "normal_stress_largest_drift": float(np.max(np.abs(curve.normal_stress - stress)) / stress),
         "particles": int(summary["particles"]),
