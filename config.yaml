@@ -90,6 +90,22 @@ grouser:
   grouser_thickness_mm: 1.0
   normal_stress_kpa: null      # null: the vehicle's mean ground pressure
 
+# The scale transfer (snakemake -j2 scale_transfer, issue 28 point 4; docs/scale_transfer.md):
+# the grouser scene at one lambda with grouser heights scaled at the same discs (the bed, the
+# grouser thickness, the shear distance and the ramp in proportion), and the first height on a
+# deeper bed; does K_omega scale with h and tau_res stay, as the full-scale transfer assumes?
+scale_transfer:
+  grouser_lambda: 0.62             # Kunlong 500's
+  grouser_heights_mm: [8, 16, 24]  # targets: whole pitches fill the bed, as for the model height
+  deep_bed_factor: 2.0             # the first height again on a bed this many times deeper
+  fidelity: draft                  # the discs, shear distance and record interval: a key of
+                                   # fidelity_presets (null: the study's fidelity)
+  shear_speed_m_s: 0.025           # null: the fidelity's; 0.025 m/s undamped with the ramp is the
+  shear_local_damping: 0.0         # convergence study's candidate (docs/convergence.md), and the
+  shear_ramp_mm: 0.5               # 8 mm scene its record; null: dem_soil's
+  packing_seeds: [1, 2, 3]         # at 0.025 m/s a run at 16 mm costs about 2,800 CPU-s, at
+                                   # 24 mm about 9,500 (27 times one at 8 mm)
+
 # The shear influence range (paper section 4.3, Fig. 14-16; docs/model.md section 5.3): the
 # direct-shear scene in a long box, displacement fields at the snapshot displacements, the
 # influence length l(j) and its effect on the dynamic traction.

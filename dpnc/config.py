@@ -264,6 +264,7 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
             )
     problems += _calibrate_problems(config, schema)
     problems += _convergence_problems(config)
+    problems += _scale_transfer_problems(config)
     check = config["track_check"]
     if isinstance(check["steady_periods"], list) and len(check["steady_periods"]) != len(check["lambdas"]):
         problems.append(
@@ -427,6 +428,52 @@ def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
 def same_ratio(ratio: float, other: float) -> bool:
     """Two lambdas of the config are the same one (as written, up to float rounding)."""
     return math.isclose(float(ratio), float(other), rel_tol=0, abs_tol=1e-9)
+
+
+def _scale_transfer_problems(config: Mapping[str, Any]) -> list[str]:
+    """The scale transfer's preset exists, its lambda gives a bed that holds it, and its
+    largest scene (every length times the largest height over the model's, the deeper bed's
+    depth) shears within the timeout."""
+    study, presets, grouser = config["scale_transfer"], config["fidelity_presets"], config["grouser"]
+    name = config["fidelity"] if study["fidelity"] is None else study["fidelity"]
+    if name not in presets:
+        return [
+            f"config key 'scale_transfer.fidelity': {name!r} is not a preset (accepted: null, the "
+            f"study's fidelity, or one of {', '.join(sorted(presets))}, the keys of fidelity_presets)"
+        ]
+    problems = _grouser_ratio_problems("scale_transfer.grouser_lambda", study["grouser_lambda"], grouser)
+    preset, timeout_min = presets[name], config["dem_run"]["timeout_min"]
+    speed = preset["shear_speed_m_s"] if study["shear_speed_m_s"] is None else study["shear_speed_m_s"]
+    ramp = config["dem_soil"]["shear_ramp_mm"] if study["shear_ramp_mm"] is None else study["shear_ramp_mm"]
+    if ramp >= preset["shear_distance_mm"]:
+        problems.append(
+            f"config key 'scale_transfer.shear_ramp_mm': {ramp!r} is not shorter than "
+            f"fidelity_presets.{name}.shear_distance_mm = {preset['shear_distance_mm']!r} "
+            f"(accepted: a ramp shorter than the shear distance)"
+        )
+    scale = max(study["grouser_heights_mm"]) / grouser["model_height_mm"]
+    first = study["grouser_heights_mm"][0] / grouser["model_height_mm"]
+    for key, size, depth in (
+        ("grouser_heights_mm", scale, 1.0),
+        ("deep_bed_factor", first, study["deep_bed_factor"]),
+    ):
+        area = scene_area_m2(config, "grouser_shear") * size**2 * depth
+        needed = estimated_shear_wall_time_s(
+            config,
+            preset["radius_scale"],
+            preset["shear_distance_mm"] * size,
+            ramp * size,
+            speed,
+            area,
+        )
+        if needed > 60.0 * timeout_min:
+            problems.append(
+                f"config key 'scale_transfer.{key}': its largest scene needs about "
+                f"{needed / 60:.0f} min of shear at fidelity {name!r}, beyond dem_run.timeout_min = "
+                f"{timeout_min!r} (accepted: a scene whose run fits the timeout; lower the "
+                f"height or the factor, or raise dem_run.timeout_min)"
+            )
+    return problems
 
 
 def _grouser_ratio_problems(key: str, ratio: float, grouser: Mapping[str, Any]) -> list[str]:

@@ -67,6 +67,11 @@ class ConvergenceRun:
     shear_speed_m_s: float
     shear_local_damping: float
     packing_seed: int
+    # the grouser scene at another size, the discs kept (the scale transfer, dpnc.scale_transfer):
+    # every length of the grousers and the bed times grouser_scale, the bed's depth times
+    # bed_depth_factor on top; 1 and 1 are the config's scene, and leave the run's name as it was
+    grouser_scale: float = 1.0
+    bed_depth_factor: float = 1.0
 
     @property
     def case_name(self) -> str:
@@ -83,13 +88,35 @@ class ConvergenceRun:
             f"_j{format_wildcard(self.shear_distance_mm)}"
             f"_rec{format_wildcard(self.record_interval_mm)}"
             f"_ramp{format_wildcard(self.shear_ramp_mm)}_v{format_wildcard(self.shear_speed_m_s)}"
-            f"_d{format_wildcard(self.shear_local_damping)}_s{self.packing_seed}"
+            f"_d{format_wildcard(self.shear_local_damping)}{self._size_tag}_s{self.packing_seed}"
+        )
+
+    @property
+    def _size_tag(self) -> str:
+        """``_x2_deep2`` for a grouser scene twice the config's size on a bed twice as deep
+        again; empty for the config's own."""
+        tag = "" if self.grouser_scale == 1.0 else f"_x{format_wildcard(self.grouser_scale)}"
+        return tag + (
+            "" if self.bed_depth_factor == 1.0 else f"_deep{format_wildcard(self.bed_depth_factor)}"
         )
 
     @property
     def bed_name(self) -> str:
-        """The periodic bed a grouser run loads: only the discs and the seed make it."""
-        return f"grouser_bed_r{format_wildcard(self.radius_scale)}_s{self.packing_seed}"
+        """The periodic bed a grouser run loads: only the discs, the bed's size and the seed
+        make it."""
+        return f"grouser_bed_r{format_wildcard(self.radius_scale)}{self._size_tag}_s{self.packing_seed}"
+
+    def scene_config(self, config: Mapping[str, Any]) -> Mapping[str, Any]:
+        """The config whose grouser scene this run is: the config itself, or for a run of
+        another size a copy whose grouser height, bed length and bed depth are scaled (the
+        pitch count, lambda and the grouser thickness's share of the pitch stay)."""
+        if self.grouser_scale == 1.0 and self.bed_depth_factor == 1.0:
+            return config
+        grouser = dict(config["grouser"])
+        for key in ("model_height_mm", "bed_length_mm", "grouser_thickness_mm"):
+            grouser[key] = float(grouser[key]) * self.grouser_scale
+        grouser["bed_depth_mm"] = float(grouser["bed_depth_mm"]) * self.grouser_scale * self.bed_depth_factor
+        return {**config, "grouser": grouser}
 
     def scene_fidelity(self, config: Mapping[str, Any]) -> SceneFidelity:
         """The run as the scene builders take it (named "convergence"): its discs, distances,
@@ -113,7 +140,9 @@ class ConvergenceRun:
         fidelity = self.scene_fidelity(config)
         if self.scene == "direct_shear":
             return direct_shear_parameters(config, self.case, fidelity, self.packing_seed)
-        return grouser_shear_parameters(config, self.case, str(bed_state), fidelity, self.packing_seed)
+        return grouser_shear_parameters(
+            self.scene_config(config), self.case, str(bed_state), fidelity, self.packing_seed
+        )
 
     def scene_digest(self, config: Mapping[str, Any]) -> str:
         """12 hex digits of the SHA-256 of everything that makes the scene (its template's
@@ -135,7 +164,9 @@ class ConvergenceRun:
         return json_digest(made)
 
     def bed_parameters(self, config: Mapping[str, Any]) -> dict[str, Any]:
-        return grouser_bed_parameters(config, self.scene_fidelity(config), self.packing_seed)
+        return grouser_bed_parameters(
+            self.scene_config(config), self.scene_fidelity(config), self.packing_seed
+        )
 
     def normal_stress_pa(self, config: Mapping[str, Any]) -> float:
         return 1e3 * self.case if self.scene == "direct_shear" else grouser_normal_stress(config)
@@ -145,7 +176,7 @@ class ConvergenceRun:
         shear) or the grouser height (the soil between the grousers moves with the plate)."""
         if self.scene == "direct_shear":
             return 1e-3 * float(config["direct_shear"]["box_height_mm"])
-        return grouser_geometry(config, self.case).height
+        return grouser_geometry(self.scene_config(config), self.case).height
 
     def inertial_number(self, config: Mapping[str, Any]) -> float:
         return inertial_number(
@@ -366,8 +397,9 @@ def record(
 
 
 def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
-    """One row per record: the knobs, the inertial number, the figures (NaN for a failed run)
-    and the failure's reason ("" if it ran)."""
+    """One row per record: the knobs, the inertial number, the figures and the displacement at
+    the peak (NaN for a failed run; the displacement NaN in records before 2026-12-18) and the
+    failure's reason ("" if it ran)."""
     rows = []
     for path in paths:
         document = read_summary(path, {})  # strict JSON: a NaN figure is refused naming its key
@@ -377,7 +409,10 @@ def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
                 "run": document["run"],
                 **document["knobs"],
                 "inertial_number": document["inertial_number"],
-                **{quantity: figures.get(quantity, math.nan) for quantity in QUANTITIES},
+                **{
+                    quantity: figures.get(quantity, math.nan)
+                    for quantity in (*QUANTITIES, "peak_displacement_m")
+                },
                 "cpu_time_s": figures.get("cpu_time_s", math.nan),
                 "failure": (document["failure"] or {}).get("reason", ""),
                 "commit": document["commit"],

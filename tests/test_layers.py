@@ -28,6 +28,7 @@ LAYERS = {
         "figures",
         "intervals",
         "conclusions",
+        "scale_transfer",
         "influence",
         "influence_figures",
         "track_check",

@@ -193,6 +193,16 @@ CONVERGENCE_RECORDS = f"{RECORDS_FOLDER}/runs"
 CONVERGENCE_NEW_RUNS = missing_runs(CONVERGENCE_RUNS, CONVERGENCE_RECORDS, config)
 CONVERGENCE_TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
 
+# ---- the scale transfer (scale_transfer.smk): grouser scenes of other sizes, run and recorded by
+# the convergence study's rules (its scene at the model height is the convergence study's own run)
+from dpnc.scale_transfer import ScaleTransferStudy
+
+SCALE_TRANSFER_STUDY = ScaleTransferStudy.from_config(config)
+SCALE_TRANSFER_RUNS = SCALE_TRANSFER_STUDY.runs(config)
+SCALE_TRANSFER_NEW_RUNS = missing_runs(SCALE_TRANSFER_RUNS, CONVERGENCE_RECORDS, config)
+CONVERGENCE_RUNS = {**CONVERGENCE_RUNS, **SCALE_TRANSFER_RUNS}
+CONVERGENCE_BEDS = {**CONVERGENCE_BEDS, **SCALE_TRANSFER_STUDY.beds(config)}
+
 
 def convergence_bed_run(wildcards):
     """The bed run folder of a grouser run; none for direct shear."""

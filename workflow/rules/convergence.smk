@@ -11,7 +11,7 @@
 
 wildcard_constraints:
     convergence_run=r"(direct_shear|grouser_shear)_[a-z0-9._]+",
-    convergence_bed=r"grouser_bed_r[0-9.]+_s\d+",
+    convergence_bed=r"grouser_bed_r[0-9.]+(_x[0-9.]+)?(_deep[0-9.]+)?_s\d+",
 
 
 localrules: render_convergence_scene, render_convergence_bed

@@ -6,7 +6,7 @@ description: >
 type: object
 additionalProperties: false
 required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil, vehicle, grouser, influence_range,
-           traction, track_check, dem_run, fidelity_study, convergence, calibrate]
+           traction, track_check, dem_run, fidelity_study, convergence, scale_transfer, calibrate]
 
 $defs:
   name:
@@ -583,6 +583,58 @@ properties:
         $ref: "#/$defs/fidelity_preset/properties/shear_speed_m_s"
       packing_seeds:
         description: Packing seeds; every rung runs on each (at least 3 for a scatter).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0, maximum: 1000000}
+
+  scale_transfer:
+    description: >-
+      The scale transfer (snakemake -j2 scale_transfer): the grouser scene at one lambda with
+      the grouser height scaled at the same discs, and the first height on a deeper bed.
+    type: object
+    additionalProperties: false
+    required: [grouser_lambda, grouser_heights_mm, deep_bed_factor, fidelity, shear_speed_m_s,
+               shear_local_damping, shear_ramp_mm, packing_seeds]
+    properties:
+      grouser_lambda:
+        description: lambda = h/b of the scaled scenes (the bed must hold two pitches, as for grouser.lambdas).
+        type: number
+        exclusiveMinimum: 0.0
+        maximum: 10.0
+      grouser_heights_mm:
+        description: Target grouser heights, mm, each scaling every length of the scene from grouser.model_height_mm's.
+        type: array
+        minItems: 2
+        uniqueItems: true
+        items: {type: number, minimum: 1.0, maximum: 100.0}
+      deep_bed_factor:
+        description: The first height's scene again on a bed this many times deeper (more than 1).
+        type: number
+        exclusiveMinimum: 1.0
+        maximum: 5.0
+      fidelity:
+        description: The preset (a key of fidelity_presets) whose discs, shear distance and record interval every run uses; null is the study's fidelity.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/$defs/name"}
+      shear_speed_m_s:
+        description: The shear speed at the first height, m/s; null is the fidelity's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/$defs/fidelity_preset/properties/shear_speed_m_s"}
+      shear_local_damping:
+        description: Local damping while shearing; null is dem_soil's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/properties/dem_soil/properties/shear_local_damping"}
+      shear_ramp_mm:
+        description: The ramp at the first height, mm (scaled with the height); null is dem_soil's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/properties/dem_soil/properties/shear_ramp_mm"}
+      packing_seeds:
+        description: Packing seeds; every scene runs on each (at least 2 for a scatter).
         type: array
         minItems: 1
         uniqueItems: true
