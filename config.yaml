@@ -191,14 +191,17 @@ convergence:
   damping_ladder_speed_m_s: 0.05
   packing_seeds: [1, 2, 3]
 
-# Automatic calibration (snakemake -j2 calibrate, issue 7): scipy least squares on the c and phi
-# errors over the searched dem_soil keys, explored at explore_fidelity, the best candidates
+# Automatic calibration (snakemake -j2 calibrate, issue 7): a search (a Gaussian-process model
+# or scipy's trust-region least squares) on the c and phi errors over the searched dem_soil
+# keys, explored at explore_fidelity, the best candidates
 # confirmed (and refined) at the study's fidelity. The best set goes to
 # results/calibrate/calibrated_dem_soil.yaml, which the study then uses (use_calibrated).
 calibrate:
   parameters:
     bond_strength_kpa: [10.0, 35.0]
     contact_friction: [0.0, 0.05]
+  search: gaussian_process      # or trust_region; on 12 real draft trials each the Gaussian
+                                # process came twice as close to the goal (docs/calibration.md)
   explore_fidelity: draft
   confirm_fidelity: null        # null: the study's fidelity
   explore_trials: 12

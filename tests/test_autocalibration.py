@@ -62,7 +62,12 @@ class Counting:
 @pytest.fixture
 def calibrate_config(config):
     config["fidelity"] = "standard"
-    config["calibrate"].update(explore_trials=12, confirm_candidates=2, confirm_trials=5)
+    # the trust-region search, which these tests' expectations were written for (the default is
+    # the Gaussian process since 2026-12-18; tests/test_gp_search.py has its own, and a test
+    # parametrized by search sets it)
+    config["calibrate"].update(
+        explore_trials=12, confirm_candidates=2, confirm_trials=5, search="trust_region"
+    )
     return config
 
 
