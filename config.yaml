@@ -106,6 +106,17 @@ scale_transfer:
   packing_seeds: [1, 2, 3]         # at 0.025 m/s a run at 16 mm costs about 2,800 CPU-s, at
                                    # 24 mm about 9,500 (27 times one at 8 mm)
 
+# The strength where the vehicle works (snakemake -j2 operating_strength, issue 28 point 3;
+# docs/operating_strength.md): direct shear at the grouser scenes' normal stress and a little
+# above, on five seeds, beside the target's Mohr-Coulomb strength there.
+operating_strength:
+  normal_stresses_kpa: [null, 5, 10]   # null: the grouser scenes' normal stress
+  packing_seeds: [1, 2, 3, 4, 5]
+  fidelity: draft                  # as scale_transfer: the convergence study's candidate, whose
+  shear_speed_m_s: 0.025           # records are the grouser stress's first three seeds; about
+  shear_local_damping: 0.0         # 150 CPU-s a run
+  shear_ramp_mm: 0.5
+
 # The shear influence range (paper section 4.3, Fig. 14-16; docs/model.md section 5.3): the
 # direct-shear scene in a long box, displacement fields at the snapshot displacements, the
 # influence length l(j) and its effect on the dynamic traction.

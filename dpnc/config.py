@@ -265,6 +265,7 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
     problems += _calibrate_problems(config, schema)
     problems += _convergence_problems(config)
     problems += _scale_transfer_problems(config)
+    problems += _operating_strength_problems(config)
     check = config["track_check"]
     if isinstance(check["steady_periods"], list) and len(check["steady_periods"]) != len(check["lambdas"]):
         problems.append(
@@ -430,50 +431,89 @@ def same_ratio(ratio: float, other: float) -> bool:
     return math.isclose(float(ratio), float(other), rel_tol=0, abs_tol=1e-9)
 
 
-def _scale_transfer_problems(config: Mapping[str, Any]) -> list[str]:
-    """The scale transfer's preset exists, its lambda gives a bed that holds it, and its
-    largest scene (every length times the largest height over the model's, the deeper bed's
-    depth) shears within the timeout."""
-    study, presets, grouser = config["scale_transfer"], config["fidelity_presets"], config["grouser"]
+def study_shear_knobs(config: Mapping[str, Any], section: str) -> dict[str, Any]:
+    """The fidelity of a study section with ``fidelity``, ``shear_speed_m_s``,
+    ``shear_local_damping`` and ``shear_ramp_mm`` keys (the scale transfer, the operating
+    strength): its preset's name and knobs (null: the study's fidelity), the shear speed (null:
+    the preset's), damping and ramp (null: dem_soil's)."""
+    study = config[section]
     name = config["fidelity"] if study["fidelity"] is None else study["fidelity"]
-    if name not in presets:
+    preset = config["fidelity_presets"].get(name, {})
+
+    def knob(key: str, default: Any) -> Any:
+        return default if study[key] is None else study[key]
+
+    return {
+        "preset": name,
+        "radius_scale": preset.get("radius_scale"),
+        "shear_distance_mm": preset.get("shear_distance_mm"),
+        "record_interval_mm": preset.get("record_interval_mm"),
+        "shear_speed_m_s": knob("shear_speed_m_s", preset.get("shear_speed_m_s")),
+        "shear_local_damping": knob("shear_local_damping", config["dem_soil"]["shear_local_damping"]),
+        "shear_ramp_mm": knob("shear_ramp_mm", config["dem_soil"]["shear_ramp_mm"]),
+    }
+
+
+def _study_shear_problems(
+    config: Mapping[str, Any], section: str, largest: Mapping[str, tuple[float, float]]
+) -> list[str]:
+    """A study section's preset exists, its ramp is shorter than the preset's shear distance,
+    and its largest scenes shear within the timeout: ``largest`` maps a key of the section to
+    (packed area m2, length scale) of the scene it makes largest."""
+    knobs, presets = study_shear_knobs(config, section), config["fidelity_presets"]
+    if knobs["preset"] not in presets:
         return [
-            f"config key 'scale_transfer.fidelity': {name!r} is not a preset (accepted: null, the "
-            f"study's fidelity, or one of {', '.join(sorted(presets))}, the keys of fidelity_presets)"
+            f"config key '{section}.fidelity': {knobs['preset']!r} is not a preset (accepted: null, "
+            f"the study's fidelity, or one of {', '.join(sorted(presets))}, the keys of fidelity_presets)"
         ]
-    problems = _grouser_ratio_problems("scale_transfer.grouser_lambda", study["grouser_lambda"], grouser)
-    preset, timeout_min = presets[name], config["dem_run"]["timeout_min"]
-    speed = preset["shear_speed_m_s"] if study["shear_speed_m_s"] is None else study["shear_speed_m_s"]
-    ramp = config["dem_soil"]["shear_ramp_mm"] if study["shear_ramp_mm"] is None else study["shear_ramp_mm"]
-    if ramp >= preset["shear_distance_mm"]:
+    problems = []
+    if knobs["shear_ramp_mm"] >= knobs["shear_distance_mm"]:
         problems.append(
-            f"config key 'scale_transfer.shear_ramp_mm': {ramp!r} is not shorter than "
-            f"fidelity_presets.{name}.shear_distance_mm = {preset['shear_distance_mm']!r} "
+            f"config key '{section}.shear_ramp_mm': {knobs['shear_ramp_mm']!r} is not shorter than "
+            f"fidelity_presets.{knobs['preset']}.shear_distance_mm = {knobs['shear_distance_mm']!r} "
             f"(accepted: a ramp shorter than the shear distance)"
         )
-    scale = max(study["grouser_heights_mm"]) / grouser["model_height_mm"]
-    first = study["grouser_heights_mm"][0] / grouser["model_height_mm"]
-    for key, size, depth in (
-        ("grouser_heights_mm", scale, 1.0),
-        ("deep_bed_factor", first, study["deep_bed_factor"]),
-    ):
-        area = scene_area_m2(config, "grouser_shear") * size**2 * depth
+    timeout_min = config["dem_run"]["timeout_min"]
+    for key, (area, size) in largest.items():
         needed = estimated_shear_wall_time_s(
             config,
-            preset["radius_scale"],
-            preset["shear_distance_mm"] * size,
-            ramp * size,
-            speed,
+            knobs["radius_scale"],
+            knobs["shear_distance_mm"] * size,
+            knobs["shear_ramp_mm"] * size,
+            knobs["shear_speed_m_s"],
             area,
         )
         if needed > 60.0 * timeout_min:
             problems.append(
-                f"config key 'scale_transfer.{key}': its largest scene needs about "
-                f"{needed / 60:.0f} min of shear at fidelity {name!r}, beyond dem_run.timeout_min = "
-                f"{timeout_min!r} (accepted: a scene whose run fits the timeout; lower the "
-                f"height or the factor, or raise dem_run.timeout_min)"
+                f"config key '{section}.{key}': its largest scene needs about {needed / 60:.0f} min "
+                f"of shear at fidelity {knobs['preset']!r}, beyond dem_run.timeout_min = "
+                f"{timeout_min!r} (accepted: a scene whose run fits the timeout; make it smaller "
+                f"or faster, or raise dem_run.timeout_min)"
             )
     return problems
+
+
+def _scale_transfer_problems(config: Mapping[str, Any]) -> list[str]:
+    """The scale transfer's fidelity (:func:`_study_shear_problems`: its largest scene, every
+    length times the largest height over the model's, and the deeper bed) and its lambda, which
+    the bed must hold."""
+    study, grouser = config["scale_transfer"], config["grouser"]
+    scale = max(study["grouser_heights_mm"]) / grouser["model_height_mm"]
+    first = study["grouser_heights_mm"][0] / grouser["model_height_mm"]
+    bed = scene_area_m2(config, "grouser_shear")
+    largest = {
+        "grouser_heights_mm": (bed * scale**2, scale),
+        "deep_bed_factor": (bed * first**2 * study["deep_bed_factor"], first),
+    }
+    return _study_shear_problems(config, "scale_transfer", largest) + _grouser_ratio_problems(
+        "scale_transfer.grouser_lambda", study["grouser_lambda"], grouser
+    )
+
+
+def _operating_strength_problems(config: Mapping[str, Any]) -> list[str]:
+    """The operating strength's fidelity (:func:`_study_shear_problems`, the direct-shear box)."""
+    box = scene_area_m2(config, "direct_shear")
+    return _study_shear_problems(config, "operating_strength", {"normal_stresses_kpa": (box, 1.0)})
 
 
 def _grouser_ratio_problems(key: str, ratio: float, grouser: Mapping[str, Any]) -> list[str]:

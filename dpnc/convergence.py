@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from dpnc.config import format_wildcard
+from dpnc.config import format_wildcard, study_shear_knobs
 from dpnc.curves import read_summary
 from dpnc.fidelity import inertial_number, mean_disc_diameter_m
 from dpnc.provenance import json_digest
@@ -49,6 +49,8 @@ from dpnc.scenes.shared import LABEL_PARAMETERS, UNSET_WHEN_NULL, SceneFidelity
 
 SCENES = ("direct_shear", "grouser_shear")
 QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m")
+# the figures read_records reads from a record (NaN where an older record has none)
+RECORD_FIGURES = (*QUANTITIES, "peak_displacement_m", "peak_moving_average_pa")
 LADDERS = ("speed", "damping")
 RECORDS_FOLDER = Path("validation/convergence")
 MINIMUM_RUNGS = 3
@@ -315,6 +317,23 @@ class ConvergenceStudy:
         return {run.bed_name: run for run in self.runs(config).values() if run.scene == "grouser_shear"}
 
 
+def study_base_run(config: Mapping[str, Any], section: str, scene: str, case: float) -> ConvergenceRun:
+    """The run of a study section that names its own fidelity and shear knobs (the scale
+    transfer, the operating strength: :func:`dpnc.config.study_shear_knobs`), on its first seed."""
+    knobs = study_shear_knobs(config, section)
+    return ConvergenceRun(
+        scene=scene,
+        case=float(case),
+        radius_scale=float(knobs["radius_scale"]),
+        shear_distance_mm=float(knobs["shear_distance_mm"]),
+        record_interval_mm=float(knobs["record_interval_mm"]),
+        shear_ramp_mm=float(knobs["shear_ramp_mm"]),
+        shear_speed_m_s=float(knobs["shear_speed_m_s"]),
+        shear_local_damping=float(knobs["shear_local_damping"]),
+        packing_seed=int(config[section]["packing_seeds"][0]),
+    )
+
+
 # ---- records -------------------------------------------------------------------------------
 
 
@@ -397,9 +416,9 @@ def record(
 
 
 def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
-    """One row per record: the knobs, the inertial number, the figures and the displacement at
-    the peak (NaN for a failed run; the displacement NaN in records before 2026-12-18) and the
-    failure's reason ("" if it ran)."""
+    """One row per record: the knobs, the inertial number, the RECORD_FIGURES (NaN for a
+    failed run; the displacement at the peak NaN in records before 2026-12-18) and the failure's
+    reason ("" if it ran)."""
     rows = []
     for path in paths:
         document = read_summary(path, {})  # strict JSON: a NaN figure is refused naming its key
@@ -409,10 +428,7 @@ def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
                 "run": document["run"],
                 **document["knobs"],
                 "inertial_number": document["inertial_number"],
-                **{
-                    quantity: figures.get(quantity, math.nan)
-                    for quantity in (*QUANTITIES, "peak_displacement_m")
-                },
+                **{quantity: figures.get(quantity, math.nan) for quantity in RECORD_FIGURES},
                 "cpu_time_s": figures.get("cpu_time_s", math.nan),
                 "failure": (document["failure"] or {}).get("reason", ""),
                 "commit": document["commit"],

@@ -35,6 +35,7 @@ from dpnc.autocalibration import TRIAL_COLUMNS
 from dpnc.conclusions import NOT_MEASURED, Conclusion, conclusions_table, study_conclusions
 from dpnc.config import soil_strength
 from dpnc.io import atomic_output
+from dpnc.operating_strength import describe_line
 
 __all__ = [
     "FIGURES",
@@ -45,6 +46,7 @@ __all__ = [
     "Table",
     "calibration_table",
     "calibration_trials_table",
+    "operating_strength_table",
     "conclusions_report_table",
     "fidelity_tables",
     "figure_caption",
@@ -248,6 +250,41 @@ def calibration_table(check: Mapping[str, Any]) -> Table:
         columns=("quantity", "target", "DEM", "error", "tolerance", "within tolerance"),
         rows=rows,
     )
+
+
+def operating_strength_table(strength: pd.DataFrame, line: Mapping[str, Any] | None) -> Table:
+    """The strength where the vehicle works (``validation/convergence/operating_strength.csv``,
+    :mod:`dpnc.operating_strength`): each normal stress's peak over the seeds against the target."""
+    rows = tuple(
+        (
+            _number(row.normal_stress_kpa, 4),
+            str(int(row.seeds)),
+            _mean_interval(row.peak_mean_pa, row.peak_low_pa, row.peak_high_pa, 1e-3),
+            _fixed(1e-3 * row.target_pa),
+            f"{100 * row.error_relative:+.1f} %",
+            row.verdict,
+        )
+        for row in strength.sort_values("normal_stress_kpa").itertuples()
+    )
+    described = "" if line is None else f" The line through every seed's peak: {describe_line(line)}."
+    return Table(
+        title="Strength where the vehicle works: direct shear at the grouser stress and above",
+        caption=(
+            "The moving-average peak over the packing seeds (mean and 95 % Student-t interval; the "
+            "convergence study's candidate knobs, validation/convergence/operating_strength.csv) "
+            "against the target's c + sigma tan(phi). Within: the interval lies inside the "
+            "calibration's cohesion tolerance about the target; outside: wholly beyond it; "
+            f"unresolved: it straddles the tolerance's edge.{described}"
+        ),
+        columns=("normal stress (kPa)", "seeds", "peak (kPa)", "target (kPa)", "error", "verdict"),
+        rows=rows,
+    )
+
+
+def _mean_interval(mean: float, low: float, high: float, scale: float) -> str:
+    if math.isnan(low):
+        return _fixed(scale * mean)
+    return f"{_fixed(scale * mean)} ({_fixed(scale * low)} - {_fixed(scale * high)})"
 
 
 def calibration_trials_table(trials: pd.DataFrame, calibrated: Mapping[str, Any] | None) -> Table:
@@ -1162,6 +1199,8 @@ class ReportInputs:
     convergence: tuple[pd.DataFrame, pd.DataFrame] | None = None  # validation/convergence's tables
     traction_intervals: pd.DataFrame | None = None  # traction/traction_intervals.csv (over seeds)
     influence_fit: Mapping[str, Any] | None = None  # influence/influence_fit.json
+    # validation/convergence/operating_strength.csv and its line's JSON, if committed
+    operating_strength: tuple[pd.DataFrame, Mapping[str, Any] | None] | None = None
     influence_traction: pd.DataFrame | None = None  # influence/traction_influence.csv
 
     def conclusions(self) -> list[Conclusion]:
@@ -1196,6 +1235,11 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
         "conclusions": [conclusions_report_table(inputs.conclusions())],
         "calibration": [
             calibration_table(inputs.calibration),
+            *(
+                [operating_strength_table(*inputs.operating_strength)]
+                if inputs.operating_strength is not None
+                else []
+            ),
             *(
                 [calibration_trials_table(inputs.calibration_trials, inputs.calibrated_set)]
                 if inputs.calibration_trials is not None

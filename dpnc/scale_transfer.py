@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from dpnc.convergence import RECORDS_FOLDER, ConvergenceRun, read_records
+from dpnc.convergence import RECORDS_FOLDER, ConvergenceRun, read_records, study_base_run
 from dpnc.intervals import CONFIDENCE, slope_interval
 from dpnc.io import atomic_output
 
@@ -70,23 +70,7 @@ class ScaleTransferStudy:
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> ScaleTransferStudy:
         study = config["scale_transfer"]
-        preset_name = config["fidelity"] if study["fidelity"] is None else study["fidelity"]
-        preset, soil = config["fidelity_presets"][preset_name], config["dem_soil"]
-
-        def knob(key: str, default: Any) -> float:
-            return float(default if study[key] is None else study[key])
-
-        base = ConvergenceRun(
-            scene="grouser_shear",
-            case=float(study["grouser_lambda"]),
-            radius_scale=float(preset["radius_scale"]),
-            shear_distance_mm=float(preset["shear_distance_mm"]),
-            record_interval_mm=float(preset["record_interval_mm"]),
-            shear_ramp_mm=knob("shear_ramp_mm", soil["shear_ramp_mm"]),
-            shear_speed_m_s=knob("shear_speed_m_s", preset["shear_speed_m_s"]),
-            shear_local_damping=knob("shear_local_damping", soil["shear_local_damping"]),
-            packing_seed=int(study["packing_seeds"][0]),
-        )
+        base = study_base_run(config, "scale_transfer", "grouser_shear", float(study["grouser_lambda"]))
         return cls(
             grouser_lambda=float(study["grouser_lambda"]),
             heights_mm=tuple(float(h) for h in study["grouser_heights_mm"]),

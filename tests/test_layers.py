@@ -29,6 +29,7 @@ LAYERS = {
         "intervals",
         "conclusions",
         "scale_transfer",
+        "operating_strength",
         "influence",
         "influence_figures",
         "track_check",

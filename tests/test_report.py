@@ -617,3 +617,39 @@ def test_the_convergence_tables_are_shown_when_committed(results, study_config):
     )
     assert "Convergence ladders" in page and "Rate extrapolation" in page
     assert "3/3" in page and "+-" in page
+
+
+def test_the_strength_where_the_vehicle_works_is_shown_when_committed(results, study_config):
+    """The committed operating strength (here from synthetic records 30 % too strong) joins the
+    calibration section with its verdict; without it the table is left out."""
+    from dataclasses import replace as replace_inputs
+
+    from dpnc.config import soil_strength
+    from dpnc.operating_strength import OperatingStrengthStudy, operating_line, strength_table
+    from dpnc.report import render_report
+
+    _, inputs, html_path = results
+    title = "Strength where the vehicle works"
+    assert title not in html_path.read_text()
+    study, soil = OperatingStrengthStudy.from_config(study_config), study_config["soil"]
+    cohesion, friction = soil_strength(soil)
+    records = pd.DataFrame(
+        [
+            {
+                "run": name,
+                "failure": "",
+                "peak_moving_average_pa": 1.3 * (cohesion + 1e3 * run.case * np.tan(friction))
+                + 10.0 * run.packing_seed,
+            }
+            for name, run in study.runs().items()
+        ]
+    )
+    table = strength_table(study, records, soil, tolerance=0.05)
+    page = render_report(
+        replace_inputs(inputs, operating_strength=(table, operating_line(study, records, soil)))
+    )
+    text = html.unescape(re.sub(r"<[^>]+>", " ", page))
+    assert title in text and set(table["verdict"]) == {"outside"}
+    for row in table.itertuples():
+        assert f"{100 * row.error_relative:+.1f} %" in text and 0.29 < row.error_relative < 0.31
+    assert page.index('id="calibration"') < page.index(title) < page.index('id="fits"')

@@ -200,7 +200,15 @@ from dpnc.scale_transfer import ScaleTransferStudy
 SCALE_TRANSFER_STUDY = ScaleTransferStudy.from_config(config)
 SCALE_TRANSFER_RUNS = SCALE_TRANSFER_STUDY.runs(config)
 SCALE_TRANSFER_NEW_RUNS = missing_runs(SCALE_TRANSFER_RUNS, CONVERGENCE_RECORDS, config)
-CONVERGENCE_RUNS = {**CONVERGENCE_RUNS, **SCALE_TRANSFER_RUNS}
+
+# ---- the operating strength (operating_strength.smk): direct shears at the grouser stress and a
+# little above, run and recorded by the convergence study's rules as well
+from dpnc.operating_strength import OperatingStrengthStudy
+
+OPERATING_STRENGTH_STUDY = OperatingStrengthStudy.from_config(config)
+OPERATING_STRENGTH_RUNS = OPERATING_STRENGTH_STUDY.runs(config)
+OPERATING_STRENGTH_NEW_RUNS = missing_runs(OPERATING_STRENGTH_RUNS, CONVERGENCE_RECORDS, config)
+CONVERGENCE_RUNS = {**CONVERGENCE_RUNS, **SCALE_TRANSFER_RUNS, **OPERATING_STRENGTH_RUNS}
 CONVERGENCE_BEDS = {**CONVERGENCE_BEDS, **SCALE_TRANSFER_STUDY.beds(config)}
 
 

@@ -57,6 +57,8 @@ rule study_report:
         # the committed tables of the convergence study, if any: read, not inputs, so that the
         # report neither waits for that study nor reruns when a record is added
         convergence_tables=[f"{RECORDS_FOLDER}/ladders.csv", f"{RECORDS_FOLDER}/extrapolation.csv"],
+        # the committed strength where the vehicle works, if any (read, not inputs, likewise)
+        operating_strength=[str(rules.operating_strength.output.table), str(rules.operating_strength.output.line)],
         config=config,
         vehicle=config["vehicle"],
         # a function: the repository is where the workflow is, not a file of it

@@ -6,7 +6,8 @@ description: >
 type: object
 additionalProperties: false
 required: [fidelity, fidelity_presets, soil, direct_shear, calibration, dem_soil, vehicle, grouser, influence_range,
-           traction, track_check, dem_run, fidelity_study, convergence, scale_transfer, calibrate]
+           traction, track_check, dem_run, fidelity_study, convergence, scale_transfer,
+           operating_strength, calibrate]
 
 $defs:
   name:
@@ -639,6 +640,35 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: integer, minimum: 0, maximum: 1000000}
+
+  operating_strength:
+    description: >-
+      The strength where the vehicle works (snakemake -j2 operating_strength): direct shear at the
+      grouser scenes' normal stress and a little above, on more seeds, against the target.
+    type: object
+    additionalProperties: false
+    required: [normal_stresses_kpa, packing_seeds, fidelity, shear_speed_m_s, shear_local_damping,
+               shear_ramp_mm]
+    properties:
+      normal_stresses_kpa:
+        description: Normal stresses, kPa; null is the grouser scenes' normal stress.
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items:
+          oneOf:
+            - {type: "null"}
+            - {type: number, minimum: 0.1, maximum: 1000.0}
+      packing_seeds:
+        description: Packing seeds; every stress runs on each (at least 5 for the issue's scatter).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0, maximum: 1000000}
+      fidelity: {$ref: "#/properties/scale_transfer/properties/fidelity"}
+      shear_speed_m_s: {$ref: "#/properties/scale_transfer/properties/shear_speed_m_s"}
+      shear_local_damping: {$ref: "#/properties/scale_transfer/properties/shear_local_damping"}
+      shear_ramp_mm: {$ref: "#/properties/scale_transfer/properties/shear_ramp_mm"}
 
   calibrate:
     description: >-

@@ -8,7 +8,8 @@ CSVs), ``recommendation`` (JSON), the fidelity study's ``fidelity_presets``,
 ``track_check`` (CSV), the influence range's ``influence_fit`` (JSON) and ``influence_traction``
 (CSV) and ``figures`` (the workflow's PNGs).
 Params: ``fidelity``, ``convergence_tables`` (the convergence study's committed ladder and
-extrapolation CSVs, shown if they exist), ``config`` (shown at the end), ``vehicle`` (its grouser
+extrapolation CSVs, shown if they exist), ``operating_strength`` (the committed strength table
+and line, likewise), ``config`` (shown at the end), ``vehicle`` (its grouser
 ratio picks the curve compared with the paper's Fig. 11) and ``repository`` (for the git commit).
 Outputs: ``html``, ``conclusions`` (the conclusions' table, :mod:`dpnc.conclusions`) and
 ``figures`` (copies of the input figures next to it), written atomically by
@@ -31,6 +32,14 @@ def _convergence_tables(paths):
     if not (ladders.exists() and extrapolation.exists()):
         return None
     return read_table(ladders), read_table(extrapolation)
+
+
+def _operating_strength(paths):
+    """The operating strength's committed table and line, if it has run (not part of the study)."""
+    table, line = map(Path, paths)
+    if not table.exists():
+        return None
+    return read_table(table), (read_summary(line, {}) if line.exists() else None)
 
 
 def main(snakemake):
@@ -61,6 +70,7 @@ def main(snakemake):
         calibrated_set=params.calibrated_set,
         track_check=read_table(source.track_check),
         convergence=_convergence_tables(params.convergence_tables),
+        operating_strength=_operating_strength(params.operating_strength),
         traction_intervals=read_table(source.traction_intervals),
         influence_fit=read_summary(source.influence_fit, {}),
         influence_traction=read_table(source.influence_traction),
