@@ -52,7 +52,7 @@ LEVERS = {
 PACKING_LEVERS = ("packing", "packing_timestep0.8")
 # lever name -> the run's own knobs it sets: not a cost lever but an accuracy check (a finer
 # record interval resolves the grouser curve's early peak, which K_omega is read from)
-RUN_LEVERS = {"record0.01": {"record_interval_mm": 0.01}}
+RUN_LEVERS = {"record0.01": {"record_interval_mm": 0.01}, "record0.005": {"record_interval_mm": 0.005}}
 LEVERS.update({name: {} for name in RUN_LEVERS})
 TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
 
