@@ -96,7 +96,7 @@ grouser:
 # deeper bed; does K_omega scale with h and tau_res stay, as the full-scale transfer assumes?
 scale_transfer:
   grouser_lambda: 0.62             # Kunlong 500's
-  grouser_heights_mm: [8, 16, 24]  # targets: whole pitches fill the bed, as for the model height
+  grouser_scales: [1, 2, 3]        # grouser heights over grouser.model_height_mm: 8, 16, 24 mm
   deep_bed_factor: 2.0             # the first height again on a bed this many times deeper
   fidelity: draft                  # the discs, shear distance and record interval: a key of
                                    # fidelity_presets (null: the study's fidelity)

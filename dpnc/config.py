@@ -495,14 +495,12 @@ def _study_shear_problems(
 
 def _scale_transfer_problems(config: Mapping[str, Any]) -> list[str]:
     """The scale transfer's fidelity (:func:`_study_shear_problems`: its largest scene, every
-    length times the largest height over the model's, and the deeper bed) and its lambda, which
-    the bed must hold."""
+    length times the largest scale, and the deeper bed) and its lambda, which the bed must hold."""
     study, grouser = config["scale_transfer"], config["grouser"]
-    scale = max(study["grouser_heights_mm"]) / grouser["model_height_mm"]
-    first = study["grouser_heights_mm"][0] / grouser["model_height_mm"]
+    scale, first = max(study["grouser_scales"]), study["grouser_scales"][0]
     bed = scene_area_m2(config, "grouser_shear")
     largest = {
-        "grouser_heights_mm": (bed * scale**2, scale),
+        "grouser_scales": (bed * scale**2, scale),
         "deep_bed_factor": (bed * first**2 * study["deep_bed_factor"], first),
     }
     return _study_shear_problems(config, "scale_transfer", largest) + _grouser_ratio_problems(

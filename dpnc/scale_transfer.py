@@ -61,7 +61,7 @@ class ScaleTransferStudy:
     """The runs of the scale transfer, from the config's ``scale_transfer`` section."""
 
     grouser_lambda: float
-    heights_mm: tuple[float, ...]
+    scales: tuple[float, ...]  # grouser heights over grouser.model_height_mm
     model_height_mm: float
     deep_bed_factor: float
     seeds: tuple[int, ...]
@@ -73,17 +73,16 @@ class ScaleTransferStudy:
         base = study_base_run(config, "scale_transfer", "grouser_shear", float(study["grouser_lambda"]))
         return cls(
             grouser_lambda=float(study["grouser_lambda"]),
-            heights_mm=tuple(float(h) for h in study["grouser_heights_mm"]),
+            scales=tuple(float(scale) for scale in study["grouser_scales"]),
             model_height_mm=float(config["grouser"]["model_height_mm"]),
             deep_bed_factor=float(study["deep_bed_factor"]),
             seeds=tuple(int(s) for s in study["packing_seeds"]),
             base=base,
         )
 
-    def run(self, height_mm: float, seed: int, bed_depth_factor: float = 1.0) -> ConvergenceRun:
-        """The scene at grouser height ``height_mm`` (a target: whole pitches fill the bed, as at
-        the model height): every length of the scene and the motion scaled with it."""
-        scale = height_mm / self.model_height_mm
+    def run(self, scale: float, seed: int, bed_depth_factor: float = 1.0) -> ConvergenceRun:
+        """The scene ``scale`` times the model's (the grouser height a target, as at the model
+        height: whole pitches fill the bed): every length of the scene and the motion scaled."""
         return replace(
             self.base,
             shear_distance_mm=self.base.shear_distance_mm * scale,
@@ -95,8 +94,8 @@ class ScaleTransferStudy:
 
     def runs(self, config: Mapping[str, Any] | None = None) -> dict[str, ConvergenceRun]:
         """Every run by name, cheapest first: by size, then seed; the deeper bed last."""
-        runs = [self.run(height, seed) for height in sorted(self.heights_mm) for seed in self.seeds]
-        runs += [self.run(self.heights_mm[0], seed, self.deep_bed_factor) for seed in self.seeds]
+        runs = [self.run(scale, seed) for scale in sorted(self.scales) for seed in self.seeds]
+        runs += [self.run(self.scales[0], seed, self.deep_bed_factor) for seed in self.seeds]
         return {run.name: run for run in runs}
 
     def beds(self, config: Mapping[str, Any] | None = None) -> dict[str, ConvergenceRun]:
@@ -159,7 +158,7 @@ def deep_bed_check(study: ScaleTransferStudy, records: pd.DataFrame) -> pd.DataF
     bed's: the difference, its standard error and their ratio (beyond DEEP_BED_LIMIT: the depth
     changes the curve beyond the seed scatter, and the default bed should grow)."""
     ran = _scale_records(study, records)
-    first = study.model_height_mm * study.run(study.heights_mm[0], study.seeds[0]).grouser_scale
+    first = study.model_height_mm * study.scales[0]
     at_first = ran[np.isclose(ran["grouser_height_mm"], first)]
     standard = at_first[at_first["bed_depth_factor"] == 1.0]
     deep = at_first[at_first["bed_depth_factor"] == study.deep_bed_factor]

@@ -31,7 +31,8 @@ def smoke_config(study_config: dict) -> dict:
     box; lambda 0.4 and 1.4 with 4 mm grousers on a 40 x 12 mm bed (a 10 mm bed lets the track
     check's normal stress drift past its 5 %); a 40 x 10 mm influence box with snapshots at 0.5
     and 1 mm; a track check of one case (lambda 1.4, slip 0.2, 7 shoes, 2 steady periods); a
-    fidelity study of two knobs and two presets."""
+    fidelity study of two knobs and two presets; a scale transfer of lambda 1.4 at 1 and 1.5
+    times the grouser and an operating strength at the grouser stress and 10 kPa, on one seed."""
     config = copy.deepcopy(study_config)
     config["fidelity_presets"][SMOKE] = dict(SMOKE_PRESET)
     config["fidelity_presets"]["coarse"] = dict(COARSE_PRESET)
@@ -47,6 +48,21 @@ def smoke_config(study_config: dict) -> dict:
         box_length_mm=40.0, box_height_mm=10.0, snapshot_displacements_mm=[0.5, 1.0]
     )
     config["track_check"].update(lambdas=[1.4], slips=[0.2], steady_periods=2, contact_length_mm=20.0)
+    # the scale transfer and the operating strength at the smoke preset's own knobs
+    shear_knobs = {
+        "fidelity": SMOKE,
+        "shear_speed_m_s": None,
+        "shear_local_damping": None,
+        "shear_ramp_mm": None,
+    }
+    config["scale_transfer"].update(
+        grouser_lambda=1.4,
+        grouser_scales=[1.0, 1.5],
+        deep_bed_factor=1.5,
+        packing_seeds=[1],
+        **shear_knobs,
+    )
+    config["operating_strength"].update(normal_stresses_kpa=[None, 10], packing_seeds=[1], **shear_knobs)
     config["fidelity_study"].update(
         base_preset=SMOKE,
         ladders={"radius_scale": [3.0, 2.0], "timestep_safety": [0.8, 0.5]},

@@ -595,7 +595,7 @@ properties:
       the grouser height scaled at the same discs, and the first height on a deeper bed.
     type: object
     additionalProperties: false
-    required: [grouser_lambda, grouser_heights_mm, deep_bed_factor, fidelity, shear_speed_m_s,
+    required: [grouser_lambda, grouser_scales, deep_bed_factor, fidelity, shear_speed_m_s,
                shear_local_damping, shear_ramp_mm, packing_seeds]
     properties:
       grouser_lambda:
@@ -603,12 +603,12 @@ properties:
         type: number
         exclusiveMinimum: 0.0
         maximum: 10.0
-      grouser_heights_mm:
-        description: Target grouser heights, mm, each scaling every length of the scene from grouser.model_height_mm's.
+      grouser_scales:
+        description: Grouser heights over grouser.model_height_mm, each scaling every length of the scene (1 is the model's own scene).
         type: array
         minItems: 2
         uniqueItems: true
-        items: {type: number, minimum: 1.0, maximum: 100.0}
+        items: {type: number, minimum: 0.25, maximum: 10.0}
       deep_bed_factor:
         description: The first height's scene again on a bed this many times deeper (more than 1).
         type: number
