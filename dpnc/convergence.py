@@ -232,7 +232,11 @@ class ConvergenceStudy:
             case=stresses[0] if stresses else 0.0,
             radius_scale=float(preset["radius_scale"]),
             shear_distance_mm=float(preset["shear_distance_mm"]),
-            record_interval_mm=float(preset["record_interval_mm"]),
+            record_interval_mm=float(
+                preset["record_interval_mm"]
+                if study["record_interval_mm"] is None
+                else study["record_interval_mm"]
+            ),
             shear_ramp_mm=float(study["shear_ramp_mm"]),
             shear_speed_m_s=float(study["shear_speeds_m_s"][0]),
             shear_local_damping=float(study["shear_local_damping"]),

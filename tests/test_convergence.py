@@ -66,6 +66,20 @@ def test_each_target_case_reaches_the_target_inertial_number_in_at_least_three_r
     assert study.past_target_cases <= study.target_cases
 
 
+def test_a_record_interval_of_its_own_renames_every_run_and_reaches_the_scene(study_config):
+    config = copy.deepcopy(study_config)
+    config["convergence"]["record_interval_mm"] = 0.01
+    runs = ConvergenceStudy.from_config(config).runs(config)
+    assert all("_rec0.01_" in name for name in runs)
+    run = next(run for run in runs.values() if run.scene == "grouser_shear")
+    assert run.parameters(config, "bed")["record_interval_m"] == pytest.approx(1e-5)
+    default = ConvergenceStudy.from_config(study_config).base.record_interval_mm
+    assert (
+        default
+        == study_config["fidelity_presets"][study_config["convergence"]["base_preset"]]["record_interval_mm"]
+    )
+
+
 def test_a_past_target_case_runs_one_speed_more_than_as_a_target(study_config):
     config = copy.deepcopy(study_config)
     config["convergence"]["past_target_grouser_lambdas"] = [0.62]

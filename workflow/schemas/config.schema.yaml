@@ -506,7 +506,7 @@ properties:
     type: object
     additionalProperties: false
     required: [base_preset, direct_shear_normal_stresses_kpa, grouser_lambdas, shear_ramp_mm,
-               shear_local_damping, shear_speeds_m_s, target_inertial_number,
+               record_interval_mm, shear_local_damping, shear_speeds_m_s, target_inertial_number,
                target_direct_shear_normal_stresses_kpa, target_grouser_lambdas,
                past_target_direct_shear_normal_stresses_kpa, past_target_grouser_lambdas,
                damping_ladder, damping_ladder_speed_m_s, packing_seeds]
@@ -530,6 +530,11 @@ properties:
       shear_ramp_mm:
         description: The moving boundary reaches its speed over this much shear, mm (shorter than base_preset's shear distance).
         $ref: "#/properties/dem_soil/properties/shear_ramp_mm"
+      record_interval_mm:
+        description: Shear displacement between two records of every run, mm; null is base_preset's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/$defs/fidelity_preset/properties/record_interval_mm"}
       shear_local_damping:
         description: Local damping while shearing on the speed ladder (0 = none, below 1).
         $ref: "#/properties/dem_soil/properties/shear_local_damping"
