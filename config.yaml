@@ -137,6 +137,9 @@ traction:
   phases_per_period: 256
   fluctuation_limit: 0.10
   law: magic_formula           # the fitted law the traction uses (one of dpnc.laws.LAWS)
+  displacement_scale_exponent: 1.0   # the laws carried to the vehicle's grouser with
+                               # j (h_model / h_vehicle)^a: 1 is geometric similarity, which the
+                               # scale transfer tests (docs/scale_transfer.md)
 
 # The DEM check of the dynamic traction model (paper eq. 4, issue 11; docs/track-check.md): a
 # track segment of n shoes (n b nearest contact_length_mm) slides over a bed at the slip speed;

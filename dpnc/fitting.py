@@ -811,10 +811,11 @@ def _covariance(jacobian: np.ndarray, residual_variance: float) -> np.ndarray:
 
 
 def track_laws_from_fits(
-    fits: pd.DataFrame, law_name: str, full_height: float
+    fits: pd.DataFrame, law_name: str, full_height: float, displacement_exponent: float = 1.0
 ) -> dict[str, tuple[float, ShearLaw]]:
     """``{curve: (grouser ratio, tau(j))}`` from a grouser-shear fits table, scaled to the
-    vehicle's grouser height ``full_height`` (m) by :func:`dpnc.traction.full_scale_law`.
+    vehicle's grouser height ``full_height`` (m) by :func:`dpnc.traction.full_scale_law` with
+    ``displacement_exponent`` (1: geometric similarity).
 
     Each row's lambda and model grouser height are its ``grouser_ratio`` and
     ``grouser_height_m`` (the scene's, from its summary: :func:`fits_table`); read the table
@@ -834,6 +835,6 @@ def track_laws_from_fits(
         model_law = partial(get_law(name).function, **params)
         laws[str(row["curve"])] = (
             float(row["grouser_ratio"]),
-            full_scale_law(model_law, float(row["grouser_height_m"]), full_height),
+            full_scale_law(model_law, float(row["grouser_height_m"]), full_height, displacement_exponent),
         )
     return laws

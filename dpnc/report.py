@@ -885,6 +885,13 @@ def conclusions_report_table(conclusions: Sequence[Conclusion]) -> Table:
     )
 
 
+def _transfer_text(exponent: float) -> str:
+    """How the model-scale laws were carried to the vehicle's grouser (traction.
+    displacement_scale_exponent)."""
+    how = "geometric similarity" if exponent == 1.0 else "a measured exponent, not geometric similarity"
+    return f"The fitted laws are carried to the vehicle with j (h_model / h_vehicle)^{exponent:g} ({how})."
+
+
 def recommendation_table(recommendation: Mapping[str, Any]) -> Table:
     """Every candidate lambda of ``recommendation.json`` (:func:`dpnc.intervals.recommend_with_intervals`):
     its mean traction over the packing seeds with the interval, its fluctuation, whether it meets
@@ -925,7 +932,8 @@ def recommendation_table(recommendation: Mapping[str, Any]) -> Table:
         caption=(
             f"Criterion: {recommendation['criterion']}; limit {limit:g} %, intervals {confidence:g} % "
             f"(Student t over the packing seeds {', '.join(str(seed) for seed in recommendation['seeds'])}). "
-            f"{recommendation['verdict'][0].upper()}{recommendation['verdict'][1:]}."
+            f"{recommendation['verdict'][0].upper()}{recommendation['verdict'][1:]}. "
+            f"{_transfer_text(recommendation.get('displacement_scale_exponent', 1.0))}"
         ),
         columns=(
             "lambda (-)",

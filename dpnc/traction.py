@@ -738,25 +738,31 @@ def recommend_grouser_ratio(table: pd.DataFrame, fluctuation_limit: float) -> di
     }
 
 
-def full_scale_law(law: ShearLaw, model_grouser_height: float, full_grouser_height: float) -> ShearLaw:
+def full_scale_law(
+    law: ShearLaw, model_grouser_height: float, full_grouser_height: float, displacement_exponent: float = 1.0
+) -> ShearLaw:
     """A track-shear law measured at model scale, for the full-size track.
 
     The DEM track-shear scene runs a model whose grousers have height ``model_grouser_height``
     (m) with the track's lambda.  With the same soil and normal stress, stresses carry over as
-    they are and displacements scale with the grouser (geometric similarity):
-    tau_full(j) = tau_model(j h_model / h_full).
+    they are and displacements scale with the grouser height to the power
+    ``displacement_exponent``: tau_full(j) = tau_model(j (h_model / h_full)^a). a = 1 is
+    geometric similarity; the scale transfer (dpnc.scale_transfer) measures a.
 
     Parameters
     ----------
     law : callable tau(j), Pa of m, at model scale.
     model_grouser_height, full_grouser_height : m, both > 0.
+    displacement_exponent : a, dimensionless, in [0, 2].
     """
     if not (model_grouser_height > 0 and full_grouser_height > 0):
         raise ValueError(
             f"grouser heights must be > 0 m, got model {model_grouser_height!r}, "
             f"full size {full_grouser_height!r}"
         )
-    ratio = model_grouser_height / full_grouser_height
+    if not 0.0 <= displacement_exponent <= 2.0:
+        raise ValueError(f"displacement_exponent must be in [0, 2], got {displacement_exponent!r}")
+    ratio = (model_grouser_height / full_grouser_height) ** displacement_exponent
 
     def scaled(j):
         return law(np.asarray(j, dtype=float) * ratio)

@@ -51,6 +51,7 @@ BAD_VALUES = [
     ("grouser.lambdas", "0.4", "grouser.lambdas", "array"),
     ("traction.slips", [0.1, 1.5], "traction.slips[1]", "<= 1.0"),
     ("traction.law", "pacejka", "traction.law", "one of 'janosi_hanamoto', 'wong_peak', 'wong_hump'"),
+    ("traction.displacement_scale_exponent", 2.5, "traction.displacement_scale_exponent", "<= 2.0"),
     ("vehicle.track_count", 0, "vehicle.track_count", ">= 1"),
     ("vehicle.mass_t", 0, "vehicle.mass_t", "> 0.0"),
     ("dem_soil.local_damping", 1.0, "dem_soil.local_damping", "< 1.0"),

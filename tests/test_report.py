@@ -296,6 +296,7 @@ def test_the_report_shows_the_tables_the_config_and_the_versions(results):
         assert f"{row.mean_n_mean / 1e3:.2f} ({low:.2f} - {high:.2f})" in text
     assert "Fd / Fs (-)" in text and "Fs (kN)" in text
     assert "Recommended lambda for Kunlong 500" in text
+    assert "j (h_model / h_vehicle)^1 (geometric similarity)" in text
     verdict = inputs.recommendation["verdict"]
     assert verdict[0].upper() + verdict[1:] in text
     assert "sqrt(R^2)" in text and "0.11-5.25 %" in text and "0.6-0.8" in text

@@ -587,3 +587,20 @@ def test_no_recommendation_when_every_curve_fluctuates_too_much():
     assert result["recommended"] is None
     with pytest.raises(ValueError, match="fluctuation_limit"):
         traction.recommend_grouser_ratio(table, 0.0)
+
+
+@pytest.mark.parametrize("exponent", [1.0, 0.5, 0.0])
+def test_the_full_scale_law_stretches_displacements_by_the_height_ratio_to_the_exponent(exponent):
+    """A Janosi-Hanamoto law tau_max (1 - exp(-j / K)) at model scale is the same law with
+    K (h_full / h_model)^a at full scale; stresses carry over as they are."""
+    model = partial(janosi_hanamoto, tau_max=4e3, K=2e-4)
+    full = traction.full_scale_law(model, 0.008, 0.13, exponent)
+    stretched = partial(janosi_hanamoto, tau_max=4e3, K=2e-4 * (0.13 / 0.008) ** exponent)
+    j = np.linspace(0.0, 0.05, 50)
+    assert np.allclose(full(j), stretched(j))
+    assert float(full(np.array(1.0))) == pytest.approx(4e3, rel=1e-6)
+
+
+def test_an_exponent_outside_its_range_is_refused():
+    with pytest.raises(ValueError, match="displacement_exponent must be in"):
+        traction.full_scale_law(partial(janosi_hanamoto, tau_max=4e3, K=2e-4), 0.008, 0.13, 2.5)

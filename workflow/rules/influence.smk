@@ -76,6 +76,7 @@ rule influence_traction:
         phases=config["traction"]["phases_per_period"],
         model_grouser_height_mm=config["grouser"]["model_height_mm"],
         law=TRACTION_LAW,
+        displacement_exponent=config["traction"].get("displacement_scale_exponent", 1.0),
     resources:
         **ANALYSIS_RESOURCES,
     log:

@@ -24,6 +24,7 @@ rule traction_study:
         phases=config["traction"]["phases_per_period"],
         fluctuation_limit=config["traction"]["fluctuation_limit"],
         law=TRACTION_LAW,
+        displacement_exponent=config["traction"].get("displacement_scale_exponent", 1.0),
     resources:
         **ANALYSIS_RESOURCES,
     log:

@@ -360,6 +360,15 @@ properties:
         type: string
         enum: [janosi_hanamoto, wong_peak, wong_hump, magic_formula]
         default: magic_formula
+      displacement_scale_exponent:
+        description: >-
+          a in tau_full(j) = tau_model(j (h_model / h_vehicle)^a), the fitted laws carried to the
+          vehicle's grouser: 1 is geometric similarity; the scale transfer measures a
+          (validation/convergence/scale_transfer_exponents.csv).
+        type: number
+        minimum: 0.0
+        maximum: 2.0
+        default: 1.0
   track_check:
     description: >
       The DEM check of the dynamic traction model (paper eq. 4; issue 11): a track segment whose

@@ -28,7 +28,7 @@ def main(snakemake):
     # the influence range's effect is a comparison of two models of one law: the laws of the first
     # packing seed's bed (the seeds' scatter is in the traction study's intervals)
     fits = fits[fits["packing_seed"] == fits["packing_seed"].min()]
-    laws = track_laws_from_fits(fits, params.law, vehicle.grouser_height)
+    laws = track_laws_from_fits(fits, params.law, vehicle.grouser_height, float(params.displacement_exponent))
     measured = read_summary(snakemake.input.influence_fit, {})
     scale = vehicle.grouser_height / (1e-3 * float(params.model_grouser_height_mm))
     influence = InfluenceFit.from_record(measured).scaled(scale)

@@ -51,7 +51,7 @@ def main(snakemake):
     fits = read_fits_table(
         snakemake.input.fits, identity=("grouser_ratio", "grouser_height_m", "packing_seed")
     )
-    curves = track_laws_from_fits(fits, law_name, vehicle.grouser_height)
+    curves = track_laws_from_fits(fits, law_name, vehicle.grouser_height, float(params.displacement_exponent))
     logging.info(
         "traction of %s for %d curves (%s), slips %s",
         vehicle.name,
@@ -69,6 +69,7 @@ def main(snakemake):
     intervals = per_lambda_intervals(table, INTERVAL_COLUMNS, by=("grouser_ratio", "slip"))
     recommendation = recommend_with_intervals(table, float(params.fluctuation_limit))
     recommendation["law"] = law_name
+    recommendation["displacement_scale_exponent"] = float(params.displacement_exponent)
     recommendation["vehicle"] = vehicle.name
 
     with atomic_output(snakemake.output.table) as temporary:
