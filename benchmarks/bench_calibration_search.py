@@ -135,7 +135,6 @@ def main() -> None:
                 flush=True,
             )
 
-        config["calibrate"]["explore_trials"] = arguments.trials
         space = SearchSpace.from_config(config)
         start = space.unit({name: config["dem_soil"][name] for name in space.names})
         explore(

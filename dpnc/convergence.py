@@ -444,6 +444,11 @@ def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
 # ---- tables --------------------------------------------------------------------------------
 
 
+def ran_records(records: pd.DataFrame, names: Iterable[str]) -> pd.DataFrame:
+    """The rows of :func:`read_records` that are of the runs ``names`` and did not fail."""
+    return records[records["run"].isin(list(names)) & (records["failure"] == "")]
+
+
 def _indexed(records: pd.DataFrame) -> pd.DataFrame:
     return records.set_index("run") if not records.empty else pd.DataFrame()
 

@@ -63,12 +63,17 @@ def slope_interval(
     residual = y - design @ coefficients
     variance = float(residual @ residual) / freedom
     standard_error = math.sqrt(variance * float(np.linalg.inv(design.T @ design)[1, 1]))
-    half = float(stats.t.ppf(0.5 + confidence / 2.0, freedom)) * standard_error
+    half = _t_quantile(confidence, freedom) * standard_error
     return slope, slope - half, slope + half
 
 
+def _t_quantile(confidence: float, freedom: int) -> float:
+    """The Student-t quantile of a two-sided ``confidence`` interval with ``freedom`` degrees."""
+    return float(stats.t.ppf(0.5 + confidence / 2, freedom))
+
+
 def _half_width(std: float, seeds: int, confidence: float) -> float:
-    return float(stats.t.ppf(0.5 + confidence / 2, seeds - 1)) * std / math.sqrt(seeds)
+    return _t_quantile(confidence, seeds - 1) * std / math.sqrt(seeds)
 
 
 def per_lambda_intervals(

@@ -32,13 +32,14 @@ import pandas as pd
 
 from dpnc.calibration import fit_mohr_coulomb
 from dpnc.config import soil_strength
-from dpnc.convergence import RECORDS_FOLDER, ConvergenceRun, study_base_run
+from dpnc.convergence import RECORDS_FOLDER, ConvergenceRun, ran_records, study_base_run
 from dpnc.intervals import CONFIDENCE, t_interval
 from dpnc.scenes.geometry import grouser_normal_stress
 
-__all__ = ["OperatingStrengthStudy", "strength_table", "operating_line", "TABLE"]
+__all__ = ["OperatingStrengthStudy", "strength_table", "operating_line", "TABLE", "LINE"]
 
 TABLE = RECORDS_FOLDER / "operating_strength.csv"
+LINE = RECORDS_FOLDER / "operating_strength_line.json"
 PEAK = "peak_moving_average_pa"
 
 
@@ -75,7 +76,7 @@ class OperatingStrengthStudy:
 def _peaks(study: OperatingStrengthStudy, records: pd.DataFrame) -> pd.DataFrame:
     """The study's runs that ran: normal stress (Pa) and peak (Pa), one row per run."""
     planned = study.runs()
-    ran = records[records["run"].isin(planned) & (records["failure"] == "")]
+    ran = ran_records(records, planned)
     return pd.DataFrame(
         {
             "normal_stress_pa": [1e3 * planned[name].case for name in ran["run"]],

@@ -281,10 +281,12 @@ def operating_strength_table(strength: pd.DataFrame, line: Mapping[str, Any] | N
     )
 
 
-def _mean_interval(mean: float, low: float, high: float, scale: float) -> str:
+def _mean_interval(mean: float, low: float, high: float, scale: float = 1.0, decimals: int = 2) -> str:
+    """``mean (low - high)`` times ``scale``; the mean alone where there is no interval."""
+    middle = _fixed(scale * mean, decimals)
     if math.isnan(low):
-        return _fixed(scale * mean)
-    return f"{_fixed(scale * mean)} ({_fixed(scale * low)} - {_fixed(scale * high)})"
+        return middle
+    return f"{middle} ({_fixed(scale * low, decimals)} - {_fixed(scale * high, decimals)})"
 
 
 def calibration_trials_table(trials: pd.DataFrame, calibrated: Mapping[str, Any] | None) -> Table:
@@ -953,11 +955,13 @@ def traction_interval_table(intervals: pd.DataFrame) -> Table:
     packing seeds and its interval (``traction_intervals.csv``)."""
 
     def spread(row, column, scale=1.0, decimals=2):
-        mean = _fixed(getattr(row, f"{column}_mean") * scale, decimals)
-        low, high = getattr(row, f"{column}_low"), getattr(row, f"{column}_high")
-        if math.isnan(low):
-            return mean
-        return f"{mean} ({_fixed(low * scale, decimals)} - {_fixed(high * scale, decimals)})"
+        return _mean_interval(
+            getattr(row, f"{column}_mean"),
+            getattr(row, f"{column}_low"),
+            getattr(row, f"{column}_high"),
+            scale,
+            decimals,
+        )
 
     rows = tuple(
         (
@@ -1223,8 +1227,13 @@ class ReportInputs:
         )
 
 
-def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPLATES_DIR) -> str:
-    """The report page as HTML text; figures are referenced by file name (next to the page)."""
+def render_report(
+    inputs: ReportInputs,
+    templates_dir: Path | str = REPORT_TEMPLATES_DIR,
+    conclusions: Sequence[Conclusion] | None = None,
+) -> str:
+    """The report page as HTML text; figures are referenced by file name (next to the page).
+    ``conclusions``: the inputs' (:meth:`ReportInputs.conclusions`), if already drawn."""
     environment = jinja2.Environment(
         loader=jinja2.FileSystemLoader(str(templates_dir)),
         undefined=jinja2.StrictUndefined,
@@ -1240,7 +1249,9 @@ def render_report(inputs: ReportInputs, templates_dir: Path | str = REPORT_TEMPL
         inputs.vehicle_grouser_ratio,
     )
     tables = {
-        "conclusions": [conclusions_report_table(inputs.conclusions())],
+        "conclusions": [
+            conclusions_report_table(inputs.conclusions() if conclusions is None else conclusions)
+        ],
         "calibration": [
             calibration_table(inputs.calibration),
             *(
@@ -1306,9 +1317,10 @@ def write_report(inputs: ReportInputs, html_path: Path | str) -> list[Path]:
     Returns the paths of the copied figures.
     """
     html_path = Path(html_path)
-    html = render_report(inputs)
+    conclusions = inputs.conclusions()
+    html = render_report(inputs, conclusions=conclusions)
     with atomic_output(html_path.parent / CONCLUSIONS_FILE) as temporary:
-        conclusions_table(inputs.conclusions()).to_csv(temporary, index=False)
+        conclusions_table(conclusions).to_csv(temporary, index=False)
     copies = []
     for figure in inputs.figure_paths:
         copy = html_path.parent / Path(figure).name

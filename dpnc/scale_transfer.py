@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from dpnc.convergence import RECORDS_FOLDER, ConvergenceRun, read_records, study_base_run
+from dpnc.convergence import RECORDS_FOLDER, ConvergenceRun, ran_records, read_records, study_base_run
 from dpnc.intervals import CONFIDENCE, slope_interval
 from dpnc.io import atomic_output
 
@@ -106,7 +106,7 @@ class ScaleTransferStudy:
 def _scale_records(study: ScaleTransferStudy, records: pd.DataFrame) -> pd.DataFrame:
     """The study's records that ran, with their grouser height (mm) and bed depth factor."""
     planned = study.runs()
-    ran = records[records["run"].isin(planned) & (records["failure"] == "")].copy()
+    ran = ran_records(records, planned).copy()
     ran["grouser_height_mm"] = [study.model_height_mm * planned[name].grouser_scale for name in ran["run"]]
     ran["bed_depth_factor"] = [planned[name].bed_depth_factor for name in ran["run"]]
     return ran
@@ -184,10 +184,10 @@ def deep_bed_check(study: ScaleTransferStudy, records: pd.DataFrame) -> pd.DataF
 
 
 def write_scale_transfer_tables(
-    study: ScaleTransferStudy, record_paths, folder=RECORDS_FOLDER
+    study: ScaleTransferStudy, record_paths, outputs: Mapping[str, Any] = TABLES
 ) -> dict[str, pd.DataFrame]:
-    """The three tables from the records at ``record_paths``, written (atomically) into
-    ``folder``; returns them by name."""
+    """The three tables from the records at ``record_paths``, each written (atomically) to its
+    path in ``outputs`` (by the names of TABLES); returns them by name."""
     records = read_records(record_paths)
     tables = {
         "scale": scale_table(study, records),
@@ -195,6 +195,6 @@ def write_scale_transfer_tables(
         "deep_bed": deep_bed_check(study, records),
     }
     for name, table in tables.items():
-        with atomic_output(folder / TABLES[name].name) as temporary:
+        with atomic_output(outputs[name]) as temporary:
             table.to_csv(temporary, index=False)
     return tables

@@ -195,7 +195,7 @@ CONVERGENCE_TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": 
 
 # ---- the scale transfer (scale_transfer.smk): grouser scenes of other sizes, run and recorded by
 # the convergence study's rules (its scene at the model height is the convergence study's own run)
-from dpnc.scale_transfer import ScaleTransferStudy
+from dpnc.scale_transfer import TABLES as SCALE_TRANSFER_TABLES, ScaleTransferStudy
 
 SCALE_TRANSFER_STUDY = ScaleTransferStudy.from_config(config)
 SCALE_TRANSFER_RUNS = SCALE_TRANSFER_STUDY.runs(config)
@@ -203,6 +203,7 @@ SCALE_TRANSFER_NEW_RUNS = missing_runs(SCALE_TRANSFER_RUNS, CONVERGENCE_RECORDS,
 
 # ---- the operating strength (operating_strength.smk): direct shears at the grouser stress and a
 # little above, run and recorded by the convergence study's rules as well
+from dpnc.operating_strength import LINE as OPERATING_STRENGTH_LINE, TABLE as OPERATING_STRENGTH_TABLE
 from dpnc.operating_strength import OperatingStrengthStudy
 
 OPERATING_STRENGTH_STUDY = OperatingStrengthStudy.from_config(config)

@@ -9,8 +9,8 @@ rule operating_strength:
         new_records=[f"{CONVERGENCE_RESULTS}/records/{name}.json" for name in OPERATING_STRENGTH_NEW_RUNS],
         package=script_package("operating_strength"),
     output:
-        table=f"{RECORDS_FOLDER}/operating_strength.csv",
-        line=f"{RECORDS_FOLDER}/operating_strength_line.json",
+        table=str(OPERATING_STRENGTH_TABLE),
+        line=str(OPERATING_STRENGTH_LINE),
     params:
         records=CONVERGENCE_RECORDS,
     log:

@@ -10,9 +10,7 @@ rule scale_transfer:
         new_records=[f"{CONVERGENCE_RESULTS}/records/{name}.json" for name in SCALE_TRANSFER_NEW_RUNS],
         package=script_package("scale_transfer"),
     output:
-        scale=f"{RECORDS_FOLDER}/scale_transfer.csv",
-        exponents=f"{RECORDS_FOLDER}/scale_transfer_exponents.csv",
-        deep_bed=f"{RECORDS_FOLDER}/scale_transfer_deep_bed.csv",
+        **{name: str(path) for name, path in SCALE_TRANSFER_TABLES.items()},
     params:
         records=CONVERGENCE_RECORDS,
     log:
