@@ -100,6 +100,7 @@ scale_transfer:
   deep_bed_factor: 2.0             # the first height again on a bed this many times deeper
   fidelity: draft                  # the discs, shear distance and record interval: a key of
                                    # fidelity_presets (null: the study's fidelity)
+  record_interval_mm: 0.01         # null: the fidelity's; the convergence study's grouser one
   shear_speed_m_s: 0.025           # null: the fidelity's; 0.025 m/s undamped with the ramp is the
   shear_local_damping: 0.0         # convergence study's candidate (docs/convergence.md), and the
   shear_ramp_mm: 0.5               # 8 mm scene its record; null: dem_soil's
@@ -191,8 +192,9 @@ convergence:
   direct_shear_normal_stresses_kpa: [null, 25, 100]   # null: the grouser scenes' normal stress
   grouser_lambdas: [0.4, 0.62, 1.4]
   shear_ramp_mm: 0.5
-  record_interval_mm: null      # null: base_preset's; the grouser curve's brittle early peak
-                                # wants 0.01 mm (docs/convergence.md, 2026-12-18)
+  direct_shear_record_interval_mm: null   # null: base_preset's (0.05 mm is converged there)
+  grouser_record_interval_mm: 0.01        # the grouser curve's brittle early peak wants 0.01 mm
+                                          # (docs/convergence.md, 2026-12-18)
   shear_local_damping: 0.0      # of the speed ladder: no drag on the discs a boundary carries
   shear_speeds_m_s: [0.1, 0.05, 0.025, 0.0125, 0.00625, 0.003125]   # fastest first
   target_inertial_number: 1.0e-3   # a target case's speed ladder stops at its first speed at or below

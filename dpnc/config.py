@@ -433,21 +433,23 @@ def same_ratio(ratio: float, other: float) -> bool:
 
 def study_shear_knobs(config: Mapping[str, Any], section: str) -> dict[str, Any]:
     """The fidelity of a study section with ``fidelity``, ``shear_speed_m_s``,
-    ``shear_local_damping`` and ``shear_ramp_mm`` keys (the scale transfer, the operating
-    strength): its preset's name and knobs (null: the study's fidelity), the shear speed (null:
-    the preset's), damping and ramp (null: dem_soil's)."""
+    ``shear_local_damping`` and ``shear_ramp_mm`` keys, and perhaps ``record_interval_mm`` (the
+    scale transfer, the operating strength): its preset's name and knobs (null: the study's
+    fidelity), the record interval and shear speed (null or absent: the preset's), damping and
+    ramp (null: dem_soil's)."""
     study = config[section]
     name = config["fidelity"] if study["fidelity"] is None else study["fidelity"]
     preset = config["fidelity_presets"].get(name, {})
 
     def knob(key: str, default: Any) -> Any:
-        return default if study[key] is None else study[key]
+        """The section's key, or ``default`` where it is null or the section has no such key."""
+        return default if study.get(key) is None else study[key]
 
     return {
         "preset": name,
         "radius_scale": preset.get("radius_scale"),
         "shear_distance_mm": preset.get("shear_distance_mm"),
-        "record_interval_mm": preset.get("record_interval_mm"),
+        "record_interval_mm": knob("record_interval_mm", preset.get("record_interval_mm")),
         "shear_speed_m_s": knob("shear_speed_m_s", preset.get("shear_speed_m_s")),
         "shear_local_damping": knob("shear_local_damping", config["dem_soil"]["shear_local_damping"]),
         "shear_ramp_mm": knob("shear_ramp_mm", config["dem_soil"]["shear_ramp_mm"]),

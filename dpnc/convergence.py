@@ -204,6 +204,8 @@ class ConvergenceStudy:
     damping_ladder_speed_m_s: float
     seeds: tuple[int, ...]
     base: ConvergenceRun  # the discs, distances and ramp of every run
+    record_intervals_mm: Mapping[str, float]  # by scene: the grouser curve's brittle early peak
+    # wants finer records than the direct shear's (docs/convergence.md, 2026-12-18)
 
     @classmethod
     def from_config(cls, config: Mapping[str, Any]) -> ConvergenceStudy:
@@ -227,16 +229,20 @@ class ConvergenceStudy:
                 + [("grouser_shear", float(ratio)) for ratio in study[f"{prefix}_grouser_lambdas"]]
             )
 
+        record_intervals_mm = {
+            scene: float(
+                preset["record_interval_mm"]
+                if study[f"{prefix}_record_interval_mm"] is None
+                else study[f"{prefix}_record_interval_mm"]
+            )
+            for scene, prefix in zip(SCENES, ("direct_shear", "grouser"))
+        }
         base = ConvergenceRun(
             scene="direct_shear",
             case=stresses[0] if stresses else 0.0,
             radius_scale=float(preset["radius_scale"]),
             shear_distance_mm=float(preset["shear_distance_mm"]),
-            record_interval_mm=float(
-                preset["record_interval_mm"]
-                if study["record_interval_mm"] is None
-                else study["record_interval_mm"]
-            ),
+            record_interval_mm=record_intervals_mm[SCENES[0]],
             shear_ramp_mm=float(study["shear_ramp_mm"]),
             shear_speed_m_s=float(study["shear_speeds_m_s"][0]),
             shear_local_damping=float(study["shear_local_damping"]),
@@ -253,6 +259,7 @@ class ConvergenceStudy:
             damping_ladder_speed_m_s=float(study["damping_ladder_speed_m_s"]),
             seeds=tuple(int(s) for s in study["packing_seeds"]),
             base=base,
+            record_intervals_mm=record_intervals_mm,
         )
 
     def _run(self, scene: str, case: float, speed: float, damping: float, seed: int) -> ConvergenceRun:
@@ -260,6 +267,7 @@ class ConvergenceStudy:
             self.base,
             scene=scene,
             case=case,
+            record_interval_mm=self.record_intervals_mm[scene],
             shear_speed_m_s=speed,
             shear_local_damping=damping,
             packing_seed=seed,

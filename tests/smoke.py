@@ -60,6 +60,7 @@ def smoke_config(study_config: dict) -> dict:
         grouser_scales=[1.0, 1.5],
         deep_bed_factor=1.5,
         packing_seeds=[1],
+        record_interval_mm=None,
         **shear_knobs,
     )
     config["operating_strength"].update(normal_stresses_kpa=[None, 10], packing_seeds=[1], **shear_knobs)

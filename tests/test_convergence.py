@@ -14,7 +14,7 @@ import pytest
 import yaml
 from snakemake_output import job_counts, run_snakemake
 
-from dpnc.config import ConfigError, validate_config
+from dpnc.config import ConfigError, format_wildcard, validate_config
 from dpnc.convergence import (
     MINIMUM_RUNGS,
     ConvergenceStudy,
@@ -66,18 +66,23 @@ def test_each_target_case_reaches_the_target_inertial_number_in_at_least_three_r
     assert study.past_target_cases <= study.target_cases
 
 
-def test_a_record_interval_of_its_own_renames_every_run_and_reaches_the_scene(study_config):
+def test_each_scene_takes_its_own_record_interval_and_only_its_runs_are_renamed(study_config):
     config = copy.deepcopy(study_config)
-    config["convergence"]["record_interval_mm"] = 0.01
+    preset_interval = config["fidelity_presets"][config["convergence"]["base_preset"]]["record_interval_mm"]
+    config["convergence"]["direct_shear_record_interval_mm"] = None
+    config["convergence"]["grouser_record_interval_mm"] = 0.01
     runs = ConvergenceStudy.from_config(config).runs(config)
-    assert all("_rec0.01_" in name for name in runs)
-    run = next(run for run in runs.values() if run.scene == "grouser_shear")
-    assert run.parameters(config, "bed")["record_interval_m"] == pytest.approx(1e-5)
-    default = ConvergenceStudy.from_config(study_config).base.record_interval_mm
-    assert (
-        default
-        == study_config["fidelity_presets"][study_config["convergence"]["base_preset"]]["record_interval_mm"]
-    )
+    grouser = [run for run in runs.values() if run.scene == "grouser_shear"]
+    direct = [run for run in runs.values() if run.scene == "direct_shear"]
+    assert grouser and direct
+    assert all("_rec0.01_" in run.name for run in grouser)
+    assert all(f"_rec{format_wildcard(preset_interval)}_" in run.name for run in direct)
+    assert grouser[0].parameters(config, "bed")["record_interval_m"] == pytest.approx(1e-5)
+    assert direct[0].parameters(config)["record_interval_m"] == pytest.approx(1e-3 * preset_interval)
+    config["convergence"]["direct_shear_record_interval_mm"] = 0.02
+    renamed = ConvergenceStudy.from_config(config).runs(config)
+    assert {name for name, run in renamed.items() if run.scene == "grouser_shear"} == {run.name for run in grouser}
+    assert all("_rec0.02_" in run.name for run in renamed.values() if run.scene == "direct_shear")
 
 
 def test_a_past_target_case_runs_one_speed_more_than_as_a_target(study_config):

@@ -515,7 +515,8 @@ properties:
     type: object
     additionalProperties: false
     required: [base_preset, direct_shear_normal_stresses_kpa, grouser_lambdas, shear_ramp_mm,
-               record_interval_mm, shear_local_damping, shear_speeds_m_s, target_inertial_number,
+               direct_shear_record_interval_mm, grouser_record_interval_mm, shear_local_damping,
+               shear_speeds_m_s, target_inertial_number,
                target_direct_shear_normal_stresses_kpa, target_grouser_lambdas,
                past_target_direct_shear_normal_stresses_kpa, past_target_grouser_lambdas,
                damping_ladder, damping_ladder_speed_m_s, packing_seeds]
@@ -539,8 +540,13 @@ properties:
       shear_ramp_mm:
         description: The moving boundary reaches its speed over this much shear, mm (shorter than base_preset's shear distance).
         $ref: "#/properties/dem_soil/properties/shear_ramp_mm"
-      record_interval_mm:
-        description: Shear displacement between two records of every run, mm; null is base_preset's.
+      direct_shear_record_interval_mm:
+        description: Shear displacement between two records of every direct-shear run, mm; null is base_preset's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/$defs/fidelity_preset/properties/record_interval_mm"}
+      grouser_record_interval_mm:
+        description: Shear displacement between two records of every grouser run, mm; null is base_preset's.
         oneOf:
           - {type: "null"}
           - {$ref: "#/$defs/fidelity_preset/properties/record_interval_mm"}
@@ -609,8 +615,8 @@ properties:
       the grouser height scaled at the same discs, and the first height on a deeper bed.
     type: object
     additionalProperties: false
-    required: [grouser_lambda, grouser_scales, deep_bed_factor, fidelity, shear_speed_m_s,
-               shear_local_damping, shear_ramp_mm, packing_seeds]
+    required: [grouser_lambda, grouser_scales, deep_bed_factor, fidelity, record_interval_mm,
+               shear_speed_m_s, shear_local_damping, shear_ramp_mm, packing_seeds]
     properties:
       grouser_lambda:
         description: lambda = h/b of the scaled scenes (the bed must hold two pitches, as for grouser.lambdas).
@@ -633,6 +639,11 @@ properties:
         oneOf:
           - {type: "null"}
           - {$ref: "#/$defs/name"}
+      record_interval_mm:
+        description: Shear displacement between two records at every height, mm; null is the fidelity's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/$defs/fidelity_preset/properties/record_interval_mm"}
       shear_speed_m_s:
         description: The shear speed at the first height, m/s; null is the fidelity's.
         oneOf:
