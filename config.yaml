@@ -29,6 +29,13 @@ fidelity_presets:
     shear_speed_m_s: 0.05
     shear_distance_mm: 15.0
     record_interval_mm: 0.05
+  quasi_static:                # the convergence study's candidate (docs/convergence.md; issue 27,
+    radius_scale: 2.0          # point 4 not met yet: K_omega still moves below 0.025 m/s): draft's
+    shear_speed_m_s: 0.025     # discs sheared undamped from a ramped start, records fine enough
+    shear_distance_mm: 5.0     # for the grouser curve's early peak; not in the fidelity study yet
+    record_interval_mm: 0.01
+    shear_local_damping: 0.0   # a preset's own (absent: dem_soil's)
+    shear_ramp_mm: 0.5
 
 soil:
   name: bentonite simulant, 120 % water content
@@ -98,12 +105,13 @@ scale_transfer:
   grouser_lambda: 0.62             # Kunlong 500's
   grouser_scales: [1, 2, 3]        # grouser heights over grouser.model_height_mm: 8, 16, 24 mm
   deep_bed_factor: 2.0             # the first height again on a bed this many times deeper
-  fidelity: draft                  # the discs, shear distance and record interval: a key of
-                                   # fidelity_presets (null: the study's fidelity)
-  record_interval_mm: 0.01         # null: the fidelity's; the convergence study's grouser one
-  shear_speed_m_s: 0.025           # null: the fidelity's; 0.025 m/s undamped with the ramp is the
-  shear_local_damping: 0.0         # convergence study's candidate (docs/convergence.md), and the
-  shear_ramp_mm: 0.5               # 8 mm scene its record; null: dem_soil's
+  fidelity: quasi_static           # the discs, shear distance, record interval, speed, damping and
+                                   # ramp: a key of fidelity_presets (null: the study's fidelity);
+                                   # the convergence study's candidate, so the 8 mm scene is its record
+  record_interval_mm: null         # null: the fidelity's (each of these four)
+  shear_speed_m_s: null
+  shear_local_damping: null        # null: the fidelity's, else dem_soil's
+  shear_ramp_mm: null
   packing_seeds: [1, 2, 3]         # at 0.025 m/s a run at 16 mm costs about 2,800 CPU-s, at
                                    # 24 mm about 9,500 (27 times one at 8 mm)
 
@@ -113,10 +121,10 @@ scale_transfer:
 operating_strength:
   normal_stresses_kpa: [null, 5, 10]   # null: the grouser scenes' normal stress
   packing_seeds: [1, 2, 3, 4, 5]
-  fidelity: draft                  # as scale_transfer: the convergence study's candidate, whose
-  shear_speed_m_s: 0.025           # records are the grouser stress's first three seeds; about
-  shear_local_damping: 0.0         # 150 CPU-s a run
-  shear_ramp_mm: 0.5
+  fidelity: draft                  # quasi_static's knobs at the direct shears' 0.05 mm records
+  shear_speed_m_s: 0.025           # (converged there), as the convergence study runs them: the
+  shear_local_damping: 0.0         # grouser stress's first three seeds are its records; about
+  shear_ramp_mm: 0.5               # 150 CPU-s a run
 
 # The shear influence range (paper section 4.3, Fig. 14-16; docs/model.md section 5.3): the
 # direct-shear scene in a long box, displacement fields at the snapshot displacements, the

@@ -48,8 +48,26 @@ def _key_name(path) -> str:
     return "".join(parts) or "<top level>"
 
 
+def _resolved(schema: Mapping[str, Any]) -> Mapping[str, Any]:
+    """A schema node with its ``$ref`` (a path in the config schema, ``#/...``) followed."""
+    while "$ref" in schema:
+        node: Any = load_schema()
+        for part in schema["$ref"].lstrip("#/").split("/"):
+            node = node[part]
+        schema = node
+    return schema
+
+
 def _accepted(schema: Mapping[str, Any]) -> str:
-    """The accepted values of a schema node, in words."""
+    """The accepted values of a schema node, in words (each alternative of a ``oneOf``: "null or
+    number >= 0.0 and < 1.0")."""
+    if "oneOf" in schema:
+        alternatives = " or ".join(
+            _accepted({key: value for key, value in _resolved(option).items() if key != "description"})
+            for option in schema["oneOf"]
+        )
+        description = schema.get("description")
+        return f"{alternatives}; {description}" if description else alternatives
     bounds = []
     if "minimum" in schema:
         bounds.append(f">= {schema['minimum']}")
@@ -165,6 +183,9 @@ WILDCARD_SCALARS = (
 )
 # A fidelity preset's knobs (every one of them names the fidelity study's runs, too).
 PRESET_KNOBS = ("radius_scale", "shear_speed_m_s", "shear_distance_mm", "record_interval_mm")
+# The shear knobs of dem_soil that a preset may set for itself (absent or null: dem_soil's); where
+# set, they name the fidelity study's runs of that preset too.
+PRESET_SHEAR_KNOBS = ("shear_local_damping", "shear_ramp_mm")
 
 
 def _file_name_problem(key: str, value: Any) -> str | None:
@@ -185,7 +206,8 @@ def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
     scalars += [
         (f"fidelity_presets.{preset}.{knob}", levels[knob])
         for preset, levels in config["fidelity_presets"].items()
-        for knob in PRESET_KNOBS
+        for knob in (*PRESET_KNOBS, *PRESET_SHEAR_KNOBS)
+        if levels.get(knob) is not None
     ]
     scalars += [
         (f"fidelity_study.ladders.{knob}[{index}]", value)
@@ -283,13 +305,18 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
             )
         elif (problem := track_pitches_and_problem(config, ratio)[1]) is not None:
             problems.append(problem)
-    ramp = config["dem_soil"]["shear_ramp_mm"]
     for name, preset in sorted(presets.items()):
+        ramp = preset_shear_knob(config, name, "shear_ramp_mm")
         if ramp > 0 and ramp >= preset["shear_distance_mm"]:
+            key = (
+                "dem_soil.shear_ramp_mm"
+                if preset.get("shear_ramp_mm") is None
+                else f"fidelity_presets.{name}.shear_ramp_mm"
+            )
             problems.append(
-                f"config key 'dem_soil.shear_ramp_mm': {ramp!r} is not shorter than "
+                f"config key '{key}': {ramp!r} is not shorter than "
                 f"fidelity_presets.{name}.shear_distance_mm = {preset['shear_distance_mm']!r} "
-                f"(accepted: a ramp shorter than every preset's shear distance)"
+                f"(accepted: a ramp shorter than every preset's shear distance it applies to)"
             )
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] < vehicle["mass_t"] and config["grouser"]["normal_stress_kpa"] is None:
@@ -431,12 +458,19 @@ def same_ratio(ratio: float, other: float) -> bool:
     return math.isclose(float(ratio), float(other), rel_tol=0, abs_tol=1e-9)
 
 
+def preset_shear_knob(config: Mapping[str, Any], preset: str, knob: str) -> Any:
+    """A preset's ``shear_local_damping`` or ``shear_ramp_mm``: its own, or (absent or null)
+    ``dem_soil``'s."""
+    value = config["fidelity_presets"].get(preset, {}).get(knob)
+    return config["dem_soil"][knob] if value is None else value
+
+
 def study_shear_knobs(config: Mapping[str, Any], section: str) -> dict[str, Any]:
     """The fidelity of a study section with ``fidelity``, ``shear_speed_m_s``,
     ``shear_local_damping`` and ``shear_ramp_mm`` keys, and perhaps ``record_interval_mm`` (the
     scale transfer, the operating strength): its preset's name and knobs (null: the study's
     fidelity), the record interval and shear speed (null or absent: the preset's), damping and
-    ramp (null: dem_soil's)."""
+    ramp (null: the preset's, where it sets them, else dem_soil's)."""
     study = config[section]
     name = config["fidelity"] if study["fidelity"] is None else study["fidelity"]
     preset = config["fidelity_presets"].get(name, {})
@@ -451,8 +485,10 @@ def study_shear_knobs(config: Mapping[str, Any], section: str) -> dict[str, Any]
         "shear_distance_mm": preset.get("shear_distance_mm"),
         "record_interval_mm": knob("record_interval_mm", preset.get("record_interval_mm")),
         "shear_speed_m_s": knob("shear_speed_m_s", preset.get("shear_speed_m_s")),
-        "shear_local_damping": knob("shear_local_damping", config["dem_soil"]["shear_local_damping"]),
-        "shear_ramp_mm": knob("shear_ramp_mm", config["dem_soil"]["shear_ramp_mm"]),
+        "shear_local_damping": knob(
+            "shear_local_damping", preset_shear_knob(config, name, "shear_local_damping")
+        ),
+        "shear_ramp_mm": knob("shear_ramp_mm", preset_shear_knob(config, name, "shear_ramp_mm")),
     }
 
 

@@ -48,14 +48,24 @@ class FidelityLevel:
     timestep_safety: float
     precision: str
     packing_seed: int
+    # a preset's own shear damping and ramp (dpnc.config.PRESET_SHEAR_KNOBS); None: the shear
+    # damps as the consolidation (local_damping) and ramps as dem_soil says, and the name is as
+    # it was before presets could set them
+    shear_local_damping: float | None = None
+    shear_ramp_mm: float | None = None
 
     @property
     def name(self) -> str:
-        """The level as it appears in file names, e.g. ``r2_v0.2_j5_rec0.05_d0.2_dt0.5_double_s1``."""
+        """The level as it appears in file names, e.g. ``r2_v0.2_j5_rec0.05_d0.2_dt0.5_double_s1``
+        (``..._d0.2_sd0_ramp0.5_dt0.5_...`` for a preset with its own shear damping and ramp)."""
+        shear_tag = (
+            "" if self.shear_local_damping is None else f"_sd{format_wildcard(self.shear_local_damping)}"
+        )
+        shear_tag += "" if self.shear_ramp_mm is None else f"_ramp{format_wildcard(self.shear_ramp_mm)}"
         return (
             f"r{format_wildcard(self.radius_scale)}_v{format_wildcard(self.shear_speed_m_s)}"
             f"_j{format_wildcard(self.shear_distance_mm)}_rec{format_wildcard(self.record_interval_mm)}"
-            f"_d{format_wildcard(self.local_damping)}_dt{format_wildcard(self.timestep_safety)}"
+            f"_d{format_wildcard(self.local_damping)}{shear_tag}_dt{format_wildcard(self.timestep_safety)}"
             f"_{self.precision}_s{self.packing_seed}"
         )
 
@@ -64,8 +74,8 @@ class FidelityLevel:
 
     def scene_fidelity(self, config: Mapping[str, Any]) -> SceneFidelity:
         """The level as the scene builders take it, named by the level: its preset knobs and its
-        damping throughout, consolidation and shear (as the ladder has measured it); the shear
-        ramp is the config's."""
+        damping throughout, consolidation and shear (as the ladder has measured it), unless it has
+        a shear damping of its own; the shear ramp its own, else the config's."""
         return SceneFidelity.from_knobs(
             config,
             self.name,
@@ -75,16 +85,23 @@ class FidelityLevel:
                 "shear_distance_mm": self.shear_distance_mm,
                 "record_interval_mm": self.record_interval_mm,
                 "local_damping": self.local_damping,
-                "shear_local_damping": self.local_damping,
+                "shear_local_damping": (
+                    self.local_damping if self.shear_local_damping is None else self.shear_local_damping
+                ),
                 "timestep_safety": self.timestep_safety,
+                "shear_ramp_mm": self.shear_ramp_mm,
             },
         )
 
 
 def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
-    """The level of a fidelity preset, with the config's soil knobs, double precision and the
-    first packing seed."""
+    """The level of a fidelity preset, with the config's soil knobs (save the shear damping and
+    ramp the preset sets itself), double precision and the first packing seed."""
     preset = config["fidelity_presets"][preset_name]
+
+    def own(knob: str) -> float | None:
+        return None if preset.get(knob) is None else float(preset[knob])
+
     return FidelityLevel(
         radius_scale=float(preset["radius_scale"]),
         shear_speed_m_s=float(preset["shear_speed_m_s"]),
@@ -94,6 +111,8 @@ def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
         timestep_safety=float(config["dem_soil"]["timestep_safety"]),
         precision="double",
         packing_seed=int(config["direct_shear"]["packing_seeds"][0]),
+        shear_local_damping=own("shear_local_damping"),
+        shear_ramp_mm=own("shear_ramp_mm"),
     )
 
 

@@ -81,7 +81,9 @@ def test_each_scene_takes_its_own_record_interval_and_only_its_runs_are_renamed(
     assert direct[0].parameters(config)["record_interval_m"] == pytest.approx(1e-3 * preset_interval)
     config["convergence"]["direct_shear_record_interval_mm"] = 0.02
     renamed = ConvergenceStudy.from_config(config).runs(config)
-    assert {name for name, run in renamed.items() if run.scene == "grouser_shear"} == {run.name for run in grouser}
+    assert {name for name, run in renamed.items() if run.scene == "grouser_shear"} == {
+        run.name for run in grouser
+    }
     assert all("_rec0.02_" in run.name for run in renamed.values() if run.scene == "direct_shear")
 
 

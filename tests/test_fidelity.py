@@ -101,6 +101,26 @@ def test_a_presets_level_builds_the_presets_scene(config, study):
     }
 
 
+def test_a_preset_with_its_own_shear_knobs_is_its_scene_and_says_so_in_its_name(config, study):
+    """quasi_static's level shears undamped from its ramp as the preset does (dem_soil's shear
+    damping differs) and names both; draft's name, which sets neither, is as it always was."""
+    config["dem_soil"].update(shear_local_damping=0.3, shear_ramp_mm=0.2)
+    level = preset_level(config, "quasi_static")
+    assert "_sd0_ramp0.5_" in level.name
+    assert (
+        "_sd" not in preset_level(config, "draft").name and "_ramp" not in preset_level(config, "draft").name
+    )
+    by_level = fidelity_direct_shear_parameters(config, study, level)
+    by_preset = direct_shear_parameters(
+        config, study.normal_stress_kpa, SceneFidelity.from_preset(config, "quasi_static"), level.packing_seed
+    )
+    labels = {"description", *LABEL_PARAMETERS}
+    assert by_level["shear_local_damping"] == 0.0 and by_level["shear_ramp_m"] == pytest.approx(5e-4)
+    assert {key: value for key, value in by_level.items() if key not in labels} == {
+        key: value for key, value in by_preset.items() if key not in labels
+    }
+
+
 @pytest.mark.parametrize(
     "key, value, fragment",
     [

@@ -72,6 +72,24 @@ def test_a_preset_in_si_with_the_configs_soil_knobs(study_config, draft):
     )
 
 
+def test_a_preset_may_shear_with_its_own_damping_and_ramp(study_config):
+    """quasi_static shears undamped from a 0.5 mm ramp whatever dem_soil says, and consolidates
+    with dem_soil's damping; a null in a preset leaves dem_soil's."""
+    config = copy.deepcopy(study_config)
+    config["dem_soil"].update(shear_local_damping=0.3, shear_ramp_mm=0.2)
+    preset = config["fidelity_presets"]["quasi_static"]
+    fidelity = SceneFidelity.from_preset(config, "quasi_static")
+    assert fidelity.shear_local_damping == preset["shear_local_damping"] != 0.3
+    assert fidelity.shear_ramp_m == pytest.approx(1e-3 * preset["shear_ramp_mm"])
+    assert fidelity.local_damping == config["dem_soil"]["local_damping"]
+    parameters = direct_shear_parameters(config, 25.0, fidelity, 1)
+    assert parameters["shear_local_damping"] == preset["shear_local_damping"]
+    preset.update(shear_local_damping=None, shear_ramp_mm=None)
+    validate_config(config)
+    fidelity = SceneFidelity.from_preset(config, "quasi_static")
+    assert (fidelity.shear_local_damping, fidelity.shear_ramp_m) == (0.3, pytest.approx(2e-4))
+
+
 def test_a_studys_knobs_replace_the_soil_knobs_they_name(study_config):
     knobs = {knob: study_config["fidelity_presets"]["draft"][knob] for knob in PRESET_KNOBS}
     fidelity = SceneFidelity.from_knobs(study_config, "level", {**knobs, "shear_local_damping": 0.07})

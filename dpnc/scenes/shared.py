@@ -46,15 +46,19 @@ class SceneFidelity:
     @classmethod
     def from_preset(cls, config: Mapping[str, Any], name: str | None = None) -> SceneFidelity:
         """The preset ``name`` of ``fidelity_presets`` (default: the config's ``fidelity``) with
-        the config's soil knobs."""
+        the config's soil knobs, save the shear damping and ramp a preset may set itself."""
         name = config["fidelity"] if name is None else name
         return cls.from_knobs(config, name, config["fidelity_presets"][name])
 
     @classmethod
     def from_knobs(cls, config: Mapping[str, Any], name: str, knobs: Mapping[str, Any]) -> SceneFidelity:
         """A fidelity named ``name`` from knobs in the config's units and names: the four of
-        ``dpnc.config.PRESET_KNOBS``, and any of SOIL_KNOBS, which replace ``dem_soil``'s."""
-        levels = {**{knob: config["dem_soil"][knob] for knob in SOIL_KNOBS}, **knobs}
+        ``dpnc.config.PRESET_KNOBS``, and any of SOIL_KNOBS, which replace ``dem_soil``'s (a
+        null leaves ``dem_soil``'s)."""
+        levels = {
+            **{knob: config["dem_soil"][knob] for knob in SOIL_KNOBS},
+            **{knob: value for knob, value in knobs.items() if value is not None},
+        }
         return cls(
             name=str(name),
             radius_scale=float(levels["radius_scale"]),

@@ -41,6 +41,16 @@ $defs:
         type: number
         minimum: 0.001
         maximum: 1.0
+      shear_local_damping:
+        description: Local damping while shearing at this preset (0 = none, below 1); absent or null is dem_soil's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/properties/dem_soil/properties/shear_local_damping"}
+      shear_ramp_mm:
+        description: The moving boundary reaches the shear speed over this much shear at this preset, mm (shorter than shear_distance_mm); absent or null is dem_soil's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/properties/dem_soil/properties/shear_ramp_mm"}
 
 properties:
   fidelity:
