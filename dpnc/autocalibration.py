@@ -54,6 +54,7 @@ from dpnc.gp_search import Observations, ResidualModel, initial_design, propose,
 from dpnc.io import atomic_output
 from dpnc.provenance import json_digest
 from dpnc.scenes.direct_shear import direct_shear_packing_parameters, direct_shear_parameters
+from dpnc.scenes.geometry import grouser_normal_stress
 from dpnc.scenes.shared import SceneFidelity, consolidation_friction
 
 # a packing's parameters that only name it or its files (not what it is made of)
@@ -208,6 +209,29 @@ TRIALS_FOLDER = "validation/calibration"
 PROVENANCE_COLUMNS = ("scene_digest", "commit", "config")
 
 
+def calibration_normal_stresses_kpa(config: Mapping[str, Any]) -> list[float]:
+    """The normal stresses a trial shears at, kPa: ``calibrate.normal_stresses_kpa`` (a null in
+    it: the grouser scenes' normal stress), or, absent or null, ``direct_shear``'s."""
+    stresses = config["calibrate"].get("normal_stresses_kpa")
+    if stresses is None:
+        return [float(sigma) for sigma in config["direct_shear"]["normal_stresses_kpa"]]
+    grouser_kpa = 1e-3 * grouser_normal_stress(config)
+    return [grouser_kpa if sigma is None else float(sigma) for sigma in stresses]
+
+
+def trial_runs(config: Mapping[str, Any], extra_packings: int = 0) -> list[tuple[float, int]]:
+    """(normal stress kPa, packing seed) of every run of a trial: each of
+    :func:`calibration_normal_stresses_kpa` on each of the calibration's packing seeds
+    (``calibrate.packing_seeds``, else ``direct_shear``'s) and ``extra_packings`` seeds after the
+    largest (the resolve stage)."""
+    seeds = [
+        int(seed)
+        for seed in config["calibrate"].get("packing_seeds") or config["direct_shear"]["packing_seeds"]
+    ]
+    seeds += [max(seeds) + extra for extra in range(1, int(extra_packings) + 1)]
+    return [(sigma, seed) for sigma in calibration_normal_stresses_kpa(config) for seed in seeds]
+
+
 def trial_scene_digest(config: Mapping[str, Any], space: SearchSpace, fidelity: str) -> str:
     """12 hex digits naming what a trial at ``fidelity`` measures, the searched parameters left
     out: the direct-shear box, stresses and seeds, the preset, the other micro-parameters, the
@@ -222,6 +246,11 @@ def trial_scene_digest(config: Mapping[str, Any], space: SearchSpace, fidelity: 
         "consolidation_friction": consolidation_friction(config),
         "normal_stress_tolerance": config["dem_run"]["normal_stress_tolerance"],
         "calibrate_packing_seeds": config["calibrate"].get("packing_seeds"),
+        **(
+            {}
+            if config["calibrate"].get("normal_stresses_kpa") is None
+            else {"calibrate_normal_stresses_kpa": calibration_normal_stresses_kpa(config)}
+        ),
         "calibration": config["calibration"],
         "soil": config["soil"],
     }
@@ -567,7 +596,7 @@ def run_calibration(
             evaluate,
             best,
             plan.resolve_runs,
-            len(config["direct_shear"]["normal_stresses_kpa"]),
+            len(calibration_normal_stresses_kpa(config)),
             progress,
         )
     return best
@@ -824,10 +853,7 @@ class DirectShearTrials:
 
         config = trial_config(self.config, values)
         preset = SceneFidelity.from_preset(config, fidelity)
-        shear = self.config["direct_shear"]
-        seeds = list(self.config["calibrate"].get("packing_seeds") or shear["packing_seeds"])
-        seeds += [max(seeds) + extra for extra in range(1, int(extra_packings) + 1)]
-        runs = [(float(sigma), int(seed)) for sigma in shear["normal_stresses_kpa"] for seed in seeds]
+        runs = trial_runs(self.config, extra_packings)
         folder = self.workdir / f"trial_{fidelity}_{'_'.join(f'{v:.6g}' for v in values.values())}"
         folder.mkdir(parents=True, exist_ok=True)
         window = 1e-3 * float(self.config["calibration"]["peak_window_mm"])

@@ -93,6 +93,17 @@ def _accepted(schema: Mapping[str, Any]) -> str:
 
 def _describe(error: jsonschema.ValidationError) -> str:
     key = _key_name(error.absolute_path)
+    if error.validator == "oneOf" and error.instance is not None:
+        # null or a list: a bad item of the list is named by its own key and range
+        options = error.schema["oneOf"]
+        deeper = [
+            sub
+            for sub in error.context or ()
+            if _resolved(options[sub.schema_path[0]]).get("type") != "null"
+            and len(sub.absolute_path) > len(error.absolute_path)
+        ]
+        if deeper:
+            return _describe(jsonschema.exceptions.best_match(deeper))
     if error.validator == "required":
         missing = error.message.split("'")[1]
         child = error.schema.get("properties", {}).get(missing, {})

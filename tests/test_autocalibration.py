@@ -20,11 +20,13 @@ from dpnc.autocalibration import (
     run_calibration,
     trial_config,
     trial_result,
+    trial_runs,
     trial_scene_digest,
     write_calibrated_set,
 )
 from dpnc.config import ConfigError, validate_config
 from dpnc.scenes.direct_shear import direct_shear_packing_parameters
+from dpnc.scenes.geometry import grouser_normal_stress
 from dpnc.scenes.shared import SceneFidelity
 
 
@@ -214,6 +216,8 @@ def test_the_calibrated_set_is_validated(config):
         ({"confirm_candidates": 5, "confirm_trials": 3}, "calibrate.confirm_trials"),
         ({"packing_seeds": []}, "calibrate.packing_seeds"),
         ({"packing_seeds": [1, 1]}, "calibrate.packing_seeds"),
+        ({"normal_stresses_kpa": [None]}, "calibrate.normal_stresses_kpa"),
+        ({"normal_stresses_kpa": [None, 0.0]}, "calibrate.normal_stresses_kpa[1]"),
     ],
 )
 def test_bad_calibrate_keys_are_named(config, change, fragment):
@@ -430,6 +434,37 @@ def test_the_scene_digest_leaves_the_searched_parameters_out(calibrate_config):
     )
     moved["direct_shear"]["box_length_mm"] += 1.0
     assert trial_scene_digest(moved, space, "draft") != trial_scene_digest(calibrate_config, space, "draft")
+
+
+def test_a_calibration_may_shear_at_stresses_of_its_own_the_vehicles_among_them(calibrate_config):
+    """Issue 29, point 5: the set must hold at the grouser's 3.6 kPa too. By default a trial shears
+    at direct_shear's stresses on each seed and its trials keep their digest; with
+    calibrate.normal_stresses_kpa (null: the grouser scenes' stress) at those, and the digest
+    moves, so that no trial of the other stresses is reused."""
+    space = SearchSpace.from_config(calibrate_config)
+    seeds = (
+        calibrate_config["calibrate"].get("packing_seeds")
+        or calibrate_config["direct_shear"]["packing_seeds"]
+    )
+    default = trial_runs(calibrate_config)
+    assert default == [
+        (float(s), int(seed))
+        for s in calibrate_config["direct_shear"]["normal_stresses_kpa"]
+        for seed in seeds
+    ]
+    assert trial_runs(calibrate_config, extra_packings=2)[-1] == (default[-1][0], max(seeds) + 2)
+    digest = trial_scene_digest(calibrate_config, space, "draft")
+    calibrate_config["calibrate"]["normal_stresses_kpa"] = None
+    assert trial_scene_digest(calibrate_config, space, "draft") == digest
+    calibrate_config["calibrate"]["normal_stresses_kpa"] = [None, 25, 100]
+    validate_config(calibrate_config)
+    vehicle_kpa = 1e-3 * grouser_normal_stress(calibrate_config)
+    assert [sigma for sigma, _ in trial_runs(calibrate_config)][:: len(seeds)] == [
+        pytest.approx(vehicle_kpa),
+        25.0,
+        100.0,
+    ]
+    assert trial_scene_digest(calibrate_config, space, "draft") != digest
 
 
 def test_every_trial_shears_the_packings_of_the_configs_consolidation_friction(tmp_path, calibrate_config):

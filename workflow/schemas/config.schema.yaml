@@ -776,6 +776,20 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: integer, minimum: 0}
+      normal_stresses_kpa:
+        description: >-
+          Normal stresses a trial shears at, kPa (at least two; null in the list is the grouser scenes'
+          normal stress, where the vehicle works); absent or null for direct_shear.normal_stresses_kpa.
+          A calibration whose stresses changed starts anew (its trials are of another scene).
+        oneOf:
+          - {type: "null"}
+          - type: array
+            minItems: 2
+            uniqueItems: true
+            items:
+              oneOf:
+                - {type: "null"}
+                - {type: number, minimum: 0.1, maximum: 1000.0}
       search:
         description: >-
           How the next trial is chosen: trust_region (scipy's least squares, finite-difference
