@@ -197,8 +197,8 @@ def main() -> None:
             print(
                 f"{case:<28}{lever:<13}{cpu:>10.1f}{bed:>10.1f}{speed_up:>9.2f}" + "".join(cells), flush=True
             )
-            if all("peak_displacement_m" in v for v in values):  # records before 2026-12-18 lack it
-                at_peak = " ".join(f"{1e3 * v['peak_displacement_m']:.2f}" for v in values)
+            if all("curve_peak_displacement_m" in v for v in values):  # records before 2026-12-21 lack it
+                at_peak = " ".join(f"{1e3 * v['curve_peak_displacement_m']:.2f}" for v in values)
                 print(f"{'':<41}displacement at the moving-average peak, mm, seed by seed: {at_peak}")
 
 

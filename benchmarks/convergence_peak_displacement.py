@@ -4,8 +4,10 @@
 The convergence records give K_omega as the hump law's Kw fitted to the whole curve; the paper
 reads K_omega as the displacement at the curve's peak (Fig. 7). This reads each run's curve
 (``results/convergence/runs/<run>/curve.csv``: the raw curves stay on the machine that ran them)
-and prints, per case and speed, the displacement at the moving-average peak (the window of
-``calibration.peak_window_mm``), the hump fit's Kw and the peak, seed by seed. It asserts nothing.
+and prints, per case and speed, the displacement at the curve's peak
+(:func:`dpnc.curves.displacement_at_curve_peak`) and at the moving-average peak (the window of
+``calibration.peak_window_mm``, cut short at the curve's start: for an early peak, the first
+record), the hump fit's Kw and the moving-average peak, seed by seed. It asserts nothing.
 
     .venv/bin/python benchmarks/convergence_peak_displacement.py --case grouser_shear_lambda0.62
 """
@@ -24,7 +26,7 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
 from dpnc.convergence import ConvergenceStudy  # noqa: E402
-from dpnc.curves import curve_features, read_curve  # noqa: E402
+from dpnc.curves import curve_features, displacement_at_curve_peak, read_curve  # noqa: E402
 from dpnc.fitting import fit_law  # noqa: E402
 
 
@@ -51,19 +53,25 @@ def main() -> None:
         by_speed[run.shear_speed_m_s].append(
             (
                 run.packing_seed,
+                displacement_at_curve_peak(curve.shear_displacement, curve.shear_stress),
                 features.displacement_at_peak,
                 float(fit.params["Kw"]),
                 features.peak_shear_stress,
             ),
         )
     print(f"{arguments.case}, damping {arguments.damping:g}, peak window {1e3 * window:g} mm")
-    print("speed m/s | seeds | displacement at the peak, mm (mean) | hump Kw, mm (mean) | peak kPa (mean)")
+    print(
+        "speed m/s | seeds | displacement at the curve's peak, mm (mean) | at the moving-average peak, mm"
+        " | hump Kw, mm (mean) | moving-average peak kPa (mean)"
+    )
     for speed in sorted(by_speed, reverse=True):
         seeds = sorted(by_speed[speed])
-        at_peak, kw, peak = (np.array([row[index] for row in seeds]) for index in (1, 2, 3))
+        at_curve_peak, at_peak, kw, peak = (np.array([row[index] for row in seeds]) for index in (1, 2, 3, 4))
         print(
             f"{speed:g} | {' '.join(str(row[0]) for row in seeds)} | "
-            f"{' '.join(f'{1e3 * value:.2f}' for value in at_peak)} ({1e3 * at_peak.mean():.3f}) | "
+            f"{' '.join(f'{1e3 * value:.3f}' for value in at_curve_peak)} "
+            f"({1e3 * at_curve_peak.mean():.3f}) | "
+            f"{' '.join(f'{1e3 * value:.2f}' for value in at_peak)} | "
             f"{' '.join(f'{1e3 * value:.3f}' for value in kw)} ({1e3 * kw.mean():.3f}) | "
             f"{1e-3 * peak.mean():.2f}"
         )

@@ -50,7 +50,7 @@ from dpnc.scenes.shared import LABEL_PARAMETERS, UNSET_WHEN_NULL, SceneFidelity
 SCENES = ("direct_shear", "grouser_shear")
 QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m")
 # the figures read_records reads from a record (NaN where an older record has none)
-RECORD_FIGURES = (*QUANTITIES, "peak_displacement_m", "peak_moving_average_pa")
+RECORD_FIGURES = (*QUANTITIES, "curve_peak_displacement_m", "peak_moving_average_pa")
 LADDERS = ("speed", "damping")
 RECORDS_FOLDER = Path("validation/convergence")
 MINIMUM_RUNGS = 3
@@ -377,15 +377,16 @@ def measure(
     bed_cpu_time_s: float = 0.0,
 ) -> dict[str, Any]:
     """A finished run's record figures: tau_max, tau_res = Kr tau_max and K_omega = Kw of Wong's
-    hump law fitted to the curve, the moving-average peak the calibration reads and the shear
-    displacement at it (K_omega as the paper reads it off the curve, Fig. 7), the moving
+    hump law fitted to the curve, the moving-average peak the calibration reads, the shear
+    displacement at the curve's peak (K_omega as the paper reads it off the curve, Fig. 7:
+    :func:`dpnc.curves.displacement_at_curve_peak`), the moving
     side's reading above the stationary side's, the normal stress's largest drift, the cost."""
-    from dpnc.curves import peak_shear_stress
+    from dpnc.curves import displacement_at_curve_peak, peak_shear_stress
     from dpnc.fitting import fit_law
 
     fit = fit_law("wong_hump", curve.shear_displacement, curve.shear_stress)
     window = 1e-3 * float(config["calibration"]["peak_window_mm"])
-    peak, at_peak = peak_shear_stress(curve.shear_displacement, curve.shear_stress, window)
+    peak, _ = peak_shear_stress(curve.shear_displacement, curve.shear_stress, window)
     stress = run.normal_stress_pa(config)
     return {
         "tau_max_pa": float(fit.params["tau_max"]),
@@ -393,7 +394,9 @@ def measure(
         "k_omega_m": float(fit.params["Kw"]),
         "fit_rmse_pa": float(fit.rmse),
         "peak_moving_average_pa": float(peak),
-        "peak_displacement_m": float(at_peak),
+        # records before 2026-12-21 hold "peak_displacement_m", the displacement at the moving
+        # average's maximum: at the curve's start for an early peak (dpnc.curves), not read
+        "curve_peak_displacement_m": displacement_at_curve_peak(curve.shear_displacement, curve.shear_stress),
         "moving_minus_stationary_mean_pa": float(summary["moving_minus_stationary_mean_pa"]),
         "normal_stress_largest_drift": float(np.max(np.abs(curve.normal_stress - stress)) / stress),
         "particles": int(summary["particles"]),

@@ -570,6 +570,36 @@ def peak_shear_stress(
     return float(smooth[index]), float(np.asarray(shear_displacement)[index])
 
 
+PEAK_SMOOTHING_RECORDS = 5
+"""Records a curve's running mean spans where its peak is located: enough that one record's force
+spike does not move the peak, few enough that an early brittle peak stays where it is."""
+
+
+def displacement_at_curve_peak(
+    shear_displacement: np.ndarray, shear_stress: np.ndarray, records: int = PEAK_SMOOTHING_RECORDS
+) -> float:
+    """The shear displacement (m) at a curve's peak, as the paper reads K_omega off a curve (Fig. 7):
+    the maximum of the curve's centred running mean over ``records`` consecutive records.
+
+    Not the displacement at :func:`peak_shear_stress`'s maximum: that moving average's window is
+    cut short at the curve's start, so a curve whose brittle peak comes within half a window of
+    the start (the grouser scene's, at about 0.12 mm, against a 0.6 mm window) has its smoothed
+    maximum at the first record, wherever the peak is.
+    """
+    tau = np.asarray(shear_stress, dtype=float)
+    j = np.asarray(shear_displacement, dtype=float)
+    if j.shape != tau.shape or j.ndim != 1 or j.size == 0:
+        raise ValueError(
+            "shear_displacement and shear_stress must be 1-D arrays of the same, non-zero length"
+        )
+    if int(records) < 1:
+        raise ValueError(f"records must be >= 1, got {records!r}")
+    width = min(int(records), j.size)
+    cumulative = np.concatenate([[0.0], np.cumsum(tau)])
+    means = (cumulative[width:] - cumulative[:-width]) / width  # the mean of records i .. i+width-1
+    return float(j[int(np.argmax(means)) + (width - 1) // 2])
+
+
 @dataclass(frozen=True)
 class CurveFeatures:
     """What the paper reads off a track-shear curve (Fig. 7): peak, residual, and K_omega."""

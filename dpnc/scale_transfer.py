@@ -43,8 +43,13 @@ from dpnc.io import atomic_output
 
 __all__ = ["ScaleTransferStudy", "scale_table", "scale_exponents", "deep_bed_check", "SIMILARITY_EXPONENTS"]
 
-QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m", "peak_displacement_m")
-SIMILARITY_EXPONENTS = {"tau_max_pa": 0.0, "tau_res_pa": 0.0, "k_omega_m": 1.0, "peak_displacement_m": 1.0}
+QUANTITIES = ("tau_max_pa", "tau_res_pa", "k_omega_m", "curve_peak_displacement_m")
+SIMILARITY_EXPONENTS = {
+    "tau_max_pa": 0.0,
+    "tau_res_pa": 0.0,
+    "k_omega_m": 1.0,
+    "curve_peak_displacement_m": 1.0,
+}
 """The exponent of h that geometric similarity gives each quantity: lengths scale with h, stresses
 do not."""
 TABLES = {

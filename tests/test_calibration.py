@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dpnc.calibration import CalibrationCheck, fit_mohr_coulomb
-from dpnc.curves import curve_features, moving_average, peak_shear_stress
+from dpnc.curves import curve_features, displacement_at_curve_peak, moving_average, peak_shear_stress
 
 
 def test_moving_average_of_a_line_is_the_line_inside():
@@ -27,6 +27,28 @@ def test_peak_ignores_a_single_spike():
     smooth_peak, _ = peak_shear_stress(j, tau, 0.6e-3)
     assert raw_peak == pytest.approx(50e3)
     assert smooth_peak < 10e3
+
+
+def test_an_early_brittle_peak_is_found_where_it_is_and_a_one_record_spike_does_not_move_it():
+    """The grouser scene's curve: a linear rise to a brittle peak at 0.12 mm, a drop to a residual
+    plateau, recorded every 0.01 mm. The moving average over 0.6 mm, cut short at the start, has
+    its maximum at the first record; the curve's own peak is at 0.12 mm, and a single record's
+    spike later on the plateau leaves it there."""
+    j = np.arange(1, 501) * 1e-5
+    tau = np.where(j <= 1.2e-4, 6e3 * j / 1.2e-4, 2.4e3 + 3.6e3 * np.exp(-(j - 1.2e-4) / 3e-5))
+    tau[300] = 9e3
+    assert peak_shear_stress(j, tau, 0.6e-3)[1] == pytest.approx(j[0])
+    assert displacement_at_curve_peak(j, tau) == pytest.approx(1.2e-4, abs=1.5e-5)
+    assert displacement_at_curve_peak(j, tau, records=1) == pytest.approx(j[300])
+    # a later, rounded peak (the direct shear's) is found where it is too
+    rounded = 5e3 * (j / 4e-4) * np.exp(1 - j / 4e-4)
+    assert displacement_at_curve_peak(j, rounded) == pytest.approx(4e-4, abs=1.5e-5)
+
+
+@pytest.mark.parametrize("records", [0, -1])
+def test_a_curve_peak_needs_a_record_at_least(records):
+    with pytest.raises(ValueError, match="records"):
+        displacement_at_curve_peak(np.arange(3.0), np.ones(3), records=records)
 
 
 @pytest.mark.parametrize("x", [np.array([0.0, 0.0, 1.0]), np.array([])])

@@ -103,7 +103,7 @@ def _records(study, k_omega_exponent: float, deep_shift: float, noise: float = 0
                 "tau_max_pa": tau_max,
                 "tau_res_pa": 900.0 * factor,
                 "k_omega_m": 2e-4 * (h / 8.0) ** k_omega_exponent * factor,
-                "peak_displacement_m": 1e-4 * (h / 8.0) ** k_omega_exponent * factor,
+                "curve_peak_displacement_m": 1e-4 * (h / 8.0) ** k_omega_exponent * factor,
                 "cpu_time_s": 300.0 * run.grouser_scale**3,
             }
         )

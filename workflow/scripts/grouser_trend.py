@@ -13,7 +13,14 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from dpnc.curves import CurveFeatures, curve_features, moving_average, read_curve, read_scene_summary
+from dpnc.curves import (
+    CurveFeatures,
+    curve_features,
+    displacement_at_curve_peak,
+    moving_average,
+    read_curve,
+    read_scene_summary,
+)
 from dpnc.figures import plot_grouser_trend
 from dpnc.fitting import law_params_from_row, read_fits_table
 from dpnc.intervals import per_lambda_intervals
@@ -77,6 +84,8 @@ def main(snakemake):
             displacement_at_peak=params["Kw"],
         )
         raw = curve_features(curve.shear_displacement, curve.shear_stress, window)
+        # where the curve peaks (the moving average's maximum sits at the start of an early peak)
+        at_peak = displacement_at_curve_peak(curve.shear_displacement, curve.shear_stress)
         summary = summaries[curve.name]
         fitted_features.append(fitted)
         rows.append(
@@ -92,14 +101,12 @@ def main(snakemake):
                 "k_omega_m": fitted.displacement_at_peak,
                 "curve_peak_pa": raw.peak_shear_stress,
                 "curve_residual_pa": raw.residual_shear_stress,
-                "curve_displacement_at_peak_m": raw.displacement_at_peak,
+                "curve_displacement_at_peak_m": at_peak,
                 # where the peak traction goes (issue 28, point 3; docs/scenes.md): the shear
                 # and normal stress on the grousers' tip plane at the raw peak
-                "tip_plane_shear_at_peak_pa": mean_near(
-                    curve, "tip_plane_shear_stress_pa", raw.displacement_at_peak, window
-                ),
+                "tip_plane_shear_at_peak_pa": mean_near(curve, "tip_plane_shear_stress_pa", at_peak, window),
                 "tip_plane_normal_at_peak_pa": mean_near(
-                    curve, "tip_plane_normal_stress_pa", raw.displacement_at_peak, window
+                    curve, "tip_plane_normal_stress_pa", at_peak, window
                 ),
             }
         )
