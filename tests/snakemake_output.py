@@ -12,8 +12,15 @@ from dpnc.cost import parse_cpu
 SNAKEFILE = Path(__file__).resolve().parent.parent / "Snakefile"
 
 
+RUN_TIMEOUT_S = 3600
+"""A guard against a hung run, not a speed limit: the longest smoke runs (the study, the
+convergence target) take 6-10 min on a machine of validation/costs.csv's speed, and over 30 min
+on one three times slower (2026-12-21: a 10-million-step Python loop in 1.7 CPU-s, the DEM runs
+2.4-3.8 times their estimates) beside the other worker's DEM jobs."""
+
+
 def run_snakemake(
-    workdir: Path, *arguments: str, timeout: float = 1800, env: dict | None = None
+    workdir: Path, *arguments: str, timeout: float = RUN_TIMEOUT_S, env: dict | None = None
 ) -> subprocess.CompletedProcess:
     """Snakemake on the repository's Snakefile in ``workdir`` (output captured)."""
     return subprocess.run(
