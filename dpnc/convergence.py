@@ -432,8 +432,8 @@ def record(
 
 def read_records(paths: Iterable[Path | str]) -> pd.DataFrame:
     """One row per record: the knobs, the inertial number, the RECORD_FIGURES (NaN for a
-    failed run; the displacement at the peak NaN in records before 2026-12-18) and the failure's
-    reason ("" if it ran)."""
+    failed run; the displacement at the curve's peak NaN in records before 2026-12-21) and the
+    failure's reason ("" if it ran)."""
     rows = []
     for path in paths:
         document = read_summary(path, {})  # strict JSON: a NaN figure is refused naming its key
