@@ -517,26 +517,23 @@ def _nearest_ratio(runs: Sequence[MeasuredRun], work: float) -> float:
 @dataclass
 class CostModel:
     """Estimates from measured runs: this machine's where it has run the kind, else the records'
-    (times this machine's speed against them, from the kinds it has run, or before it has run
-    any, from ``probe_factor``: :func:`probe_machine_factor`)."""
+    (times this machine's speed against them, from the kinds it has run)."""
 
     local: list[MeasuredRun] = field(default_factory=list)
     records: list[MeasuredRun] = field(default_factory=list)
-    probe_factor: float = 1.0
 
     def _of(self, runs: Sequence[MeasuredRun], kind: str) -> list[MeasuredRun]:
         return [run for run in runs if run.kind == kind]
 
     def machine_factor(self) -> float:
-        """This machine's runs against the records' at the same work (``probe_factor`` without
-        either)."""
+        """This machine's runs against the records' at the same work (1 without either)."""
         logs = []
         for run in self.local:
             recorded = self._of(self.records, run.kind)
             if recorded:
                 logs.append(math.log(run.ratio / _nearest_ratio(recorded, run.work)))
         if not logs:
-            return self.probe_factor
+            return 1.0
         return min(4.0, max(0.25, math.exp(sum(logs) / len(logs))))
 
     def ratio(self, kind: str, work: float) -> tuple[float, str]:
@@ -562,40 +559,11 @@ class CostModel:
         self.local.append(run)
 
 
-PROBE_STEPS = 2_000_000
-PROBE_REFERENCE_CPU_S = 0.12
-"""CPU seconds of the probe's loop on a machine as fast as the records' (derived 2026-12-21 on a
-machine that ran it in 0.36 s and the DEM runs it repeated at 2.4-4.3, median 3.0, times their
-records' CPU seconds)."""
-PROBE_DEAD_BAND = 1.5
-"""Within this factor of the reference the probe, a noisy and indirect measure, leaves the records
-as they are; beyond it (a machine markedly slower or faster) it scales them."""
-
-
-def probe_machine_factor(steps: int = PROBE_STEPS) -> float:
-    """How much slower than the records' machines this one runs, from a short pure-Python loop
-    (its CPU time, so other jobs on the cores barely move it): 1 within PROBE_DEAD_BAND of the
-    reference, else the ratio (clipped to 0.25-4, as the factor from this machine's runs)."""
-    started = time.process_time()
-    total = 0
-    for step in range(steps):
-        total += step
-    ratio = (time.process_time() - started) / (PROBE_REFERENCE_CPU_S * steps / PROBE_STEPS)
-    if 1 / PROBE_DEAD_BAND <= ratio <= PROBE_DEAD_BAND:
-        return 1.0
-    return min(4.0, max(0.25, ratio))
-
-
 def load_cost_model(
     config: Mapping[str, Any], results: Path | str = "results", specs: Mapping[str, SceneWork] | None = None
 ) -> CostModel:
-    """The model of this machine's runs in ``results`` and the tracked records, with the speed
-    probe for the kinds this machine has not run when it has run none."""
-    return CostModel(
-        local=local_runs(results, specs),
-        records=recorded_runs() + convergence_records(config),
-        probe_factor=probe_machine_factor(),
-    )
+    """The model of this machine's runs in ``results`` and the tracked records."""
+    return CostModel(local=local_runs(results, specs), records=recorded_runs() + convergence_records(config))
 
 
 # ---- plans ----------------------------------------------------------------------------------

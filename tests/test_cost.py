@@ -166,28 +166,6 @@ def test_this_machines_runs_come_first_and_set_its_speed_for_the_other_kinds():
     assert model.cpu_s(work) == pytest.approx(cost.modelled_cpu_s(work.work, 2.0))
 
 
-def test_before_this_machine_has_run_anything_the_probe_scales_the_records():
-    records = [_run("direct_shear", 1e8, cost.modelled_cpu_s(1e8, 1.0), "records")]
-    model = cost.CostModel(records=records, probe_factor=3.0)
-    assert model.ratio("direct_shear", 1e8) == (pytest.approx(3.0), "records")
-    assert model.ratio("track_check", 1e8) == (pytest.approx(3.0), "model")
-    # once it has run a kind the records have, its own speed replaces the probe's
-    model.add(_run("direct_shear", 1e8, cost.modelled_cpu_s(1e8, 2.0)))
-    assert model.machine_factor() == pytest.approx(2.0)
-
-
-@pytest.mark.parametrize(
-    "seconds_over_reference, factor",
-    [(1.0, 1.0), (1.4, 1.0), (0.7, 1.0), (3.0, 3.0), (0.5, 0.5), (10.0, 4.0), (0.1, 0.25)],
-)
-def test_the_probe_scales_only_a_machine_markedly_slower_or_faster(
-    monkeypatch, seconds_over_reference, factor
-):
-    clock = iter([100.0, 100.0 + seconds_over_reference * cost.PROBE_REFERENCE_CPU_S / 100])
-    monkeypatch.setattr(cost.time, "process_time", lambda: next(clock))
-    assert cost.probe_machine_factor(cost.PROBE_STEPS // 100) == pytest.approx(factor)
-
-
 def test_the_benchmark_cpu_time_gets_half_of_the_interval_it_may_have_missed(tmp_path):
     assert cost.benchmark_cpu_s(10.0, 8.0) == 8.0  # sampled every 0.5 s
     assert cost.benchmark_cpu_s(100.0, 60.0) == 75.0  # up to 30 s missed
