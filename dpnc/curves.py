@@ -586,18 +586,12 @@ def displacement_at_curve_peak(
     the start (the grouser scene's, at about 0.12 mm, against a 0.6 mm window) has its smoothed
     maximum at the first record, wherever the peak is.
     """
-    tau = np.asarray(shear_stress, dtype=float)
-    j = np.asarray(shear_displacement, dtype=float)
-    if j.shape != tau.shape or j.ndim != 1 or j.size == 0:
-        raise ValueError(
-            "shear_displacement and shear_stress must be 1-D arrays of the same, non-zero length"
-        )
     if int(records) < 1:
         raise ValueError(f"records must be >= 1, got {records!r}")
-    width = min(int(records), j.size)
-    cumulative = np.concatenate([[0.0], np.cumsum(tau)])
-    means = (cumulative[width:] - cumulative[:-width]) / width  # the mean of records i .. i+width-1
-    return float(j[int(np.argmax(means)) + (width - 1) // 2])
+    j = np.asarray(shear_displacement, dtype=float)
+    # the centred moving average over record indices: ``records`` of them (cut short at the ends)
+    smooth = moving_average(np.arange(j.size, dtype=float), shear_stress, int(records) - 1)
+    return float(j[int(np.argmax(smooth))])
 
 
 @dataclass(frozen=True)
