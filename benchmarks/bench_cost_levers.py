@@ -11,7 +11,7 @@ benchmark prints figures; it asserts nothing.
 
     .venv/bin/python benchmarks/bench_cost_levers.py                                  # the defaults
     .venv/bin/python benchmarks/bench_cost_levers.py --cases direct_shear_3.56727kpa --seeds 1 2 3 \\
-        --levers today timestep0.8 monitor4 both --speed 0.1
+        --levers today timestep0.8 monitor2 timestep0.8_monitor2 --speed 0.025
 """
 
 from __future__ import annotations
@@ -42,7 +42,9 @@ from dpnc.scenes.direct_shear import direct_shear_packing_parameters, direct_she
 LEVERS = {
     "today": {},
     "timestep0.8": {"timestep_safety": 0.8},
+    "monitor2": {"monitor_interval_steps": 2},
     "monitor4": {"monitor_interval_steps": 4},
+    "timestep0.8_monitor2": {"timestep_safety": 0.8, "monitor_interval_steps": 2},
     "both": {"timestep_safety": 0.8, "monitor_interval_steps": 4},
     # a direct shear on the case's consolidated packing (templates/direct_shear_packing.py.j2),
     # made once per normal stress and seed for every rung: its CPU goes to the bed column
