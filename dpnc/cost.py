@@ -477,14 +477,16 @@ def convergence_records(config: Mapping[str, Any], folder: Path | str | None = N
                 1e-3 * float(run_config["grouser"]["bed_depth_mm"]),
             )
             # a record made on a machine markedly slower than the records' carries how much
-            # (machine_cpu_factor): its CPU seconds are brought to theirs
+            # (machine_cpu_factor): its CPU seconds are brought to theirs; its bed's by
+            # bed_machine_cpu_factor where the bed ran at another time (else the same)
             slowness = float(record.get("machine_cpu_factor") or 1.0)
+            bed_slowness = float(record.get("bed_machine_cpu_factor") or slowness)
             cpu = (
                 benchmark_cpu_s(float(figures.get("wall_time_s") or 0.0), float(figures["cpu_time_s"]))
                 / slowness
             )
             found.append(MeasuredRun(work.kind, work.work, cpu, "records", str(path)))
-            bed_cpu = float(figures.get("bed_cpu_time_s") or 0.0) / slowness
+            bed_cpu = float(figures.get("bed_cpu_time_s") or 0.0) / bed_slowness
             if run.scene == "grouser_shear" and bed_cpu > 0:
                 bed = work_from_parameters("grouser_bed.py.j2", run.bed_parameters(run_config), 0.0)
                 beds[(name, run.bed_name)] = MeasuredRun(

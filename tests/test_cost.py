@@ -249,6 +249,28 @@ def test_the_tracked_convergence_records_are_measured_runs(study_config):
     assert all(0.3 < run.ratio < 3 for run in runs)
 
 
+def test_a_record_from_a_slower_machine_is_brought_to_the_records_speed(tmp_path, study_config):
+    """machine_cpu_factor divides a record's CPU and, unless bed_machine_cpu_factor says
+    otherwise (its bed ran at another time), its bed's."""
+    tracked = cost.REPOSITORY / "validation" / "convergence"
+    name = "grouser_shear_lambda0.62_r2_j5_rec0.05_ramp0.5_v0.1_d0_s1"
+    record = json.loads((tracked / "runs" / f"{name}.json").read_text())
+    (tmp_path / "runs").mkdir()
+    (tmp_path / "configs").mkdir()
+    config_file = f"{record['config']}.yaml"
+    (tmp_path / "configs" / config_file).write_text((tracked / "configs" / config_file).read_text())
+
+    def measured(**factors):
+        (tmp_path / "runs" / f"{name}.json").write_text(json.dumps({**record, **factors}))
+        runs = {run.kind: run.cpu_s for run in cost.convergence_records(study_config, tmp_path)}
+        return runs["grouser_shear"], runs["grouser_bed"]
+
+    run_cpu, bed_cpu = measured()
+    assert measured(machine_cpu_factor=2.0) == pytest.approx((run_cpu / 2, bed_cpu / 2))
+    bed_apart = measured(machine_cpu_factor=2.0, bed_machine_cpu_factor=1.0)
+    assert bed_apart == pytest.approx((run_cpu / 2, bed_cpu))
+
+
 def _planned(key, cpu, deps=(), threads=1, kind="direct_shear"):
     run = cost.PlannedRun(key, str(key), "", kind, [cost.SceneWork(kind, 1, 1, 0, 0)], threads, set(deps))
     run.cpu_s = cpu
