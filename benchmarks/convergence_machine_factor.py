@@ -6,12 +6,11 @@ seed) recorded at another interval, which costs the same CPU on the same machine
 0.01 mm: 117/136, 241/222, 372/361 CPU-s at 0.1, 0.05, 0.025 m/s; docs/convergence.md,
 2026-12-18). A record's CPU over its twin's is therefore the speed of the machine that ran it
 against the twin's. Printed for every record with a twin; with ``--write``, a record made after
-its twin whose ratio is above ``--above`` (default 1.5: markedly slower) and that has no
-``machine_cpu_factor`` yet
-gets the ratio as its ``machine_cpu_factor`` (which ``dpnc.cost.convergence_records`` divides
-its CPU by) and its bed's own ratio as ``bed_machine_cpu_factor`` (the bed, shared by a seed's
-runs, ran at another time), both noted under ``figures_added_later``. A benchmark-like tool: it asserts
-nothing.
+its twin, more than ``--above`` times slower (default 1.5: markedly slower) and without a
+``machine_cpu_factor`` yet gets the ratio as its ``machine_cpu_factor`` and its bed's own ratio
+as ``bed_machine_cpu_factor`` (the bed, shared by a seed's runs, ran at another time), which
+``dpnc.cost.record_cpu_factors`` reads; both are noted under ``figures_added_later``. A
+benchmark-like tool: it asserts nothing.
 
     .venv/bin/python benchmarks/convergence_machine_factor.py                 # print
     .venv/bin/python benchmarks/convergence_machine_factor.py --write         # and mark
@@ -30,6 +29,7 @@ REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
 from dpnc.convergence import RECORDS_FOLDER  # noqa: E402
+from dpnc.cost import record_cpu_factors  # noqa: E402
 from dpnc.io import write_json  # noqa: E402
 
 INTERVAL = re.compile(r"_rec([0-9.]+)_")
@@ -38,24 +38,20 @@ INTERVAL = re.compile(r"_rec([0-9.]+)_")
 def twins(folder: Path) -> list[tuple[Path, Path]]:
     """(record, its twin at another record interval) for every record that has one: the twin is
     the first other interval's record, in the order of the file names."""
-    records = sorted(folder.glob("*_rec*_*.json"))
-    names = {path.name: path for path in records}
-    pairs = []
-    for path in records:
-        interval = INTERVAL.search(path.name)
-        others = [
-            names[name]
-            for name in sorted(names)
-            if name != path.name and INTERVAL.sub("_rec#_", name) == INTERVAL.sub("_rec#_", path.name)
-        ]
-        if interval and others:
-            pairs.append((path, others[0]))
-    return pairs
+    scenes: dict[str, list[Path]] = {}
+    for path in sorted(folder.glob("*_rec*_*.json")):
+        scenes.setdefault(INTERVAL.sub("_rec#_", path.name), []).append(path)
+    return [
+        (path, next(other for other in same if other != path))
+        for same in scenes.values()
+        if len(same) > 1
+        for path in same
+    ]
 
 
 def _cpu_s(record: dict) -> float:
-    """The record's CPU seconds brought to the records' machines by a factor it already has."""
-    return float(record["figures"]["cpu_time_s"]) / float(record.get("machine_cpu_factor") or 1.0)
+    """The record's CPU seconds brought to the records' machines by the factor it already has."""
+    return float(record["figures"]["cpu_time_s"]) / record_cpu_factors(record)[0]
 
 
 def _bed_ratio(record: dict, twin: dict) -> float | None:
@@ -64,8 +60,7 @@ def _bed_ratio(record: dict, twin: dict) -> float | None:
     bed, twin_bed = record["figures"].get("bed_cpu_time_s"), twin["figures"].get("bed_cpu_time_s")
     if not bed or not twin_bed:
         return None
-    twin_factor = float(twin.get("bed_machine_cpu_factor") or twin.get("machine_cpu_factor") or 1.0)
-    return float(bed) / (float(twin_bed) / twin_factor)
+    return float(bed) / (float(twin_bed) / record_cpu_factors(twin)[1])
 
 
 def main() -> None:

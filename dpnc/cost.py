@@ -448,6 +448,15 @@ def _merged(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict:
     return merged
 
 
+def record_cpu_factors(record: Mapping[str, Any]) -> tuple[float, float]:
+    """What a convergence record's CPU seconds and its bed's are divided by to bring them to the
+    records' machines: a record made on a markedly slower machine carries how much slower
+    (``machine_cpu_factor``), and ``bed_machine_cpu_factor`` where its bed ran at another time
+    (else the bed takes the run's); 1 without either."""
+    run = float(record.get("machine_cpu_factor") or 1.0)
+    return run, float(record.get("bed_machine_cpu_factor") or run)
+
+
 def convergence_records(config: Mapping[str, Any], folder: Path | str | None = None) -> list[MeasuredRun]:
     """The tracked records of the convergence study (validation/convergence/runs): each run's
     and its bed's CPU time, the work the model gives it under the config stored with it."""
@@ -476,11 +485,7 @@ def convergence_records(config: Mapping[str, Any], folder: Path | str | None = N
                 run.parameters(run_config, "bed"),
                 1e-3 * float(run_config["grouser"]["bed_depth_mm"]),
             )
-            # a record made on a machine markedly slower than the records' carries how much
-            # (machine_cpu_factor): its CPU seconds are brought to theirs; its bed's by
-            # bed_machine_cpu_factor where the bed ran at another time (else the same)
-            slowness = float(record.get("machine_cpu_factor") or 1.0)
-            bed_slowness = float(record.get("bed_machine_cpu_factor") or slowness)
+            slowness, bed_slowness = record_cpu_factors(record)
             cpu = (
                 benchmark_cpu_s(float(figures.get("wall_time_s") or 0.0), float(figures["cpu_time_s"]))
                 / slowness
