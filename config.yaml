@@ -72,6 +72,9 @@ dem_soil:
   shear_local_damping: 0.2      # while shearing (0: no drag on the discs a moving boundary carries)
   shear_ramp_mm: 0.0            # the moving boundary reaches the shear speed over this much shear
                                 # (0: at once)
+  residual_shear_speed_m_s: null  # a cost lever (docs/convergence.md): the boundary speeds up to
+  residual_shear_from_mm: null    # this from this much shear on, over shear_ramp_mm, so that the
+                                  # curve's tail is sheared faster than its peak (null: one speed)
   timestep_safety: 0.5
   monitor_interval_steps: 1     # servo, ramp and recorder every this many steps
 

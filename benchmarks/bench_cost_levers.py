@@ -12,6 +12,8 @@ benchmark prints figures; it asserts nothing.
     .venv/bin/python benchmarks/bench_cost_levers.py                                  # the defaults
     .venv/bin/python benchmarks/bench_cost_levers.py --cases direct_shear_3.56727kpa --seeds 1 2 3 \\
         --levers today timestep0.8 monitor2 timestep0.8_monitor2 --speed 0.025
+    .venv/bin/python benchmarks/bench_cost_levers.py --cases grouser_shear_lambda0.62 \\
+        --levers today residual0.025 residual0.05 --speed 0.0125
 """
 
 from __future__ import annotations
@@ -52,6 +54,19 @@ LEVERS = {
     "packing_timestep0.8": {"timestep_safety": 0.8},
 }
 PACKING_LEVERS = ("packing", "packing_timestep0.8")
+# lever name -> the template parameters it sets beside its dem_soil keys: the boundary speeds up
+# for the curve's residual tail from 1.5 mm of shear on (past the grouser and 3.6 kPa direct-shear
+# peaks, K_omega 0.15-0.55 mm; the change, over the 0.5 mm ramp, ends before the last fifth that
+# tau_res is read from), so the peak is sheared at the rung's speed and the tail faster
+RESIDUAL_LEVERS = {
+    f"residual{speed:g}": {"residual_shear_speed_m_s": speed, "residual_shear_from_m": 1.5e-3}
+    for speed in (0.025, 0.05)
+}
+LEVERS.update({name: {} for name in RESIDUAL_LEVERS})
+LEVERS["timestep0.8_residual0.05"] = {"timestep_safety": 0.8}
+RESIDUAL_LEVERS["timestep0.8_residual0.05"] = RESIDUAL_LEVERS["residual0.05"]
+# today's scene run here rather than read from its record: the machine's speed against the records'
+LEVERS["today_rerun"] = {}
 # lever name -> the run's own knobs it sets: not a cost lever but an accuracy check (a finer
 # record interval resolves the grouser curve's early peak, which K_omega is read from)
 RUN_LEVERS = {"record0.01": {"record_interval_mm": 0.01}, "record0.005": {"record_interval_mm": 0.005}}
@@ -127,7 +142,7 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
                     ["bed.yade.gz", "summary.json"],
                 )
             bed_state = str(bed_folder / "bed.yade.gz")
-        parameters = run.parameters(lever_config, bed_state)
+        parameters = {**run.parameters(lever_config, bed_state), **RESIDUAL_LEVERS.get(lever, {})}
     files, cpu = _run(TEMPLATES[run.scene], parameters, folder, ["curve.csv", "summary.json"])
     summary = read_summary(files["summary.json"], {})
     return {
@@ -164,7 +179,7 @@ def main() -> None:
     workdir = Path(arguments.workdir) if arguments.workdir else Path(tempfile.mkdtemp(prefix="bench_levers_"))
     print(f"runs in {workdir}; speed {arguments.speed:g} m/s, seeds {arguments.seeds}")
     print(
-        f"{'case':<28}{'lever':<13}{'CPU s/run':>10}{'bed CPU s':>10}{'speed-up':>9}"
+        f"{'case':<28}{'lever':<26}{'CPU s/run':>10}{'bed CPU s':>10}{'speed-up':>9}"
         + "".join(f"{q.split('_')[0] + '_' + q.split('_')[1]:>16}{'|d|/se':>8}" for q in QUANTITIES)
     )
     for case in arguments.cases:
@@ -176,7 +191,7 @@ def main() -> None:
                 ]
             except SceneFailed as failure:
                 print(
-                    f"{case:<28}{lever:<13}failed: {failure.reason}: {failure.detail.splitlines()[-1]}",
+                    f"{case:<28}{lever:<26}failed: {failure.reason}: {failure.detail.splitlines()[-1]}",
                     flush=True,
                 )
                 continue
@@ -197,11 +212,13 @@ def main() -> None:
                     distance = abs(sample.mean() - base.mean()) / error if error > 0 else math.inf
                 cells.append(f"{cell:>16}{distance:>8.2f}")
             print(
-                f"{case:<28}{lever:<13}{cpu:>10.1f}{bed:>10.1f}{speed_up:>9.2f}" + "".join(cells), flush=True
+                f"{case:<28}{lever:<26}{cpu:>10.1f}{bed:>10.1f}{speed_up:>9.2f}" + "".join(cells), flush=True
             )
             if all("curve_peak_displacement_m" in v for v in values):  # records before 2026-12-21 lack it
                 at_peak = " ".join(f"{1e3 * v['curve_peak_displacement_m']:.2f}" for v in values)
-                print(f"{'':<41}displacement at the moving-average peak, mm, seed by seed: {at_peak}")
+                print(f"{'':<54}displacement at the moving-average peak, mm, seed by seed: {at_peak}")
+            by_seed = " ".join(f"{1e-3 * v['tau_max_pa']:.2f}" for v in values)
+            print(f"{'':<54}tau_max, kPa, seed by seed: {by_seed}")
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ from typing import Any
 import jsonschema
 import yaml
 
+from dpnc.curves import RESIDUAL_FRACTION
 from dpnc.scenes.estimates import estimated_shear_wall_time_s, scene_area_m2
 from dpnc.scenes.geometry import grouser_normal_stress, track_pitches_and_problem
 
@@ -329,6 +330,7 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
                 f"fidelity_presets.{name}.shear_distance_mm = {preset['shear_distance_mm']!r} "
                 f"(accepted: a ramp shorter than every preset's shear distance it applies to)"
             )
+    problems += _residual_speed_problems(config)
     vehicle = config["vehicle"]
     if vehicle["displaced_mass_t"] < vehicle["mass_t"] and config["grouser"]["normal_stress_kpa"] is None:
         pressure_kpa = 1e-3 * grouser_normal_stress(config)
@@ -461,6 +463,42 @@ def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
                         f"run fits the timeout; raise dem_run.timeout_min or shorten "
                         f"fidelity_presets.{base}.shear_distance_mm)"
                     )
+    return problems
+
+
+def _residual_speed_problems(config: Mapping[str, Any]) -> list[str]:
+    """dem_soil's residual speed and where it starts go together, and for every preset the change
+    starts after the start's ramp and ends before the residual window (the last RESIDUAL_FRACTION
+    of the shear), over a ramp above 0 (a change at once sends the stress wave the ramp avoids)."""
+    soil = config["dem_soil"]
+    speed, start = soil["residual_shear_speed_m_s"], soil["residual_shear_from_mm"]
+    if (speed is None) != (start is None):
+        null, other = ("residual_shear_from_mm", "residual_shear_speed_m_s")[:: 1 if start is None else -1]
+        return [
+            f"config key 'dem_soil.{null}': null while dem_soil.{other} = {soil[other]!r} (accepted: "
+            f"both null, or both set: the residual speed, m/s, and the shear, mm, from which the "
+            f"boundary changes to it)"
+        ]
+    if speed is None:
+        return []
+    problems = []
+    for name, preset in sorted(config["fidelity_presets"].items()):
+        ramp = preset_shear_knob(config, name, "shear_ramp_mm")
+        window = (1.0 - RESIDUAL_FRACTION) * preset["shear_distance_mm"]
+        if ramp <= 0:
+            problems.append(
+                f"config key 'dem_soil.residual_shear_speed_m_s': {speed!r} needs a ramp to change "
+                f"speed over, and fidelity_presets.{name} shears with shear_ramp_mm = {ramp!r} "
+                f"(accepted: a residual speed with a shear_ramp_mm above 0 for every preset, or null)"
+            )
+        elif not ramp <= start <= window - ramp:
+            problems.append(
+                f"config key 'dem_soil.residual_shear_from_mm': {start!r} is outside "
+                f"[{ramp:g}, {window - ramp:g}] for fidelity_presets.{name} (accepted: from the end "
+                f"of the start's ramp, shear_ramp_mm = {ramp:g}, to where the change, another "
+                f"{ramp:g} mm, ends at the residual window, the last {RESIDUAL_FRACTION:.0%} of its "
+                f"shear_distance_mm = {preset['shear_distance_mm']!r})"
+            )
     return problems
 
 

@@ -123,18 +123,23 @@ class ConvergenceRun:
     def scene_fidelity(self, config: Mapping[str, Any]) -> SceneFidelity:
         """The run as the scene builders take it (named "convergence"): its discs, distances,
         speed, shear damping and ramp; the consolidation's damping and time step stay the
-        config's."""
-        return SceneFidelity.from_knobs(
-            config,
-            "convergence",
-            {
-                "radius_scale": self.radius_scale,
-                "shear_speed_m_s": self.shear_speed_m_s,
-                "shear_distance_mm": self.shear_distance_mm,
-                "record_interval_mm": self.record_interval_mm,
-                "shear_local_damping": self.shear_local_damping,
-                "shear_ramp_mm": self.shear_ramp_mm,
-            },
+        config's. A run shears at its one speed (dem_soil's residual speed does not apply: the
+        ladder is of the speed)."""
+        return replace(
+            SceneFidelity.from_knobs(
+                config,
+                "convergence",
+                {
+                    "radius_scale": self.radius_scale,
+                    "shear_speed_m_s": self.shear_speed_m_s,
+                    "shear_distance_mm": self.shear_distance_mm,
+                    "record_interval_mm": self.record_interval_mm,
+                    "shear_local_damping": self.shear_local_damping,
+                    "shear_ramp_mm": self.shear_ramp_mm,
+                },
+            ),
+            residual_shear_speed_m_s=None,
+            residual_shear_from_m=None,
         )
 
     def parameters(self, config: Mapping[str, Any], bed_state: str | None = None) -> dict[str, Any]:

@@ -38,7 +38,7 @@ from typing import Any
 from dpnc.config import ConfigError, format_wildcard
 from dpnc.curves import read_summary
 from dpnc.scenes.direct_shear import direct_shear_parameters, influence_range_parameters
-from dpnc.scenes.estimates import estimated_particles, estimated_timestep_s
+from dpnc.scenes.estimates import estimated_particles, estimated_timestep_s, shear_duration_s
 from dpnc.scenes.grouser_bed import grouser_bed_parameters, track_check_bed_parameters
 from dpnc.scenes.grouser_shear import grouser_shear_parameters
 from dpnc.scenes.shared import SceneFidelity
@@ -177,6 +177,18 @@ def track_bed_length_m(parameters: Mapping[str, Any]) -> float:
     )
 
 
+def _shear_duration_s(parameters: Mapping[str, Any]) -> float:
+    """A direct-shear or grouser scene's simulated shear time, from its template parameters."""
+    residual_speed = parameters.get("residual_shear_speed_m_s")
+    return shear_duration_s(
+        float(parameters["shear_distance_m"]),
+        float(parameters["shear_speed_m_s"]),
+        float(parameters.get("shear_ramp_m", 0.0)),
+        None if residual_speed is None else float(residual_speed),
+        None if residual_speed is None else float(parameters["residual_shear_from_m"]),
+    )
+
+
 def work_from_parameters(
     template: str, parameters: Mapping[str, Any], bed_depth_m: float, precision: str = "double"
 ) -> SceneWork:
@@ -192,9 +204,7 @@ def work_from_parameters(
         kind = "influence_range" if parameters.get("snapshot_displacements_m") else "direct_shear"
         height = float(parameters["box_height_m"])
         area = float(parameters["box_length_m"]) * height
-        shear = (float(parameters["shear_distance_m"]) + float(parameters.get("shear_ramp_m", 0.0))) / float(
-            parameters["shear_speed_m_s"]
-        )
+        shear = _shear_duration_s(parameters)
         return SceneWork(
             kind,
             _particles(parameters, area),
@@ -213,9 +223,7 @@ def work_from_parameters(
         return SceneWork(kind, _particles(parameters, area), timestep, settle, 0.0, precision)
     if name.startswith("grouser_shear"):
         area = float(parameters["grouser_spacing_m"]) * int(parameters["grouser_count"]) * bed_depth_m
-        shear = (float(parameters["shear_distance_m"]) + float(parameters.get("shear_ramp_m", 0.0))) / float(
-            parameters["shear_speed_m_s"]
-        )
+        shear = _shear_duration_s(parameters)
         return SceneWork(
             "grouser_shear",
             _particles(parameters, area),

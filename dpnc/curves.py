@@ -594,6 +594,10 @@ def displacement_at_curve_peak(
     return float(j[int(np.argmax(smooth))])
 
 
+# the share of a curve's end whose mean is its residual shear stress, tau_res
+RESIDUAL_FRACTION = 0.2
+
+
 @dataclass(frozen=True)
 class CurveFeatures:
     """What the paper reads off a track-shear curve (Fig. 7): peak, residual, and K_omega."""
@@ -604,7 +608,10 @@ class CurveFeatures:
 
 
 def curve_features(
-    shear_displacement: np.ndarray, shear_stress: np.ndarray, window: float, residual_fraction: float = 0.2
+    shear_displacement: np.ndarray,
+    shear_stress: np.ndarray,
+    window: float,
+    residual_fraction: float = RESIDUAL_FRACTION,
 ) -> CurveFeatures:
     """tau_max and K_omega from the moving average over ``window`` (m), tau_res as the mean of
     the last ``residual_fraction`` of the shear displacement."""

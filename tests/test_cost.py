@@ -43,6 +43,25 @@ def test_the_direct_shear_work_is_its_discs_times_its_steps(config):
     assert work.work == pytest.approx(work.particles * work.steps)
 
 
+def test_a_residual_speed_shortens_the_shear_by_its_schedule(config):
+    """The cost model follows templates/partials/ramp.py.j2's schedule: 0.5 mm of ramp from rest
+    to 0.0125 m/s (as long as 1 mm at that speed), on to 1.5 mm at it, the change to 0.05 m/s over
+    0.5 mm at constant acceleration, 3 mm at 0.05 m/s; a residual speed equal to the shear speed
+    changes nothing."""
+    config["fidelity"] = "draft"
+    slow = dict(direct_shear_parameters(config, 25.0), shear_speed_m_s=0.0125, shear_ramp_m=0.5e-3)
+    one_speed = cost.work_from_parameters("direct_shear.py.j2", slow, DEPTH).shear_time_s
+    assert one_speed == pytest.approx(5.5e-3 / 0.0125)
+    tail = dict(slow, residual_shear_speed_m_s=0.05, residual_shear_from_m=1.5e-3)
+    assert cost.work_from_parameters("direct_shear.py.j2", tail, DEPTH).shear_time_s == pytest.approx(
+        2e-3 / 0.0125 + 2 * 0.5e-3 / 0.0625 + 3e-3 / 0.05
+    )
+    same = dict(tail, residual_shear_speed_m_s=0.0125)
+    assert cost.work_from_parameters("direct_shear.py.j2", same, DEPTH).shear_time_s == pytest.approx(
+        one_speed
+    )
+
+
 def test_a_ramp_a_slower_speed_and_long_double_cost_more(config):
     config["fidelity"] = "draft"
     base = cost.work_from_parameters("direct_shear.py.j2", direct_shear_parameters(config, 25.0), DEPTH)

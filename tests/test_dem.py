@@ -220,6 +220,34 @@ def test_shearing_without_damping_from_a_ramped_start_is_healthy_and_drags_less(
     assert 0 < summary["moving_minus_stationary_mean_pa"] < damped["moving_minus_stationary_mean_pa"]
 
 
+def test_a_residual_speed_shears_the_tail_faster_on_schedule(tmp_path, tiny_config):
+    """dem_soil.residual_shear_speed_m_s (a cost lever, issue 27 point 5) reaches the scene: the
+    box's moving half shears at the shear speed to residual_shear_from_mm, changes over the ramp,
+    then runs at the residual speed (the records' displacement over their time), the records stay
+    RECORD_INTERVAL apart through both changes, and the shear takes the schedule's time."""
+    config = copy.deepcopy(tiny_config)
+    config["dem_soil"].update(shear_ramp_mm=0.1, residual_shear_speed_m_s=0.4, residual_shear_from_mm=0.3)
+    parameters = direct_shear_parameters(config, 25)
+    assert (parameters["residual_shear_speed_m_s"], parameters["residual_shear_from_m"]) == (0.4, 3e-4)
+    outputs = run_in(tmp_path, "direct_shear.py.j2", parameters, timeout_s=600)
+    curve = read_curve(outputs["curve.csv"])
+    rows = np.genfromtxt(outputs["curve.csv"], delimiter=",", names=True)
+    spacing = np.diff(np.concatenate([[0.0], curve.shear_displacement]))
+    assert spacing == pytest.approx(parameters["record_interval_m"], rel=0.05)
+    speed = np.diff(rows["shear_displacement_m"]) / np.diff(rows["time_s"])
+    middle = rows["shear_displacement_m"][1:]
+    before = (middle > 0.15e-3) & (middle <= 0.3e-3)
+    after = middle > 0.45e-3
+    assert speed[before] == pytest.approx(0.2, rel=0.03)
+    assert speed[after] == pytest.approx(0.4, rel=0.03)
+    summary = json.loads(outputs["summary.json"].read_text())
+    assert (summary["residual_shear_speed_m_s"], summary["residual_shear_from_m"]) == (0.4, 3e-4)
+    # the schedule's 3.83 ms against 5.5 ms at one speed: 0.4 mm at 0.2 m/s with the ramp, the
+    # change's 0.1 mm at 0.3 m/s on average, 0.6 mm at 0.4 m/s
+    shear_time = summary["shear_steps"] * summary["timestep_s"]
+    assert shear_time == pytest.approx(0.4e-3 / 0.2 + 0.1e-3 / 0.3 + 0.6e-3 / 0.4, rel=0.03)
+
+
 def test_the_monitor_every_few_steps_holds_the_stress_in_fewer_calls(tmp_path, tiny_config, smoke_run):
     """dem_soil.monitor_interval_steps (issue 27, point 5): the servo, ramp and means run every
     4th step (the PyRunner's period), the servo's gain scaled; the scene still holds its normal

@@ -212,3 +212,59 @@ def test_a_negative_shear_damping_or_ramp_is_refused_naming_the_key(config, key,
         ),
     ):
         validate_config(config)
+
+
+# --- the residual speed, a cost lever (issue 27, point 5) ----------------------------------------
+
+
+def test_a_residual_speed_without_where_it_starts_is_refused_naming_both(config):
+    config["dem_soil"].update(residual_shear_speed_m_s=0.05, shear_ramp_mm=0.5)
+    with pytest.raises(
+        ConfigError,
+        match=re.escape(
+            "config key 'dem_soil.residual_shear_from_mm': null while "
+            "dem_soil.residual_shear_speed_m_s = 0.05 (accepted: both null, or both set"
+        ),
+    ):
+        validate_config(config)
+
+
+def test_a_residual_speed_without_a_ramp_to_change_over_is_refused(config):
+    config["dem_soil"].update(residual_shear_speed_m_s=0.05, residual_shear_from_mm=1.5)
+    with pytest.raises(
+        ConfigError,
+        match=re.escape(
+            "config key 'dem_soil.residual_shear_speed_m_s': 0.05 needs a ramp to change speed over, "
+            "and fidelity_presets.draft shears with shear_ramp_mm = 0.0"
+        ),
+    ):
+        validate_config(config)
+
+
+@pytest.mark.parametrize("start_mm", [0.2, 3.8])
+def test_a_residual_change_inside_the_start_ramp_or_the_residual_window_is_refused(config, start_mm):
+    """draft shears 5 mm: with a 0.5 mm ramp the change may start from 0.5 mm on and must end
+    (0.5 mm later) by 4 mm, where the last fifth, tau_res's window, begins."""
+    config["dem_soil"].update(
+        residual_shear_speed_m_s=0.05, residual_shear_from_mm=start_mm, shear_ramp_mm=0.5
+    )
+    with pytest.raises(
+        ConfigError,
+        match=re.escape(
+            f"config key 'dem_soil.residual_shear_from_mm': {start_mm!r} is outside [0.5, 3.5] for "
+            f"fidelity_presets.draft"
+        ),
+    ):
+        validate_config(config)
+
+
+@pytest.mark.parametrize("key", ["residual_shear_speed_m_s", "residual_shear_from_mm"])
+def test_a_residual_speed_or_start_at_zero_is_refused_naming_the_key(config, key):
+    config["dem_soil"][key] = 0.0
+    with pytest.raises(ConfigError, match=re.escape(f"config key 'dem_soil.{key}': 0.0 is not accepted")):
+        validate_config(config)
+
+
+def test_a_residual_change_the_presets_allow_passes(config):
+    config["dem_soil"].update(residual_shear_speed_m_s=0.05, residual_shear_from_mm=1.5, shear_ramp_mm=0.5)
+    validate_config(config)

@@ -45,6 +45,27 @@ def estimated_particles(radius_min_m: float, radius_max_m: float, area_m2: float
     return PACKING_FRACTION * area_m2 / disc_area
 
 
+def shear_duration_s(
+    shear_distance_m: float,
+    shear_speed_m_s: float,
+    shear_ramp_m: float = 0.0,
+    residual_shear_speed_m_s: float | None = None,
+    residual_shear_from_m: float | None = None,
+) -> float:
+    """Seconds of simulated time the shear takes (templates/partials/ramp.py.j2): the ramp from
+    rest at constant acceleration (twice its length at full speed), the shear speed to the
+    residual's change, the change over the ramp's length at constant acceleration, then the
+    residual speed to the end."""
+    if residual_shear_speed_m_s is None:
+        return (shear_distance_m + shear_ramp_m) / shear_speed_m_s
+    assert residual_shear_from_m is not None, "a residual speed comes with the shear where it starts"
+    return (
+        (residual_shear_from_m + shear_ramp_m) / shear_speed_m_s
+        + 2.0 * shear_ramp_m / (shear_speed_m_s + residual_shear_speed_m_s)
+        + (shear_distance_m - residual_shear_from_m - shear_ramp_m) / residual_shear_speed_m_s
+    )
+
+
 def estimated_shear_wall_time_s(
     config: Mapping[str, Any],
     radius_scale: float,
@@ -65,6 +86,14 @@ def estimated_shear_wall_time_s(
         1e6 * soil["young_modulus_mpa"],
         soil["timestep_safety"],
     )
-    # the constant-acceleration ramp takes as long as twice its length at full speed
-    duration = 1e-3 * (shear_distance_mm + shear_ramp_mm) / shear_speed_m_s
+    residual_speed, residual_from = soil.get("residual_shear_speed_m_s"), soil.get("residual_shear_from_mm")
+    if residual_speed is None or residual_from is None:  # one alone is refused by its own check
+        residual_speed = residual_from = None
+    duration = shear_duration_s(
+        1e-3 * shear_distance_mm,
+        shear_speed_m_s,
+        1e-3 * shear_ramp_mm,
+        residual_speed,
+        None if residual_from is None else 1e-3 * residual_from,
+    )
     return duration / timestep * estimated_particles(radius_min, radius_max, area_m2) / PARTICLE_STEPS_PER_S

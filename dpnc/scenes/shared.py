@@ -18,14 +18,28 @@ LABEL_PARAMETERS = ("fidelity", "bed_packing_seed")
 identity travels with its results) and change nothing in it: the bed's packing seed is also among
 the bed's own parameters."""
 
-UNSET_WHEN_NULL = ("consolidation_contact_friction", "packing_state")
+UNSET_WHEN_NULL = (
+    "consolidation_contact_friction",
+    "packing_state",
+    "residual_shear_speed_m_s",
+    "residual_shear_from_m",
+)
 """Template parameters added after scenes had been recorded, whose null leaves a scene as it was
-(the contact friction while consolidating, the packing a direct shear may load): a scene's
+(the contact friction while consolidating, the packing a direct shear may load, the shear's
+residual speed): a scene's
 digest leaves them out while they are null, so the records made before them still count."""
 
-SOIL_KNOBS = ("local_damping", "shear_local_damping", "timestep_safety", "shear_ramp_mm")
+SOIL_KNOBS = (
+    "local_damping",
+    "shear_local_damping",
+    "timestep_safety",
+    "shear_ramp_mm",
+    "residual_shear_speed_m_s",
+    "residual_shear_from_mm",
+)
 """The numerical knobs of ``dem_soil`` that a fidelity may set for its scenes (the fidelity
-study's damping and time-step ladders, the convergence study's shear damping and ramp)."""
+study's damping and time-step ladders, the convergence study's shear damping and ramp; the
+residual speed, a cost lever)."""
 
 
 @dataclass(frozen=True)
@@ -42,6 +56,10 @@ class SceneFidelity:
     shear_local_damping: float  # while shearing
     timestep_safety: float  # of YADE's stiffness time-step estimate
     shear_ramp_m: float  # the shear's start at constant acceleration (0: at once)
+    # the speed of the curve's residual tail, from residual_shear_from_m of shear on (None: the
+    # shear speed throughout)
+    residual_shear_speed_m_s: float | None = None
+    residual_shear_from_m: float | None = None
 
     @classmethod
     def from_preset(cls, config: Mapping[str, Any], name: str | None = None) -> SceneFidelity:
@@ -69,6 +87,12 @@ class SceneFidelity:
             shear_local_damping=float(levels["shear_local_damping"]),
             timestep_safety=float(levels["timestep_safety"]),
             shear_ramp_m=1e-3 * float(levels["shear_ramp_mm"]),
+            residual_shear_speed_m_s=_optional_float(levels.get("residual_shear_speed_m_s")),
+            residual_shear_from_m=_optional_float(
+                None
+                if levels.get("residual_shear_from_mm") is None
+                else 1e-3 * float(levels["residual_shear_from_mm"])
+            ),
         )
 
 
@@ -99,6 +123,8 @@ def dem_soil_parameters(config: Mapping[str, Any], fidelity: SceneFidelity) -> d
         "local_damping": fidelity.local_damping,
         "shear_local_damping": fidelity.shear_local_damping,
         "shear_ramp_m": fidelity.shear_ramp_m,
+        "residual_shear_speed_m_s": fidelity.residual_shear_speed_m_s,
+        "residual_shear_from_m": fidelity.residual_shear_from_m,
         "timestep_safety": fidelity.timestep_safety,
         "monitor_interval_steps": int(soil["monitor_interval_steps"]),
     }

@@ -148,7 +148,8 @@ properties:
     additionalProperties: false
     required: [young_modulus_mpa, stiffness_ratio, contact_friction, consolidation_contact_friction,
                bond_strength_kpa, rolling_stiffness, rolling_friction, local_damping, shear_local_damping,
-               shear_ramp_mm, timestep_safety, monitor_interval_steps]
+               shear_ramp_mm, residual_shear_speed_m_s, residual_shear_from_mm, timestep_safety,
+               monitor_interval_steps]
     properties:
       young_modulus_mpa:
         description: Contact modulus E, MPa (kn = 2 E R1 R2 / (R1 + R2)).
@@ -203,6 +204,24 @@ properties:
         type: number
         minimum: 0.0
         maximum: 10.0
+      residual_shear_speed_m_s:
+        description: >-
+          Speed, m/s, of the shear box's moving half and the grouser plate over the curve's residual
+          tail: from residual_shear_from_mm of shear on they change to it at a constant rate over
+          shear_ramp_mm (which must be above 0), so the peak is sheared at the shear speed and the tail,
+          whose reading converges at a higher speed, faster (a cost lever, docs/convergence.md). Null:
+          the shear speed throughout. Set with residual_shear_from_mm; the track check does not use it.
+        type: [number, "null"]
+        exclusiveMinimum: 0.0
+        maximum: 1.0
+      residual_shear_from_mm:
+        description: >-
+          Shear displacement, mm, at which the change to residual_shear_speed_m_s starts (null with
+          it); past every peak the study reads, and the change (this plus shear_ramp_mm) over before
+          the residual window, the last fifth of every preset's shear_distance_mm.
+        type: [number, "null"]
+        exclusiveMinimum: 0.0
+        maximum: 100.0
       timestep_safety:
         description: Time step as a fraction of the critical time step (GlobalStiffnessTimeStepper).
         type: number
