@@ -5,9 +5,10 @@ For each case and lever set, runs the convergence study's scene (its discs, ramp
 knobs) on each packing seed and prints the CPU seconds per run (a grouser run's bed apart),
 tau_max, tau_res and K_omega of Wong's hump law, and how far the lever's seed mean is from
 today's in units of the difference's standard error (|mean difference| / sqrt(s1^2/n1 + s2^2/n2)):
-a lever is kept only where that stays within 2, at fewer CPU seconds.  Today's runs are read from
-the records in validation/convergence/runs where they exist (same knobs), else run here.  A
-benchmark prints figures; it asserts nothing.
+a lever is kept only where that stays within 2, at fewer CPU seconds.  As the lever's runs
+share today's packings, the seed-by-seed (paired) shift is printed too: a shift the seeds'
+scatter hides.  Today's runs are read from the records in validation/convergence/runs where they
+exist (same knobs), else run here.  A benchmark prints figures; it asserts nothing.
 
     .venv/bin/python benchmarks/bench_cost_levers.py                                  # the defaults
     .venv/bin/python benchmarks/bench_cost_levers.py --cases direct_shear_3.56727kpa --seeds 1 2 3 \\
@@ -219,6 +220,16 @@ def main() -> None:
                 print(f"{'':<54}displacement at the moving-average peak, mm, seed by seed: {at_peak}")
             by_seed = " ".join(f"{1e-3 * v['tau_max_pa']:.2f}" for v in values)
             print(f"{'':<54}tau_max, kPa, seed by seed: {by_seed}")
+            if today and lever != "today" and len(values) > 1:
+                # the lever's run and today's share each seed's packing: their differences, seed
+                # by seed, show a shift that the seeds' scatter hides (mean +- its standard error)
+                shifts = []
+                for quantity in QUANTITIES:
+                    scale = 1e3 if quantity == "k_omega_m" else 1e-3
+                    paired = scale * (np.array([v[quantity] for v in values]) - [v[quantity] for v in today])
+                    error = paired.std(ddof=1) / math.sqrt(paired.size)
+                    shifts.append(f"{quantity.rsplit('_', 1)[0]} {paired.mean():+.3g} +- {error:.2g}")
+                print(f"{'':<54}paired shift against today (kPa, mm): {', '.join(shifts)}")
 
 
 if __name__ == "__main__":
