@@ -197,7 +197,12 @@ WILDCARD_SCALARS = (
 PRESET_KNOBS = ("radius_scale", "shear_speed_m_s", "shear_distance_mm", "record_interval_mm")
 # The shear knobs of dem_soil that a preset may set for itself (absent or null: dem_soil's); where
 # set, they name the fidelity study's runs of that preset too.
-PRESET_SHEAR_KNOBS = ("shear_local_damping", "shear_ramp_mm")
+PRESET_SHEAR_KNOBS = (
+    "shear_local_damping",
+    "shear_ramp_mm",
+    "residual_shear_speed_m_s",
+    "residual_shear_from_mm",
+)
 
 
 def _file_name_problem(key: str, value: Any) -> str | None:
@@ -467,33 +472,44 @@ def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
 
 
 def _residual_speed_problems(config: Mapping[str, Any]) -> list[str]:
-    """dem_soil's residual speed and where it starts go together, and for every preset the change
-    starts after the start's ramp and ends before the residual window (the last RESIDUAL_FRACTION
-    of the shear), over a ramp above 0 (a change at once sends the stress wave the ramp avoids)."""
-    soil = config["dem_soil"]
-    speed, start = soil["residual_shear_speed_m_s"], soil["residual_shear_from_mm"]
-    if (speed is None) != (start is None):
-        null, other = ("residual_shear_from_mm", "residual_shear_speed_m_s")[:: 1 if start is None else -1]
-        return [
-            f"config key 'dem_soil.{null}': null while dem_soil.{other} = {soil[other]!r} (accepted: "
-            f"both null, or both set: the residual speed, m/s, and the shear, mm, from which the "
-            f"boundary changes to it)"
-        ]
-    if speed is None:
-        return []
+    """A residual speed and where it starts go together (dem_soil's, or a preset's own), and for
+    every preset the change starts after the start's ramp and ends before the residual window
+    (the last RESIDUAL_FRACTION of the shear), over a ramp above 0 (a change at once sends the
+    stress wave the ramp avoids)."""
+    pair = ("residual_shear_speed_m_s", "residual_shear_from_mm")
     problems = []
+    sections = [("dem_soil", config["dem_soil"])]
+    sections += [
+        (f"fidelity_presets.{name}", preset) for name, preset in sorted(config["fidelity_presets"].items())
+    ]
+    for section, knobs in sections:
+        speed, start = (knobs.get(knob) for knob in pair)
+        if (speed is None) != (start is None):
+            null, other = pair[::-1] if start is None else pair
+            problems.append(
+                f"config key '{section}.{null}': null while {section}.{other} = {knobs[other]!r} "
+                f"(accepted: both null, or both set: the residual speed, m/s, and the shear, mm, "
+                f"from which the boundary changes to it)"
+            )
+    if problems:
+        return problems
     for name, preset in sorted(config["fidelity_presets"].items()):
+        speed, start = (preset_shear_knob(config, name, knob) for knob in pair)
+        if speed is None:
+            continue
+        key = "dem_soil" if preset.get(pair[0]) is None else f"fidelity_presets.{name}"
         ramp = preset_shear_knob(config, name, "shear_ramp_mm")
         window = (1.0 - RESIDUAL_FRACTION) * preset["shear_distance_mm"]
         if ramp <= 0:
             problems.append(
-                f"config key 'dem_soil.residual_shear_speed_m_s': {speed!r} needs a ramp to change "
+                f"config key '{key}.residual_shear_speed_m_s': {speed!r} needs a ramp to change "
                 f"speed over, and fidelity_presets.{name} shears with shear_ramp_mm = {ramp!r} "
-                f"(accepted: a residual speed with a shear_ramp_mm above 0 for every preset, or null)"
+                f"(accepted: a residual speed with a shear_ramp_mm above 0 for every preset it "
+                f"applies to, or null)"
             )
         elif not ramp <= start <= window - ramp:
             problems.append(
-                f"config key 'dem_soil.residual_shear_from_mm': {start!r} is outside "
+                f"config key '{key}.residual_shear_from_mm': {start!r} is outside "
                 f"[{ramp:g}, {window - ramp:g}] for fidelity_presets.{name} (accepted: from the end "
                 f"of the start's ramp, shear_ramp_mm = {ramp:g}, to where the change, another "
                 f"{ramp:g} mm, ends at the residual window, the last {RESIDUAL_FRACTION:.0%} of its "
@@ -508,8 +524,8 @@ def same_ratio(ratio: float, other: float) -> bool:
 
 
 def preset_shear_knob(config: Mapping[str, Any], preset: str, knob: str) -> Any:
-    """A preset's ``shear_local_damping`` or ``shear_ramp_mm``: its own, or (absent or null)
-    ``dem_soil``'s."""
+    """A preset's ``shear_local_damping``, ``shear_ramp_mm`` or residual speed knob: its own, or
+    (absent or null) ``dem_soil``'s."""
     value = config["fidelity_presets"].get(preset, {}).get(knob)
     return config["dem_soil"][knob] if value is None else value
 

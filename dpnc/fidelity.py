@@ -53,6 +53,9 @@ class FidelityLevel:
     # it was before presets could set them
     shear_local_damping: float | None = None
     shear_ramp_mm: float | None = None
+    # a preset's own residual speed and where it starts (None: dem_soil's, the name as before)
+    residual_shear_speed_m_s: float | None = None
+    residual_shear_from_mm: float | None = None
 
     @property
     def name(self) -> str:
@@ -62,6 +65,11 @@ class FidelityLevel:
             "" if self.shear_local_damping is None else f"_sd{format_wildcard(self.shear_local_damping)}"
         )
         shear_tag += "" if self.shear_ramp_mm is None else f"_ramp{format_wildcard(self.shear_ramp_mm)}"
+        if self.residual_shear_speed_m_s is not None:
+            shear_tag += (
+                f"_res{format_wildcard(self.residual_shear_speed_m_s)}"
+                f"from{format_wildcard(float(self.residual_shear_from_mm))}"
+            )
         return (
             f"r{format_wildcard(self.radius_scale)}_v{format_wildcard(self.shear_speed_m_s)}"
             f"_j{format_wildcard(self.shear_distance_mm)}_rec{format_wildcard(self.record_interval_mm)}"
@@ -90,6 +98,8 @@ class FidelityLevel:
                 ),
                 "timestep_safety": self.timestep_safety,
                 "shear_ramp_mm": self.shear_ramp_mm,
+                "residual_shear_speed_m_s": self.residual_shear_speed_m_s,
+                "residual_shear_from_mm": self.residual_shear_from_mm,
             },
         )
 
@@ -113,6 +123,8 @@ def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
         packing_seed=int(config["direct_shear"]["packing_seeds"][0]),
         shear_local_damping=own("shear_local_damping"),
         shear_ramp_mm=own("shear_ramp_mm"),
+        residual_shear_speed_m_s=own("residual_shear_speed_m_s"),
+        residual_shear_from_mm=own("residual_shear_from_mm"),
     )
 
 

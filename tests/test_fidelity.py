@@ -121,6 +121,39 @@ def test_a_preset_with_its_own_shear_knobs_is_its_scene_and_says_so_in_its_name(
     }
 
 
+def test_a_presets_own_residual_speed_reaches_its_scenes_and_its_name(config, study):
+    """A preset may shear its residual tail faster (a cost lever): its scenes get the speed and
+    where it starts, its fidelity-study level names them, and a preset without one keeps its name
+    and shears at one speed."""
+    config["fidelity_presets"]["quasi_static"].update(
+        residual_shear_speed_m_s=0.05, residual_shear_from_mm=1.5
+    )
+    validate_config(config)
+    level = preset_level(config, "quasi_static")
+    assert "_ramp0.5_res0.05from1.5_" in level.name
+    scene = fidelity_direct_shear_parameters(config, study, level)
+    assert (scene["residual_shear_speed_m_s"], scene["residual_shear_from_m"]) == (
+        0.05,
+        pytest.approx(1.5e-3),
+    )
+    by_preset = direct_shear_parameters(
+        config, study.normal_stress_kpa, SceneFidelity.from_preset(config, "quasi_static"), level.packing_seed
+    )
+    assert by_preset["residual_shear_speed_m_s"] == 0.05
+    draft = fidelity_direct_shear_parameters(config, study, preset_level(config, "draft"))
+    assert "_res" not in preset_level(config, "draft").name and draft["residual_shear_speed_m_s"] is None
+
+
+def test_half_a_presets_residual_speed_is_refused_naming_the_presets_key(config):
+    config["fidelity_presets"]["quasi_static"]["residual_shear_speed_m_s"] = 0.05
+    with pytest.raises(
+        ConfigError,
+        match="config key 'fidelity_presets.quasi_static.residual_shear_from_mm': null while "
+        "fidelity_presets.quasi_static.residual_shear_speed_m_s = 0.05",
+    ):
+        validate_config(config)
+
+
 @pytest.mark.parametrize(
     "key, value, fragment",
     [

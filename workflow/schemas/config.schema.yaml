@@ -51,6 +51,12 @@ $defs:
         oneOf:
           - {type: "null"}
           - {$ref: "#/properties/dem_soil/properties/shear_ramp_mm"}
+      residual_shear_speed_m_s:
+        description: The speed of the curve's residual tail at this preset, m/s (with residual_shear_from_mm; dem_soil.residual_shear_speed_m_s says how); absent or null is dem_soil's.
+        $ref: "#/properties/dem_soil/properties/residual_shear_speed_m_s"   # a number, or null
+      residual_shear_from_mm:
+        description: The shear at which this preset's change to its residual speed starts, mm; absent or null is dem_soil's.
+        $ref: "#/properties/dem_soil/properties/residual_shear_from_mm"   # a number, or null
 
 properties:
   fidelity:
