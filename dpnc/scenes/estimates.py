@@ -86,14 +86,7 @@ def estimated_shear_wall_time_s(
         1e6 * soil["young_modulus_mpa"],
         soil["timestep_safety"],
     )
-    residual_speed, residual_from = soil.get("residual_shear_speed_m_s"), soil.get("residual_shear_from_mm")
-    if residual_speed is None or residual_from is None:  # one alone is refused by its own check
-        residual_speed = residual_from = None
-    duration = shear_duration_s(
-        1e-3 * shear_distance_mm,
-        shear_speed_m_s,
-        1e-3 * shear_ramp_mm,
-        residual_speed,
-        None if residual_from is None else 1e-3 * residual_from,
-    )
+    # at one speed: the scenes this estimates (the convergence study's, the scale transfer's, the
+    # operating strength's) keep one, whatever dem_soil's residual speed (dpnc.convergence)
+    duration = shear_duration_s(1e-3 * shear_distance_mm, shear_speed_m_s, 1e-3 * shear_ramp_mm)
     return duration / timestep * estimated_particles(radius_min, radius_max, area_m2) / PARTICLE_STEPS_PER_S
