@@ -214,8 +214,8 @@ properties:
         description: >-
           Speed, m/s, of the shear box's moving half and the grouser plate over the curve's residual
           tail: from residual_shear_from_mm of shear on they change to it at a constant rate over
-          shear_ramp_mm (which must be above 0), so the peak is sheared at the shear speed and the tail,
-          whose reading converges at a higher speed, faster (a cost lever, docs/convergence.md). Null:
+          shear_ramp_mm (which must be above 0), so the peak is sheared at the shear speed and the tail
+          faster (a cost lever, docs/convergence.md: it lowers tau_res by 7-15 %, so no preset sets it). Null:
           the shear speed throughout. Set with residual_shear_from_mm; the track check does not use it.
         type: [number, "null"]
         exclusiveMinimum: 0.0
