@@ -434,6 +434,24 @@ def _convergence_problems(config: Mapping[str, Any]) -> list[str]:
                     f"config key 'convergence.{target_key}[{index}]': {value!r} is not {what} "
                     f"(accepted: one of convergence.{cases_key} = {study[cases_key]!r})"
                 )
+    for index, seed in enumerate(study["extra_packing_seeds"]):
+        if seed in study["packing_seeds"]:
+            problems.append(
+                f"config key 'convergence.extra_packing_seeds[{index}]': {seed!r} is one of "
+                f"convergence.packing_seeds = {study['packing_seeds']!r} (accepted: a seed that "
+                f"every rung does not run on already)"
+            )
+    if bool(study["extra_packing_seeds"]) != (study["extra_seeds_from_speed_m_s"] is not None):
+        given, other = (
+            ("extra_packing_seeds", "extra_seeds_from_speed_m_s")
+            if study["extra_packing_seeds"]
+            else ("extra_seeds_from_speed_m_s", "extra_packing_seeds")
+        )
+        problems.append(
+            f"config key 'convergence.{other}': {study[other]!r} while convergence.{given} = "
+            f"{study[given]!r} (accepted: both set, the extra seeds and the speed at and below which "
+            f"they run, or [] and null)"
+        )
     if base in presets and not problems:
         preset = presets[base]
         areas = [scene_area_m2(config, "direct_shear")] * bool(study["direct_shear_normal_stresses_kpa"]) + [

@@ -208,6 +208,8 @@ class ConvergenceStudy:
     damping_ladder: tuple[float, ...]  # most damped first
     damping_ladder_speed_m_s: float
     seeds: tuple[int, ...]
+    extra_seeds: tuple[int, ...]  # more seeds on the speed ladder's slow rungs, those at or
+    extra_seeds_from_speed_m_s: float  # below this speed (0: none): the preset check's scatter
     base: ConvergenceRun  # the discs, distances and ramp of every run
     record_intervals_mm: Mapping[str, float]  # by scene: the grouser curve's brittle early peak
     # wants finer records than the direct shear's (docs/convergence.md, 2026-12-18)
@@ -263,6 +265,8 @@ class ConvergenceStudy:
             damping_ladder=tuple(float(d) for d in study["damping_ladder"]),
             damping_ladder_speed_m_s=float(study["damping_ladder_speed_m_s"]),
             seeds=tuple(int(s) for s in study["packing_seeds"]),
+            extra_seeds=tuple(int(s) for s in study["extra_packing_seeds"]),
+            extra_seeds_from_speed_m_s=float(study["extra_seeds_from_speed_m_s"] or 0.0),
             base=base,
             record_intervals_mm=record_intervals_mm,
         )
@@ -298,12 +302,22 @@ class ConvergenceStudy:
         past = int((scene, case) in self.past_target_cases)
         return list(self.speeds_m_s[: len(speeds) + past])
 
+    def speed_rung_seeds(self, speed: float) -> tuple[int, ...]:
+        """The packing seeds of a speed-ladder rung: every rung's, and on the slow rungs (at or
+        below ``extra_seeds_from_speed_m_s``) the extra seeds too."""
+        if speed <= self.extra_seeds_from_speed_m_s:
+            return self.seeds + self.extra_seeds
+        return self.seeds
+
     def ladders(self, config: Mapping[str, Any]) -> dict[tuple[str, float, str], list[list[ConvergenceRun]]]:
         """(scene, case, ladder) -> the ladder's rungs, each a list of one run per seed."""
         ladders = {}
         for scene, case in self.cases:
             ladders[(scene, case, "speed")] = [
-                [self._run(scene, case, speed, self.shear_local_damping, seed) for seed in self.seeds]
+                [
+                    self._run(scene, case, speed, self.shear_local_damping, seed)
+                    for seed in self.speed_rung_seeds(speed)
+                ]
                 for speed in self.speed_ladder(config, scene, case)
             ]
             ladders[(scene, case, "damping")] = [

@@ -115,14 +115,38 @@ def test_a_target_case_that_is_not_a_case_is_refused(study_config, key, value):
 
 def test_every_rung_runs_on_every_seed_and_a_shared_run_once(study_config, study):
     runs = study.runs(study_config)
-    for rungs in study.ladders(study_config).values():
+    for (_scene, _case, ladder), rungs in study.ladders(study_config).items():
         for rung in rungs:
-            assert [run.packing_seed for run in rung] == list(study.seeds)
+            speed = rung[0].shear_speed_m_s
+            slow = ladder == "speed" and speed <= study.extra_seeds_from_speed_m_s
+            assert [run.packing_seed for run in rung] == list(study.seeds + study.extra_seeds * slow)
             assert all(run.name in runs for run in rung)
     # the speed ladder's rung at the damping ladder's speed and damping is one run
     total = sum(len(rung) for rungs in study.ladders(study_config).values() for rung in rungs)
     assert len(runs) < total
     assert len(set(runs)) == len(runs)
+
+
+def test_the_slow_rungs_alone_take_the_extra_seeds(study_config):
+    config = copy.deepcopy(study_config)
+    config["convergence"].update(extra_packing_seeds=[7, 8], extra_seeds_from_speed_m_s=0.025)
+    study = ConvergenceStudy.from_config(config)
+    seeds_by_speed = {
+        rung[0].shear_speed_m_s: [run.packing_seed for run in rung]
+        for (_scene, _case, ladder), rungs in study.ladders(config).items()
+        if ladder == "speed"
+        for rung in rungs
+    }
+    assert seeds_by_speed[0.05] == [1, 2, 3]
+    assert seeds_by_speed[0.025] == seeds_by_speed[0.0125] == [1, 2, 3, 7, 8]
+    # adding extra seeds renames no run of the others'
+    fewer = copy.deepcopy(config)
+    fewer["convergence"].update(extra_packing_seeds=[], extra_seeds_from_speed_m_s=None)
+    assert set(ConvergenceStudy.from_config(fewer).runs(fewer)) < set(study.runs(config))
+    # the damping ladder runs where no extra seed is asked for
+    config["convergence"]["damping_ladder_speed_m_s"] = 0.025
+    damped = ConvergenceStudy.from_config(config).ladders(config)[("grouser_shear", 0.62, "damping")]
+    assert all([run.packing_seed for run in rung] == [1, 2, 3] for rung in damped)
 
 
 def test_runs_are_ordered_fastest_first(study_config, study):
@@ -141,7 +165,7 @@ def test_rungs_of_a_seed_shear_the_same_packing(study_config, study):
         assert first["local_damping"] == study_config["dem_soil"]["local_damping"]
         assert first["shear_ramp_m"] == pytest.approx(1e-3 * study_config["convergence"]["shear_ramp_mm"])
     beds = study.beds(study_config)
-    assert sorted(run.packing_seed for run in beds.values()) == sorted(study.seeds)
+    assert sorted(run.packing_seed for run in beds.values()) == sorted(study.seeds + study.extra_seeds)
 
 
 def test_the_run_name_carries_every_knob(study_config, study):
@@ -198,9 +222,16 @@ def _synthetic_records(study_config, study, quantity_of_run, failed=(), missing=
     return pd.DataFrame(rows)
 
 
+def _seed_offset(study, run):
+    """The run's seed less its rung's mean seed: a noise that leaves every rung's mean alone."""
+    return run.packing_seed - float(np.mean(study.speed_rung_seeds(run.shear_speed_m_s)))
+
+
 def _rate_dependent(study_config, scatter=0.0):
+    study = ConvergenceStudy.from_config(study_config)
+
     def value(run):
-        noise = scatter * (run.packing_seed - 2)
+        noise = scatter * _seed_offset(study, run)
         return 3000.0 * (1 + 50 * run.inertial_number(study_config)) + noise
 
     return value
@@ -263,7 +294,7 @@ def test_a_speed_whose_figures_sit_within_the_slowest_rungs_scatter_is_converged
     check = _preset_check(
         study_config,
         study,
-        lambda run: 3000.0 * (1 + run.inertial_number(study_config)) + 200.0 * (run.packing_seed - 2),
+        lambda run: 3000.0 * (1 + run.inertial_number(study_config)) + 200.0 * _seed_offset(study, run),
     )
     assert check["within"].all()
     slowest = check.groupby("case")["inertial_number"].transform("min")
@@ -297,6 +328,10 @@ def test_a_speed_whose_figures_move_beyond_the_scatter_is_not_converged(study_co
         ("target_inertial_number", float("nan"), "convergence.target_inertial_number"),
         ("shear_speeds_m_s", [0.1, 0.05, 1e-4], "convergence.shear_speeds_m_s[2]': 0.0001 m/s needs about"),
         ("damping_ladder_speed_m_s", 1e-4, "beyond dem_run.timeout_min = 240"),
+        ("extra_packing_seeds", [4, 2], "extra_packing_seeds[1]': 2 is one of convergence.packing_seeds"),
+        ("extra_packing_seeds", [], "extra_packing_seeds': [] while convergence.extra_seeds_from"),
+        ("extra_seeds_from_speed_m_s", None, "extra_seeds_from_speed_m_s': None while convergence"),
+        ("extra_seeds_from_speed_m_s", -0.01, "convergence.extra_seeds_from_speed_m_s"),
     ],
 )
 def test_bad_convergence_keys_are_named(config, key, value, fragment):

@@ -554,7 +554,8 @@ properties:
                shear_speeds_m_s, target_inertial_number,
                target_direct_shear_normal_stresses_kpa, target_grouser_lambdas,
                past_target_direct_shear_normal_stresses_kpa, past_target_grouser_lambdas,
-               damping_ladder, damping_ladder_speed_m_s, packing_seeds]
+               damping_ladder, damping_ladder_speed_m_s, packing_seeds, extra_packing_seeds,
+               extra_seeds_from_speed_m_s]
     properties:
       base_preset:
         description: The preset (a key of fidelity_presets) whose discs, shear distance and record interval every run uses.
@@ -643,6 +644,19 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: integer, minimum: 0, maximum: 1000000}
+      extra_packing_seeds:
+        description: >-
+          More packing seeds (none of packing_seeds) for the speed ladder's rungs at or below
+          extra_seeds_from_speed_m_s: the preset check holds every rung to its case's slowest
+          rung's seed scatter, which three seeds estimate poorly. Adding one reruns only its runs.
+        type: array
+        uniqueItems: true
+        items: {type: integer, minimum: 0, maximum: 1000000}
+      extra_seeds_from_speed_m_s:
+        description: The speed ladder's rungs at or below this speed, m/s, run on extra_packing_seeds too; null with no extra seeds.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/$defs/fidelity_preset/properties/shear_speed_m_s"}
 
   scale_transfer:
     description: >-
