@@ -623,14 +623,69 @@ def extrapolation_table(
     return pd.DataFrame(rows)
 
 
-def preset_check_table(ladders: pd.DataFrame, extrapolation: pd.DataFrame) -> pd.DataFrame:
+def paired_change_table(
+    study: ConvergenceStudy, config: Mapping[str, Any], records: pd.DataFrame
+) -> pd.DataFrame:
+    """How much each quantity moves between a speed-ladder rung and its case's slowest rung
+    (the one that ran on two seeds or more, as the preset check takes), seed by seed: the rungs
+    of a seed shear the same packing, so the paired change is free of the packing's own scatter
+    that a difference of two seed means carries.  One row per rung other than the slowest and
+    quantity: the seeds both ran on, the mean of rung - slowest over them and its standard
+    error (NaN on fewer than two seeds)."""
+    by_name = _indexed(records)
+    rows = []
+    for (_scene, _case, ladder), rungs in study.ladders(config).items():
+        if ladder != "speed":
+            continue
+        ran = [{run.packing_seed: run.name for run in _ran(rung, by_name)} for rung in rungs]
+        candidates = [index for index, seeds in enumerate(ran) if len(seeds) >= 2]
+        if not candidates:
+            continue
+        slowest = min(candidates, key=lambda index: rungs[index][0].inertial_number(config))
+        for index, rung in enumerate(rungs):
+            if index == slowest:
+                continue
+            shared = sorted(set(ran[index]) & set(ran[slowest]))
+            for quantity in QUANTITIES:
+                changes = np.array(
+                    [
+                        float(by_name.loc[ran[index][seed], quantity])
+                        - float(by_name.loc[ran[slowest][seed], quantity])
+                        for seed in shared
+                    ]
+                )
+                enough = len(changes) >= 2
+                rows.append(
+                    {
+                        "shear_speed_m_s": rung[0].shear_speed_m_s,
+                        "case": rung[0].case_name,
+                        "quantity": quantity,
+                        "paired_seeds": len(changes),
+                        "paired_change": float(changes.mean()) if enough else math.nan,
+                        "paired_change_se": (
+                            float(changes.std(ddof=1) / math.sqrt(len(changes))) if enough else math.nan
+                        ),
+                    }
+                )
+    return pd.DataFrame(
+        rows,
+        columns=["shear_speed_m_s", "case", "quantity", "paired_seeds", "paired_change", "paired_change_se"],
+    )
+
+
+def preset_check_table(
+    ladders: pd.DataFrame, extrapolation: pd.DataFrame, paired: pd.DataFrame | None = None
+) -> pd.DataFrame:
     """Is a preset at each speed of the speed ladders on the converged side (issue 27, point 4)?
     One row per speed, case and quantity: the rung's seed mean against its reference, and whether
     it is within the reference's scatter.  The reference is the case's slowest rung that ran on
     two seeds or more (allowed: that rung's seed standard deviation) or, at that slowest rung
     itself, the extrapolated q0 (allowed: the rung's own seed standard deviation plus q0's
     uncertainty, as the held-out check allows); a speed the case did not run has no row.  A
-    speed is converged when every one of its rows is within."""
+    speed is converged when every one of its rows is within.  With ``paired``
+    (:func:`paired_change_table`) each row also carries the seed-by-seed change from the slowest
+    rung and its standard error, which say whether a row outside is a change or the seeds'
+    chance; they do not enter ``within``."""
     rows = []
     speed_rungs = ladders[(ladders["ladder"] == "speed") & (ladders["seeds_ran"] >= 2)]
     for (scene, case), rungs in speed_rungs.groupby(["scene", "case"], sort=False):
@@ -667,7 +722,7 @@ def preset_check_table(ladders: pd.DataFrame, extrapolation: pd.DataFrame) -> pd
                         "within": bool(abs(value - reference) <= allowed),
                     }
                 )
-    return pd.DataFrame(
+    check = pd.DataFrame(
         rows,
         columns=[
             "shear_speed_m_s",
@@ -683,6 +738,9 @@ def preset_check_table(ladders: pd.DataFrame, extrapolation: pd.DataFrame) -> pd
             "within",
         ],
     )
+    if paired is None:
+        return check
+    return check.merge(paired, on=["shear_speed_m_s", "case", "quantity"], how="left")
 
 
 def write_convergence_tables(
@@ -710,7 +768,8 @@ def write_convergence_tables(
     extrapolation = extrapolation_table(study, config, records)
     tables = [(ladders, ladders_path), (extrapolation, extrapolation_path)]
     if preset_check_path is not None:
-        tables.append((preset_check_table(ladders, extrapolation), preset_check_path))
+        paired = paired_change_table(study, config, records)
+        tables.append((preset_check_table(ladders, extrapolation, paired), preset_check_path))
     for table, path in tables:
         with atomic_output(path) as temporary:
             table.to_csv(temporary, index=False, float_format="%.6g")

@@ -22,6 +22,7 @@ from dpnc.convergence import (
     extrapolation_table,
     fit_rate_law,
     ladder_table,
+    paired_change_table,
     preset_check_table,
     rate_law,
 )
@@ -307,6 +308,41 @@ def test_a_speed_whose_figures_move_beyond_the_scatter_is_not_converged(study_co
     tau_max = check[check["quantity"] == "tau_max_pa"]
     fastest = tau_max["shear_speed_m_s"] == tau_max["shear_speed_m_s"].max()
     assert not tau_max[fastest]["within"].any()  # 50 I of 3 kPa against 10 Pa of scatter
+
+
+def test_the_paired_change_takes_out_each_packings_own_offset(study_config, study):
+    """Each seed's packing shifts every rung alike: the seed-by-seed change from the slowest rung
+    is the rate law's alone, and a seed that failed at a rung leaves that rung's pairs."""
+    law = _rate_dependent(study_config)
+
+    def value(run):
+        return law(run) + 400.0 * run.packing_seed
+
+    runs = study.runs(study_config)
+    ladder = study.ladders(study_config)[("grouser_shear", 0.62, "speed")]
+    failed = ladder[0][0].name  # the fastest rung's first seed
+    records = _synthetic_records(study_config, study, value, failed={failed})
+    paired = paired_change_table(study, study_config, records)
+    rows = paired[(paired["case"] == ladder[0][0].case_name) & (paired["quantity"] == "tau_max_pa")]
+    slowest = ladder[-1][0]
+    assert len(rows) == len(ladder) - 1 and slowest.shear_speed_m_s not in set(rows["shear_speed_m_s"])
+    for _, row in rows.iterrows():
+        rung = next(rung for rung in ladder if rung[0].shear_speed_m_s == row.shear_speed_m_s)
+        inertial = rung[0].inertial_number(study_config)
+        expected = 3000.0 * 50 * (inertial - slowest.inertial_number(study_config))
+        assert row.paired_change == pytest.approx(expected, rel=1e-9)
+        assert row.paired_change_se == pytest.approx(0.0, abs=1e-6)
+        shared = set(study.speed_rung_seeds(rung[0].shear_speed_m_s))
+        if rung[0].shear_speed_m_s == runs[failed].shear_speed_m_s:
+            shared.discard(runs[failed].packing_seed)
+        assert row.paired_seeds == len(shared)
+    # the preset check carries them beside its own columns, which they do not change
+    ladders = ladder_table(study, study_config, records)
+    extrapolation = extrapolation_table(study, study_config, records)
+    plain = preset_check_table(ladders, extrapolation)
+    check = preset_check_table(ladders, extrapolation, paired)
+    assert check[plain.columns].equals(plain)
+    assert check["paired_change"].notna().sum() == paired["paired_change"].notna().sum()
 
 
 @pytest.mark.parametrize(
