@@ -424,11 +424,19 @@ def pareto_front(cpu_time_s: Sequence[float], error: Sequence[float]) -> np.ndar
     return np.array(front, dtype=int)
 
 
-def read_benchmark(path) -> tuple[float, float]:
-    """(CPU time, wall time) in s from a Snakemake ``benchmark:`` TSV; CPU time falls back to
-    the wall time where the benchmark measured none."""
+def read_benchmark(path, log_path=None) -> tuple[float, float]:
+    """(CPU time, wall time) in s of a DEM job from its Snakemake ``benchmark:`` TSV and, where
+    ``log_path`` is given and ends in the job's cost line (:func:`dpnc.cost.write_job_cost`, the
+    job's own and its scene's CPU), the CPU time from that line: Snakemake samples a job's CPU
+    every 30 s and misses what the last interval used (a 43 s grouser bed read 13 of its 38
+    CPU-s).  Without either, CPU time falls back to the wall time."""
+    from dpnc.cost import read_job_cost
+
     table = pd.read_csv(path, sep="\t")
     wall = float(table["s"].iloc[0])
+    logged = read_job_cost(log_path) if log_path else None
+    if logged is not None and logged > 0:
+        return logged, wall
     cpu = float(table["cpu_time"].iloc[0]) if "cpu_time" in table else math.nan
     return (cpu if math.isfinite(cpu) and cpu > 0 else wall), wall
 

@@ -26,6 +26,7 @@ from dpnc.convergence import (
     preset_check_table,
     rate_law,
 )
+from dpnc.cost import read_job_cost
 from dpnc.scenes.geometry import grouser_normal_stress
 
 
@@ -432,6 +433,11 @@ class TestConvergenceTarget:
                 figures = record["figures"]
                 assert figures["tau_max_pa"] > 0 and figures["cpu_time_s"] > 0
                 assert (figures["bed_cpu_time_s"] > 0) == (run.scene == "grouser_shear")
+                # the job's own CPU time, which its log ends in, not the benchmark's 30 s samples
+                logs = workdir / "results/convergence/logs"
+                assert figures["cpu_time_s"] == read_job_cost(logs / f"run_{name}.log")
+                if run.scene == "grouser_shear":
+                    assert figures["bed_cpu_time_s"] == read_job_cost(logs / f"run_{run.bed_name}.log")
             else:
                 assert record["failure"]["reason"]
 

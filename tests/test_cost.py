@@ -13,6 +13,7 @@ import pytest
 
 from dpnc import cost
 from dpnc.autocalibration import SearchSpace, trial_scene_digest
+from dpnc.fidelity import read_benchmark
 from dpnc.scenes.direct_shear import direct_shear_parameters, influence_range_parameters
 from dpnc.scenes.estimates import PACKING_FRACTION
 from dpnc.scenes.grouser_bed import grouser_bed_parameters, track_check_bed_parameters
@@ -194,6 +195,23 @@ def test_the_benchmark_cpu_time_gets_half_of_the_interval_it_may_have_missed(tmp
     path.write_text("s\th:m:s\tmax_rss\tcpu_time\n100.0\t0:01:40\t50\t60.0\n")
     assert cost.read_benchmark_cpu_s(path) == 75.0
     assert cost.read_benchmark_cpu_s(tmp_path / "missing.tsv") is None
+
+
+def test_a_records_cpu_time_is_the_jobs_own_where_its_log_has_it(tmp_path):
+    """The records' reader takes the CPU time a job's log ends in (its own rusage) over the
+    benchmark's 30 s samples, which read a 43 s grouser bed as 13 of its 38 CPU-s."""
+    benchmark = tmp_path / "run_grouser_bed_r2_s4.tsv"
+    benchmark.write_text("s\th:m:s\tmax_rss\tcpu_time\n42.76\t0:00:42\t328\t13.08\n")
+    log = tmp_path / "run_grouser_bed_r2_s4.log"
+    log.write_text("[bed] consolidated in 31000 steps\n")
+    assert read_benchmark(benchmark) == (13.08, 42.76)
+    assert read_benchmark(benchmark, log) == (13.08, 42.76)  # no cost line: the benchmark's
+    cost.write_job_cost(log)
+    logged = cost.read_job_cost(log)
+    assert read_benchmark(benchmark, log) == (logged, 42.76)
+    log.write_text("DPNC-COST cpu_time_s=38.294 wall_time_s=43.119\n")
+    assert read_benchmark(benchmark, log) == (38.294, 42.76)
+    assert read_benchmark(benchmark, tmp_path / "missing.log") == (13.08, 42.76)
 
 
 def test_a_job_writes_its_cost_line_and_it_is_read_back(tmp_path):

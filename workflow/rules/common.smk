@@ -178,7 +178,7 @@ def fidelity_precision(scene):
 
 def fidelity_runs(kind, folder="runs", suffix=""):
     names = FIDELITY_BEDS if kind == "grouser_bed" else FIDELITY_LEVELS[kind]
-    prefix = "run_" if folder == "benchmarks" else ""
+    prefix = "run_" if folder in ("benchmarks", "logs") else ""
     return [f"{FIDELITY_RESULTS}/{folder}/{prefix}{kind}_{name}{suffix}" for name in names]
 
 

@@ -85,6 +85,10 @@ rule record_convergence_run:
         record=f"{CONVERGENCE_RESULTS}/records/{{convergence_run}}.json",
     params:
         run=lambda wildcards: CONVERGENCE_RUNS[wildcards.convergence_run],
+        # the jobs' logs end in their own CPU time, which the benchmarks sample only every 30 s
+        run_log=lambda wildcards: f"{CONVERGENCE_RESULTS}/logs/run_{wildcards.convergence_run}.log",
+        bed_logs=lambda wildcards: [
+            f"{CONVERGENCE_RESULTS}/logs/run_{Path(bed).name}.log" for bed in convergence_bed_run(wildcards)],
     log:
         f"{CONVERGENCE_RESULTS}/logs/record_{{convergence_run}}.log",
     script:

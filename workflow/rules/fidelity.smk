@@ -124,6 +124,10 @@ rule fidelity:
         study_config={key: config[key] for key in ("fidelity_study", "fidelity_presets", "dem_soil",
                                                    "direct_shear")},
         grouser_normal_stress_pa=grouser_normal_stress(config),
+        # the runs' logs end in their own CPU time, which the benchmarks sample only every 30 s
+        direct_shear_logs=fidelity_runs("direct_shear", "logs", ".log"),
+        grouser_logs=fidelity_runs("grouser_shear", "logs", ".log"),
+        bed_logs=fidelity_runs("grouser_bed", "logs", ".log"),
     log:
         f"{FIDELITY_RESULTS}/logs/fidelity.log",
     script:

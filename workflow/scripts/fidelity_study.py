@@ -25,20 +25,30 @@ def main(snakemake):
     config = snakemake.params.study_config
     study = FidelityStudy.from_config(config)
     beds = {
-        Path(path).stem.removeprefix("run_grouser_bed_"): read_benchmark(path)
-        for path in snakemake.input.bed_benchmarks
+        Path(path).stem.removeprefix("run_grouser_bed_"): read_benchmark(path, log)
+        for path, log in zip(snakemake.input.bed_benchmarks, snakemake.params.bed_logs, strict=True)
     }
     normal_stress = {
         "direct_shear": 1e3 * study.normal_stress_kpa,
         "grouser_shear": snakemake.params.grouser_normal_stress_pa,
     }
     inputs = {
-        "direct_shear": (snakemake.input.direct_shear_runs, snakemake.input.direct_shear_benchmarks),
-        "grouser_shear": (snakemake.input.grouser_runs, snakemake.input.grouser_benchmarks),
+        "direct_shear": (
+            snakemake.input.direct_shear_runs,
+            snakemake.input.direct_shear_benchmarks,
+            snakemake.params.direct_shear_logs,
+        ),
+        "grouser_shear": (
+            snakemake.input.grouser_runs,
+            snakemake.input.grouser_benchmarks,
+            snakemake.params.grouser_logs,
+        ),
     }
     records = {}
-    for scene, (runs, benchmarks) in inputs.items():
-        for level, run, benchmark in zip(study.levels(scene).values(), runs, benchmarks):
+    for scene, (runs, benchmarks, logs) in inputs.items():
+        for level, run, benchmark, log in zip(
+            study.levels(scene).values(), runs, benchmarks, logs, strict=True
+        ):
             bed = beds[study.bed_level(level).name] if scene == "grouser_shear" else None
             outcome = read_outcome(run)
             if outcome["status"] == "ok":
@@ -49,7 +59,7 @@ def main(snakemake):
                     level,
                     data,
                     read_summary(summary, {}),
-                    read_benchmark(benchmark),
+                    read_benchmark(benchmark, log),
                     config,
                     normal_stress[scene],
                     bed_benchmark=bed,
@@ -62,7 +72,7 @@ def main(snakemake):
                     record.cpu_time_s,
                 )
             else:
-                record = failed_run(scene, level, outcome["reason"], read_benchmark(benchmark), bed)
+                record = failed_run(scene, level, outcome["reason"], read_benchmark(benchmark, log), bed)
                 logging.warning(
                     "%s %s failed (%s): %s", scene, level.name, outcome["reason"], outcome["detail"]
                 )

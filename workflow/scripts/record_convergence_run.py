@@ -20,8 +20,11 @@ def main(snakemake):
     run = snakemake.params.run
     config = snakemake.config
     outcome = read_outcome(snakemake.input.run)
-    cpu_time, wall_time = read_benchmark(snakemake.input.benchmark)
-    bed_cpu_time = sum(read_benchmark(path)[0] for path in snakemake.input.bed_benchmark)
+    cpu_time, wall_time = read_benchmark(snakemake.input.benchmark, snakemake.params.run_log)
+    bed_cpu_time = sum(
+        read_benchmark(path, log)[0]
+        for path, log in zip(snakemake.input.bed_benchmark, snakemake.params.bed_logs, strict=True)
+    )
     figures, failure = None, None
     if outcome["status"] == "ok":
         folder = Path(snakemake.input.run)
