@@ -219,10 +219,11 @@ convergence:
   damping_ladder: [0.2, 0.1, 0.05, 0.02, 0.0]          # most damped first
   damping_ladder_speed_m_s: 0.05
   packing_seeds: [1, 2, 3]
-  extra_packing_seeds: [4, 5]        # on the speed ladder's rungs at or below the speed beneath:
-  extra_seeds_from_speed_m_s: 0.0125 # the preset check holds a rung to its case's slowest rung's
-                                     # seed scatter, which three seeds estimate poorly ([] and null:
-                                     # none; docs/convergence.md, session 21)
+  extra_packing_seeds: [4, 5, 6, 7, 8]  # on the speed ladder's rungs at or below the speed
+  extra_seeds_from_speed_m_s: 0.0125    # beneath: the preset check holds a rung to its case's
+                                        # slowest rung's seed scatter, which three seeds estimate
+                                        # poorly; on eight a converged speed passes 4 times in 5
+                                        # ([] and null: none; docs/convergence.md, session 21)
 
 # Automatic calibration (snakemake -j2 calibrate, issue 7): a search (a Gaussian-process model
 # or scipy's trust-region least squares) on the c and phi errors over the searched dem_soil
