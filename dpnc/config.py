@@ -19,7 +19,12 @@ import yaml
 
 from dpnc.curves import RESIDUAL_FRACTION
 from dpnc.scenes.estimates import estimated_shear_wall_time_s, scene_area_m2
-from dpnc.scenes.geometry import grouser_normal_stress, track_pitches_and_problem
+from dpnc.scenes.geometry import (
+    grouser_geometry,
+    grouser_normal_stress,
+    track_bed_length_from_periods,
+    track_pitches_and_problem,
+)
 
 SCHEMA_PATH = Path(__file__).resolve().parent.parent / "workflow" / "schemas" / "config.schema.yaml"
 
@@ -304,6 +309,7 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
     problems += _calibrate_problems(config, schema)
     problems += _convergence_problems(config)
     problems += _scale_transfer_problems(config)
+    problems += _track_check_timeout_problems(config)
     problems += _operating_strength_problems(config)
     check = config["track_check"]
     if isinstance(check["steady_periods"], list) and len(check["steady_periods"]) != len(check["lambdas"]):
@@ -611,6 +617,48 @@ def _study_shear_problems(
                 f"{timeout_min!r} (accepted: a scene whose run fits the timeout; make it smaller "
                 f"or faster, or raise dem_run.timeout_min)"
             )
+    return problems
+
+
+def _track_check_timeout_problems(config: Mapping[str, Any]) -> list[str]:
+    """Each track-check case slides within dem_run.timeout_min at the study's fidelity: its
+    periods (the start-up's and the steady ones) of i b of slide at the preset's speed, after a
+    ramp of one period (half its slide at full speed), on its whole bed (the estimate is a
+    little above dpnc.cost's measured-based one: 1.13 times it at quasi_static's discs)."""
+    name, check = config["fidelity"], config["track_check"]
+    preset = config["fidelity_presets"].get(name)
+    periods_list = check["steady_periods"]
+    if preset is None or (isinstance(periods_list, list) and len(periods_list) != len(check["lambdas"])):
+        return []  # refused with its own message
+    depth = 1e-3 * float(config["grouser"]["bed_depth_mm"])
+    timeout_min = config["dem_run"]["timeout_min"]
+    problems = []
+    for index, ratio in enumerate(check["lambdas"]):
+        pitches, problem = track_pitches_and_problem(config, ratio)
+        if problem is not None or not any(same_ratio(ratio, swept) for swept in config["grouser"]["lambdas"]):
+            continue
+        periods = pitches + int(periods_list[index] if isinstance(periods_list, list) else periods_list)
+        spacing = grouser_geometry(config, ratio).spacing
+        for slip in check["slips"]:
+            slide_mm = 1e3 * periods * float(slip) * spacing
+            bed_m2 = track_bed_length_from_periods(config, ratio, slip, periods) * depth
+            needed = estimated_shear_wall_time_s(
+                config,
+                preset["radius_scale"],
+                slide_mm,
+                0.5 * slide_mm / periods,
+                preset["shear_speed_m_s"],
+                bed_m2,
+            )
+            if needed > 60.0 * timeout_min:
+                problems.append(
+                    f"config key 'fidelity_presets.{name}.shear_speed_m_s': {preset['shear_speed_m_s']!r} "
+                    f"m/s (fidelity {name!r}) makes the track check at lambda {ratio:g}, slip {slip:g} "
+                    f"need about {needed / 60:.0f} min ({periods} periods, {slide_mm:.0f} mm of "
+                    f"slide), beyond dem_run.timeout_min = {timeout_min!r} (accepted: a track check "
+                    f"that slides within the timeout; raise dem_run.timeout_min, or fewer "
+                    f"track_check.steady_periods or track_check.slips)"
+                )
     return problems
 
 

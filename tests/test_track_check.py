@@ -166,6 +166,40 @@ def test_steady_periods_are_one_for_all_lambdas_or_one_per_lambda(study_config):
     assert longer - track_check_bed_length(config, 0.62, 0.1) == pytest.approx(12 * 0.9 * spacing)
 
 
+def test_a_track_check_that_cannot_slide_within_the_timeout_is_refused(study_config):
+    import copy
+
+    from dpnc.config import ConfigError, validate_config
+    from dpnc.cost import CostModel, convergence_records, recorded_runs, work_from_parameters
+    from dpnc.scenes.shared import SceneFidelity
+    from dpnc.scenes.track_check import track_check_parameters
+
+    config = copy.deepcopy(study_config)
+    config["fidelity"] = "quasi_static"
+    config["scale_transfer"]["fidelity"] = "draft"  # refused at 0.0125 m/s on its own
+    config["fidelity_presets"]["quasi_static"]["shear_speed_m_s"] = 0.0125
+    config["track_check"].update({"lambdas": [0.4, 0.62], "slips": [0.1, 0.3], "steady_periods": 8})
+    with pytest.raises(ConfigError) as refusal:
+        validate_config(config)
+    message = str(refusal.value)
+    # the speed's key, the case and the timeout are named; lambda 0.4 at slip 0.3 alone is too long
+    assert "fidelity_presets.quasi_static.shear_speed_m_s" in message
+    assert "lambda 0.4, slip 0.3" in message and "dem_run.timeout_min = 240" in message
+    assert "lambda 0.62" not in message and "slip 0.1" not in message
+    # the estimate it refuses on is no lower than the measured-cost model's of the same run
+    depth = 1e-3 * config["grouser"]["bed_depth_mm"]
+    parameters = track_check_parameters(config, 0.4, 0.3, "bed", SceneFidelity.from_preset(config))
+    model = CostModel(records=recorded_runs() + convergence_records(config))
+    modelled_min = model.cpu_s(work_from_parameters("track_check.py.j2", parameters, depth)) / 60
+    needed_min = float(message.split("need about ")[1].split(" min")[0])
+    assert modelled_min > 240 and needed_min >= modelled_min
+    config["dem_run"]["timeout_min"] = int(needed_min) + 1
+    validate_config(config)  # fits a longer timeout
+    config["dem_run"]["timeout_min"] = 240
+    config["track_check"]["steady_periods"] = [3, 8]  # or with fewer periods at lambda 0.4
+    validate_config(config)
+
+
 def test_the_figure_draws_a_panel_per_case(tmp_path):
     from dpnc.track_check import track_check_table
     from dpnc.track_check_figures import plot_track_check

@@ -75,3 +75,15 @@ def track_pitches_and_problem(config: Mapping[str, Any], ratio: float) -> tuple[
         f"pitch(es) of {spacing * 1e3:.3g} mm at lambda {ratio:g} (accepted: a length "
         f"of {low} to {high} pitches at every lambda of track_check.lambdas)"
     )
+
+
+def track_bed_length_from_periods(
+    config: Mapping[str, Any], ratio: float, slip: float, periods: int
+) -> float:
+    """m: the periodic bed of a track check of ``periods`` periods at one lambda and slip: the
+    contact, a margin of free bed at each end, and the (1 - i) b the track advances per entering
+    grouser (every ground the track touches is fresh)."""
+    spacing = grouser_geometry(config, ratio).spacing
+    pitches = track_pitches_and_problem(config, ratio)[0]
+    margin = int(config["track_check"]["margin_pitches"])
+    return spacing * (2 * margin + pitches + (periods - 1) * (1.0 - float(slip)))

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from dpnc.config import ConfigError, same_ratio
-from dpnc.scenes.geometry import grouser_geometry, track_pitches_and_problem
+from dpnc.scenes.geometry import grouser_geometry, track_bed_length_from_periods, track_pitches_and_problem
 
 LABEL_PARAMETERS = ("fidelity", "bed_packing_seed")
 """Template parameters that only label a scene (written to its summary, so that the scene's
@@ -191,15 +191,9 @@ def _track_periods(config: Mapping[str, Any], ratio: float) -> int:
 
 
 def track_check_bed_length(config: Mapping[str, Any], ratio: float, slip: float) -> float:
-    """m: the periodic bed of the track check at one lambda and slip: the contact, a margin of
-    free bed at each end, and the (1 - i) b the track advances per entering grouser."""
-    check = config["track_check"]
-    spacing = grouser_geometry(config, ratio).spacing
-    return spacing * (
-        2 * int(check["margin_pitches"])
-        + track_pitches_in_contact(config, ratio)
-        + (_track_periods(config, ratio) - 1) * (1.0 - float(slip))
-    )
+    """m: the periodic bed of the track check at one lambda and slip
+    (:func:`dpnc.scenes.geometry.track_bed_length_from_periods` of its periods)."""
+    return track_bed_length_from_periods(config, ratio, slip, _track_periods(config, ratio))
 
 
 def track_blade_positions(config: Mapping[str, Any], ratio: float, slip: float) -> list[float]:
