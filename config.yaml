@@ -167,6 +167,9 @@ track_check:
                                # [8, 20, 8] shows 0.62's weak cycle at draft (docs/track-check.md)
   margin_pitches: 1            # free bed behind the track's start and ahead of its end
   records_per_period: 32
+  periods_per_job: null        # null: a case's periods in one DEM job; n: jobs of n periods, each
+                               # going on from the saved state of the one before (a slow preset
+                               # whose run would outlast dem_run.timeout_min)
 
 dem_run:
   threads: 1

@@ -621,10 +621,11 @@ def _study_shear_problems(
 
 
 def _track_check_timeout_problems(config: Mapping[str, Any]) -> list[str]:
-    """Each track-check case slides within dem_run.timeout_min at the study's fidelity: its
-    periods (the start-up's and the steady ones) of i b of slide at the preset's speed, after a
-    ramp of one period (half its slide at full speed), on its whole bed (the estimate is a
-    little above dpnc.cost's measured-based one: 1.13 times it at quasi_static's discs)."""
+    """Each job of a track-check case slides within dem_run.timeout_min at the study's
+    fidelity: its periods (all of the run's, the start-up's and the steady ones, or
+    track_check.periods_per_job) of i b of slide at the preset's speed, after a ramp of one
+    period (half its slide at full speed), on the run's whole bed (the estimate is a little
+    above dpnc.cost's measured-based one: 1.13 times it at quasi_static's discs)."""
     name, check = config["fidelity"], config["track_check"]
     preset = config["fidelity_presets"].get(name)
     periods_list = check["steady_periods"]
@@ -638,15 +639,19 @@ def _track_check_timeout_problems(config: Mapping[str, Any]) -> list[str]:
         if problem is not None or not any(same_ratio(ratio, swept) for swept in config["grouser"]["lambdas"]):
             continue
         periods = pitches + int(periods_list[index] if isinstance(periods_list, list) else periods_list)
+        job_periods = min(periods, check["periods_per_job"] or periods)
+        job = (
+            f"{job_periods} of its {periods} periods a job" if job_periods < periods else f"{periods} periods"
+        )
         spacing = grouser_geometry(config, ratio).spacing
         for slip in check["slips"]:
-            slide_mm = 1e3 * periods * float(slip) * spacing
+            slide_mm = 1e3 * job_periods * float(slip) * spacing
             bed_m2 = track_bed_length_from_periods(config, ratio, slip, periods) * depth
             needed = estimated_shear_wall_time_s(
                 config,
                 preset["radius_scale"],
                 slide_mm,
-                0.5 * slide_mm / periods,
+                0.5 * slide_mm / job_periods,
                 preset["shear_speed_m_s"],
                 bed_m2,
             )
@@ -654,10 +659,10 @@ def _track_check_timeout_problems(config: Mapping[str, Any]) -> list[str]:
                 problems.append(
                     f"config key 'fidelity_presets.{name}.shear_speed_m_s': {preset['shear_speed_m_s']!r} "
                     f"m/s (fidelity {name!r}) makes the track check at lambda {ratio:g}, slip {slip:g} "
-                    f"need about {needed / 60:.0f} min ({periods} periods, {slide_mm:.0f} mm of "
-                    f"slide), beyond dem_run.timeout_min = {timeout_min!r} (accepted: a track check "
-                    f"that slides within the timeout; raise dem_run.timeout_min, or fewer "
-                    f"track_check.steady_periods or track_check.slips)"
+                    f"need about {needed / 60:.0f} min a job ({job}, {slide_mm:.0f} mm of slide), "
+                    f"beyond dem_run.timeout_min = {timeout_min!r} (accepted: a track-check job that "
+                    f"slides within the timeout; set or lower track_check.periods_per_job, raise "
+                    f"dem_run.timeout_min, or fewer track_check.steady_periods or track_check.slips)"
                 )
     return problems
 

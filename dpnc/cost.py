@@ -42,7 +42,7 @@ from dpnc.scenes.estimates import estimated_particles, estimated_timestep_s, she
 from dpnc.scenes.grouser_bed import grouser_bed_parameters, track_check_bed_parameters
 from dpnc.scenes.grouser_shear import grouser_shear_parameters
 from dpnc.scenes.shared import SceneFidelity
-from dpnc.scenes.track_check import track_check_parameters
+from dpnc.scenes.track_check import track_check_jobs, track_check_parameters
 
 REPOSITORY = Path(__file__).resolve().parent.parent
 
@@ -233,17 +233,23 @@ def work_from_parameters(
             precision,
         )
     if name.startswith("track_check"):
-        periods = int(parameters["pitches_in_contact"]) + int(parameters["steady_periods"])
+        # a job's own periods where track_check.periods_per_job splits the run; its first job
+        # settles the track, the others go on from a saved state
+        first = int(parameters.get("first_period", 0))
+        stop = int(
+            parameters.get(
+                "stop_period", int(parameters["pitches_in_contact"]) + int(parameters["steady_periods"])
+            )
+        )
         slide = (
-            periods
+            (stop - first)
             * float(parameters["grouser_spacing_m"])
             * float(parameters["slip"])
             / float(parameters["slip_speed_m_s"])
         )
         area = track_bed_length_m(parameters) * bed_depth_m
-        return SceneWork(
-            "track_check", _particles(parameters, area), timestep, TRACK_SETTLE_TIME_S, slide, precision
-        )
+        settle = TRACK_SETTLE_TIME_S if first == 0 else 0.0
+        return SceneWork("track_check", _particles(parameters, area), timestep, settle, slide, precision)
     raise ValueError(f"no cost model for template {template!r}")
 
 
@@ -698,12 +704,22 @@ def study_runs(config: Mapping[str, Any], fidelity: str, results: Path | str = "
                 "grouser_bed.py.j2",
                 track_check_bed_parameters(config, ratio, slip, preset),
             )
-            add(
-                f"track_check/{case}",
-                "track_check.py.j2",
-                track_check_parameters(config, ratio, slip, "bed", preset),
-                deps=[f"track_check/bed_{case}"],
-            )
+            jobs = track_check_jobs(config, ratio)
+            if len(jobs) == 1:
+                add(
+                    f"track_check/{case}",
+                    "track_check.py.j2",
+                    track_check_parameters(config, ratio, slip, "bed", preset),
+                    deps=[f"track_check/bed_{case}"],
+                )
+                continue
+            for job in range(len(jobs)):  # a chain: each goes on from the one before
+                add(
+                    f"track_check/{case}_job{job}",
+                    "track_check.py.j2",
+                    track_check_parameters(config, ratio, slip, "bed", preset, job, "state" if job else None),
+                    deps=[f"track_check/{case}_job{job - 1}" if job else f"track_check/bed_{case}"],
+                )
     return runs
 
 

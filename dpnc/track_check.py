@@ -21,6 +21,7 @@ import os
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import partial
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -35,6 +36,7 @@ from dpnc.curves import (
     whole_number_key,
 )
 from dpnc.fitting import law_params_from_row
+from dpnc.io import atomic_output, write_json
 from dpnc.laws import get_law
 from dpnc.traction import ShearLaw, coulomb_shear_strength, dynamic_traction, dynamic_traction_at
 
@@ -52,6 +54,7 @@ __all__ = [
     "compare_case",
     "track_check_table",
     "model_series",
+    "join_track_check_jobs",
 ]
 
 # A maximum of the traction counts as a cycle's peak when it stands out of the series by at
@@ -369,3 +372,63 @@ def model_series(
         series.spacing,
         influence_length,
     )
+
+
+# the summary keys that count one job's work; the joined run's are their sums
+JOB_SUMS = ("settle_steps", "slide_steps", "curve_rows", "wall_time_s", "slide_wall_time_s")
+
+
+def join_track_check_jobs(
+    series_paths: Sequence[os.PathLike | str],
+    summary_paths: Sequence[os.PathLike | str],
+    series_out: os.PathLike | str,
+    summary_out: os.PathLike | str,
+) -> dict:
+    """Join the jobs of a track-check run split by track_check.periods_per_job, in their order,
+    into the series and the summary the run in one job would have written: the rows one after
+    the other, the summary the last job's with each job's work (:data:`JOB_SUMS`) summed. The
+    jobs must follow one another, period for period, from the first to the run's last; each
+    job's rows are checked as :func:`read_track_series` checks a run's (ValueError naming the
+    file; the joined series is a whole run's, :func:`read_track_series` reads it). Both outputs
+    appear only whole. Returns the joined summary."""
+    if not series_paths or len(series_paths) != len(summary_paths):
+        raise ValueError(
+            f"{len(series_paths)} series and {len(summary_paths)} summaries: "
+            f"one of each per job, at least one"
+        )
+    header, rows, summaries, expected_first = None, [], [], 0
+    for series_path, summary_path in zip(series_paths, summary_paths):
+        summary = read_summary(summary_path, {})
+        first, stop = int(summary["first_period"]), int(summary["stop_period"])
+        if first != expected_first or stop <= first:
+            raise ValueError(
+                f"{summary_path}: periods {first} to {stop - 1}, but the job before it ended "
+                f"before period {expected_first} (the jobs must follow one another)"
+            )
+        # a job's rows are checked as a whole run's are (a start-up job has no steady ones)
+        read_numeric_csv(
+            series_path,
+            SERIES_COLUMNS,
+            order=("period", "phase_m"),
+            expected_rows=summary_curve_rows(series_path, summary_path),
+        )
+        lines = Path(series_path).read_text().splitlines(keepends=True)
+        if header is not None and lines[0] != header:
+            raise ValueError(f"{series_path}: header {lines[0]!r}, the first job's {header!r}")
+        header = lines[0]
+        rows += lines[1:]
+        summaries.append(summary)
+        expected_first = stop
+    joined = dict(summaries[-1])
+    if expected_first != int(joined["periods"]):
+        raise ValueError(
+            f"{summary_paths[-1]}: the last job ends before period {expected_first} "
+            f"of the run's {joined['periods']}"
+        )
+    for key in JOB_SUMS:
+        joined[key] = sum(summary[key] for summary in summaries)
+    joined.update(first_period=0, jobs=len(summaries))
+    with atomic_output(series_out) as temporary:
+        temporary.write_text(header + "".join(rows))
+    write_json(summary_out, joined)
+    return joined

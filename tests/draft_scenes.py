@@ -13,7 +13,9 @@ OUTPUT_KEYS = ("output_csv", "output_summary", "output_state")
 
 def scene_outputs(parameters: dict, folder: Path) -> dict[str, Path]:
     """The files a scene with these parameters writes: its file name -> where it goes in folder."""
-    return {parameters[key]: folder / parameters[key] for key in OUTPUT_KEYS if key in parameters}
+    return {
+        parameters[key]: folder / parameters[key] for key in OUTPUT_KEYS if parameters.get(key) is not None
+    }
 
 
 def run_in(

@@ -30,9 +30,9 @@ def smoke_config(study_config: dict) -> dict:
     """The study at smoke scale, a new copy: two normal stresses on one seed in a 30 x 10 mm
     box; lambda 0.4 and 1.4 with 4 mm grousers on a 40 x 12 mm bed (a 10 mm bed lets the track
     check's normal stress drift past its 5 %); a 40 x 10 mm influence box with snapshots at 0.5
-    and 1 mm; a track check of one case (lambda 1.4, slip 0.2, 7 shoes, 2 steady periods); a
-    fidelity study of two knobs and two presets; a scale transfer of lambda 1.4 at 1 and 1.5
-    times the grouser and an operating strength at the grouser stress and 10 kPa, on one seed."""
+    and 1 mm; a track check of one case (lambda 1.4, slip 0.2, 7 shoes, 2 steady periods) in two
+    jobs; a fidelity study of two knobs and two presets; a scale transfer of lambda 1.4 at 1 and
+    1.5 times the grouser and an operating strength at the grouser stress and 10 kPa, on one seed."""
     config = copy.deepcopy(study_config)
     config["fidelity_presets"][SMOKE] = dict(SMOKE_PRESET)
     config["fidelity_presets"]["coarse"] = dict(COARSE_PRESET)
@@ -47,7 +47,10 @@ def smoke_config(study_config: dict) -> dict:
     config["influence_range"].update(
         box_length_mm=40.0, box_height_mm=10.0, snapshot_displacements_mm=[0.5, 1.0]
     )
-    config["track_check"].update(lambdas=[1.4], slips=[0.2], steady_periods=2, contact_length_mm=20.0)
+    # the track check in two jobs (periods 0-4 and 5-8), the second going on from the first's state
+    config["track_check"].update(
+        lambdas=[1.4], slips=[0.2], steady_periods=2, contact_length_mm=20.0, periods_per_job=5
+    )
     # the scale transfer and the operating strength at the smoke preset's own knobs
     shear_knobs = {
         "fidelity": SMOKE,

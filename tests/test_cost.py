@@ -335,10 +335,16 @@ def test_the_study_runs_of_a_preset_leave_out_those_done(tmp_path, tiny_config):
     # two lambdas on each of the two seeds' beds (tests/smoke.py)
     assert kinds.count("direct_shear") == 2 and kinds.count("grouser_shear") == 4
     assert kinds.count("grouser_bed") == 2 and kinds.count("influence_range") == 1
-    assert kinds.count("track_bed") == 1 and kinds.count("track_check") == 1
+    # the track check in two jobs (track_check.periods_per_job 5 of 9 periods), a chain
+    assert kinds.count("track_bed") == 1 and kinds.count("track_check") == 2
     by_key = {run.key: run for run in runs}
     assert by_key["grouser_shear_lambda0.4_seed2"].deps == {"grouser_bed_seed2"}
-    assert by_key["track_check/lambda1.4_slip0.2"].deps == {"track_check/bed_lambda1.4_slip0.2"}
+    first, second = by_key["track_check/lambda1.4_slip0.2_job0"], by_key["track_check/lambda1.4_slip0.2_job1"]
+    assert first.deps == {"track_check/bed_lambda1.4_slip0.2"}
+    assert second.deps == {"track_check/lambda1.4_slip0.2_job0"}
+    # only the first settles the track; each slides its own periods (5 and 4 of the same slide)
+    assert first.works[0].settle_time_s > 0 and second.works[0].settle_time_s == 0
+    assert first.works[0].shear_time_s == pytest.approx(5 / 4 * second.works[0].shear_time_s)
     (tmp_path / "smoke" / "dem").mkdir(parents=True)
     (tmp_path / "smoke" / "dem" / "grouser_bed_seed1.json").write_text("{}")
     left = {run.key for run in cost.study_runs(tiny_config, "smoke", tmp_path)}
@@ -433,4 +439,6 @@ def test_a_progress_line_per_finished_run_corrects_the_runs_left(tiny_config):
     assert f"about {cost.format_cpu(left)} left" not in line  # the direct shear left now costs more
     assert progress.finish(first.key, 1.0) is None  # once per run
     assert progress.finish("not a DEM run", 1.0) is None
-    assert "(track_check/lambda1.4_slip0.2: failed)" in progress.finish(runs[-1].key, None, failed=True)
+    last = runs[-1]  # the track check's second job (tests/smoke.py: two jobs)
+    assert f"({last.label}: failed)" in progress.finish(last.key, None, failed=True)
+    assert last.label == "track_check/lambda1.4_slip0.2_job1"

@@ -198,6 +198,12 @@ def test_a_track_check_that_cannot_slide_within_the_timeout_is_refused(study_con
     config["dem_run"]["timeout_min"] = 240
     config["track_check"]["steady_periods"] = [3, 8]  # or with fewer periods at lambda 0.4
     validate_config(config)
+    config["track_check"]["steady_periods"] = 8  # or split into jobs that each fit
+    config["track_check"]["periods_per_job"] = 6
+    validate_config(config)
+    config["track_check"]["periods_per_job"] = 9  # but not into jobs too long (11 periods)
+    with pytest.raises(ConfigError, match="9 of its 11 periods a job"):
+        validate_config(config)
 
 
 def test_the_figure_draws_a_panel_per_case(tmp_path):

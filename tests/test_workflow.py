@@ -15,8 +15,8 @@ from dpnc.cost import read_job_cost
 
 pytestmark = [pytest.mark.dem, pytest.mark.workflow, pytest.mark.wall_minutes(6)]
 # The tiny study's DEM runs: 2 direct shear, 2 grouser beds (one per packing seed) with 2 lambdas
-# on each, the influence range, a track-check bed and run, and 10 of the fidelity study.
-DEM_RUNS = 2 + 2 + 2 * 2 + 1 + 2 + 10
+# on each, the influence range, a track-check bed and its run in two jobs, and 10 of the fidelity study.
+DEM_RUNS = 2 + 2 + 2 * 2 + 1 + 3 + 10
 
 
 @pytest.fixture(scope="module")
@@ -121,6 +121,11 @@ def test_the_track_check_compares_each_case_with_eq_4(tiny_study):
         assert row["dem_mean_n"] > 0 and 0 < row["dem_cycle_max_n"] <= row["dem_max_n"]
         assert row["coulomb_limit_n"] > 0 and 0 <= row["dem_periodicity_p"] <= 1
         assert row["model_mean_n"] > 0 and row["static_n"] > 0
+    # the case ran in two jobs, joined into one run's series; the state they handed on is gone
+    cases = workdir / "results/smoke/dem/track_check"
+    summary = json.loads((cases / "lambda1.4_slip0.2.json").read_text())
+    assert summary["jobs"] == 2 and summary["first_period"] == 0 and summary["stop_period"] == 9
+    assert (cases / "lambda1.4_slip0.2_job1.json").is_file() and not list(cases.glob("*_job*.yade.gz"))
     assert (workdir / "results/smoke/figures/track_check_dem_and_model.png").stat().st_size > 10_000
     assert (
         "DEM check of the dynamic traction model" in (workdir / "results/smoke/report/index.html").read_text()

@@ -19,17 +19,46 @@ from dpnc.scenes.shared import (
 )
 
 
+def track_check_jobs(config: Mapping[str, Any], ratio: float) -> list[tuple[int, int]]:
+    """The periods of each job of the track check at one lambda, as (first, stop) pairs: one
+    job for the whole run, or with track_check.periods_per_job set, that many periods a job
+    (the last takes what is left), each going on from the state the one before saved."""
+    periods = track_pitches_in_contact(config, ratio) + track_steady_periods(config, ratio)
+    per_job = config["track_check"]["periods_per_job"] or periods
+    return [(first, min(first + per_job, periods)) for first in range(0, periods, per_job)]
+
+
 def track_check_parameters(
     config: Mapping[str, Any],
     ratio: float,
     slip: float,
     bed_state: str,
     fidelity: SceneFidelity | None = None,
+    job: int | None = None,
+    resume_state: str | None = None,
 ) -> dict[str, Any]:
     """Template parameters (SI) of the track check at one lambda and slip: the grousers of the
     grouser sweep's case at that lambda, sliding at the fidelity's shear speed (default: the
-    config's preset), on the bed of :func:`dpnc.scenes.grouser_bed.track_check_bed_parameters`."""
+    config's preset), on the bed of :func:`dpnc.scenes.grouser_bed.track_check_bed_parameters`.
+
+    ``job``: None for the whole run in one job; else the job's index in
+    :func:`track_check_jobs`, which saves its state (``state.yade.gz``) for the next and, after
+    the first, goes on from ``resume_state``, the state the one before saved."""
     fidelity = scene_fidelity(config, fidelity)
+    jobs = track_check_jobs(config, ratio)
+    if job is None:
+        first, stop = 0, jobs[-1][1]
+    elif not 0 <= job < len(jobs):
+        raise ValueError(
+            f"job {job!r} of the track check at lambda {ratio:g}: it has jobs 0 to {len(jobs) - 1}"
+        )
+    else:
+        first, stop = jobs[job]
+    if (resume_state is None) != (first == 0):
+        raise ValueError(
+            f"job {job!r} of the track check at lambda {ratio:g} starts at period {first}: "
+            f"{'it needs' if first else 'it takes no'} resume_state (given {resume_state!r})"
+        )
     geometry = grouser_geometry(config, ratio)
     check = config["track_check"]
     return {
@@ -47,6 +76,10 @@ def track_check_parameters(
         "blade_positions_m": track_blade_positions(config, ratio, slip),
         "slip_speed_m_s": fidelity.shear_speed_m_s,
         "records_per_period": int(check["records_per_period"]),
+        "first_period": first,
+        "stop_period": stop,
+        "resume_state": None if resume_state is None else str(resume_state),
+        "output_state": None if job is None else "state.yade.gz",
         "normal_stress_pa": grouser_normal_stress(config),
         "normal_stress_tolerance": float(config["dem_run"]["normal_stress_tolerance"]),
         **particle_parameters(config, fidelity),

@@ -223,3 +223,46 @@ def convergence_scene_parameters(wildcards):
     run = CONVERGENCE_RUNS[wildcards.convergence_run]
     bed = Path(f"{CONVERGENCE_RESULTS}/runs/{run.bed_name}/bed.yade.gz").resolve()
     return run.parameters(config, str(bed) if run.scene == "grouser_shear" else None)
+
+
+# ---- the track check (track_check.smk): a case's run in one DEM job, or a chain of jobs of
+# track_check.periods_per_job periods joined into the series one job writes
+import re
+
+from dpnc.scenes.track_check import track_check_jobs
+
+TRACK_RATIOS = {format_wildcard(ratio): float(ratio) for ratio in config["track_check"]["lambdas"]}
+TRACK_SLIPS = {format_wildcard(slip): float(slip) for slip in config["track_check"]["slips"]}
+TRACK_BED = f"{RESULTS}/dem/track_check/bed_lambda{{ratio}}_slip{{slip}}.yade.gz"
+TRACK_CASES = expand(f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}", ratio=TRACK_RATIOS,
+                     slip=TRACK_SLIPS)
+TRACK_JOBS = {name: track_check_jobs(config, ratio) for name, ratio in TRACK_RATIOS.items()}
+TRACK_JOB = f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}_job{{job}}"
+
+
+def _track_ratio_pattern(split):
+    """A wildcard pattern of the lambdas whose runs are split into jobs (split) or not."""
+    names = [re.escape(name) for name, jobs in TRACK_JOBS.items() if (len(jobs) > 1) == split]
+    return f"(?:{'|'.join(names)})" if names else "(?!)"
+
+
+TRACK_WHOLE = _track_ratio_pattern(False)
+TRACK_SPLIT = _track_ratio_pattern(True)
+
+
+def track_job_files(wildcards, suffix, job=None):
+    """The files of one job (default: every job) of a split case that end in suffix."""
+    jobs = range(len(TRACK_JOBS[wildcards.ratio])) if job is None else [job]
+    return [TRACK_JOB.format(ratio=wildcards.ratio, slip=wildcards.slip, job=k) + suffix for k in jobs]
+
+
+def track_job_inputs(wildcards):
+    """A job's bed (the first job) or the state the job before saved."""
+    job = int(wildcards.job)
+    return {"bed": TRACK_BED} if job == 0 else {"state": track_job_files(wildcards, ".yade.gz", job - 1)[0]}
+
+
+def track_job_resume_state(wildcards):
+    """The absolute path of the state a job goes on from (as the bed's: its scene loads it)."""
+    job = int(wildcards.job)
+    return str(Path(track_job_files(wildcards, ".yade.gz", job - 1)[0]).resolve()) if job else None

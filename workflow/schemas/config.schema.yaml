@@ -411,7 +411,7 @@ properties:
       same lambda's fitted track-shear law at the model's contact.
     type: object
     additionalProperties: false
-    required: [lambdas, slips, contact_length_mm, steady_periods, margin_pitches, records_per_period]
+    required: [lambdas, slips, contact_length_mm, steady_periods, margin_pitches, records_per_period, periods_per_job]
     properties:
       lambdas:
         description: Grouser ratios lambda = h / b checked; each must be one of grouser.lambdas (its fitted law is the model's).
@@ -447,6 +447,11 @@ properties:
         type: integer
         minimum: 8
         maximum: 256
+      periods_per_job:
+        description: Periods a DEM job slides (null, the default, every period in one job); a longer run is split into jobs of this many periods, each going on from the state the one before saved, so that each fits dem_run.timeout_min (and a stopped run restarts from its last finished job).
+        type: [integer, "null"]
+        minimum: 1
+        maximum: 40
   dem_run:
     description: How a DEM scene is run (not what it models).
     type: object
