@@ -620,6 +620,17 @@ def _study_shear_problems(
     return problems
 
 
+def _track_job_wall_time_s(
+    config: Mapping[str, Any], preset: Mapping[str, Any], period_slide_mm: float, bed_m2: float, periods: int
+) -> float:
+    """The estimated wall time of a track-check job of ``periods`` periods of ``period_slide_mm``
+    of slide, after a ramp of one period (half its slide at full speed), on a bed of ``bed_m2``."""
+    slide_mm = periods * period_slide_mm
+    return estimated_shear_wall_time_s(
+        config, preset["radius_scale"], slide_mm, 0.5 * period_slide_mm, preset["shear_speed_m_s"], bed_m2
+    )
+
+
 def _track_check_timeout_problems(config: Mapping[str, Any]) -> list[str]:
     """Each job of a track-check case slides within dem_run.timeout_min at the study's
     fidelity: its periods (all of the run's, the start-up's and the steady ones, or
@@ -645,25 +656,29 @@ def _track_check_timeout_problems(config: Mapping[str, Any]) -> list[str]:
         )
         spacing = grouser_geometry(config, ratio).spacing
         for slip in check["slips"]:
-            slide_mm = 1e3 * job_periods * float(slip) * spacing
             bed_m2 = track_bed_length_from_periods(config, ratio, slip, periods) * depth
-            needed = estimated_shear_wall_time_s(
-                config,
-                preset["radius_scale"],
-                slide_mm,
-                0.5 * slide_mm / job_periods,
-                preset["shear_speed_m_s"],
-                bed_m2,
+            period_slide_mm = 1e3 * float(slip) * spacing
+            job_wall_time_s = functools.partial(
+                _track_job_wall_time_s, config, preset, period_slide_mm, bed_m2
             )
-            if needed > 60.0 * timeout_min:
-                problems.append(
-                    f"config key 'fidelity_presets.{name}.shear_speed_m_s': {preset['shear_speed_m_s']!r} "
-                    f"m/s (fidelity {name!r}) makes the track check at lambda {ratio:g}, slip {slip:g} "
-                    f"need about {needed / 60:.0f} min a job ({job}, {slide_mm:.0f} mm of slide), "
-                    f"beyond dem_run.timeout_min = {timeout_min!r} (accepted: a track-check job that "
-                    f"slides within the timeout; set or lower track_check.periods_per_job, raise "
-                    f"dem_run.timeout_min, or fewer track_check.steady_periods or track_check.slips)"
-                )
+            needed = job_wall_time_s(job_periods)
+            if needed <= 60.0 * timeout_min:
+                continue
+            fitting = [n for n in range(1, job_periods) if job_wall_time_s(n) <= 60.0 * timeout_min]
+            split = (
+                f"track_check.periods_per_job {max(fitting)} or fewer"
+                if fitting
+                else "no track_check.periods_per_job short enough (one period is too long)"
+            )
+            problems.append(
+                f"config key 'fidelity_presets.{name}.shear_speed_m_s': {preset['shear_speed_m_s']!r} "
+                f"m/s (fidelity {name!r}) makes the track check at lambda {ratio:g}, slip {slip:g} "
+                f"need about {needed / 60:.0f} min a job ({job}, "
+                f"{job_periods * period_slide_mm:.0f} mm of slide), beyond "
+                f"dem_run.timeout_min = {timeout_min!r} (accepted: a track-check job that slides "
+                f"within the timeout: {split}, a longer dem_run.timeout_min, or fewer "
+                f"track_check.steady_periods or track_check.slips)"
+            )
     return problems
 
 

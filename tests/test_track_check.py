@@ -185,6 +185,8 @@ def test_a_track_check_that_cannot_slide_within_the_timeout_is_refused(study_con
     # the speed's key, the case and the timeout are named; lambda 0.4 at slip 0.3 alone is too long
     assert "fidelity_presets.quasi_static.shear_speed_m_s" in message
     assert "lambda 0.4, slip 0.3" in message and "dem_run.timeout_min = 240" in message
+    # and the largest split that fits: 420 min for 11 periods, so 6 a job (about 230 min)
+    assert "track_check.periods_per_job 6 or fewer" in message
     assert "lambda 0.62" not in message and "slip 0.1" not in message
     # the estimate it refuses on is no lower than the measured-cost model's of the same run
     depth = 1e-3 * config["grouser"]["bed_depth_mm"]
