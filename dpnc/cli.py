@@ -16,6 +16,7 @@ test's p, the period between peaks against b, the mean, the mean cycle's and the
 record's maximum against the Coulomb limit ``A c + W tan(phi)`` (c, phi from config ``soil``)::
 
     dpnc track-check results/draft/dem/track_check/lambda0.62_slip0.1.csv [...] [--json]
+    dpnc track-check --records validation/track_check   # the recorded cases, every fidelity
 
 ``dpnc convergence``: where the convergence study (``snakemake -j2 convergence``) stands: per
 speed, the runs of the plan, those with a record in ``validation/convergence/runs`` and the
@@ -158,7 +159,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     track.add_argument(
         "series",
-        nargs="+",
+        nargs="*",
         type=Path,
         metavar="SERIES.csv",
         help="a track-check series (results/<fidelity>/dem/track_check/lambda<l>_slip<i>.csv); "
@@ -169,6 +170,13 @@ def build_parser() -> argparse.ArgumentParser:
         default="config.yaml",
         type=Path,
         help="study config whose soil gives c and phi (default config.yaml)",
+    )
+    track.add_argument(
+        "--records",
+        type=Path,
+        metavar="FOLDER",
+        help="instead of series, the cases recorded in FOLDER/runs (snakemake -j2 track_check_records; "
+        "validation/track_check: the committed ones)",
     )
     track.add_argument("--json", action="store_true", help="print JSON (SI units)")
     track.set_defaults(handler=_track_check_command, command_parser=track)
@@ -388,7 +396,43 @@ def _soil_strength(
     return soil_strength(config["soil"])
 
 
+def _track_check_records(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    from dpnc.track_check_records import read_track_check_records
+
+    if args.series:
+        parser.error("give track-check series or --records FOLDER, not both")
+    paths = sorted((args.records / "runs").glob("*.json"))
+    if not paths:
+        parser.error(f"--records {str(args.records)!r}: no records in {str(args.records / 'runs')!r}")
+    try:
+        table = read_track_check_records(paths)
+    except (ValueError, KeyError) as error:
+        parser.error(f"--records {str(args.records)!r}: {error}")
+    if args.json:
+        print(_dumps({"rows": table.to_dict(orient="records")}))
+        return 0
+    print(f"{len(table)} records in {args.records / 'runs'}; forces in N per disc layer, lengths in mm")
+    print(
+        f"{'fidelity':>13}{'v m/s':>8}{'lambda':>7}{'slip':>6}{'periods':>8}{'p':>9}{'period':>15}"
+        f"{'mean':>8}{'cycle max':>10}{'max':>8}{'limit':>8}{'CPU h':>7}  commit"
+    )
+    for row in table.to_dict(orient="records"):
+        period = f"{1e3 * row['dem_period_m']:.1f} +- {1e3 * row['dem_period_scatter_m']:.1f}"
+        print(
+            f"{row['fidelity']:>13}{row['shear_speed_m_s']:>8.4g}{row['grouser_ratio']:>7.3g}"
+            f"{row['slip']:>6.3g}{row['dem_steady_periods']:>8d}{row['dem_periodicity_p']:>9.2g}"
+            f"{period:>15}{row['dem_mean_n']:>8.3f}{row['dem_cycle_max_n']:>10.3f}"
+            f"{row['dem_max_n']:>8.3f}{row['coulomb_limit_n']:>8.3f}{row['cpu_time_s'] / 3600:>7.2f}"
+            f"  {row['commit']}"
+        )
+    return 0
+
+
 def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
+    if args.records is not None:
+        return _track_check_records(args, parser)
+    if not args.series:
+        parser.error("give one or more track-check series, or --records FOLDER")
     config = _read_config(args.config, parser, "soil")
     cohesion, friction_angle = _soil_strength(config, args.config, parser)
     rows = []

@@ -33,6 +33,7 @@ LAYERS = {
         "influence",
         "influence_figures",
         "track_check",
+        "track_check_records",
         "track_check_figures",
         "traction_figures",
         "fidelity",

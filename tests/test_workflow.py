@@ -132,6 +132,33 @@ def test_the_track_check_compares_each_case_with_eq_4(tiny_study):
     )
 
 
+def test_the_track_check_records_each_case_once_in_the_tracked_folder(tiny_study):
+    """snakemake track_check_records on the finished study records its case without a DEM job:
+    the figures of its joined series, the CPU of its bed and both jobs, the commit; then the
+    case is no longer missing, and a second call runs nothing."""
+    from dpnc.track_check import read_track_series
+    from dpnc.track_check_records import missing_track_cases
+
+    workdir, config, _ = tiny_study
+    folder = workdir / "validation/track_check"
+    assert missing_track_cases(config, folder) == ["lambda1.4_slip0.2"]
+    result = run_snakemake(workdir, "-j1", "track_check_records", timeout=300)
+    assert result.returncode == 0, result.stderr[-3000:]
+    assert "rule run_track" not in result.stderr  # the case's DEM had run
+    record = json.loads((folder / "runs/smoke_lambda1.4_slip0.2.json").read_text())
+    cases = workdir / "results/smoke/dem/track_check"
+    series = read_track_series(cases / "lambda1.4_slip0.2.csv", cases / "lambda1.4_slip0.2.json")
+    assert record["figures"]["dem_mean_n"] == pytest.approx(series.steady["traction_n"].mean(), rel=1e-12)
+    logs = [read_job_cost(log) for log in (workdir / "results/smoke/logs").glob("run_track_*.log")]
+    assert len(logs) == 3 and record["cost"]["cpu_time_s"] == pytest.approx(sum(logs))
+    assert record["cost"]["jobs"] == 2 and record["commit"] and (folder / "configs").is_dir()
+    assert missing_track_cases(config, folder) == []
+    # a second call runs no job but the target's own (a rule without files always runs)
+    again = run_snakemake(workdir, "-n", "track_check_records", timeout=300)
+    assert again.returncode == 0, again.stderr[-3000:]
+    assert job_counts(again.stdout + again.stderr) == {"track_check_records": 1, "total": 1}
+
+
 def test_the_fidelity_study_tabulates_cost_and_error(tiny_study):
     workdir, config, _ = tiny_study
     folder = workdir / "results/fidelity_study"

@@ -266,3 +266,19 @@ def track_job_resume_state(wildcards):
     """The absolute path of the state a job goes on from (as the bed's: its scene loads it)."""
     job = int(wildcards.job)
     return str(Path(track_job_files(wildcards, ".yade.gz", job - 1)[0]).resolve()) if job else None
+
+
+def track_case_logs(wildcards):
+    """The DEM logs of a case, its bed's and its run's (each job's), which end in their CPU time."""
+    case = f"lambda{wildcards.ratio}_slip{wildcards.slip}"
+    jobs = TRACK_JOBS[wildcards.ratio]
+    runs = [f"run_track_check_{case}.log"] if len(jobs) == 1 else [
+        f"run_track_check_{case}_job{job}.log" for job in range(len(jobs))]
+    return [f"{RESULTS}/logs/{name}" for name in [f"run_track_bed_{case}.log", *runs]]
+
+
+# The track-check records (track_check.smk): the config's cases at its fidelity with no record of
+# the scenes it makes now in validation/track_check/runs
+from dpnc.track_check_records import TRACK_RECORDS_FOLDER, missing_track_cases
+
+TRACK_NEW_RECORDS = missing_track_cases(config)

@@ -16,7 +16,8 @@ wildcard_constraints:
 
 
 # renderings, like every rendering (direct_shear.smk): no cluster job
-localrules: render_track_bed, render_track_check, render_track_check_job, join_track_check
+localrules: render_track_bed, render_track_check, render_track_check_job, join_track_check,
+    record_track_check, track_check_records
 
 
 use rule render_grouser_bed as render_track_bed with:
@@ -141,3 +142,27 @@ rule track_check:
         f"{RESULTS}/logs/track_check.log",
     script:
         "../scripts/track_check.py"
+
+
+# A finished case's record, written at once to validation/track_check/runs as well (tracked: a
+# slow preset's track check accumulates from one machine to the next; dpnc.track_check_records)
+rule record_track_check:
+    input:
+        series=f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}.csv",
+        summary=f"{RESULTS}/dem/track_check/lambda{{ratio}}_slip{{slip}}.json",
+        package=script_package("record_track_check"),
+    output:
+        record=f"{RESULTS}/track_check/records/lambda{{ratio}}_slip{{slip}}.json",
+    params:
+        logs=track_case_logs,
+        records=TRACK_RECORDS_FOLDER,
+    log:
+        f"{RESULTS}/logs/record_track_check_lambda{{ratio}}_slip{{slip}}.log",
+    script:
+        "../scripts/record_track_check.py"
+
+
+# snakemake -j2 track_check_records: every case of the config's fidelity still without a record
+rule track_check_records:
+    input:
+        [f"{RESULTS}/track_check/records/{case}.json" for case in TRACK_NEW_RECORDS],
