@@ -396,6 +396,21 @@ def _soil_strength(
     return soil_strength(config["soil"])
 
 
+# the steady-cycle columns both track-check tables print (series and records)
+_STEADY_CYCLE_HEADER = (
+    f"{'periods':>8}{'p':>9}{'period':>15}{'mean':>8}{'cycle max':>10}{'max':>8}{'limit':>8}"
+)
+
+
+def _steady_cycle_columns(row: dict) -> str:
+    period = f"{1e3 * row['dem_period_m']:.1f} +- {1e3 * row['dem_period_scatter_m']:.1f}"
+    return (
+        f"{row['dem_steady_periods']:>8d}{row['dem_periodicity_p']:>9.2g}{period:>15}"
+        f"{row['dem_mean_n']:>8.3f}{row['dem_cycle_max_n']:>10.3f}{row['dem_max_n']:>8.3f}"
+        f"{row['coulomb_limit_n']:>8.3f}"
+    )
+
+
 def _track_check_records(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
     from dpnc.track_check_records import read_track_check_records
 
@@ -412,17 +427,11 @@ def _track_check_records(args: argparse.Namespace, parser: argparse.ArgumentPars
         print(_dumps({"rows": table.to_dict(orient="records")}))
         return 0
     print(f"{len(table)} records in {args.records / 'runs'}; forces in N per disc layer, lengths in mm")
-    print(
-        f"{'fidelity':>13}{'v m/s':>8}{'lambda':>7}{'slip':>6}{'periods':>8}{'p':>9}{'period':>15}"
-        f"{'mean':>8}{'cycle max':>10}{'max':>8}{'limit':>8}{'CPU h':>7}  commit"
-    )
+    print(f"{'fidelity':>13}{'v m/s':>8}{'lambda':>7}{'slip':>6}{_STEADY_CYCLE_HEADER}{'CPU h':>7}  commit")
     for row in table.to_dict(orient="records"):
-        period = f"{1e3 * row['dem_period_m']:.1f} +- {1e3 * row['dem_period_scatter_m']:.1f}"
         print(
             f"{row['fidelity']:>13}{row['shear_speed_m_s']:>8.4g}{row['grouser_ratio']:>7.3g}"
-            f"{row['slip']:>6.3g}{row['dem_steady_periods']:>8d}{row['dem_periodicity_p']:>9.2g}"
-            f"{period:>15}{row['dem_mean_n']:>8.3f}{row['dem_cycle_max_n']:>10.3f}"
-            f"{row['dem_max_n']:>8.3f}{row['coulomb_limit_n']:>8.3f}{row['cpu_time_s'] / 3600:>7.2f}"
+            f"{row['slip']:>6.3g}{_steady_cycle_columns(row)}{row['cpu_time_s'] / 3600:>7.2f}"
             f"  {row['commit']}"
         )
     return 0
@@ -469,17 +478,11 @@ def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentPars
         f"c = {cohesion:g} Pa, phi = {math.degrees(friction_angle):g} deg ({args.config}); "
         "forces in N per disc layer, lengths in mm"
     )
-    print(
-        f"{'lambda':>7}{'slip':>6}{'b':>7}{'periods':>8}{'p':>9}{'period':>15}{'mean':>8}"
-        f"{'cycle max':>10}{'max':>8}{'limit':>8}  series"
-    )
+    print(f"{'lambda':>7}{'slip':>6}{'b':>7}{_STEADY_CYCLE_HEADER}  series")
     for row in rows:
-        period = f"{1e3 * row['dem_period_m']:.1f} +- {1e3 * row['dem_period_scatter_m']:.1f}"
         print(
             f"{row['grouser_ratio']:>7.3g}{row['slip']:>6.3g}{1e3 * row['spacing_m']:>7.1f}"
-            f"{row['dem_steady_periods']:>8d}{row['dem_periodicity_p']:>9.2g}{period:>15}"
-            f"{row['dem_mean_n']:>8.3f}{row['dem_cycle_max_n']:>10.3f}{row['dem_max_n']:>8.3f}"
-            f"{row['coulomb_limit_n']:>8.3f}  {row['series']}"
+            f"{_steady_cycle_columns(row)}  {row['series']}"
         )
     return 0
 
