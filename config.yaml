@@ -4,7 +4,7 @@
 
 # Fidelity preset used for every DEM scene: one of the names under fidelity_presets.
 # Override on the command line: snakemake -j2 all --config fidelity=draft
-fidelity: standard
+fidelity: quasi_static
 
 # Each preset is on the front that the fidelity study measured (README, "The fidelity study"):
 # none is both costlier and further from the paper preset on every figure than another.
@@ -29,13 +29,15 @@ fidelity_presets:
     shear_speed_m_s: 0.05
     shear_distance_mm: 15.0
     record_interval_mm: 0.05
-  quasi_static:                # the convergence study's candidate (docs/convergence.md; issue 27,
-    radius_scale: 2.0          # point 4 not met yet: K_omega still moves below 0.025 m/s): draft's
-    shear_speed_m_s: 0.025     # discs sheared undamped from a ramped start, records fine enough
-    shear_distance_mm: 5.0     # for the grouser curve's early peak; not in the fidelity study yet
-    record_interval_mm: 0.01
+  quasi_static:                # the default: on the convergence study's converged side (every
+    radius_scale: 2.0          # scene's tau_max, tau_res and K_omega within the seed scatter of
+    shear_speed_m_s: 0.0125    # its slowest run: docs/convergence.md); draft's discs sheared
+    shear_distance_mm: 5.0     # undamped from a ramped start, records fine enough for the grouser
+    record_interval_mm: 0.01   # curve's early peak; not in the fidelity study
     shear_local_damping: 0.0   # a preset's own (absent: dem_soil's)
     shear_ramp_mm: 0.5
+    off_track_drag_time_ms: 1.0  # the track check's own (absent: track_check's): undamped, its free
+                                 # surface needs it (docs/track-check.md, "A drag off the track")
 
 soil:
   name: bentonite simulant, 120 % water content
@@ -112,7 +114,8 @@ scale_transfer:
                                    # ramp: a key of fidelity_presets (null: the study's fidelity);
                                    # the convergence study's candidate, so the 8 mm scene is its record
   record_interval_mm: null         # null: the fidelity's (each of these four)
-  shear_speed_m_s: null
+  shear_speed_m_s: 0.025           # quasi_static's 0.0125 would take the 24 mm scene about 301 min,
+                                   # beyond dem_run.timeout_min
   shear_local_damping: null        # null: the fidelity's, else dem_soil's
   shear_ramp_mm: null
   packing_seeds: [1, 2, 3]         # at 0.025 m/s a run at 16 mm costs about 2,800 CPU-s, at
@@ -167,9 +170,12 @@ track_check:
                                # [8, 20, 8] shows 0.62's weak cycle at draft (docs/track-check.md)
   margin_pitches: 1            # free bed behind the track's start and ahead of its end
   records_per_period: 32
-  periods_per_job: null        # null: a case's periods in one DEM job; n: jobs of n periods, each
+  periods_per_job: 6           # null: a case's periods in one DEM job; n: jobs of n periods, each
                                # going on from the saved state of the one before (a slow preset
                                # whose run would outlast dem_run.timeout_min)
+  off_track_drag_time_ms: null # a viscous drag on the discs off the track (null: none; a preset may
+                               # set its own): undamped, it keeps them on the free surface
+  off_track_drag_places: [ahead, behind]   # where it acts (docs/track-check.md)
 
 dem_run:
   threads: 1

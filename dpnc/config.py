@@ -310,6 +310,7 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
     problems += _convergence_problems(config)
     problems += _scale_transfer_problems(config)
     problems += _track_check_timeout_problems(config)
+    problems += _track_check_free_surface_problems(config)
     problems += _operating_strength_problems(config)
     check = config["track_check"]
     if isinstance(check["steady_periods"], list) and len(check["steady_periods"]) != len(check["lambdas"]):
@@ -629,6 +630,35 @@ def _track_job_wall_time_s(
     return estimated_shear_wall_time_s(
         config, preset["radius_scale"], slide_mm, 0.5 * period_slide_mm, preset["shear_speed_m_s"], bed_m2
     )
+
+
+# The least local damping while sliding that kept the track check's free surface without the drag
+# off the track (the smoke case at 0.025 m/s: 0 and 0.02 failed by escaped_particles, 0.05
+# passed; docs/track-check.md, "Undamped at quasi_static")
+TRACK_CHECK_LEAST_DAMPING = 0.05
+
+
+def _track_check_free_surface_problems(config: Mapping[str, Any]) -> list[str]:
+    """A track check that slides with less damping than TRACK_CHECK_LEAST_DAMPING has the drag
+    off the track (track_check.off_track_drag_time_ms, or its preset's own): without it discs
+    leave the free surface and the run fails by escaped_particles, hours in."""
+    name = config["fidelity"]
+    preset = config["fidelity_presets"].get(name)
+    if preset is None:
+        return []  # refused with its own message
+    damping = preset.get("shear_local_damping")
+    damping = config["dem_soil"]["shear_local_damping"] if damping is None else damping
+    drag = preset.get("off_track_drag_time_ms")
+    drag = config["track_check"]["off_track_drag_time_ms"] if drag is None else drag
+    if damping >= TRACK_CHECK_LEAST_DAMPING or drag is not None:
+        return []
+    return [
+        f"config key 'track_check.off_track_drag_time_ms': null while fidelity {name!r} slides the "
+        f"track check with a local damping of {damping:g} (accepted: a relaxation time in ms, 1 "
+        f"is tested, or fidelity_presets.{name}.off_track_drag_time_ms, or a shear damping of "
+        f"{TRACK_CHECK_LEAST_DAMPING:g} or more): undamped, discs leave its free surface and the "
+        f"run fails by escaped_particles"
+    ]
 
 
 def _track_check_timeout_problems(config: Mapping[str, Any]) -> list[str]:

@@ -90,6 +90,19 @@ BAD_VALUES = [
     ("track_check.steady_periods", 1, "track_check.steady_periods", "integer or array >= 2 and <= 20"),
     ("track_check.steady_periods", [8, 21, 8], "track_check.steady_periods[1]", "<= 20"),
     ("track_check.steady_periods", [8, 20], "track_check.steady_periods", "one entry per lambda"),
+    ("track_check.off_track_drag_time_ms", 0, "track_check.off_track_drag_time_ms", "number or null > 0.0"),
+    (
+        "fidelity_presets.quasi_static.off_track_drag_time_ms",
+        0,
+        "fidelity_presets.quasi_static.off_track_drag_time_ms",
+        "number or null > 0.0",
+    ),
+    (
+        "track_check.off_track_drag_places",
+        ["under"],
+        "track_check.off_track_drag_places[0]",
+        "'ahead', 'behind'",
+    ),
 ]
 
 
@@ -224,3 +237,19 @@ def test_values_that_name_files_need_a_file_name(config):
         validate_config(config)
     assert "config key 'dem_soil.local_damping'" in str(raised.value)
     assert "config key 'fidelity_study.ladders.shear_speed_m_s[0]'" in str(raised.value)
+
+
+def test_an_undamped_track_check_without_the_drag_is_refused(config):
+    """Without the drag off the track an undamped slide loses discs off the free surface and
+    fails hours in (docs/track-check.md): refused before any job, naming the key."""
+    config["fidelity"] = "quasi_static"
+    config["fidelity_presets"]["quasi_static"]["off_track_drag_time_ms"] = None
+    with pytest.raises(ConfigError) as raised:
+        validate_config(config)
+    message = str(raised.value)
+    assert "'track_check.off_track_drag_time_ms'" in message and "local damping of 0" in message
+    config["track_check"]["off_track_drag_time_ms"] = 1.0  # the section's drag does
+    validate_config(config)
+    config["track_check"]["off_track_drag_time_ms"] = None
+    config["fidelity_presets"]["quasi_static"]["shear_local_damping"] = 0.05  # so does damping
+    validate_config(config)

@@ -35,6 +35,7 @@ pytestmark = pytest.mark.stability
 
 
 def test_the_suite_values_are_accepted_by_the_config(config):
+    config["fidelity"] = "draft"  # the suite's DEM cases run at draft (validation/test_stability_extremes.py)
     config["grouser"]["lambdas"] = list(GROUSER_RATIOS)
     config["track_check"]["lambdas"] = list(GROUSER_RATIOS)  # a check's lambdas are the sweep's
     config["track_check"]["steady_periods"] = 8

@@ -178,7 +178,9 @@ def test_a_track_check_that_cannot_slide_within_the_timeout_is_refused(study_con
     config["fidelity"] = "quasi_static"
     config["scale_transfer"]["fidelity"] = "draft"  # refused at 0.0125 m/s on its own
     config["fidelity_presets"]["quasi_static"]["shear_speed_m_s"] = 0.0125
-    config["track_check"].update({"lambdas": [0.4, 0.62], "slips": [0.1, 0.3], "steady_periods": 8})
+    config["track_check"].update(
+        {"lambdas": [0.4, 0.62], "slips": [0.1, 0.3], "steady_periods": 8, "periods_per_job": None}
+    )
     with pytest.raises(ConfigError) as refusal:
         validate_config(config)
     message = str(refusal.value)

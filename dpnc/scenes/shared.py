@@ -60,6 +60,8 @@ class SceneFidelity:
     # shear speed throughout)
     residual_shear_speed_m_s: float | None = None
     residual_shear_from_m: float | None = None
+    # the track check's drag on the discs off the track, a preset's own (None: track_check's)
+    off_track_drag_time_s: float | None = None
 
     @classmethod
     def from_preset(cls, config: Mapping[str, Any], name: str | None = None) -> SceneFidelity:
@@ -93,6 +95,9 @@ class SceneFidelity:
                 if levels.get("residual_shear_from_mm") is None
                 else 1e-3 * float(levels["residual_shear_from_mm"])
             ),
+            off_track_drag_time_s=None
+            if knobs.get("off_track_drag_time_ms") is None
+            else 1e-3 * float(knobs["off_track_drag_time_ms"]),
         )
 
 

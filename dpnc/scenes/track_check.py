@@ -28,6 +28,15 @@ def track_check_jobs(config: Mapping[str, Any], ratio: float) -> list[tuple[int,
     return [(first, min(first + per_job, periods)) for first in range(0, periods, per_job)]
 
 
+def off_track_drag_time_s(config: Mapping[str, Any], fidelity: SceneFidelity) -> float | None:
+    """The relaxation time (s) of the drag on the discs off the track: the fidelity's own, else
+    track_check.off_track_drag_time_ms; None: no drag."""
+    if fidelity.off_track_drag_time_s is not None:
+        return fidelity.off_track_drag_time_s
+    milliseconds = config["track_check"]["off_track_drag_time_ms"]
+    return None if milliseconds is None else 1e-3 * float(milliseconds)
+
+
 def track_check_parameters(
     config: Mapping[str, Any],
     ratio: float,
@@ -76,6 +85,8 @@ def track_check_parameters(
         "blade_positions_m": track_blade_positions(config, ratio, slip),
         "slip_speed_m_s": fidelity.shear_speed_m_s,
         "records_per_period": int(check["records_per_period"]),
+        "off_track_drag_time_s": off_track_drag_time_s(config, fidelity),
+        "dragged_places": list(check["off_track_drag_places"]),
         "first_period": first,
         "stop_period": stop,
         "resume_state": None if resume_state is None else str(resume_state),

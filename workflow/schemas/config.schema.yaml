@@ -57,6 +57,9 @@ $defs:
       residual_shear_from_mm:
         description: The shear at which this preset's change to its residual speed starts, mm; absent or null is dem_soil's.
         $ref: "#/properties/dem_soil/properties/residual_shear_from_mm"   # a number, or null
+      off_track_drag_time_ms:
+        description: The track check's drag on the discs off the track at this preset (track_check.off_track_drag_time_ms says what), ms; absent or null is track_check's.
+        $ref: "#/properties/track_check/properties/off_track_drag_time_ms"   # a number, or null
 
 properties:
   fidelity:
@@ -411,7 +414,7 @@ properties:
       same lambda's fitted track-shear law at the model's contact.
     type: object
     additionalProperties: false
-    required: [lambdas, slips, contact_length_mm, steady_periods, margin_pitches, records_per_period, periods_per_job]
+    required: [lambdas, slips, contact_length_mm, steady_periods, margin_pitches, records_per_period, periods_per_job, off_track_drag_time_ms, off_track_drag_places]
     properties:
       lambdas:
         description: Grouser ratios lambda = h / b checked; each must be one of grouser.lambdas (its fitted law is the model's).
@@ -447,6 +450,17 @@ properties:
         type: integer
         minimum: 8
         maximum: 256
+      off_track_drag_time_ms:
+        description: Relaxation time (ms, at the mean disc radius) of a viscous drag on the discs off the track, ahead of its front grouser and behind its rear shoe's plate, while it slides (null, the default, none); that ground is at rest on average, so the drag takes out only its vibration, which kicks discs off the free surface when the slide is undamped.
+        type: [number, "null"]
+        exclusiveMinimum: 0.0
+        maximum: 1000.0
+      off_track_drag_places:
+        description: Where off_track_drag_time_ms's drag acts, one or both of ahead (of the front grouser) and behind (the rear shoe's plate).
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [ahead, behind]}
       periods_per_job:
         description: Periods a DEM job slides (null, the default, every period in one job); a longer run is split into jobs of this many periods, each going on from the state the one before saved, so that each fits dem_run.timeout_min (and a stopped run restarts from its last finished job).
         type: [integer, "null"]
