@@ -173,9 +173,9 @@ track_check:
   periods_per_job: 6           # null: a case's periods in one DEM job; n: jobs of n periods, each
                                # going on from the saved state of the one before (a slow preset
                                # whose run would outlast dem_run.timeout_min)
-  off_track_drag_time_ms: null # a viscous drag on the discs off the track (null: none; a preset may
-                               # set its own): undamped, it keeps them on the free surface
-  off_track_drag_places: [ahead, behind]   # where it acts (docs/track-check.md)
+  off_track_drag_time_ms: null # a viscous drag on the discs ahead of and behind the track (null:
+                               # none; a preset may set its own): undamped, it keeps them on the
+                               # free surface (docs/track-check.md)
 
 dem_run:
   threads: 1

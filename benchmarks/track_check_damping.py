@@ -4,14 +4,13 @@
 Runs the tiny study's track-check case (tests/smoke.py: lambda 1.4, slip 0.2, 422 discs, 9
 periods), or a case at a preset's discs (--fidelity, --ratio, --slip), at the given slip speed
 with each local damping while sliding (from a 0.5 mm ramp) and drag on the discs off the track
-(--drag-times, ms; --dragged-places), and prints whether the run passed, the discs it ejected
+(--drag-times, ms), and prints whether the run passed, the discs it ejected
 off the free surface (the scene allows 0.5 % of the bed), its CPU seconds and, where it passed,
 the steady cycle's mean traction beside the mean force of the drag on the bed. A benchmark
 prints; it asserts nothing.
 
     .venv/bin/python benchmarks/track_check_damping.py --speed 0.025 --dampings 0 0.02 0.05
     .venv/bin/python benchmarks/track_check_damping.py --dampings 0 --drag-times none 1
-    .venv/bin/python benchmarks/track_check_damping.py --dampings 0 --drag-times 1 --dragged-places ahead
     .venv/bin/python benchmarks/track_check_damping.py --fidelity quasi_static --ratio 1.4 \
         --slip 0.1 --speed 0.0125 --dampings 0 --drag-times 1
 """
@@ -64,13 +63,6 @@ def main() -> int:
         help="track_check.off_track_drag_time_ms values ('none': no drag)",
     )
     parser.add_argument(
-        "--dragged-places",
-        nargs="+",
-        default=["ahead", "behind"],
-        choices=["ahead", "behind"],
-        help="track_check.off_track_drag_places",
-    )
-    parser.add_argument(
         "--workdir", type=Path, default=None, help="keep the runs here (default: a temp folder)"
     )
     args = parser.parse_args()
@@ -91,10 +83,13 @@ def main() -> int:
             config["fidelity"] = args.fidelity
             config["track_check"].update(lambdas=[args.ratio], slips=[args.slip], periods_per_job=None)
         config["fidelity_presets"][args.fidelity].update(
-            shear_speed_m_s=args.speed, shear_local_damping=damping, shear_ramp_mm=0.5
+            shear_speed_m_s=args.speed,
+            shear_local_damping=damping,
+            shear_ramp_mm=0.5,
+            off_track_drag_time_ms=drag,  # the preset's own too
         )
-        config["track_check"].update(off_track_drag_time_ms=drag, off_track_drag_places=args.dragged_places)
-        folder = workdir / f"v{args.speed:g}_d{damping:g}_drag{drag}_{'_'.join(args.dragged_places)}"
+        config["track_check"]["off_track_drag_time_ms"] = drag
+        folder = workdir / f"v{args.speed:g}_d{damping:g}_drag{drag}"
         start = children_cpu_s()
         bed = run_in(
             folder / "bed", "grouser_bed.py.j2", track_check_bed_parameters(config, args.ratio, args.slip)

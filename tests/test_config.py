@@ -97,12 +97,6 @@ BAD_VALUES = [
         "fidelity_presets.quasi_static.off_track_drag_time_ms",
         "number or null > 0.0",
     ),
-    (
-        "track_check.off_track_drag_places",
-        ["under"],
-        "track_check.off_track_drag_places[0]",
-        "'ahead', 'behind'",
-    ),
 ]
 
 

@@ -29,9 +29,7 @@ def undamped(tmp_path_factory, tiny_config):
     config["fidelity_presets"]["smoke"].update(
         shear_speed_m_s=0.025, shear_local_damping=0.0, shear_ramp_mm=0.5
     )
-    config["track_check"].update(
-        off_track_drag_time_ms=1.0, off_track_drag_places=["ahead", "behind"], periods_per_job=4
-    )
+    config["track_check"].update(off_track_drag_time_ms=1.0, periods_per_job=4)
     bed = run_in(folder / "bed", "grouser_bed.py.j2", track_check_bed_parameters(config, RATIO, SLIP))
     bed_state = str(bed["bed.yade.gz"])
     whole = run_in(

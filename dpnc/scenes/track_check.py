@@ -86,7 +86,6 @@ def track_check_parameters(
         "slip_speed_m_s": fidelity.shear_speed_m_s,
         "records_per_period": int(check["records_per_period"]),
         "off_track_drag_time_s": off_track_drag_time_s(config, fidelity),
-        "dragged_places": list(check["off_track_drag_places"]),
         "first_period": first,
         "stop_period": stop,
         "resume_state": None if resume_state is None else str(resume_state),

@@ -414,7 +414,7 @@ properties:
       same lambda's fitted track-shear law at the model's contact.
     type: object
     additionalProperties: false
-    required: [lambdas, slips, contact_length_mm, steady_periods, margin_pitches, records_per_period, periods_per_job, off_track_drag_time_ms, off_track_drag_places]
+    required: [lambdas, slips, contact_length_mm, steady_periods, margin_pitches, records_per_period, periods_per_job, off_track_drag_time_ms]
     properties:
       lambdas:
         description: Grouser ratios lambda = h / b checked; each must be one of grouser.lambdas (its fitted law is the model's).
@@ -455,12 +455,6 @@ properties:
         type: [number, "null"]
         exclusiveMinimum: 0.0
         maximum: 1000.0
-      off_track_drag_places:
-        description: Where off_track_drag_time_ms's drag acts, one or both of ahead (of the front grouser) and behind (the rear shoe's plate).
-        type: array
-        minItems: 1
-        uniqueItems: true
-        items: {enum: [ahead, behind]}
       periods_per_job:
         description: Periods a DEM job slides (null, the default, every period in one job); a longer run is split into jobs of this many periods, each going on from the state the one before saved, so that each fits dem_run.timeout_min (and a stopped run restarts from its last finished job).
         type: [integer, "null"]
