@@ -646,8 +646,7 @@ def _track_check_free_surface_problems(config: Mapping[str, Any]) -> list[str]:
     preset = config["fidelity_presets"].get(name)
     if preset is None:
         return []  # refused with its own message
-    damping = preset.get("shear_local_damping")
-    damping = config["dem_soil"]["shear_local_damping"] if damping is None else damping
+    damping = preset_shear_knob(config, name, "shear_local_damping")
     drag = preset.get("off_track_drag_time_ms")
     drag = config["track_check"]["off_track_drag_time_ms"] if drag is None else drag
     if damping >= TRACK_CHECK_LEAST_DAMPING or drag is not None:
