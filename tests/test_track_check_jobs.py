@@ -5,13 +5,16 @@ from __future__ import annotations
 
 import copy
 import json
+import math
+import subprocess
 
 import numpy as np
 import pandas as pd
 import pytest
 from draft_scenes import run_in
 
-from dpnc.runner import SceneFailed
+from dpnc.runner import YADE_PYTHON, SceneFailed, scene_environment
+from dpnc.scenes import render_scene
 from dpnc.scenes.grouser_bed import track_check_bed_parameters
 from dpnc.scenes.track_check import track_check_jobs, track_check_parameters
 from dpnc.track_check import join_track_check_jobs, read_track_series
@@ -92,3 +95,49 @@ def test_a_job_refuses_the_state_of_another_place_in_the_run(runs, tmp_path):
     with pytest.raises(SceneFailed, match="is not the state of this run before period 8"):
         run_in(tmp_path / "wrong", "track_check.py.j2", parameters)
     assert not (tmp_path / "wrong" / "series.csv").exists()
+
+
+# Loads a job's saved state with the next job's scene definitions (its main() not run) and
+# prints the mean overlap of the discs under each shoe in contact, as an entering shoe asks it
+# before the job's first step.
+OVERLAPS_AFTER_LOAD = """
+import json
+from yade import O
+{definitions}
+O.load({state!r})
+saved = json.loads(O.tags[RESUME_TAG])
+print("OVERLAPS", json.dumps({{"radius_min_m": RADIUS_MIN,
+                               "overlaps_m": [Shoe(blade, 0.0, plate).mean_plate_overlap()
+                                              for blade, plate in saved["shoes"]]}}))
+"""
+
+
+def test_a_resumed_job_reads_the_discs_under_its_shoes_before_its_first_step(runs, tmp_path):
+    """A resumed job's first entering plate takes out the discs it would overlap by more than
+    the front shoe's discs overlap it: that overlap, read before the first step of a loaded
+    state, was NaN (YADE's contact geometry until the next step), so nothing was taken out and
+    the plate landed on them (a 1.7 times normal-stress jolt at quasi_static, 2026-12-24)."""
+    config, _, bed_state, _, jobs = runs
+    parameters = track_check_parameters(config, RATIO, SLIP, bed_state, job=1, resume_state="state")
+    scene = render_scene("track_check.py.j2", parameters)
+    definitions = scene[: scene.rindex("run_guarded(main)")]  # the scene less its last line
+    script = tmp_path / "overlaps.py"
+    state = str(jobs[0]["state.yade.gz"])
+    script.write_text(OVERLAPS_AFTER_LOAD.format(definitions=definitions, state=state))
+    done = subprocess.run(
+        [YADE_PYTHON, str(script)],
+        cwd=tmp_path,
+        env=scene_environment(1),
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    line = next(line for line in done.stdout.splitlines() if line.startswith("OVERLAPS"))
+    read = json.loads(line.split(" ", 1)[1])
+    overlaps = read["overlaps_m"]
+    assert len(overlaps) == 7
+    assert all(math.isfinite(overlap) for overlap in overlaps)
+    # the shoes bear the load on the discs under them: they overlap them, by less than a radius
+    assert sum(overlaps) > 0
+    assert max(overlaps) < read["radius_min_m"]
