@@ -8,7 +8,9 @@ today's in units of the difference's standard error (|mean difference| / sqrt(s1
 a lever is kept only where that stays within 2, at fewer CPU seconds.  As the lever's runs
 share today's packings, the seed-by-seed (paired) shift is printed too: a shift the seeds'
 scatter hides.  Today's runs are read from the records in validation/convergence/runs where they
-exist (same knobs), else run here.  A benchmark prints figures; it asserts nothing.
+exist (same knobs), else run here; with `today_rerun` among the levers, today's scene run here is
+what the others are measured against (records were timed beside other jobs).  A run or packing
+already in --workdir is reused with its CPU.  A benchmark prints figures; it asserts nothing.
 
     .venv/bin/python benchmarks/bench_cost_levers.py                                  # the defaults
     .venv/bin/python benchmarks/bench_cost_levers.py --cases direct_shear_3.56727kpa --seeds 1 2 3 \\
@@ -53,8 +55,9 @@ LEVERS = {
     # made once per normal stress and seed for every rung: its CPU goes to the bed column
     "packing": {},
     "packing_timestep0.8": {"timestep_safety": 0.8},
+    "packing_timestep0.8_monitor2": {"timestep_safety": 0.8, "monitor_interval_steps": 2},
 }
-PACKING_LEVERS = ("packing", "packing_timestep0.8")
+PACKING_LEVERS = ("packing", "packing_timestep0.8", "packing_timestep0.8_monitor2")
 # lever name -> the template parameters it sets beside its dem_soil keys: the boundary speeds up
 # for the curve's residual tail from 1.5 mm of shear on (past the grouser and 3.6 kPa direct-shear
 # peaks, K_omega 0.15-0.55 mm; the change, over the 0.5 mm ramp, ends before the last fifth that
@@ -117,13 +120,12 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
     if lever in PACKING_LEVERS and run.scene == "direct_shear":
         fidelity = run.scene_fidelity(lever_config)
         packing_folder = workdir / lever / f"{run.case_name}_packing_s{run.packing_seed}"
-        if not (packing_folder / "packing.yade.gz").exists():
-            _, bed_cpu = _run(
-                "direct_shear_packing.py.j2",
-                direct_shear_packing_parameters(lever_config, run.case, fidelity, run.packing_seed),
-                packing_folder,
-                ["packing.yade.gz", "summary.json"],
-            )
+        _, bed_cpu = _run(  # or the packing an earlier call made, with its CPU
+            "direct_shear_packing.py.j2",
+            direct_shear_packing_parameters(lever_config, run.case, fidelity, run.packing_seed),
+            packing_folder,
+            ["packing.yade.gz", "summary.json"],
+        )
         parameters = direct_shear_parameters(
             lever_config,
             run.case,
@@ -135,13 +137,12 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
         bed_state = None
         if run.scene == "grouser_shear":
             bed_folder = workdir / lever / run.bed_name
-            if not (bed_folder / "bed.yade.gz").exists():
-                _, bed_cpu = _run(
-                    "grouser_bed.py.j2",
-                    run.bed_parameters(lever_config),
-                    bed_folder,
-                    ["bed.yade.gz", "summary.json"],
-                )
+            _, bed_cpu = _run(
+                "grouser_bed.py.j2",
+                run.bed_parameters(lever_config),
+                bed_folder,
+                ["bed.yade.gz", "summary.json"],
+            )
             bed_state = str(bed_folder / "bed.yade.gz")
         parameters = {**run.parameters(lever_config, bed_state), **RESIDUAL_LEVERS.get(lever, {})}
     files, cpu = _run(TEMPLATES[run.scene], parameters, folder, ["curve.csv", "summary.json"])
@@ -183,9 +184,14 @@ def main() -> None:
         f"{'case':<28}{'lever':<26}{'CPU s/run':>10}{'bed CPU s':>10}{'speed-up':>9}"
         + "".join(f"{q.split('_')[0] + '_' + q.split('_')[1]:>16}{'|d|/se':>8}" for q in QUANTITIES)
     )
+    # the levers' speed-ups and distances are against today's scene rerun here where it is one of
+    # them (the machine's speed now: records were timed beside other jobs), else its records
+    baseline = "today_rerun" if "today_rerun" in arguments.levers else "today"
+    levers = sorted(arguments.levers, key=lambda lever: lever != baseline)  # the baseline first
+    print(f"against: {baseline}")
     for case in arguments.cases:
         today = None
-        for lever in arguments.levers:
+        for lever in levers:
             try:
                 values = [
                     measure_lever(config, runs[(case, seed)], lever, workdir) for seed in arguments.seeds
@@ -196,7 +202,7 @@ def main() -> None:
                     flush=True,
                 )
                 continue
-            if lever == "today":
+            if lever == baseline:
                 today = values
             cpu = float(np.mean([v["cpu_time_s"] for v in values]))
             bed = float(np.mean([v["bed_cpu_time_s"] for v in values]))
@@ -207,7 +213,7 @@ def main() -> None:
                 sample = np.array([v[quantity] for v in values])
                 cell = f"{scale * sample.mean():.3g} +- {scale * sample.std(ddof=1):.2g}"
                 distance = math.nan
-                if today and lever != "today":
+                if today and lever != baseline:
                     base = np.array([v[quantity] for v in today])
                     error = math.sqrt(sample.var(ddof=1) / sample.size + base.var(ddof=1) / base.size)
                     distance = abs(sample.mean() - base.mean()) / error if error > 0 else math.inf
@@ -220,7 +226,7 @@ def main() -> None:
                 print(f"{'':<54}displacement at the moving-average peak, mm, seed by seed: {at_peak}")
             by_seed = " ".join(f"{1e-3 * v['tau_max_pa']:.2f}" for v in values)
             print(f"{'':<54}tau_max, kPa, seed by seed: {by_seed}")
-            if today and lever != "today" and len(values) > 1:
+            if today and lever != baseline and len(values) > 1:
                 # the lever's run and today's share each seed's packing: their differences, seed
                 # by seed, show a shift that the seeds' scatter hides (mean +- its standard error)
                 shifts = []
