@@ -76,6 +76,16 @@ LEVERS["today_rerun"] = {}
 RUN_LEVERS = {"record0.01": {"record_interval_mm": 0.01}, "record0.005": {"record_interval_mm": 0.005}}
 LEVERS.update({name: {} for name in RUN_LEVERS})
 TEMPLATES = {"direct_shear": "direct_shear.py.j2", "grouser_shear": "grouser_shear.py.j2"}
+# lever name -> (text, replacement) in the rendered run: today's scene as it was before a lever
+# that is now always on (the contacts' rotations skipped without a moment law, 2026-12-24), so
+# that its saving is measured side by side; its curve is today's to the last digit
+SCENE_PATCHES = {
+    "rotations_updated": (
+        "Ig2_Sphere_Sphere_ScGeom6D(updateRotations=moment_law)",
+        "Ig2_Sphere_Sphere_ScGeom6D(updateRotations=True)",
+    )
+}
+LEVERS.update({name: {} for name in SCENE_PATCHES})
 
 
 def _children_cpu_s() -> float:
@@ -83,7 +93,9 @@ def _children_cpu_s() -> float:
     return usage.ru_utime + usage.ru_stime
 
 
-def _run(template: str, parameters: dict, folder: Path, outputs: list[str]) -> tuple[dict[str, Path], float]:
+def _run(
+    template: str, parameters: dict, folder: Path, outputs: list[str], patch: tuple[str, str] | None = None
+) -> tuple[dict[str, Path], float]:
     """Run the scene in ``folder`` (or reuse the run a previous call finished there); returns
     its files and CPU seconds.  A named failure raises SceneFailed."""
     files = {name: folder / name for name in outputs}
@@ -92,7 +104,12 @@ def _run(template: str, parameters: dict, folder: Path, outputs: list[str]) -> t
         return files, json.loads(cost.read_text())
     folder.mkdir(parents=True, exist_ok=True)
     script = folder / "scene.py"
-    script.write_text(render_scene(template, parameters))
+    scene = render_scene(template, parameters)
+    if patch is not None:
+        if patch[0] not in scene:
+            raise SystemExit(f"{template} no longer holds {patch[0]!r}: mend SCENE_PATCHES")
+        scene = scene.replace(patch[0], patch[1])
+    script.write_text(scene)
     before = _children_cpu_s()
     run_scene(script, files, folder / "scene.log", timeout_s=6 * 3600, threads=1)
     cpu = _children_cpu_s() - before
@@ -145,7 +162,9 @@ def measure_lever(config: dict, run, lever: str, workdir: Path) -> dict:
             )
             bed_state = str(bed_folder / "bed.yade.gz")
         parameters = {**run.parameters(lever_config, bed_state), **RESIDUAL_LEVERS.get(lever, {})}
-    files, cpu = _run(TEMPLATES[run.scene], parameters, folder, ["curve.csv", "summary.json"])
+    files, cpu = _run(
+        TEMPLATES[run.scene], parameters, folder, ["curve.csv", "summary.json"], SCENE_PATCHES.get(lever)
+    )
     summary = read_summary(files["summary.json"], {})
     return {
         **measure(
@@ -163,6 +182,11 @@ def main() -> None:
     parser.add_argument("--levers", nargs="+", default=list(LEVERS), choices=list(LEVERS))
     parser.add_argument("--speed", type=float, default=0.1, help="shear speed, m/s (default 0.1)")
     parser.add_argument("--workdir", help="keep the runs here (default: a temporary folder)")
+    parser.add_argument(
+        "--against",
+        choices=list(LEVERS),
+        help="the lever the others are measured against (default: today_rerun where it runs, else today)",
+    )
     arguments = parser.parse_args()
     config = load_config(arguments.config)
     study = ConvergenceStudy.from_config(config)
@@ -186,7 +210,9 @@ def main() -> None:
     )
     # the levers' speed-ups and distances are against today's scene rerun here where it is one of
     # them (the machine's speed now: records were timed beside other jobs), else its records
-    baseline = "today_rerun" if "today_rerun" in arguments.levers else "today"
+    baseline = arguments.against or ("today_rerun" if "today_rerun" in arguments.levers else "today")
+    if baseline not in arguments.levers:
+        parser.error(f"--against {baseline}: not one of --levers")
     levers = sorted(arguments.levers, key=lambda lever: lever != baseline)  # the baseline first
     print(f"against: {baseline}")
     for case in arguments.cases:

@@ -139,6 +139,21 @@ def test_smoke_run_succeeds(smoke_run):
     assert not smoke_run["failure"], smoke_run["failure"]
 
 
+def test_the_contacts_rotations_go_uncomputed_where_no_moment_law_reads_them(tmp_path, smoke_run):
+    """Without rolling stiffness the cohesive law reads no twist or bending, so the geometry
+    skips them (a quarter of the interaction loop): the smoke run with them computed shears
+    the same curve to the last digit."""
+    assert smoke_run["parameters"]["rolling_stiffness"] == 0.0
+    scene = render_scene("direct_shear.py.j2", smoke_run["parameters"])
+    skipped = "Ig2_Sphere_Sphere_ScGeom6D(updateRotations=moment_law)"
+    assert skipped in scene and "moment_law = ROLLING_STIFFNESS > 0" in scene
+    script = tmp_path / "scene.py"
+    script.write_text(scene.replace(skipped, "Ig2_Sphere_Sphere_ScGeom6D(updateRotations=True)"))
+    outputs = {"curve.csv": tmp_path / "curve.csv", "summary.json": tmp_path / "summary.json"}
+    run_scene(script, outputs, tmp_path / "scene.log", timeout_s=600, threads=1)
+    assert outputs["curve.csv"].read_text() == smoke_run["outputs"]["curve.csv"].read_text()
+
+
 def test_no_port_is_open_during_a_run(smoke_run):
     assert smoke_run["probes"] >= 5, "the scene process was not observed while it ran"
     assert smoke_run["ports"] == set()
