@@ -141,8 +141,8 @@ def test_smoke_run_succeeds(smoke_run):
 
 def test_the_contacts_rotations_go_uncomputed_where_no_moment_law_reads_them(tmp_path, smoke_run):
     """Without rolling stiffness the cohesive law reads no twist or bending, so the geometry
-    skips them (a quarter of the interaction loop): the smoke run with them computed shears
-    the same curve to the last digit."""
+    skips them (some 7 % of a run's CPU): the smoke run with them computed shears the same
+    curve to the last digit."""
     assert smoke_run["parameters"]["rolling_stiffness"] == 0.0
     scene = render_scene("direct_shear.py.j2", smoke_run["parameters"])
     skipped = "Ig2_Sphere_Sphere_ScGeom6D(updateRotations=moment_law)"
