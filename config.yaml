@@ -79,6 +79,8 @@ dem_soil:
                                   # curve's tail is sheared faster than its peak (null: one speed)
   timestep_safety: 0.5
   monitor_interval_steps: 1     # servo, ramp and recorder every this many steps
+  servo_stiffness_interval_steps: null  # the servo re-reads its plate's contact stiffness every
+                                      # this many steps (null: at every call); a cost lever
 
 vehicle:
   name: Kunlong 500

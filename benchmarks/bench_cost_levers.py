@@ -56,8 +56,20 @@ LEVERS = {
     "packing": {},
     "packing_timestep0.8": {"timestep_safety": 0.8},
     "packing_timestep0.8_monitor2": {"timestep_safety": 0.8, "monitor_interval_steps": 2},
+    # the servo's contact stiffness (most of its call) re-read every 20th step only
+    "stiffness20": {"servo_stiffness_interval_steps": 20},
+    "packing_timestep0.8_monitor2_stiffness20": {
+        "timestep_safety": 0.8,
+        "monitor_interval_steps": 2,
+        "servo_stiffness_interval_steps": 20,
+    },
 }
-PACKING_LEVERS = ("packing", "packing_timestep0.8", "packing_timestep0.8_monitor2")
+PACKING_LEVERS = (
+    "packing",
+    "packing_timestep0.8",
+    "packing_timestep0.8_monitor2",
+    "packing_timestep0.8_monitor2_stiffness20",
+)
 # lever name -> the template parameters it sets beside its dem_soil keys: the boundary speeds up
 # for the curve's residual tail from 1.5 mm of shear on (past the grouser and 3.6 kPa direct-shear
 # peaks, K_omega 0.15-0.55 mm; the change, over the 0.5 mm ramp, ends before the last fifth that

@@ -263,21 +263,50 @@ def test_a_residual_speed_shears_the_tail_faster_on_schedule(tmp_path, tiny_conf
     assert shear_time == pytest.approx(0.4e-3 / 0.2 + 0.1e-3 / 0.3 + 0.6e-3 / 0.4, rel=0.03)
 
 
+def _smoke_scene_with(tmp_path, tiny_config, smoke_run, key, value, rendered):
+    """The smoke scene with one dem_soil key changed: it must render `rendered`, hold its normal
+    stress (beside its health check), shear the whole distance in the every-step run's steps.
+    Returns its summary and the every-step run's."""
+    config = copy.deepcopy(tiny_config)
+    config["dem_soil"][key] = value
+    parameters = direct_shear_parameters(config, 50)
+    assert rendered in render_scene("direct_shear.py.j2", parameters)
+    outputs = run_in(tmp_path, "direct_shear.py.j2", parameters, timeout_s=600)
+    curve = read_curve(outputs["curve.csv"])
+    assert np.max(np.abs(curve.normal_stress - 50e3)) < parameters["normal_stress_tolerance"] * 50e3
+    assert curve.shear_displacement[-1] == pytest.approx(parameters["shear_distance_m"], rel=0.02)
+    summary = json.loads(outputs["summary.json"].read_text())
+    every_step = json.loads(smoke_run["outputs"]["summary.json"].read_text())
+    assert summary["shear_steps"] == pytest.approx(every_step["shear_steps"], rel=0.05)
+    return summary, every_step
+
+
 def test_the_monitor_every_few_steps_holds_the_stress_in_fewer_calls(tmp_path, tiny_config, smoke_run):
     """dem_soil.monitor_interval_steps (issue 27, point 5): the servo, ramp and means run every
     4th step (the PyRunner's period), the servo's gain scaled; the scene still holds its normal
     stress (its health check) and shears the same distance in the same steps."""
-    config = copy.deepcopy(tiny_config)
-    config["dem_soil"]["monitor_interval_steps"] = 4
-    parameters = direct_shear_parameters(config, 50)
-    assert "iterPeriod=interval" in render_scene("direct_shear.py.j2", parameters)
-    outputs = run_in(tmp_path, "direct_shear.py.j2", parameters, timeout_s=600)
-    curve = read_curve(outputs["curve.csv"])
-    assert np.max(np.abs(curve.normal_stress - 50e3)) < parameters["normal_stress_tolerance"] * 50e3
-    summary = json.loads(outputs["summary.json"].read_text())
-    every_step = json.loads(smoke_run["outputs"]["summary.json"].read_text())
-    assert summary["shear_steps"] == pytest.approx(every_step["shear_steps"], rel=0.05)
-    assert curve.shear_displacement[-1] == pytest.approx(parameters["shear_distance_m"], rel=0.02)
+    summary, every_step = _smoke_scene_with(
+        tmp_path, tiny_config, smoke_run, "monitor_interval_steps", 4, "iterPeriod=interval"
+    )
+    assert summary["servo_calls"] < 0.3 * every_step["servo_calls"]
+
+
+def test_the_servo_reading_its_stiffness_every_few_steps_holds_the_stress(tmp_path, tiny_config, smoke_run):
+    """dem_soil.servo_stiffness_interval_steps (issue 27, point 5): the servo re-reads its plate's
+    contact stiffness every 20th step only (its count of readings says so); the scene still holds
+    its normal stress through the consolidation and the shear, and shears the same distance in the
+    same steps as the every-call run."""
+    summary, every_call = _smoke_scene_with(
+        tmp_path,
+        tiny_config,
+        smoke_run,
+        "servo_stiffness_interval_steps",
+        20,
+        "SERVO_STIFFNESS_INTERVAL = 20",
+    )
+    assert every_call["servo_stiffness_readings"] == every_call["servo_calls"] > 0.99 * every_call["steps"]
+    # and at every call while the plate touches nothing: the consolidation's first steps
+    assert summary["servo_stiffness_readings"] < summary["servo_calls"] / 20 + 200
 
 
 @pytest.fixture(scope="module")

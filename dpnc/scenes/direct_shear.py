@@ -68,6 +68,7 @@ PACKING_KEYS = (
     "local_damping",
     "timestep_safety",
     "monitor_interval_steps",
+    "servo_stiffness_interval_steps",
 )
 """The direct-shear parameters a consolidated packing depends on (templates/
 direct_shear_packing.py.j2; its contact friction is the consolidation's)."""

@@ -23,10 +23,11 @@ UNSET_WHEN_NULL = (
     "packing_state",
     "residual_shear_speed_m_s",
     "residual_shear_from_m",
+    "servo_stiffness_interval_steps",
 )
 """Template parameters added after scenes had been recorded, whose null leaves a scene as it was
 (the contact friction while consolidating, the packing a direct shear may load, the shear's
-residual speed): a scene's
+residual speed, how often the servo re-reads its stiffness): a scene's
 digest leaves them out while they are null, so the records made before them still count."""
 
 SOIL_KNOBS = (
@@ -132,11 +133,16 @@ def dem_soil_parameters(config: Mapping[str, Any], fidelity: SceneFidelity) -> d
         "residual_shear_from_m": fidelity.residual_shear_from_m,
         "timestep_safety": fidelity.timestep_safety,
         "monitor_interval_steps": int(soil["monitor_interval_steps"]),
+        "servo_stiffness_interval_steps": _optional_int(soil["servo_stiffness_interval_steps"]),
     }
 
 
 def _optional_float(value: Any) -> float | None:
     return None if value is None else float(value)
+
+
+def _optional_int(value: Any) -> int | None:
+    return None if value is None else int(value)
 
 
 def consolidation_friction(config: Mapping[str, Any]) -> float:

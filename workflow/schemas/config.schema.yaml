@@ -158,7 +158,7 @@ properties:
     required: [young_modulus_mpa, stiffness_ratio, contact_friction, consolidation_contact_friction,
                bond_strength_kpa, rolling_stiffness, rolling_friction, local_damping, shear_local_damping,
                shear_ramp_mm, residual_shear_speed_m_s, residual_shear_from_mm, timestep_safety,
-               monitor_interval_steps]
+               monitor_interval_steps, servo_stiffness_interval_steps]
     properties:
       young_modulus_mpa:
         description: Contact modulus E, MPa (kn = 2 E R1 R2 / (R1 + R2)).
@@ -241,6 +241,11 @@ properties:
         type: integer
         minimum: 1
         maximum: 20
+      servo_stiffness_interval_steps:
+        description: The normal-stress servo re-reads the summed normal stiffness of its plate's contacts (which sets its gain) every this many steps, and at every call while the plate touches nothing; null re-reads it at every call. A cost lever of the direct-shear and grouser scenes (docs/convergence.md, "Cost levers").
+        type: [integer, "null"]
+        minimum: 1
+        maximum: 200
   vehicle:
     type: object
     additionalProperties: false
