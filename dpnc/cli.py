@@ -412,7 +412,9 @@ def _steady_cycle_columns(row: dict) -> str:
 
 
 def _track_check_records(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:
-    from dpnc.track_check_records import read_track_check_records
+    from dpnc.config import ConfigError, load_config
+    from dpnc.curves import read_summary
+    from dpnc.track_check_records import read_track_check_records, record_against_eq4
 
     if args.series:
         parser.error("give track-check series or --records FOLDER, not both")
@@ -420,11 +422,16 @@ def _track_check_records(args: argparse.Namespace, parser: argparse.ArgumentPars
     if not paths:
         parser.error(f"--records {str(args.records)!r}: no records in {str(args.records / 'runs')!r}")
     try:
+        config = load_config(args.config)
+    except (OSError, ConfigError) as error:
+        parser.error(f"--config: {error}")
+    try:
         table = read_track_check_records(paths)
+        against = [record_against_eq4(read_summary(path, {}), config) for path in paths]
     except (ValueError, KeyError) as error:
         parser.error(f"--records {str(args.records)!r}: {error}")
     if args.json:
-        print(_dumps({"rows": table.to_dict(orient="records")}))
+        print(_dumps({"rows": table.to_dict(orient="records"), "against_eq4": against}))
         return 0
     print(f"{len(table)} records in {args.records / 'runs'}; forces in N per disc layer, lengths in mm")
     print(f"{'fidelity':>13}{'v m/s':>8}{'lambda':>7}{'slip':>6}{_STEADY_CYCLE_HEADER}{'CPU h':>7}  commit")
@@ -434,7 +441,37 @@ def _track_check_records(args: argparse.Namespace, parser: argparse.ArgumentPars
             f"{row['slip']:>6.3g}{_steady_cycle_columns(row)}{row['cpu_time_s'] / 3600:>7.2f}"
             f"  {row['commit']}"
         )
+    _print_against_eq4(against)
     return 0
+
+
+def _print_against_eq4(rows: list[dict]) -> None:
+    """The records beside eq. 4 from the grouser scene's convergence records at their preset
+    (dpnc.track_check_records.record_against_eq4), each figure +- its standard error."""
+
+    def pm(value: float, error: float, digits: int) -> str:
+        return f"{value:.{digits}f} +- {error:.{digits}f}" if math.isfinite(error) else f"{value:.{digits}f}"
+
+    print(
+        "\nagainst eq. 4 from the grouser scene's records (validation/convergence; Wong's hump law of "
+        "each seed; +- standard errors):"
+    )
+    print(
+        f"{'case':>32}{'seeds':>6}{'v m/s':>8}{'DEM mean':>18}{'eq. 4 mean':>18}{'DEM / eq. 4':>16}"
+        f"{'DEM Fd/Fs':>16}{'eq. 4 Fd/Fs':>16}"
+    )
+    for row in rows:
+        if not row["grouser_seeds"]:
+            print(f"{row['case']:>32}  no grouser record at its preset: run {row['grouser_run']}_s<seed>")
+            continue
+        print(
+            f"{row['case']:>32}{len(row['grouser_seeds']):>6}{row['grouser_speed_m_s']:>8.4g}"
+            f"{pm(row['dem_mean_n'], row['dem_mean_se_n'], 4):>18}"
+            f"{pm(row['eq4_mean_n'], row['eq4_mean_se_n'], 4):>18}"
+            f"{pm(row['dem_over_eq4'], row['dem_over_eq4_se'], 2):>16}"
+            f"{pm(row['dem_fd_over_fs'], row['dem_fd_over_fs_se'], 2):>16}"
+            f"{pm(row['eq4_fd_over_fs'], row['eq4_fd_over_fs_se'], 3):>16}"
+        )
 
 
 def _track_check_command(args: argparse.Namespace, parser: argparse.ArgumentParser) -> int:

@@ -16,18 +16,24 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict
+from functools import partial
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from dpnc.config import format_wildcard, soil_strength
+from dpnc.convergence import RECORDS_FOLDER as CONVERGENCE_RECORDS_FOLDER
+from dpnc.convergence import ConvergenceRun, record_matches
 from dpnc.curves import read_summary
+from dpnc.laws import wong_hump
 from dpnc.provenance import json_digest
 from dpnc.scenes.grouser_bed import track_check_bed_parameters
 from dpnc.scenes.shared import LABEL_PARAMETERS, SceneFidelity
 from dpnc.scenes.track_check import track_check_parameters
 from dpnc.track_check import TrackSeries, dem_statistics
+from dpnc.traction import dynamic_traction
 
 __all__ = [
     "TRACK_RECORDS_FOLDER",
@@ -36,6 +42,8 @@ __all__ = [
     "track_check_record",
     "missing_track_cases",
     "read_track_check_records",
+    "grouser_run_at_record_preset",
+    "record_against_eq4",
 ]
 
 TRACK_RECORDS_FOLDER = Path("validation/track_check")
@@ -162,3 +170,161 @@ def read_track_check_records(paths: Iterable[Path | str]) -> pd.DataFrame:
     if not rows:
         return pd.DataFrame()
     return pd.DataFrame(rows).sort_values(["fidelity", "grouser_ratio", "slip"]).reset_index(drop=True)
+
+
+def grouser_run_at_record_preset(
+    document: Mapping[str, Any], packing_seed: int, shear_speed_m_s: float | None = None
+) -> ConvergenceRun:
+    """The convergence study's grouser run at a track-check record's lambda and preset (its
+    discs, shear distance, records, ramp, speed and shear damping) on ``packing_seed``; at
+    another shear speed if given."""
+    knobs = document["knobs"]
+    speed = float(knobs["shear_speed_m_s"]) if shear_speed_m_s is None else float(shear_speed_m_s)
+    return ConvergenceRun(
+        scene="grouser_shear",
+        case=float(document["grouser_ratio"]),
+        radius_scale=float(knobs["radius_scale"]),
+        shear_distance_mm=round(1e3 * float(knobs["shear_distance_m"]), 9),
+        record_interval_mm=round(1e3 * float(knobs["record_interval_m"]), 9),
+        shear_ramp_mm=round(1e3 * float(knobs["shear_ramp_m"]), 9),
+        shear_speed_m_s=speed,
+        shear_local_damping=float(knobs["shear_local_damping"]),
+        packing_seed=int(packing_seed),
+    )
+
+
+def _grouser_figures(
+    folder: Path, stem: str, document: Mapping[str, Any], speed: float, config: Mapping[str, Any]
+) -> list[tuple[int, Mapping[str, Any]]]:
+    """(seed, figures) of every finished record ``folder/<stem>_s<seed>.json`` that the config
+    makes now (its scene digest), by seed."""
+    found = []
+    for path in folder.glob(f"{stem}_s*.json"):
+        seed_text = path.stem[len(stem) + 2 :]
+        if not seed_text.isdigit():
+            continue
+        if not record_matches(path, grouser_run_at_record_preset(document, int(seed_text), speed), config):
+            continue
+        grouser = read_summary(path, {})
+        if not grouser["failure"]:
+            found.append((int(seed_text), grouser["figures"]))
+    return sorted(found, key=lambda item: item[0])
+
+
+def _ratio_and_error(numerator: float, numerator_se: float, denominator: float, denominator_se: float):
+    """numerator / denominator and its standard error from the two relative errors (first order,
+    the two independent)."""
+    if not denominator:
+        return math.nan, math.nan
+    ratio = numerator / denominator
+    relative = math.hypot(numerator_se / numerator if numerator else math.nan, denominator_se / denominator)
+    return ratio, abs(ratio) * relative
+
+
+def record_against_eq4(
+    document: Mapping[str, Any],
+    config: Mapping[str, Any],
+    convergence_folder: Path | str = CONVERGENCE_RECORDS_FOLDER,
+    phases: int = 256,
+) -> dict[str, Any]:
+    """A track-check record beside eq. 4 from the grouser scene's convergence records at the
+    record's lambda and preset (issue 27, point 4), with their scatter.
+
+    Every seed's record of that grouser run that the config makes now (its scene digest) and that
+    finished gives Wong's hump law (tau_max, Kw = K_omega, Kr = tau_res / tau_max, the records'
+    figures) and so eq. 4's period mean and the static traction Fs at the record's contact, slip
+    and spacing.  The DEM mean's standard error is its period means' scatter over the square
+    root of its steady periods (the periods taken as independent); eq. 4's and Fs's are the
+    seeds' standard deviation over the square root of their count.  ``dem_over_eq4`` is DEM /
+    eq. 4, ``dem_fd_over_fs`` the DEM mean over Fs, ``eq4_fd_over_fs`` eq. 4's mean over Fs
+    (seed by seed, then averaged); each ``*_se`` is its standard error.
+
+    Where the grouser scene has no record at the record's own shear speed, the slowest faster
+    speed of ``convergence.shear_speeds_m_s`` that has one stands in (``grouser_speed_m_s`` says
+    which): the convergence study's preset check holds such a rung within the seed scatter of
+    the slower ones.  With none at all every figure is NaN and ``grouser_run`` names the run to
+    make at the record's speed.
+    """
+    folder = Path(convergence_folder) / "runs"
+    own_speed = float(document["knobs"]["shear_speed_m_s"])
+    faster = sorted(float(v) for v in config["convergence"]["shear_speeds_m_s"] if float(v) > own_speed)
+    recorded: list[tuple[int, Mapping[str, Any]]] = []
+    for speed in [own_speed, *faster]:
+        stem = grouser_run_at_record_preset(document, 1, speed).name[: -len("_s1")]
+        recorded = _grouser_figures(folder, stem, document, speed, config)
+        if recorded:
+            break
+    if not recorded:
+        speed = own_speed
+        stem = grouser_run_at_record_preset(document, 1).name[: -len("_s1")]
+    means, statics, seeds = [], [], []
+    for seed, figures in recorded:
+        law = partial(
+            wong_hump,
+            tau_max=figures["tau_max_pa"],
+            Kw=figures["k_omega_m"],
+            Kr=figures["tau_res_pa"] / figures["tau_max_pa"],
+        )
+        traction = dynamic_traction(
+            law,
+            float(document["slip"]),
+            float(document["contact_length_m"]),
+            float(document["width_m"]),
+            float(document["spacing_m"]),
+            phases,
+        )
+        means.append(traction.mean)
+        statics.append(traction.static)
+        seeds.append(seed)
+    dem = document["figures"]
+    dem_mean = float(dem["dem_mean_n"])
+    periods = int(dem["dem_steady_periods"])
+    dem_se = float(dem["dem_period_mean_scatter_n"]) / math.sqrt(periods) if periods > 1 else math.nan
+    row: dict[str, Any] = {
+        "case": document["case"],
+        "grouser_run": stem,
+        "grouser_speed_m_s": speed,
+        "grouser_seeds": seeds,
+        "dem_mean_n": dem_mean,
+        "dem_mean_se_n": dem_se,
+    }
+    if not seeds:
+        nan_keys = (
+            "eq4_mean_n",
+            "eq4_mean_se_n",
+            "static_n",
+            "static_se_n",
+            "dem_over_eq4",
+            "dem_over_eq4_se",
+        )
+        return {
+            **row,
+            **dict.fromkeys(nan_keys, math.nan),
+            **dict.fromkeys(
+                ("dem_fd_over_fs", "dem_fd_over_fs_se", "eq4_fd_over_fs", "eq4_fd_over_fs_se"), math.nan
+            ),
+        }
+
+    def mean_and_se(values: list[float]) -> tuple[float, float]:
+        array = np.asarray(values, dtype=float)
+        se = float(array.std(ddof=1) / math.sqrt(array.size)) if array.size > 1 else math.nan
+        return float(array.mean()), se
+
+    eq4_mean, eq4_se = mean_and_se(means)
+    static, static_se = mean_and_se(statics)
+    model_ratio, model_ratio_se = mean_and_se([m / s for m, s in zip(means, statics)])
+    dem_over_eq4, dem_over_eq4_se = _ratio_and_error(dem_mean, dem_se, eq4_mean, eq4_se)
+    dem_fd_fs, dem_fd_fs_se = _ratio_and_error(dem_mean, dem_se, static, static_se)
+    return {
+        **row,
+        "eq4_mean_n": eq4_mean,
+        "eq4_mean_se_n": eq4_se,
+        "static_n": static,
+        "static_se_n": static_se,
+        "dem_over_eq4": dem_over_eq4,
+        "dem_over_eq4_se": dem_over_eq4_se,
+        "dem_fd_over_fs": dem_fd_fs,
+        "dem_fd_over_fs_se": dem_fd_fs_se,
+        "eq4_fd_over_fs": model_ratio,
+        "eq4_fd_over_fs_se": model_ratio_se,
+    }

@@ -98,9 +98,11 @@ def test_the_command_prints_the_recorded_cases(config, tmp_path, capsys):
     assert main(["track-check", "--records", str(tmp_path / "records")]) == 0
     out = capsys.readouterr().out
     assert "1 records in" in out and "abc123" in out and f"{record['figures']['dem_mean_n']:.3f}" in out
+    assert "against eq. 4" in out and "no grouser record at its preset" in out  # none at lambda 0.8
     assert main(["track-check", "--records", str(tmp_path / "records"), "--json"]) == 0
-    rows = json.loads(capsys.readouterr().out)["rows"]
-    assert rows[0]["case"] == record["case"]
+    printed = json.loads(capsys.readouterr().out)
+    assert printed["rows"][0]["case"] == record["case"]
+    assert printed["against_eq4"][0]["case"] == record["case"]
     for arguments, message in (
         (["--records", str(tmp_path / "empty")], "no records in"),
         (["--records", str(tmp_path / "records"), str(tmp_path / "lambda0.8_slip0.2.csv")], "not both"),
@@ -109,3 +111,67 @@ def test_the_command_prints_the_recorded_cases(config, tmp_path, capsys):
         with pytest.raises(SystemExit):
             main(["track-check", *arguments])
         assert message in capsys.readouterr().err
+
+
+def _grouser_record(folder, document, config, seed, speed=None, tau_max=4000.0, failure=None, **changes):
+    """A convergence record of the grouser scene at the record's preset, as the study writes it
+    (its scene digest under ``config`` with ``changes`` to dem_soil: another soil's)."""
+    from dpnc.track_check_records import grouser_run_at_record_preset
+
+    run = grouser_run_at_record_preset(document, seed, speed)
+    made_by = copy.deepcopy(config)
+    made_by["dem_soil"].update(changes)
+    figures = {"tau_max_pa": tau_max, "tau_res_pa": 0.25 * tau_max, "k_omega_m": 3e-4 * seed}
+    write_json(
+        folder / "runs" / f"{run.name}.json",
+        {"scene_digest": run.scene_digest(made_by), "failure": failure, "figures": figures},
+    )
+    return figures
+
+
+def test_a_record_stands_beside_eq4_of_the_grouser_records_at_its_preset(config, tmp_path):
+    from functools import partial
+
+    from dpnc.laws import wong_hump
+    from dpnc.track_check_records import record_against_eq4
+    from dpnc.traction import dynamic_traction
+
+    _, record = _record(config, tmp_path)
+    folder = tmp_path / "convergence"
+    empty = record_against_eq4(record, config, folder)
+    assert empty["grouser_seeds"] == [] and math.isnan(empty["dem_over_eq4"])
+    assert empty["grouser_run"].startswith("grouser_shear_lambda0.8_")
+    faster = max(config["convergence"]["shear_speeds_m_s"])
+    _grouser_record(folder, record, config, 1, speed=faster)  # stands in while the own speed has none
+    assert record_against_eq4(record, config, folder)["grouser_speed_m_s"] == faster
+    figures = [
+        _grouser_record(folder, record, config, seed, tau_max=3000.0 + 500 * seed) for seed in (1, 2, 3)
+    ]
+    _grouser_record(folder, record, config, 4, young_modulus_mpa=99.0)  # another soil's: left out
+    _grouser_record(folder, record, config, 5, failure="escaped_particles")  # failed: left out
+    row = record_against_eq4(record, config, folder)
+    assert row["grouser_seeds"] == [1, 2, 3]
+    assert row["grouser_speed_m_s"] == record["knobs"]["shear_speed_m_s"]
+    means, statics = [], []
+    for seed_figures in figures:
+        law = partial(
+            wong_hump,
+            tau_max=seed_figures["tau_max_pa"],
+            Kw=seed_figures["k_omega_m"],
+            Kr=seed_figures["tau_res_pa"] / seed_figures["tau_max_pa"],
+        )
+        traction = dynamic_traction(
+            law, record["slip"], record["contact_length_m"], record["width_m"], record["spacing_m"]
+        )
+        means.append(traction.mean)
+        statics.append(traction.static)
+    assert row["eq4_mean_n"] == pytest.approx(sum(means) / 3)
+    spread = math.sqrt(sum((m - row["eq4_mean_n"]) ** 2 for m in means) / 2)
+    assert row["eq4_mean_se_n"] == pytest.approx(spread / math.sqrt(3))
+    dem = record["figures"]
+    assert row["dem_mean_se_n"] == pytest.approx(
+        dem["dem_period_mean_scatter_n"] / math.sqrt(dem["dem_steady_periods"])
+    )
+    assert row["dem_over_eq4"] == pytest.approx(dem["dem_mean_n"] / row["eq4_mean_n"])
+    assert row["dem_fd_over_fs"] == pytest.approx(dem["dem_mean_n"] / (sum(statics) / 3))
+    assert 0 < row["dem_over_eq4_se"] and 0 < row["eq4_fd_over_fs"] < 1.5
