@@ -193,6 +193,26 @@ def grouser_run_at_record_preset(
     )
 
 
+_EQ4_FIGURES = (
+    "eq4_mean_n",
+    "eq4_mean_se_n",
+    "static_n",
+    "static_se_n",
+    "dem_over_eq4",
+    "dem_over_eq4_se",
+    "dem_fd_over_fs",
+    "dem_fd_over_fs_se",
+    "eq4_fd_over_fs",
+    "eq4_fd_over_fs_se",
+)
+"""The figures :func:`record_against_eq4` gives beside the DEM's (NaN with no grouser record)."""
+
+
+def _grouser_stem(document: Mapping[str, Any], speed: float) -> str:
+    """The grouser run's record name at the record's preset and ``speed``, its seed left off."""
+    return grouser_run_at_record_preset(document, 1, speed).name[: -len("_s1")]
+
+
 def _grouser_figures(
     folder: Path, stem: str, document: Mapping[str, Any], speed: float, config: Mapping[str, Any]
 ) -> list[tuple[int, Mapping[str, Any]]]:
@@ -248,15 +268,13 @@ def record_against_eq4(
     folder = Path(convergence_folder) / "runs"
     own_speed = float(document["knobs"]["shear_speed_m_s"])
     faster = sorted(float(v) for v in config["convergence"]["shear_speeds_m_s"] if float(v) > own_speed)
-    recorded: list[tuple[int, Mapping[str, Any]]] = []
-    for speed in [own_speed, *faster]:
-        stem = grouser_run_at_record_preset(document, 1, speed).name[: -len("_s1")]
-        recorded = _grouser_figures(folder, stem, document, speed, config)
-        if recorded:
+    speed, stem, recorded = own_speed, _grouser_stem(document, own_speed), []
+    for candidate in [own_speed, *faster]:
+        candidate_stem = _grouser_stem(document, candidate)
+        found = _grouser_figures(folder, candidate_stem, document, candidate, config)
+        if found:
+            speed, stem, recorded = candidate, candidate_stem, found
             break
-    if not recorded:
-        speed = own_speed
-        stem = grouser_run_at_record_preset(document, 1).name[: -len("_s1")]
     means, statics, seeds = [], [], []
     for seed, figures in recorded:
         law = partial(
@@ -289,21 +307,7 @@ def record_against_eq4(
         "dem_mean_se_n": dem_se,
     }
     if not seeds:
-        nan_keys = (
-            "eq4_mean_n",
-            "eq4_mean_se_n",
-            "static_n",
-            "static_se_n",
-            "dem_over_eq4",
-            "dem_over_eq4_se",
-        )
-        return {
-            **row,
-            **dict.fromkeys(nan_keys, math.nan),
-            **dict.fromkeys(
-                ("dem_fd_over_fs", "dem_fd_over_fs_se", "eq4_fd_over_fs", "eq4_fd_over_fs_se"), math.nan
-            ),
-        }
+        return {**row, **dict.fromkeys(_EQ4_FIGURES, math.nan)}
 
     def mean_and_se(values: list[float]) -> tuple[float, float]:
         array = np.asarray(values, dtype=float)
