@@ -258,8 +258,8 @@ calibrate:
   use_calibrated: true
   parallel_runs: 2              # DEM runs of a trial at once (the job's threads)
   packing_seeds: null           # a trial's packings at every normal stress; null: direct_shear's
-  normal_stresses_kpa: null     # a trial's stresses, kPa (null: direct_shear's; a null among them:
-                                # the grouser scenes' 3.6 kPa, where the vehicle works: issue 29
-                                # asks the set to hold there too, e.g. [null, 25, 50, 75, 100])
+  normal_stresses_kpa: [null, 25, 50, 75, 100]  # a trial's stresses, kPa (null alone:
+                                # direct_shear's; a null among them: the grouser scenes' 3.6 kPa,
+                                # where the vehicle works, as issue 29 asks the set to hold too)
   resolve_runs: 0               # DEM runs the best confirmed set may add (more packings) until
                                 # c and phi are resolved to half the tolerances; 0: no such stage
