@@ -747,6 +747,7 @@ def _resolve(
         latest = row
         clean = row if row["status"] == "ok" else clean
     own_runs = fitted_runs(trial_result(confirmed))
+    asked = 0  # the packings of the latest step: a step asking no more cannot change the verdict
     while latest["status"] == "ok":
         clean = latest
         result = trial_result(latest)
@@ -757,8 +758,9 @@ def _resolve(
             needed = fitted_runs(result) + runs_per_packing
         missing = math.ceil(needed) - own_runs
         packings = min(math.ceil(missing / runs_per_packing), budget_runs // runs_per_packing)
-        if own_runs + packings * runs_per_packing <= fitted_runs(result):
-            break  # the budget is spent
+        if own_runs + packings * runs_per_packing <= fitted_runs(result) or packings <= asked:
+            break  # the budget is spent, or the packings it allows are those it has
+        asked = packings
         latest = log.record(
             "resolve",
             confirmed["fidelity"],

@@ -70,6 +70,8 @@ def calibrate_config(config):
     config["calibrate"].update(
         explore_trials=12, confirm_candidates=2, confirm_trials=5, search="trust_region"
     )
+    # direct_shear's four stresses: the synthetic Packings below measure four runs a packing
+    config["calibrate"]["normal_stresses_kpa"] = None
     return config
 
 
@@ -321,6 +323,18 @@ def test_the_resolve_stage_adds_packings_until_the_verdict_stands(tmp_path, cali
     assert len(trial_result(best).peak_stresses) == 8 + 4 * evaluate.calls[-1][2]
     document = write_calibrated_set(tmp_path / "calibrated.yaml", calibrate_config, best, log.space)
     assert document["resolved"] is True and document["trial"] == best["trial"]
+
+
+def test_a_resolve_step_that_adds_fewer_runs_than_planned_ends_the_stage(tmp_path, calibrate_config):
+    # five stresses a packing planned, four measured (as when a packing's run drops out of the
+    # fit): the step it would ask next is the one it has, so it stops instead of repeating it
+    calibrate_config["calibrate"].update(resolve_runs=400, normal_stresses_kpa=[None, 25, 50, 75, 100])
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    evaluate = Packings()
+    best = run_calibration(calibrate_config, evaluate, log)
+    steps = [extra for _, _, extra in evaluate.calls if extra > 0]
+    assert steps and len(steps) == len(set(steps)) and steps == sorted(steps)
+    assert best["stage"] == "resolve"
 
 
 def test_the_resolve_stage_keeps_within_its_runs(tmp_path, calibrate_config):
