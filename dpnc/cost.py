@@ -726,15 +726,14 @@ def study_runs(config: Mapping[str, Any], fidelity: str, results: Path | str = "
 def calibration_works(config: Mapping[str, Any], trial_table: Path | str | None = None) -> list[SceneWork]:
     """The direct-shear runs the automatic calibration (snakemake calibrate) runs at most: its
     trial budgets (explore at calibrate.explore_fidelity, confirm at its confirm fidelity) times a
-    trial's runs (every normal stress on every packing seed), and calibrate.resolve_runs; the
-    trials of ``trial_table`` (a resumed search replays them) left out."""
+    trial's runs (every calibration stress on every packing seed: autocalibration.trial_runs), and
+    calibrate.resolve_runs; the trials of ``trial_table`` (a resumed search replays them) left
+    out."""
+    from dpnc.autocalibration import open_trial_table, trial_runs
+
     settings = config["calibrate"]
-    seeds = settings["packing_seeds"] or config["direct_shear"]["packing_seeds"]
-    stresses = config["direct_shear"]["normal_stresses_kpa"]
     done: dict[str, int] = {}
     if trial_table is not None and Path(trial_table).is_file():
-        from dpnc.autocalibration import open_trial_table
-
         try:  # this config's trials only (the table keeps other configs' too)
             trials = open_trial_table(config, trial_table).own_table()
             done = {str(stage): int(count) for stage, count in trials["stage"].value_counts().items()}
@@ -750,8 +749,7 @@ def calibration_works(config: Mapping[str, Any], trial_table: Path | str | None 
             work_from_parameters(
                 "direct_shear.py.j2", direct_shear_parameters(config, sigma, preset, int(seed)), depth
             )
-            for sigma in stresses
-            for seed in seeds
+            for sigma, seed in trial_runs(config)
         ]
 
     explore = max(0, int(settings["explore_trials"]) - done.get("explore", 0))

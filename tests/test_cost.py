@@ -353,11 +353,10 @@ def test_the_study_runs_of_a_preset_leave_out_those_done(tmp_path, tiny_config):
 
 def test_the_calibration_runs_its_trial_budgets(config, tmp_path):
     settings = config["calibrate"]
-    per_trial = len(config["direct_shear"]["normal_stresses_kpa"]) * len(
-        config["direct_shear"]["packing_seeds"]
-    )
+    per_trial = len(settings["normal_stresses_kpa"]) * len(config["direct_shear"]["packing_seeds"])
     works = cost.calibration_works(config)
     assert len(works) == per_trial * (settings["explore_trials"] + settings["confirm_trials"])
+    assert len(settings["normal_stresses_kpa"]) != len(config["direct_shear"]["normal_stresses_kpa"])
     assert {work.kind for work in works} == {"direct_shear"}
     # the trials of this config in the table are left out; another config's (a row of another
     # scene digest, as a shared table holds) are not
