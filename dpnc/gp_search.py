@@ -6,7 +6,8 @@ with the scatter of its packings (its standard errors, in the same units).  A tr
 needs a Jacobian, which finite differences measure through that scatter at the price of one
 trial per parameter per step; a Gaussian process instead pools every trial run so far, wherever
 it lies, into a model of each residual over the cube with its uncertainty, and the next trial
-goes where the model gives the best chance of being on target.  The models are scikit-learn's
+goes where the model gives the best chance of being on target and of running cleanly (a failed
+trial, which the model cannot use, makes its neighbourhood unlikely).  The models are scikit-learn's
 Gaussian processes (a Matern 5/2 kernel with one length scale per parameter and a white-noise
 term fitted to the trials: trials on the same packings scatter far less about one another than
 a trial's own standard error over its packings says, so the noise is learnt, not assumed); the
@@ -37,6 +38,7 @@ CANDIDATES = 2048  # points of the cube at which the acquisition is evaluated
 LOCAL_CANDIDATES = 256  # of them, around the most promising trial
 SMALLEST_SPACING = 0.02  # no new point nearer than this to a trial (unit cube, Chebyshev)
 FAILED_CLEARANCE = 0.1  # nor nearer than this to a trial that failed
+FEASIBILITY_WIDTH = 0.1  # of the kernel by which failed trials make their neighbourhood unlikely
 NOISE_FLOOR = 1e-3  # the least noise deviation the fit may learn, in units of a residual's spread
 
 
@@ -154,12 +156,33 @@ def _clear_of(candidates: np.ndarray, points: np.ndarray, distance: float) -> np
     return gaps.min(axis=1) >= distance
 
 
+def feasibility(points: np.ndarray, tried: np.ndarray, failed: np.ndarray) -> np.ndarray:
+    """The chance that a trial at each of ``points`` (n, d) runs cleanly, from the trials near
+    it: (1 + clean weight) / (1 + all weight), each trial weighing exp(-r^2 / 2 w^2) at a
+    distance r (unit cube, w = FEASIBILITY_WIDTH).  1 far from every failure; next to k failed
+    trials and no clean one, 1 / (1 + k).  ``tried`` holds the failed trials too; shape (n,).
+    (The residual model sees only clean trials, so without it the search goes on asking for
+    sets next to those that failed wherever the model's extrapolation points.)"""
+    points = np.atleast_2d(np.asarray(points, dtype=float))
+
+    def weight(others):
+        others = np.asarray(others, dtype=float).reshape(-1, points.shape[1])
+        if not len(others):
+            return np.zeros(len(points))
+        squared = ((points[:, None, :] - others[None, :, :]) ** 2).sum(axis=2)
+        return np.exp(-squared / (2.0 * FEASIBILITY_WIDTH**2)).sum(axis=1)
+
+    every, failures = weight(tried), weight(failed)
+    return (1.0 + every - failures) / (1.0 + every)
+
+
 def propose(
     model: ResidualModel, tried: np.ndarray, failed: np.ndarray, dimension: int
 ) -> tuple[np.ndarray, float]:
     """The next trial: among fixed candidates over the cube and around the most promising trial,
-    those clear of every trial (``tried``, ``failed``: (k, d) arrays), the one most likely on
-    target (ties: the least expected squared residual).  Returns the point and its probability."""
+    those clear of every trial (``tried``, ``failed``: (k, d) arrays), the one most likely both
+    to run cleanly (:func:`feasibility`) and to be on target (ties: the least expected squared
+    residual).  Returns the point and that probability."""
     tried = np.asarray(tried, dtype=float).reshape(-1, dimension)
     failed = np.asarray(failed, dtype=float).reshape(-1, dimension)
     global_candidates = qmc.Sobol(dimension, scramble=True, seed=DESIGN_SEED + 1).random(CANDIDATES)
@@ -174,7 +197,7 @@ def propose(
         keep = _clear_of(candidates, tried, SMALLEST_SPACING)
     candidates = candidates[keep] if keep.any() else global_candidates
     mean, deviation = model.predict(candidates)
-    probability = within_tolerance_probability(mean, deviation)
+    probability = within_tolerance_probability(mean, deviation) * feasibility(candidates, tried, failed)
     expected_square = np.sum(mean**2 + deviation**2, axis=1)
     order = np.lexsort((expected_square, -probability))
     return candidates[order[0]], float(probability[order[0]])

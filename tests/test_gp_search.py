@@ -19,6 +19,7 @@ from dpnc.gp_search import (
     SMALLEST_SPACING,
     Observations,
     ResidualModel,
+    feasibility,
     initial_design,
     propose,
     resolved_within_goal,
@@ -56,6 +57,40 @@ def test_the_next_trial_goes_where_the_goal_is_most_likely_and_clear_of_the_tria
     assert probability > 0.5
     assert np.abs(points - point).max(axis=1).min() >= SMALLEST_SPACING
     assert np.abs(failed - point).max(axis=1).min() >= FAILED_CLEARANCE
+
+
+def test_a_failed_trial_makes_its_neighbourhood_unlikely_to_run():
+    failed = np.array([[0.9, 0.5], [0.9, 0.6]])
+    clean = np.array([[0.2, 0.2]])
+    tried = np.vstack([clean, failed])
+    far, beside_failures, beside_clean = feasibility(
+        np.array([[0.2, 0.9], [0.9, 0.55], [0.2, 0.2]]), tried, failed
+    )
+    assert far == pytest.approx(1.0, abs=1e-6) and beside_clean == pytest.approx(1.0, abs=1e-6)
+    assert 1 / 3 < beside_failures < 0.5  # next to two failed trials, none clean
+    assert feasibility(np.array([[0.9, 0.55]]), np.vstack([tried, [[0.9, 0.55]]]), failed)[0] > 0.5
+
+
+def test_the_next_trial_keeps_away_from_where_trials_failed(monkeypatch):
+    # the goal is a band along the second parameter; trials failed at its high end of the first
+    # (as draft trials with the strongest bonds fail at the grouser stress): the next trial goes
+    # where the band is as likely and nothing failed, where without the factor it goes beside them
+    def band(points):
+        points = np.atleast_2d(points)
+        return np.column_stack(
+            [6 * (points[:, 1] - 0.5) + 2.5 * (points[:, 0] - 0.95), 6 * (points[:, 1] - 0.5)]
+        )
+
+    points = np.random.default_rng(7).random((8, 2)) * [0.7, 1.0]
+    failed = np.array([[0.9, 0.3], [0.9, 0.45], [0.9, 0.6], [1.0, 0.5]])
+    tried = np.vstack([points, failed])
+    model = ResidualModel(Observations.of(points, band(points), np.full((8, 2), 0.05)))
+    point, probability = propose(model, tried, failed, 2)
+    assert feasibility(point, tried, failed)[0] > 0.9 and probability > 0.5
+    assert np.abs(band(point)).max() < 1.0
+    monkeypatch.setattr("dpnc.gp_search.feasibility", lambda points, *_: np.ones(len(np.atleast_2d(points))))
+    unaware, _ = propose(model, tried, failed, 2)
+    assert feasibility(unaware, tried, failed)[0] < 0.6
 
 
 def test_the_initial_design_starts_at_the_start_and_is_the_same_every_time():
