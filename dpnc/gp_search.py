@@ -81,12 +81,26 @@ PriorMean = Callable[[np.ndarray], np.ndarray]
 class ResidualModel:
     """One Gaussian process per residual over the unit cube, fitted to ``observations`` (after
     subtracting ``prior``'s mean where one is given: the cheaper fidelity's model, so that a few
-    trials at the dearer fidelity learn only how it departs from the cheap one)."""
+    trials at the dearer fidelity learn only how it departs from the cheap one; and then the
+    least-squares affine trend, once there are d + 2 trials or more, so that the process models
+    what a plane leaves)."""
 
     def __init__(self, observations: Observations, prior: PriorMean | None = None):
         self.prior = prior
         dimension = observations.points.shape[1]
         target = observations.residuals - (prior(observations.points) if prior else 0.0)
+        # an affine trend first, where the trials leave a degree of freedom beyond it: with a
+        # handful of trials the kernel's fit alone can make a residual flat along a parameter
+        # that moves it (as contact friction moves phi), and the model then extrapolates nothing
+        self.trend = None
+        if observations.count >= dimension + 2:
+            design = np.column_stack([np.ones(observations.count), observations.points])
+            self.trend = np.linalg.lstsq(design, target, rcond=None)[0]  # (d + 1, m)
+            target = target - design @ self.trend
+            # the plane's own uncertainty (ordinary least squares), so that it is no surer far
+            # from the trials than near them
+            spread = (target**2).sum(axis=0) / (observations.count - dimension - 1)
+            self.trend_covariance = np.linalg.pinv(design.T @ design)[None, :, :] * spread[:, None, None]
         self.processes = []
         self.offsets = []
         self.scales = []
@@ -126,7 +140,13 @@ class ResidualModel:
             means.append(offset + scale * mean)
             deviations.append(scale * deviation)
         mean = np.column_stack(means) + (self.prior(points) if self.prior else 0.0)
-        return mean, np.column_stack(deviations)
+        deviation = np.column_stack(deviations)
+        if self.trend is not None:
+            design = np.column_stack([np.ones(len(points)), points])
+            mean = mean + design @ self.trend
+            trend_variance = np.einsum("ni,mij,nj->nm", design, self.trend_covariance, design)
+            deviation = np.sqrt(deviation**2 + trend_variance)
+        return mean, deviation
 
 
 def within_tolerance_probability(mean: np.ndarray, deviation: np.ndarray) -> np.ndarray:
@@ -181,23 +201,36 @@ def propose(
 ) -> tuple[np.ndarray, float]:
     """The next trial: among fixed candidates over the cube and around the most promising trial,
     those clear of every trial (``tried``, ``failed``: (k, d) arrays), the one most likely both
-    to run cleanly (:func:`feasibility`) and to be on target (ties: the least expected squared
-    residual).  Returns the point and that probability."""
+    to run cleanly (:func:`feasibility`) and to be on target; ties (where no candidate has a
+    chance worth the name, as when the goal lies outside what the trials have seen) go to the
+    least expected loss, the expected squared residual where it runs cleanly and the worst
+    clean trial's where it fails.  Returns the point and that probability."""
     tried = np.asarray(tried, dtype=float).reshape(-1, dimension)
     failed = np.asarray(failed, dtype=float).reshape(-1, dimension)
+    clean = tried[_clear_of(tried, failed, 1e-12)] if len(tried) else tried
+    worst = float(np.max(_expected_square(model, clean))) if len(clean) else 0.0
+
+    def ranked(points):
+        mean, deviation = model.predict(points)
+        runs = feasibility(points, tried, failed)
+        probability = within_tolerance_probability(mean, deviation) * runs
+        loss = runs * np.sum(mean**2 + deviation**2, axis=1) + (1.0 - runs) * worst
+        return np.lexsort((loss, -probability)), probability
+
     global_candidates = qmc.Sobol(dimension, scramble=True, seed=DESIGN_SEED + 1).random(CANDIDATES)
     candidates = global_candidates
-    if len(tried):
-        mean, deviation = model.predict(tried)
-        best = tried[int(np.argmax(within_tolerance_probability(mean, deviation)))]
+    if len(clean):
+        best = clean[ranked(clean)[0][0]]
         local = qmc.Sobol(dimension, scramble=True, seed=DESIGN_SEED + 2).random(LOCAL_CANDIDATES)
         candidates = np.vstack([candidates, np.clip(best + 0.2 * (local - 0.5), 0.0, 1.0)])
     keep = _clear_of(candidates, tried, SMALLEST_SPACING) & _clear_of(candidates, failed, FAILED_CLEARANCE)
     if not keep.any():
         keep = _clear_of(candidates, tried, SMALLEST_SPACING)
     candidates = candidates[keep] if keep.any() else global_candidates
-    mean, deviation = model.predict(candidates)
-    probability = within_tolerance_probability(mean, deviation) * feasibility(candidates, tried, failed)
-    expected_square = np.sum(mean**2 + deviation**2, axis=1)
-    order = np.lexsort((expected_square, -probability))
+    order, probability = ranked(candidates)
     return candidates[order[0]], float(probability[order[0]])
+
+
+def _expected_square(model: ResidualModel, points: np.ndarray) -> np.ndarray:
+    mean, deviation = model.predict(points)
+    return np.sum(mean**2 + deviation**2, axis=1)

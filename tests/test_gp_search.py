@@ -47,6 +47,22 @@ def test_the_model_reproduces_a_smooth_residual_and_knows_where_it_is_unsure():
     assert (far > near).all()
 
 
+def test_four_trials_give_a_model_that_moves_with_both_parameters():
+    # the four clean draft trials of the first search at quasi_static (2026-12-24, session 26;
+    # validation/calibration/trials.csv): points of the unit cube (bond strength, contact
+    # friction), residuals and their standard errors in tolerance units
+    points = np.array([[0.4, 0.2], [0.0887, 0.5125], [0.3577, 0.4733], [0.6392, 0.8787]])
+    residuals = np.array([[-8.1, 4.066], [-13.648, 5.699], [-4.917, 3.563], [4.346, 6.171]])
+    errors = np.array([[2.237, 0.895], [1.842, 0.735], [2.953, 1.182], [3.576, 1.424]])
+    model = ResidualModel(Observations.of(points, residuals, errors))
+    (low_friction, high_friction), _ = model.predict(np.array([[0.5, 0.0], [0.5, 1.0]]))
+    assert high_friction[1] - low_friction[1] > 1.0  # phi rises with the contact friction
+    (weak, strong), _ = model.predict(np.array([[0.1, 0.5], [0.7, 0.5]]))
+    assert strong[0] - weak[0] > 5.0  # c with the bond strength
+    _, (near, far) = model.predict(np.array([[0.4, 0.2], [1.0, 0.0]]))
+    assert (far > near).all()  # and it is less sure far from the trials
+
+
 def test_the_next_trial_goes_where_the_goal_is_most_likely_and_clear_of_the_trials():
     rng = np.random.default_rng(5)
     points = rng.random((10, 2))
