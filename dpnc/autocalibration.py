@@ -50,7 +50,14 @@ from scipy.optimize import least_squares
 
 from dpnc.calibration import fit_mohr_coulomb
 from dpnc.config import validate_config
-from dpnc.gp_search import Observations, ResidualModel, initial_design, propose, within_tolerance_probability
+from dpnc.gp_search import (
+    Observations,
+    ResidualModel,
+    initial_design,
+    most_promising,
+    propose,
+    within_tolerance_probability,
+)
 from dpnc.io import atomic_output
 from dpnc.provenance import json_digest
 from dpnc.scenes.direct_shear import direct_shear_packing_parameters, direct_shear_parameters
@@ -706,8 +713,7 @@ def _gaussian_process_calibration(
     if explore_model is not None:
         points = np.array([space.unit(row) for row in _clean_trials(log, "explore")])
         if len(points):
-            mean, deviation = explore_model.predict(points)
-            confirm_start = points[int(np.argmax(within_tolerance_probability(mean, deviation)))]
+            confirm_start = points[most_promising(explore_model, points)]
         if plan.confirm_fidelity != plan.explore_fidelity:
             prior = lambda units: explore_model.predict(units)[0]  # noqa: E731
     _gaussian_process_search(

@@ -220,7 +220,7 @@ def propose(
     global_candidates = qmc.Sobol(dimension, scramble=True, seed=DESIGN_SEED + 1).random(CANDIDATES)
     candidates = global_candidates
     if len(clean):
-        best = clean[ranked(clean)[0][0]]
+        best = clean[most_promising(model, clean)]
         local = qmc.Sobol(dimension, scramble=True, seed=DESIGN_SEED + 2).random(LOCAL_CANDIDATES)
         candidates = np.vstack([candidates, np.clip(best + 0.2 * (local - 0.5), 0.0, 1.0)])
     keep = _clear_of(candidates, tried, SMALLEST_SPACING) & _clear_of(candidates, failed, FAILED_CLEARANCE)
@@ -234,3 +234,11 @@ def propose(
 def _expected_square(model: ResidualModel, points: np.ndarray) -> np.ndarray:
     mean, deviation = model.predict(points)
     return np.sum(mean**2 + deviation**2, axis=1)
+
+
+def most_promising(model: ResidualModel, points: np.ndarray) -> int:
+    """The index of the point of ``points`` (n, d) most likely on target by ``model`` (ties, as
+    when none has a chance worth the name: the least expected squared residual)."""
+    mean, deviation = model.predict(points)
+    probability = within_tolerance_probability(mean, deviation)
+    return int(np.lexsort((np.sum(mean**2 + deviation**2, axis=1), -probability))[0])
