@@ -401,17 +401,12 @@ def measure(
     :func:`dpnc.curves.displacement_at_curve_peak`), the moving
     side's reading above the stationary side's, the normal stress's largest drift, the cost."""
     from dpnc.curves import displacement_at_curve_peak, peak_shear_stress
-    from dpnc.fitting import fit_law
 
-    fit = fit_law("wong_hump", curve.shear_displacement, curve.shear_stress)
     window = 1e-3 * float(config["calibration"]["peak_window_mm"])
     peak, _ = peak_shear_stress(curve.shear_displacement, curve.shear_stress, window)
     stress = run.normal_stress_pa(config)
     return {
-        "tau_max_pa": float(fit.params["tau_max"]),
-        "tau_res_pa": float(fit.params["Kr"] * fit.params["tau_max"]),
-        "k_omega_m": float(fit.params["Kw"]),
-        "fit_rmse_pa": float(fit.rmse),
+        **hump_law_figures(curve),
         "peak_moving_average_pa": float(peak),
         # records before 2026-12-21 hold "peak_displacement_m", the displacement at the moving
         # average's maximum: at the curve's start for an early peak (dpnc.curves), not read
@@ -422,6 +417,20 @@ def measure(
         "cpu_time_s": float(cpu_time_s),
         "wall_time_s": float(wall_time_s),
         "bed_cpu_time_s": float(bed_cpu_time_s),
+    }
+
+
+def hump_law_figures(curve) -> dict[str, float]:
+    """tau_max, tau_res = Kr tau_max and K_omega = Kw of Wong's hump law fitted to a curve (a
+    :class:`dpnc.curves.ShearCurve`), and the fit's RMSE: the records' figure names."""
+    from dpnc.fitting import fit_law
+
+    fit = fit_law("wong_hump", curve.shear_displacement, curve.shear_stress)
+    return {
+        "tau_max_pa": float(fit.params["tau_max"]),
+        "tau_res_pa": float(fit.params["Kr"] * fit.params["tau_max"]),
+        "k_omega_m": float(fit.params["Kw"]),
+        "fit_rmse_pa": float(fit.rmse),
     }
 
 

@@ -246,6 +246,7 @@ def record_against_eq4(
     config: Mapping[str, Any],
     convergence_folder: Path | str = CONVERGENCE_RECORDS_FOLDER,
     phases: int = 256,
+    grouser_figures: list[tuple[int, Mapping[str, Any]]] | None = None,
 ) -> dict[str, Any]:
     """A track-check record beside eq. 4 from the grouser scene's convergence records at the
     record's lambda and preset (issue 27, point 4), with their scatter.
@@ -264,12 +265,19 @@ def record_against_eq4(
     which): the convergence study's preset check holds such a rung within the seed scatter of
     the slower ones.  With none at all every figure is NaN and ``grouser_run`` names the run to
     make at the record's speed.
+
+    ``grouser_figures`` ((seed, figures) pairs, the records' figure names) sets the grouser laws
+    instead, for a track check whose grouser scene has no convergence record (a scene of a side
+    config, e.g. at another normal stress: benchmarks/track_check_against_curves.py);
+    ``grouser_run`` is then "given".
     """
     folder = Path(convergence_folder) / "runs"
     own_speed = float(document["knobs"]["shear_speed_m_s"])
     faster = sorted(float(v) for v in config["convergence"]["shear_speeds_m_s"] if float(v) > own_speed)
     speed, stem, recorded = own_speed, _grouser_stem(document, own_speed), []
-    for candidate in [own_speed, *faster]:
+    if grouser_figures is not None:
+        stem, recorded = "given", list(grouser_figures)
+    for candidate in [own_speed, *faster] if grouser_figures is None else []:
         candidate_stem = _grouser_stem(document, candidate)
         found = _grouser_figures(folder, candidate_stem, document, candidate, config)
         if found:

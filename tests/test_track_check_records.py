@@ -175,3 +175,11 @@ def test_a_record_stands_beside_eq4_of_the_grouser_records_at_its_preset(config,
     assert row["dem_over_eq4"] == pytest.approx(dem["dem_mean_n"] / row["eq4_mean_n"])
     assert row["dem_fd_over_fs"] == pytest.approx(dem["dem_mean_n"] / (sum(statics) / 3))
     assert 0 < row["dem_over_eq4_se"] and 0 < row["eq4_fd_over_fs"] < 1.5
+    # the same laws given by hand (a side config's grouser curves, which have no records) give
+    # the same comparison, whatever the records folder holds
+    given = record_against_eq4(
+        record, config, tmp_path / "nothing", grouser_figures=list(zip((1, 2, 3), figures))
+    )
+    assert given["grouser_run"] == "given" and given["grouser_seeds"] == [1, 2, 3]
+    for name in ("eq4_mean_n", "eq4_mean_se_n", "dem_over_eq4", "dem_fd_over_fs", "eq4_fd_over_fs"):
+        assert given[name] == pytest.approx(row[name])
