@@ -13,6 +13,7 @@ jobs (``track_check.periods_per_job``) changes nothing in it.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict
@@ -29,6 +30,7 @@ from dpnc.convergence import ConvergenceRun, record_matches
 from dpnc.curves import read_summary
 from dpnc.laws import wong_hump
 from dpnc.provenance import json_digest
+from dpnc.scenes.geometry import grouser_normal_stress
 from dpnc.scenes.grouser_bed import track_check_bed_parameters
 from dpnc.scenes.shared import LABEL_PARAMETERS, SceneFidelity
 from dpnc.scenes.track_check import track_check_parameters
@@ -249,7 +251,7 @@ def record_against_eq4(
     grouser_figures: list[tuple[int, Mapping[str, Any]]] | None = None,
 ) -> dict[str, Any]:
     """A track-check record beside eq. 4 from the grouser scene's convergence records at the
-    record's lambda and preset (issue 27, point 4), with their scatter.
+    record's lambda, preset and normal stress (issue 27, point 4), with their scatter.
 
     Every seed's record of that grouser run that the config makes now (its scene digest) and that
     finished gives Wong's hump law (tau_max, Kw = K_omega, Kr = tau_res / tau_max, the records'
@@ -272,6 +274,11 @@ def record_against_eq4(
     ``grouser_run`` is then "given".
     """
     folder = Path(convergence_folder) / "runs"
+    if not math.isclose(float(document["normal_stress_pa"]), grouser_normal_stress(config), rel_tol=1e-3):
+        # a record at another normal stress (a side config's; 0.1 % apart is the same) matches
+        # only grouser records there
+        config = copy.deepcopy(dict(config))
+        config["grouser"]["normal_stress_kpa"] = 1e-3 * float(document["normal_stress_pa"])
     own_speed = float(document["knobs"]["shear_speed_m_s"])
     faster = sorted(float(v) for v in config["convergence"]["shear_speeds_m_s"] if float(v) > own_speed)
     speed, stem, recorded = own_speed, _grouser_stem(document, own_speed), []

@@ -183,3 +183,7 @@ def test_a_record_stands_beside_eq4_of_the_grouser_records_at_its_preset(config,
     assert given["grouser_run"] == "given" and given["grouser_seeds"] == [1, 2, 3]
     for name in ("eq4_mean_n", "eq4_mean_se_n", "dem_over_eq4", "dem_fd_over_fs", "eq4_fd_over_fs"):
         assert given[name] == pytest.approx(row[name])
+    # a record at another normal stress (a side config's lighter track) has no grouser record
+    # at the config's stress to stand beside
+    lighter = {**record, "normal_stress_pa": 0.5 * record["normal_stress_pa"]}
+    assert record_against_eq4(lighter, config, folder)["grouser_seeds"] == []
