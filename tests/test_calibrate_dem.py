@@ -33,6 +33,7 @@ def calibration(tmp_path_factory, tiny_config):
         packing_seeds=[1, 2],
         cohesion_tolerance=0.001,
         resolve_runs=4,
+        normal_stresses_kpa=None,  # the tiny study's two (the default adds the grouser stress)
     )
     (workdir / "config.yaml").write_text(yaml.safe_dump(config))
     result = run_snakemake(workdir, "-j2", "calibrate")
