@@ -208,13 +208,13 @@ def propose(
     tried = np.asarray(tried, dtype=float).reshape(-1, dimension)
     failed = np.asarray(failed, dtype=float).reshape(-1, dimension)
     clean = tried[_clear_of(tried, failed, 1e-12)] if len(tried) else tried
-    worst = float(np.max(_expected_square(model, clean))) if len(clean) else 0.0
+    worst = float(np.max(_chance_and_expected_square(model, clean)[1])) if len(clean) else 0.0
 
     def ranked(points):
-        mean, deviation = model.predict(points)
+        chance, expected_square = _chance_and_expected_square(model, points)
         runs = feasibility(points, tried, failed)
-        probability = within_tolerance_probability(mean, deviation) * runs
-        loss = runs * np.sum(mean**2 + deviation**2, axis=1) + (1.0 - runs) * worst
+        probability = chance * runs
+        loss = runs * expected_square + (1.0 - runs) * worst
         return np.lexsort((loss, -probability)), probability
 
     global_candidates = qmc.Sobol(dimension, scramble=True, seed=DESIGN_SEED + 1).random(CANDIDATES)
@@ -231,14 +231,14 @@ def propose(
     return candidates[order[0]], float(probability[order[0]])
 
 
-def _expected_square(model: ResidualModel, points: np.ndarray) -> np.ndarray:
+def _chance_and_expected_square(model: ResidualModel, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """At ``points`` (n, d): the model's chance of the goal and its expected squared residual."""
     mean, deviation = model.predict(points)
-    return np.sum(mean**2 + deviation**2, axis=1)
+    return within_tolerance_probability(mean, deviation), np.sum(mean**2 + deviation**2, axis=1)
 
 
 def most_promising(model: ResidualModel, points: np.ndarray) -> int:
     """The index of the point of ``points`` (n, d) most likely on target by ``model`` (ties, as
     when none has a chance worth the name: the least expected squared residual)."""
-    mean, deviation = model.predict(points)
-    probability = within_tolerance_probability(mean, deviation)
-    return int(np.lexsort((np.sum(mean**2 + deviation**2, axis=1), -probability))[0])
+    probability, expected_square = _chance_and_expected_square(model, points)
+    return int(np.lexsort((expected_square, -probability))[0])
