@@ -9,6 +9,7 @@ validation checks sits below this module, the scene builders above it).
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 from collections.abc import Mapping
 from pathlib import Path
@@ -261,9 +262,12 @@ def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
     return problems
 
 
-def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None = None) -> list[str]:
+def config_problems(
+    config: Mapping[str, Any], schema: Mapping[str, Any] | None = None, search_corners: bool = True
+) -> list[str]:
     """Every problem of ``config``: non-finite numbers and schema violations, then the checks
-    across keys."""
+    across keys. With ``search_corners``, also those of the study run with the calibration's
+    searched parameters at the corners of their bounds (:func:`_search_corner_problems`)."""
     schema = load_schema() if schema is None else schema
     non_finite = _non_finite_problems(config)
     named = tuple(problem.split(":")[0] + ":" for problem in non_finite)  # "config key '...':"
@@ -307,6 +311,8 @@ def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None 
                 f"(accepted: one of {', '.join(sorted(presets))}, the keys of fidelity_presets)"
             )
     problems += _calibrate_problems(config, schema)
+    if search_corners and not problems:
+        problems += _search_corner_problems(config, schema)
     problems += _convergence_problems(config)
     problems += _scale_transfer_problems(config)
     problems += _track_check_timeout_problems(config)
@@ -398,6 +404,34 @@ def _calibrate_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) ->
             f"confirm_trials >= confirm_candidates)"
         )
     return problems
+
+
+def _search_corner_problems(config: Mapping[str, Any], schema: Mapping[str, Any]) -> list[str]:
+    """A calibrated set goes into the study (``calibrate.use_calibrated``), so every set the
+    search may try must leave the study runnable: a stiffer soil, for one, takes smaller time
+    steps, and a track-check job or the scale transfer's largest scene can outgrow
+    ``dem_run.timeout_min``. Checked at each corner of the searched bounds (the time estimates
+    grow monotonically with each parameter), before a trial runs rather than when the search
+    reaches that corner."""
+    bounds = config["calibrate"]["parameters"]
+    names = list(bounds)
+    failing = []
+    for corner in itertools.product((0, 1), repeat=len(names)):
+        values = {name: float(bounds[name][side]) for name, side in zip(names, corner)}
+        cornered = {**config, "dem_soil": {**config["dem_soil"], **values}}
+        found = config_problems(cornered, schema, search_corners=False)
+        if found:
+            failing.append((values, found[0]))
+    if not failing:
+        return []
+    values, problem = failing[0]
+    at = ", ".join(f"{name} = {value:g}" for name, value in values.items())
+    return [
+        f"config key 'calibrate.parameters': the search may try {at} ({len(failing)} of the "
+        f"{2 ** len(names)} corners of its bounds fail), and the study with that set is refused: "
+        f"{problem} (accepted: bounds within which the study stays runnable; narrow "
+        f"calibrate.parameters or change the key named)"
+    ]
 
 
 def _convergence_problems(config: Mapping[str, Any]) -> list[str]:

@@ -255,3 +255,18 @@ def test_an_undamped_track_check_without_the_drag_is_refused(config):
     config["track_check"]["off_track_drag_time_ms"] = None
     config["fidelity_presets"]["quasi_static"]["shear_local_damping"] = 0.05  # so does damping
     validate_config(config)
+
+
+def test_search_bounds_the_study_could_not_run_are_refused_before_a_trial(config):
+    """A calibrated set goes into the study, so a search whose corner (here a soil four times
+    stiffer, whose smaller time step makes the scale transfer's largest scene outlast the
+    timeout) the study could not run is refused up front, naming the bounds and the reason,
+    not when the search reaches that corner."""
+    config["calibrate"]["parameters"]["young_modulus_mpa"] = [2.0, 20.0]
+    with pytest.raises(ConfigError) as raised:
+        validate_config(config)
+    message = str(raised.value)
+    assert "config key 'calibrate.parameters'" in message and "young_modulus_mpa = 20" in message
+    assert "'scale_transfer.grouser_scales'" in message and "timeout" in message
+    config["calibrate"]["parameters"]["young_modulus_mpa"] = [2.0, 5.0]  # the committed soil's at most
+    validate_config(config)
