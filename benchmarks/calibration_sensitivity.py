@@ -11,6 +11,12 @@ parameters before spending a search on it, e.g. whether phi can reach the target
 
 Every set starts from config.yaml's dem_soil; a key=value pair overrides one of its keys (SI
 units as the key names them). Runs already in --workdir are read back, not run again.
+
+With --record validation/calibration/trials.csv each set (of the searched parameters only) is
+added to the calibration's trial table as a "probe" trial, with its commit and config, as the
+calibration records its own: the search's model of that fidelity learns from it, and the
+confirm stage may start from it (dpnc.autocalibration). Record into a fresh --workdir, so that
+the row's DEM runs and CPU time are the set's own.
 """
 
 from __future__ import annotations
@@ -20,8 +26,15 @@ import math
 import sys
 from pathlib import Path
 
-from dpnc.autocalibration import DirectShearTrials, trial_runs
+from dpnc.autocalibration import (
+    DirectShearTrials,
+    Goal,
+    SearchSpace,
+    open_trial_table,
+    trial_runs,
+)
 from dpnc.config import ConfigError, load_config, soil_strength
+from dpnc.provenance import source_commit, store_config
 
 
 def parse_set(text: str) -> dict[str, float]:
@@ -53,6 +66,11 @@ def main(argv=None) -> int:
     )
     parser.add_argument("--workdir", default="/tmp/calibration_sensitivity", help="(default: %(default)s)")
     parser.add_argument("--workers", type=int, default=1, help="DEM runs at once (default: %(default)s)")
+    parser.add_argument(
+        "--record",
+        metavar="TRIALS_CSV",
+        help="add each set to this calibration trial table as a probe trial",
+    )
     arguments = parser.parse_args(argv)
 
     config = load_config(arguments.config)
@@ -68,6 +86,24 @@ def main(argv=None) -> int:
         if unknown:
             print(f"--set {', '.join(unknown)}: not a dem_soil key", file=sys.stderr)
             return 2
+    log = None
+    if arguments.record:
+        searched = set(SearchSpace.from_config(config).names)
+        for values in arguments.sets:
+            if set(values) != searched:
+                print(
+                    f"--record: a recorded set gives every searched parameter and nothing else "
+                    f"({', '.join(sorted(searched))}; calibrate.parameters), not "
+                    f"{', '.join(sorted(values))}",
+                    file=sys.stderr,
+                )
+                return 2
+        table = Path(arguments.record)
+        provenance = {
+            "commit": source_commit(excluded=[str(table.parent)]),
+            "config": store_config(config, table.parent / "configs"),
+        }
+        log = open_trial_table(config, table, provenance)
     cohesion_target, friction_target = soil_strength(config["soil"])
     runs = trial_runs(config)
     stresses = sorted({sigma for sigma, _ in runs})
@@ -83,6 +119,9 @@ def main(argv=None) -> int:
         except ConfigError as refused:  # the study could not run with this set (its time steps)
             print(f"{label}: refused before it ran: {refused}")
             continue
+        if log is not None:
+            row = log.record("probe", arguments.fidelity, values, result, Goal.from_config(config))
+            print(f"{label}: recorded as trial {row['trial']} in {arguments.record}")
         if result.failure:
             print(f"{label}: failed ({result.failure}) after {result.dem_runs} runs")
             continue

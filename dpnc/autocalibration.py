@@ -702,7 +702,8 @@ def _gaussian_process_calibration(
     progress,
 ) -> dict | None:
     """Explore and confirm with the Gaussian-process search: the explore budget at the cheap
-    fidelity, then the confirm budget at the study's from the explore's most promising trial,
+    fidelity, then the confirm budget at the study's from the most promising trial at the cheap
+    fidelity (the explore stage's, or a probe's: a set recorded by hand),
     its model departing from the explore's (multi-fidelity; one search if the two fidelities
     are the same: the explore trials count then).  Returns the confirm fidelity's best clean
     trial, ``None`` if none ran."""
@@ -711,7 +712,15 @@ def _gaussian_process_calibration(
     prior = None
     confirm_start = start
     if explore_model is not None:
-        points = np.array([space.unit(row) for row in _clean_trials(log, "explore")])
+        # every clean trial at the explore fidelity, the explore stage's and any probe's
+        # (benchmarks/calibration_sensitivity.py --record)
+        points = np.array(
+            [
+                space.unit(row)
+                for row in log.rows
+                if row["fidelity"] == plan.explore_fidelity and row["status"] == "ok"
+            ]
+        )
         if len(points):
             confirm_start = points[most_promising(explore_model, points)]
         if plan.confirm_fidelity != plan.explore_fidelity:

@@ -504,3 +504,21 @@ def test_every_trial_shears_the_packings_of_the_configs_consolidation_friction(t
     assert document["dem_soil"]["consolidation_contact_friction"] == base_friction
     study = calibrated_config(calibrate_config, document["dem_soil"])
     assert direct_shear_packing_parameters(study, 50, draft) == packings[0]
+
+
+def test_the_confirm_stage_may_start_from_a_probe_recorded_by_hand(tmp_path, calibrate_config):
+    """A set recorded by hand at the explore fidelity (a "probe": benchmarks/
+    calibration_sensitivity.py --record) informs the explore model without spending the explore
+    budget, and the confirm stage starts from it where it is the most promising trial."""
+    calibrate_config["calibrate"].update(search="gaussian_process", explore_trials=5, confirm_trials=1)
+    space, goal = SearchSpace.from_config(calibrate_config), Goal.from_config(calibrate_config)
+    log = TrialLog.open(tmp_path / "trials.csv", space)
+    on_target = {"bond_strength_kpa": 22.4, "contact_friction": 0.0134}  # the synthetic draft soil's goal
+    log.record("probe", "draft", on_target, synthetic_soil("draft", on_target), goal)
+    evaluate = Counting()
+    run_calibration(calibrate_config, evaluate, log)
+    stages = [row["stage"] for row in log.rows]
+    # the explore stage may stop early: its model gives the probe a high chance of the goal
+    assert 1 <= stages.count("explore") <= 5 and stages.count("probe") == 1
+    confirmed = [values for fidelity, values in evaluate.calls if fidelity == "standard"]
+    assert confirmed == [on_target]
