@@ -209,6 +209,9 @@ PRESET_SHEAR_KNOBS = (
     "residual_shear_speed_m_s",
     "residual_shear_from_mm",
 )
+# The cost levers of dem_soil that a preset may set for itself (absent or null: dem_soil's;
+# docs/convergence.md, "Cost levers"); where set, they name the fidelity study's runs too.
+PRESET_LEVER_KNOBS = ("timestep_safety", "monitor_interval_steps", "servo_stiffness_interval_steps")
 
 
 def _file_name_problem(key: str, value: Any) -> str | None:
@@ -229,7 +232,7 @@ def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
     scalars += [
         (f"fidelity_presets.{preset}.{knob}", levels[knob])
         for preset, levels in config["fidelity_presets"].items()
-        for knob in (*PRESET_KNOBS, *PRESET_SHEAR_KNOBS)
+        for knob in (*PRESET_KNOBS, *PRESET_SHEAR_KNOBS, *PRESET_LEVER_KNOBS)
         if levels.get(knob) is not None
     ]
     scalars += [

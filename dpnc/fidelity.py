@@ -56,6 +56,10 @@ class FidelityLevel:
     # a preset's own residual speed and where it starts (None: dem_soil's, the name as before)
     residual_shear_speed_m_s: float | None = None
     residual_shear_from_mm: float | None = None
+    # a preset's own servo interval and stiffness reading, cost levers (None: dem_soil's, the
+    # name as before)
+    monitor_interval_steps: int | None = None
+    servo_stiffness_interval_steps: int | None = None
 
     @property
     def name(self) -> str:
@@ -70,6 +74,10 @@ class FidelityLevel:
                 f"_res{format_wildcard(self.residual_shear_speed_m_s)}"
                 f"from{format_wildcard(float(self.residual_shear_from_mm))}"
             )
+        if self.monitor_interval_steps is not None:
+            shear_tag += f"_mon{self.monitor_interval_steps}"
+        if self.servo_stiffness_interval_steps is not None:
+            shear_tag += f"_stiff{self.servo_stiffness_interval_steps}"
         return (
             f"r{format_wildcard(self.radius_scale)}_v{format_wildcard(self.shear_speed_m_s)}"
             f"_j{format_wildcard(self.shear_distance_mm)}_rec{format_wildcard(self.record_interval_mm)}"
@@ -100,13 +108,16 @@ class FidelityLevel:
                 "shear_ramp_mm": self.shear_ramp_mm,
                 "residual_shear_speed_m_s": self.residual_shear_speed_m_s,
                 "residual_shear_from_mm": self.residual_shear_from_mm,
+                "monitor_interval_steps": self.monitor_interval_steps,
+                "servo_stiffness_interval_steps": self.servo_stiffness_interval_steps,
             },
         )
 
 
 def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
-    """The level of a fidelity preset, with the config's soil knobs (save the shear damping and
-    ramp the preset sets itself), double precision and the first packing seed."""
+    """The level of a fidelity preset, with the config's soil knobs (save the shear damping,
+    ramp, residual speed, time step and servo levers the preset sets itself), double precision
+    and the first packing seed."""
     preset = config["fidelity_presets"][preset_name]
 
     def own(knob: str) -> float | None:
@@ -118,13 +129,21 @@ def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
         shear_distance_mm=float(preset["shear_distance_mm"]),
         record_interval_mm=float(preset["record_interval_mm"]),
         local_damping=float(config["dem_soil"]["local_damping"]),
-        timestep_safety=float(config["dem_soil"]["timestep_safety"]),
+        timestep_safety=float(config["dem_soil"]["timestep_safety"])
+        if preset.get("timestep_safety") is None
+        else float(preset["timestep_safety"]),
         precision="double",
         packing_seed=int(config["direct_shear"]["packing_seeds"][0]),
         shear_local_damping=own("shear_local_damping"),
         shear_ramp_mm=own("shear_ramp_mm"),
         residual_shear_speed_m_s=own("residual_shear_speed_m_s"),
         residual_shear_from_mm=own("residual_shear_from_mm"),
+        monitor_interval_steps=None
+        if preset.get("monitor_interval_steps") is None
+        else int(preset["monitor_interval_steps"]),
+        servo_stiffness_interval_steps=None
+        if preset.get("servo_stiffness_interval_steps") is None
+        else int(preset["servo_stiffness_interval_steps"]),
     )
 
 

@@ -7,7 +7,7 @@ import copy
 import jinja2
 import pytest
 
-from dpnc.config import PRESET_KNOBS, validate_config
+from dpnc.config import PRESET_KNOBS, ConfigError, validate_config
 from dpnc.scenes import python_literal, render_scene, template_sources
 from dpnc.scenes.direct_shear import (
     PACKING_KEYS,
@@ -100,6 +100,24 @@ def test_a_studys_knobs_replace_the_soil_knobs_they_name(study_config):
     )
 
 
+def test_a_presets_own_cost_levers_reach_its_scenes_and_no_others(study_config):
+    """A preset may set the time step, the servo's interval and its stiffness reading for
+    itself (issue 27 point 5's levers); the other presets' scenes keep dem_soil's."""
+    config = copy.deepcopy(study_config)
+    levers = {"timestep_safety": 0.8, "monitor_interval_steps": 2, "servo_stiffness_interval_steps": 20}
+    config["fidelity_presets"]["quasi_static"].update(levers)
+    validate_config(config)
+    own = direct_shear_parameters(config, 25, SceneFidelity.from_preset(config, "quasi_static"))
+    assert {key: own[key] for key in levers} == levers
+    for name in ("draft", "standard"):
+        assert direct_shear_parameters(
+            config, 25, SceneFidelity.from_preset(config, name)
+        ) == direct_shear_parameters(study_config, 25, SceneFidelity.from_preset(study_config, name))
+    config["fidelity_presets"]["quasi_static"]["monitor_interval_steps"] = 0
+    with pytest.raises(ConfigError, match="fidelity_presets.quasi_static.monitor_interval_steps"):
+        validate_config(config)
+
+
 def test_every_builder_takes_every_knob_of_its_fidelity(study_config, draft):
     changed = SceneFidelity.from_knobs(
         study_config,
@@ -113,9 +131,13 @@ def test_every_builder_takes_every_knob_of_its_fidelity(study_config, draft):
             "shear_local_damping": 0.07,
             "timestep_safety": 0.3,
             "shear_ramp_mm": 0.25,
+            "monitor_interval_steps": 3,
+            "servo_stiffness_interval_steps": 20,
         },
     )
     for name, (_, parameters) in every_scene(study_config, changed).items():
+        levers = (parameters["monitor_interval_steps"], parameters["servo_stiffness_interval_steps"])
+        assert levers == (3, 20), name
         base = dict(every_scene(study_config, draft)[name][1])
         assert parameters["radius_min_m"] == pytest.approx(2 * base["radius_min_m"]), name
         speed = parameters.get("shear_speed_m_s", parameters.get("slip_speed_m_s"))

@@ -37,10 +37,13 @@ SOIL_KNOBS = (
     "shear_ramp_mm",
     "residual_shear_speed_m_s",
     "residual_shear_from_mm",
+    "monitor_interval_steps",
+    "servo_stiffness_interval_steps",
 )
 """The numerical knobs of ``dem_soil`` that a fidelity may set for its scenes (the fidelity
 study's damping and time-step ladders, the convergence study's shear damping and ramp; the
-residual speed, a cost lever)."""
+residual speed, the time step, the servo's and recorder's interval and its stiffness reading,
+cost levers a preset may set)."""
 
 
 @dataclass(frozen=True)
@@ -63,11 +66,16 @@ class SceneFidelity:
     residual_shear_from_m: float | None = None
     # the track check's drag on the discs off the track, a preset's own (None: track_check's)
     off_track_drag_time_s: float | None = None
+    # the servo, ramp and recorder every this many steps, and the servo's stiffness reading
+    # every this many (None: at every call), dem_soil's unless a preset sets its own
+    monitor_interval_steps: int = 1
+    servo_stiffness_interval_steps: int | None = None
 
     @classmethod
     def from_preset(cls, config: Mapping[str, Any], name: str | None = None) -> SceneFidelity:
         """The preset ``name`` of ``fidelity_presets`` (default: the config's ``fidelity``) with
-        the config's soil knobs, save the shear damping and ramp a preset may set itself."""
+        the config's soil knobs, save those of SOIL_KNOBS a preset sets itself (its shear damping
+        and ramp, residual speed, time step, servo interval and stiffness reading)."""
         name = config["fidelity"] if name is None else name
         return cls.from_knobs(config, name, config["fidelity_presets"][name])
 
@@ -99,6 +107,8 @@ class SceneFidelity:
             off_track_drag_time_s=None
             if knobs.get("off_track_drag_time_ms") is None
             else 1e-3 * float(knobs["off_track_drag_time_ms"]),
+            monitor_interval_steps=int(levels["monitor_interval_steps"]),
+            servo_stiffness_interval_steps=_optional_int(levels.get("servo_stiffness_interval_steps")),
         )
 
 
@@ -132,8 +142,8 @@ def dem_soil_parameters(config: Mapping[str, Any], fidelity: SceneFidelity) -> d
         "residual_shear_speed_m_s": fidelity.residual_shear_speed_m_s,
         "residual_shear_from_m": fidelity.residual_shear_from_m,
         "timestep_safety": fidelity.timestep_safety,
-        "monitor_interval_steps": int(soil["monitor_interval_steps"]),
-        "servo_stiffness_interval_steps": _optional_int(soil["servo_stiffness_interval_steps"]),
+        "monitor_interval_steps": fidelity.monitor_interval_steps,
+        "servo_stiffness_interval_steps": fidelity.servo_stiffness_interval_steps,
     }
 
 

@@ -57,6 +57,19 @@ $defs:
       residual_shear_from_mm:
         description: The shear at which this preset's change to its residual speed starts, mm; absent or null is dem_soil's.
         $ref: "#/properties/dem_soil/properties/residual_shear_from_mm"   # a number, or null
+      timestep_safety:
+        description: The time step as a fraction of the critical one at this preset (a cost lever, docs/convergence.md "Cost levers"); absent or null is dem_soil's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/properties/dem_soil/properties/timestep_safety"}
+      monitor_interval_steps:
+        description: The servo, the ramp and the recorder's means run every this many steps at this preset (a cost lever); absent or null is dem_soil's.
+        oneOf:
+          - {type: "null"}
+          - {$ref: "#/properties/dem_soil/properties/monitor_interval_steps"}
+      servo_stiffness_interval_steps:
+        description: The servo re-reads its plate's contact stiffness every this many steps at this preset (a cost lever); absent or null is dem_soil's.
+        $ref: "#/properties/dem_soil/properties/servo_stiffness_interval_steps"   # a number, or null
       off_track_drag_time_ms:
         description: The track check's drag on the discs off the track at this preset (track_check.off_track_drag_time_ms says what), ms; absent or null is track_check's.
         $ref: "#/properties/track_check/properties/off_track_drag_time_ms"   # a number, or null
