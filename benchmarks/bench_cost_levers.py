@@ -229,19 +229,30 @@ def main() -> None:
     print(f"against: {baseline}")
     for case in arguments.cases:
         today = None
+        today_by_seed = {}
         for lever in levers:
-            try:
-                values = [
-                    measure_lever(config, runs[(case, seed)], lever, workdir) for seed in arguments.seeds
-                ]
-            except SceneFailed as failure:
+            # every seed runs; a failed one is named and the figures are those of the others,
+            # which a lever that fails on any seed does not make a saving of
+            by_seed = {}
+            for seed in arguments.seeds:
+                try:
+                    by_seed[seed] = measure_lever(config, runs[(case, seed)], lever, workdir)
+                except SceneFailed as failure:
+                    print(
+                        f"{case:<28}{lever:<26}seed {seed} failed: {failure.reason}: "
+                        f"{failure.detail.splitlines()[-1]}",
+                        flush=True,
+                    )
+            if len(by_seed) < len(arguments.seeds):
                 print(
-                    f"{case:<28}{lever:<26}failed: {failure.reason}: {failure.detail.splitlines()[-1]}",
-                    flush=True,
+                    f"{case:<28}{lever:<26}{len(arguments.seeds) - len(by_seed)} of "
+                    f"{len(arguments.seeds)} seeds failed; the figures below are the other seeds'"
                 )
+            if len(by_seed) < 2:
                 continue
+            values = list(by_seed.values())
             if lever == baseline:
-                today = values
+                today, today_by_seed = values, by_seed
             cpu = float(np.mean([v["cpu_time_s"] for v in values]))
             bed = float(np.mean([v["bed_cpu_time_s"] for v in values]))
             speed_up = (float(np.mean([v["cpu_time_s"] for v in today])) / cpu) if today else math.nan
@@ -262,15 +273,18 @@ def main() -> None:
             if all("curve_peak_displacement_m" in v for v in values):  # records before 2026-12-21 lack it
                 at_peak = " ".join(f"{1e3 * v['curve_peak_displacement_m']:.2f}" for v in values)
                 print(f"{'':<54}displacement at the moving-average peak, mm, seed by seed: {at_peak}")
-            by_seed = " ".join(f"{1e-3 * v['tau_max_pa']:.2f}" for v in values)
-            print(f"{'':<54}tau_max, kPa, seed by seed: {by_seed}")
-            if today and lever != baseline and len(values) > 1:
+            seed_peaks = " ".join(f"{seed}: {1e-3 * v['tau_max_pa']:.2f}" for seed, v in by_seed.items())
+            print(f"{'':<54}tau_max, kPa, seed by seed: {seed_peaks}")
+            shared = [seed for seed in by_seed if seed in today_by_seed]
+            if today and lever != baseline and len(shared) > 1:
                 # the lever's run and today's share each seed's packing: their differences, seed
                 # by seed, show a shift that the seeds' scatter hides (mean +- its standard error)
                 shifts = []
                 for quantity in QUANTITIES:
                     scale = 1e3 if quantity == "k_omega_m" else 1e-3
-                    paired = scale * (np.array([v[quantity] for v in values]) - [v[quantity] for v in today])
+                    paired = scale * np.array(
+                        [by_seed[seed][quantity] - today_by_seed[seed][quantity] for seed in shared]
+                    )
                     error = paired.std(ddof=1) / math.sqrt(paired.size)
                     shifts.append(f"{quantity.rsplit('_', 1)[0]} {paired.mean():+.3g} +- {error:.2g}")
                 print(f"{'':<54}paired shift against today (kPa, mm): {', '.join(shifts)}")
