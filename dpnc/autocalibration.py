@@ -34,6 +34,7 @@ residual and the search carries on.
 from __future__ import annotations
 
 import copy
+import json
 import math
 import resource
 import threading
@@ -62,7 +63,7 @@ from dpnc.io import atomic_output
 from dpnc.provenance import json_digest
 from dpnc.scenes.direct_shear import direct_shear_packing_parameters, direct_shear_parameters
 from dpnc.scenes.geometry import grouser_normal_stress
-from dpnc.scenes.shared import SceneFidelity, consolidation_friction
+from dpnc.scenes.shared import LABEL_PARAMETERS, SceneFidelity, consolidation_friction
 
 # a packing's parameters that only name it or its files (not what it is made of)
 PACKING_LABELS = ("description", "output_state", "output_summary")
@@ -365,6 +366,52 @@ class TrialLog:
     def write(self, path: Path | str) -> None:
         with atomic_output(path) as temporary:
             self.table().to_csv(temporary, index=False)
+
+
+RUN_COLUMNS = (
+    "run_digest",
+    "fidelity",
+    "normal_stress_kpa",
+    "packing_seed",
+    "peak_stress_kpa",
+    "wall_time_s",
+)
+
+
+@dataclass
+class RunTable:
+    """Every direct-shear run a trial has finished, by the digest of its scene (its template's
+    parameters with its packing's, paths and labels left out; ``run_digest``) with the peak the
+    trial read from it: kept on disk after each run (atomically), beside the trial table, so a
+    trial or a resolve step cut short by the end of a machine's life resumes on the next one run
+    by run, not from its start (issue 29, point 4). A run whose digest is in the table is not run
+    again; its peak is read from the table."""
+
+    path: Path
+    provenance: Mapping[str, str] = field(default_factory=dict)
+    rows: dict[str, dict] = field(default_factory=dict)
+    lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+
+    @classmethod
+    def open(cls, path: Path | str, provenance: Mapping[str, str] | None = None) -> RunTable:
+        table = cls(path=Path(path), provenance=dict(provenance or {}))
+        if table.path.is_file() and table.path.stat().st_size > 0:
+            for row in pd.read_csv(table.path, keep_default_na=False, na_values=[""]).to_dict("records"):
+                table.rows[str(row["run_digest"])] = row
+        return table
+
+    def peak(self, digest: str) -> float | None:
+        """The recorded peak of the run of this digest, Pa, if any."""
+        with self.lock:
+            row = self.rows.get(digest)
+        return None if row is None else 1e3 * float(row["peak_stress_kpa"])
+
+    def record(self, digest: str, row: Mapping[str, Any]) -> None:
+        with self.lock:
+            self.rows[digest] = {"run_digest": digest, **row, **self.provenance}
+            table = pd.DataFrame(list(self.rows.values()))
+            with atomic_output(self.path) as temporary:
+                table.to_csv(temporary, index=False)
 
 
 def open_trial_table(config: Mapping[str, Any], path: Path | str, provenance=None) -> TrialLog:
@@ -827,14 +874,43 @@ class DirectShearTrials:
     every run that shears it; a trial's CPU time includes the packings it prepared."""
 
     def __init__(
-        self, config: Mapping[str, Any], workdir: Path | str, workers: int = 1, timeout_s: float = 3600.0
+        self,
+        config: Mapping[str, Any],
+        workdir: Path | str,
+        workers: int = 1,
+        timeout_s: float = 3600.0,
+        run_table: RunTable | None = None,
     ):
         self.config = config
         self.workdir = Path(workdir)
+        self.run_table = run_table
         self.workers = max(1, int(workers))
         self.timeout_s = timeout_s
         self._packing_locks: dict[str, threading.Lock] = {}
         self._locks_lock = threading.Lock()
+
+    @staticmethod
+    def packing_digest(config: Mapping[str, Any], normal_stress_kpa: float, preset, seed: int) -> str:
+        """12 hex digits of what the packing at this normal stress, fidelity and seed is made of."""
+        parameters = direct_shear_packing_parameters(config, normal_stress_kpa, preset, seed)
+        return json_digest({key: value for key, value in parameters.items() if key not in PACKING_LABELS})
+
+    def run_digest(self, config: Mapping[str, Any], normal_stress_kpa: float, preset, seed: int) -> str:
+        """12 hex digits of a trial's run (``config`` the trial's): its scene's parameters (the
+        packing's path and the labels left out), its packing's digest and the peak window."""
+        parameters = direct_shear_parameters(config, normal_stress_kpa, preset, seed, packing_state="packing")
+        scene = {
+            key: value
+            for key, value in parameters.items()
+            if key not in ("packing_state", "description", *LABEL_PARAMETERS)
+        }
+        return json_digest(
+            {
+                "scene": scene,
+                "packing": self.packing_digest(config, normal_stress_kpa, preset, seed),
+                "peak_window_mm": float(self.config["calibration"]["peak_window_mm"]),
+            }
+        )
 
     def packing(self, config: Mapping[str, Any], normal_stress_kpa: float, preset, seed: int) -> Path:
         """The consolidated packing at this normal stress, fidelity and seed (absolute path),
@@ -844,8 +920,7 @@ class DirectShearTrials:
         from dpnc.scenes import render_scene
 
         parameters = direct_shear_packing_parameters(config, normal_stress_kpa, preset, seed)
-        made = {key: value for key, value in parameters.items() if key not in PACKING_LABELS}
-        digest = json_digest(made)
+        digest = self.packing_digest(config, normal_stress_kpa, preset, seed)
         folder = (self.workdir / "packings").resolve()
         state = folder / f"{digest}.yade.gz"
         with self._locks_lock:
@@ -879,6 +954,12 @@ class DirectShearTrials:
 
         def run(case):
             sigma, seed = case
+            digest = None
+            if self.run_table is not None:
+                digest = self.run_digest(config, sigma, preset, seed)
+                recorded = self.run_table.peak(digest)
+                if recorded is not None:  # run on this machine or another, and recorded
+                    return recorded
             name = f"direct_shear_{sigma:g}kpa_seed{seed}"
             scene = folder / f"{name}.py"
             packing = self.packing(config, sigma, preset, seed)
@@ -900,7 +981,21 @@ class DirectShearTrials:
                     timeout_s=self.timeout_s,
                 )
             data = read_curve(curve)
-            return peak_shear_stress(data.shear_displacement, data.shear_stress, window)[0]
+            peak = peak_shear_stress(data.shear_displacement, data.shear_stress, window)[0]
+            if self.run_table is not None:
+                scene_summary = json.loads(summary.read_text())
+                self.run_table.record(
+                    digest,
+                    {
+                        "fidelity": fidelity,
+                        **values,
+                        "normal_stress_kpa": sigma,
+                        "packing_seed": seed,
+                        "peak_stress_kpa": peak / 1e3,
+                        "wall_time_s": scene_summary.get("wall_time_s"),
+                    },
+                )
+            return peak
 
         try:
             with ThreadPoolExecutor(max_workers=self.workers) as pool:

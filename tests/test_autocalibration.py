@@ -3,6 +3,7 @@ a set within the goal within its budget, records every trial, resumes without re
 trials, and carries on past a failed one."""
 
 import copy
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -10,7 +11,9 @@ import pytest
 
 from dpnc.autocalibration import (
     FAILED_RESIDUAL,
+    DirectShearTrials,
     Goal,
+    RunTable,
     SearchSpace,
     TrialLog,
     TrialResult,
@@ -522,3 +525,66 @@ def test_the_confirm_stage_may_start_from_a_probe_recorded_by_hand(tmp_path, cal
     assert 1 <= stages.count("explore") <= 5 and stages.count("probe") == 1
     confirmed = [values for fidelity, values in evaluate.calls if fidelity == "standard"]
     assert confirmed == [on_target]
+
+
+class FakeDirectShear:
+    """dpnc.runner.run_scene for the calibration's scenes without YADE: a packing is a file, a
+    direct shear a curve whose peak is c + sigma tan(phi) of the scene's bonds and stress."""
+
+    def __init__(self):
+        self.scenes = []
+
+    def __call__(self, script, outputs, log_path, timeout_s, **_):
+        import re
+
+        text = Path(script).read_text()
+        self.scenes.append(Path(script).name)
+        Path(log_path).write_text("fake\n")
+        if "packing.yade.gz" in outputs:
+            Path(outputs["packing.yade.gz"]).write_bytes(b"packing")
+            Path(outputs["summary.json"]).write_text("{}")
+            return
+        sigma = float(re.search(r"^NORMAL_STRESS = ([-+0-9.e]+)", text, re.M).group(1))
+        bonds = float(re.search(r"^BOND_STRENGTH = ([-+0-9.e]+)", text, re.M).group(1))
+        peak = 0.2 * bonds + 0.07 * sigma
+        displacement = np.linspace(1e-5, 5e-3, 200)
+        stress = peak * np.minimum(1.0, displacement / 1e-3)
+        rows = "\n".join(f"{j:.9e},{tau:.9e}" for j, tau in zip(displacement, stress))
+        Path(outputs["curve.csv"]).write_text("shear_displacement_m,shear_stress_pa\n" + rows + "\n")
+        Path(outputs["summary.json"]).write_text('{"wall_time_s": 1.5}')
+
+
+def test_a_trial_cut_short_resumes_run_by_run_from_the_run_table_on_another_machine(
+    tmp_path, calibrate_config, monkeypatch
+):
+    """Every finished run's peak goes to the run table beside the trial table, so a trial (or a
+    resolve step) on a machine without the first one's work folder reruns none of the runs the
+    table holds (issue 29, point 4), and its c and phi are those the runs gave."""
+    import dpnc.runner
+
+    fake = FakeDirectShear()
+    monkeypatch.setattr(dpnc.runner, "run_scene", fake)
+    values = {"bond_strength_kpa": 20.0, "contact_friction": 0.01}
+    runs = len(trial_runs(calibrate_config))
+    first = DirectShearTrials(
+        calibrate_config, tmp_path / "machine1", run_table=RunTable.open(tmp_path / "runs.csv")
+    )
+    whole = first("draft", values)
+    assert whole.dem_runs == runs and len(pd.read_csv(tmp_path / "runs.csv")) == runs
+    ran = len(fake.scenes)
+    second = DirectShearTrials(
+        calibrate_config, tmp_path / "machine2", run_table=RunTable.open(tmp_path / "runs.csv")
+    )
+    again = second("draft", values)
+    assert len(fake.scenes) == ran and again.dem_runs == 0  # nothing ran on the second machine
+    assert again.cohesion == pytest.approx(whole.cohesion) and again.friction_angle_deg == pytest.approx(
+        whole.friction_angle_deg
+    )
+    more = second("draft", values, extra_packings=1)  # only the new packing's runs run
+    seeds = (
+        calibrate_config["calibrate"].get("packing_seeds")
+        or calibrate_config["direct_shear"]["packing_seeds"]
+    )
+    assert more.dem_runs == runs // len(seeds)
+    other = second("draft", {**values, "bond_strength_kpa": 25.0})  # another set runs in full
+    assert other.dem_runs == runs and other.cohesion > whole.cohesion

@@ -5,6 +5,7 @@ from pathlib import Path
 
 from dpnc.autocalibration import (
     DirectShearTrials,
+    RunTable,
     SearchSpace,
     open_trial_table,
     run_calibration,
@@ -54,8 +55,15 @@ def progress(row):
     )
 
 
+# every finished run's peak, beside the trial table: a trial cut short resumes run by run on
+# any machine that has the table
+runs = RunTable.open(trials_path.parent / "runs.csv", provenance)
 evaluate = DirectShearTrials(
-    config, snakemake.params.workdir, workers=snakemake.threads, timeout_s=snakemake.params.timeout_s
+    config,
+    snakemake.params.workdir,
+    workers=snakemake.threads,
+    timeout_s=snakemake.params.timeout_s,
+    run_table=runs,
 )
 best = run_calibration(config, evaluate, log, progress)
 document = write_calibrated_set(snakemake.output.calibrated, config, best, space)
