@@ -177,6 +177,14 @@ class Goal:
         )
         return runs * ratio**2
 
+    def may_meet(self, result: TrialResult) -> bool:
+        """Whether the goal is within two standard errors of the trial's c and phi (a trial
+        without standard errors: whether its estimates are within the goal)."""
+        if result.failure:
+            return False
+        errors = np.nan_to_num(self.residual_errors(result), nan=0.0)
+        return bool(np.all(np.abs(self.residuals(result)) - 2.0 * errors <= 1.0))
+
     def resolves(self, result: TrialResult) -> bool:
         """Whether the trial's standard errors are within half the tolerances."""
         return bool(self.runs_to_resolve(result) <= fitted_runs(result))
@@ -642,7 +650,9 @@ def run_calibration(
     start = space.unit({name: config["dem_soil"][name] for name in space.names})
     stages = _gaussian_process_calibration if plan.search == "gaussian_process" else _trust_region_calibration
     best = stages(space, goal, plan, log, evaluate, start, progress)
-    if best is not None and plan.resolve_runs > 0:
+    # only a set that may be within the goal is worth its resolution (hundreds of runs at the
+    # study's fidelity): one that two standard errors already put outside it needs more search
+    if best is not None and plan.resolve_runs > 0 and goal.may_meet(trial_result(best)):
         best = _resolve(
             space,
             goal,

@@ -75,6 +75,8 @@ def calibrate_config(config):
     )
     # direct_shear's four stresses: the synthetic Packings below measure four runs a packing
     config["calibrate"]["normal_stresses_kpa"] = None
+    # no resolve stage (the default's 500 runs), which the tests of that stage set themselves
+    config["calibrate"]["resolve_runs"] = 0
     return config
 
 
@@ -588,3 +590,26 @@ def test_a_trial_cut_short_resumes_run_by_run_from_the_run_table_on_another_mach
     assert more.dem_runs == runs // len(seeds)
     other = second("draft", {**values, "bond_strength_kpa": 25.0})  # another set runs in full
     assert other.dem_runs == runs and other.cohesion > whole.cohesion
+
+
+def test_a_set_outside_the_goal_is_not_resolved(tmp_path, calibrate_config):
+    """The resolve stage buys a verdict's resolution with hundreds of runs at the study's
+    fidelity: it runs for a best set that may be within the goal, not for one that two standard
+    errors put outside it."""
+    calibrate_config["calibrate"]["resolve_runs"] = 64
+
+    def too_weak(fidelity, values, extra_packings=0):  # c never reaches the target
+        return TrialResult(
+            cohesion=100.0 * values["bond_strength_kpa"],
+            friction_angle_deg=3.8,
+            cohesion_standard_error=300.0,
+            friction_angle_standard_error_deg=0.4,
+            peak_stresses=(1.0,) * 8,
+            dem_runs=8,
+            cpu_time_s=1.0,
+        )
+
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    best = run_calibration(calibrate_config, too_weak, log)
+    assert not best["within_goal"]
+    assert "resolve" not in {row["stage"] for row in log.rows}

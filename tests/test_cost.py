@@ -352,6 +352,7 @@ def test_the_study_runs_of_a_preset_leave_out_those_done(tmp_path, tiny_config):
 
 
 def test_the_calibration_runs_its_trial_budgets(config, tmp_path):
+    config["calibrate"]["resolve_runs"] = 0  # the trials' budgets alone first; the resolve runs below
     settings = config["calibrate"]
     per_trial = len(settings["normal_stresses_kpa"]) * len(config["direct_shear"]["packing_seeds"])
     works = cost.calibration_works(config)
