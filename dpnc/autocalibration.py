@@ -376,16 +376,6 @@ class TrialLog:
             self.table().to_csv(temporary, index=False)
 
 
-RUN_COLUMNS = (
-    "run_digest",
-    "fidelity",
-    "normal_stress_kpa",
-    "packing_seed",
-    "peak_stress_kpa",
-    "wall_time_s",
-)
-
-
 @dataclass
 class RunTable:
     """Every direct-shear run a trial has finished, by the digest of its scene (its template's
