@@ -265,12 +265,9 @@ def _wildcard_problems(config: Mapping[str, Any]) -> list[str]:
     return problems
 
 
-def config_problems(
-    config: Mapping[str, Any], schema: Mapping[str, Any] | None = None, search_corners: bool = True
-) -> list[str]:
+def config_problems(config: Mapping[str, Any], schema: Mapping[str, Any] | None = None) -> list[str]:
     """Every problem of ``config``: non-finite numbers and schema violations, then the checks
-    across keys. With ``search_corners``, also those of the study run with the calibration's
-    searched parameters at the corners of their bounds (:func:`_search_corner_problems`)."""
+    across keys (:func:`_cross_key_problems`)."""
     schema = load_schema() if schema is None else schema
     non_finite = _non_finite_problems(config)
     named = tuple(problem.split(":")[0] + ":" for problem in non_finite)  # "config key '...':"
@@ -279,7 +276,16 @@ def config_problems(
     ]
     if problems:
         return problems
-    problems += _wildcard_problems(config)
+    return _cross_key_problems(config, schema)
+
+
+def _cross_key_problems(
+    config: Mapping[str, Any], schema: Mapping[str, Any], search_corners: bool = True
+) -> list[str]:
+    """The checks across the keys of a config that passed the schema; with ``search_corners``,
+    also those of the study run with the calibration's searched parameters at the corners of
+    their bounds (:func:`_search_corner_problems`)."""
+    problems = _wildcard_problems(config)
     presets = config["fidelity_presets"]
     if config["fidelity"] not in presets:
         problems.append(
@@ -421,8 +427,10 @@ def _search_corner_problems(config: Mapping[str, Any], schema: Mapping[str, Any]
     failing = []
     for corner in itertools.product((0, 1), repeat=len(names)):
         values = {name: float(bounds[name][side]) for name, side in zip(names, corner)}
+        # the bounds passed the schema (_calibrate_problems), so the corner needs only the
+        # checks across keys
         cornered = {**config, "dem_soil": {**config["dem_soil"], **values}}
-        found = config_problems(cornered, schema, search_corners=False)
+        found = _cross_key_problems(cornered, schema, search_corners=False)
         if found:
             failing.append((values, found[0]))
     if not failing:
