@@ -755,21 +755,15 @@ def _gaussian_process_calibration(
     are the same: the explore trials count then).  Returns the confirm fidelity's best clean
     trial, ``None`` if none ran."""
     explore(space, goal, plan, log, evaluate, start, progress)
-    explore_model = residual_model(log, space, goal, plan.explore_fidelity)
+    # the model of every clean trial at the explore fidelity, the explore stage's and any
+    # probe's (benchmarks/calibration_sensitivity.py --record); the confirm stage starts from
+    # the most promising of them
+    observations, _, _ = _observations(log, space, goal, plan.explore_fidelity)
     prior = None
     confirm_start = start
-    if explore_model is not None:
-        # every clean trial at the explore fidelity, the explore stage's and any probe's
-        # (benchmarks/calibration_sensitivity.py --record)
-        points = np.array(
-            [
-                space.unit(row)
-                for row in log.rows
-                if row["fidelity"] == plan.explore_fidelity and row["status"] == "ok"
-            ]
-        )
-        if len(points):
-            confirm_start = points[most_promising(explore_model, points)]
+    if observations is not None:
+        explore_model = ResidualModel(observations)
+        confirm_start = observations.points[most_promising(explore_model, observations.points)]
         if plan.confirm_fidelity != plan.explore_fidelity:
             prior = lambda units: explore_model.predict(units)[0]  # noqa: E731
     _gaussian_process_search(
@@ -890,9 +884,8 @@ class DirectShearTrials:
         self._locks_lock = threading.Lock()
 
     @staticmethod
-    def packing_digest(config: Mapping[str, Any], normal_stress_kpa: float, preset, seed: int) -> str:
-        """12 hex digits of what the packing at this normal stress, fidelity and seed is made of."""
-        parameters = direct_shear_packing_parameters(config, normal_stress_kpa, preset, seed)
+    def packing_digest(parameters: Mapping[str, Any]) -> str:
+        """12 hex digits of what a packing of these template parameters is made of."""
         return json_digest({key: value for key, value in parameters.items() if key not in PACKING_LABELS})
 
     def run_digest(self, config: Mapping[str, Any], normal_stress_kpa: float, preset, seed: int) -> str:
@@ -907,7 +900,9 @@ class DirectShearTrials:
         return json_digest(
             {
                 "scene": scene,
-                "packing": self.packing_digest(config, normal_stress_kpa, preset, seed),
+                "packing": self.packing_digest(
+                    direct_shear_packing_parameters(config, normal_stress_kpa, preset, seed)
+                ),
                 "peak_window_mm": float(self.config["calibration"]["peak_window_mm"]),
             }
         )
@@ -920,7 +915,7 @@ class DirectShearTrials:
         from dpnc.scenes import render_scene
 
         parameters = direct_shear_packing_parameters(config, normal_stress_kpa, preset, seed)
-        digest = self.packing_digest(config, normal_stress_kpa, preset, seed)
+        digest = self.packing_digest(parameters)
         folder = (self.workdir / "packings").resolve()
         state = folder / f"{digest}.yade.gz"
         with self._locks_lock:
