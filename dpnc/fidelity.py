@@ -120,8 +120,9 @@ def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
     and the first packing seed."""
     preset = config["fidelity_presets"][preset_name]
 
-    def own(knob: str) -> float | None:
-        return None if preset.get(knob) is None else float(preset[knob])
+    def own(knob: str, kind=float, default=None):
+        """The preset's own value of ``knob`` as ``kind``, else ``default``."""
+        return default if preset.get(knob) is None else kind(preset[knob])
 
     return FidelityLevel(
         radius_scale=float(preset["radius_scale"]),
@@ -129,21 +130,15 @@ def preset_level(config: Mapping[str, Any], preset_name: str) -> FidelityLevel:
         shear_distance_mm=float(preset["shear_distance_mm"]),
         record_interval_mm=float(preset["record_interval_mm"]),
         local_damping=float(config["dem_soil"]["local_damping"]),
-        timestep_safety=float(config["dem_soil"]["timestep_safety"])
-        if preset.get("timestep_safety") is None
-        else float(preset["timestep_safety"]),
+        timestep_safety=own("timestep_safety", default=float(config["dem_soil"]["timestep_safety"])),
         precision="double",
         packing_seed=int(config["direct_shear"]["packing_seeds"][0]),
         shear_local_damping=own("shear_local_damping"),
         shear_ramp_mm=own("shear_ramp_mm"),
         residual_shear_speed_m_s=own("residual_shear_speed_m_s"),
         residual_shear_from_mm=own("residual_shear_from_mm"),
-        monitor_interval_steps=None
-        if preset.get("monitor_interval_steps") is None
-        else int(preset["monitor_interval_steps"]),
-        servo_stiffness_interval_steps=None
-        if preset.get("servo_stiffness_interval_steps") is None
-        else int(preset["servo_stiffness_interval_steps"]),
+        monitor_interval_steps=own("monitor_interval_steps", int),
+        servo_stiffness_interval_steps=own("servo_stiffness_interval_steps", int),
     )
 
 
