@@ -14,9 +14,10 @@ each (a trial is one parameter set: every normal stress on every packing seed):
    fit to the explored trials) learnt while exploring, so each step costs one trial;
 3. resolve (with ``calibrate.resolve_runs``): the best confirmed set runs on further packings,
    its peaks pooled with those it has, until the standard errors of c and phi are half the
-   tolerances or the runs are spent.  One trial at two packings cannot tell a set 5 % off from
-   one on target (its c scatters by some 13 % at standard); the resolved set's verdict stands at
-   two standard errors.
+   tolerances, two of them put the set outside the goal, or the runs are spent (each step at
+   most doubles the runs, so a set outside the goal shows it early).  One trial at two
+   packings cannot tell a set 5 % off from one on target (its c scatters by some 13 % at
+   standard); the resolved set's verdict stands at two standard errors.
 
 With ``calibrate.search: gaussian_process`` the explore and confirm stages choose their trials
 with :mod:`dpnc.gp_search` instead: a Gaussian-process model of the residuals over the unit cube,
@@ -793,10 +794,13 @@ def _resolve(
 ) -> dict:
     """The resolve stage: the ``confirmed`` set on more packings (``evaluate(fidelity, values,
     extra_packings=k)`` pools the peaks of its runs on k packings beyond its own), each step
-    adding what its latest standard errors say it still needs, until they are half the
-    tolerances or ``budget_runs`` more runs would be exceeded.  Returns its latest clean row
-    (the confirmed one if none ran cleanly; a failed step ends the stage).  Recorded steps are
-    read back, so it resumes."""
+    adding what its latest standard errors say it still needs, but at most doubling the runs it
+    rests on, until they are half the tolerances, two standard errors put the set outside the
+    goal, or ``budget_runs`` more runs would be exceeded.  A step runs only its new packings, so
+    the doubling costs no run; it lets a set that only looked within the goal on its own
+    packings show that it is not after some tens of runs, not the hundreds a verdict within the
+    goal needs.  Returns its latest clean row (the confirmed one if none ran cleanly; a failed
+    step ends the stage).  Recorded steps are read back, so it resumes."""
     values = {name: float(confirmed[name]) for name in space.names}
     latest = clean = confirmed
     for row in log.rows_of(confirmed["fidelity"], values, stage="resolve"):
@@ -807,12 +811,12 @@ def _resolve(
     while latest["status"] == "ok":
         clean = latest
         result = trial_result(latest)
-        if goal.resolves(result):
-            break
+        if goal.resolves(result) or not goal.may_meet(result):
+            break  # the verdict stands: resolved, or outside the goal at two standard errors
         needed = goal.runs_to_resolve(result)
         if not math.isfinite(needed):  # no standard errors yet (a fit through two peaks)
             needed = fitted_runs(result) + runs_per_packing
-        missing = math.ceil(needed) - own_runs
+        missing = min(math.ceil(needed), 2 * fitted_runs(result)) - own_runs
         packings = min(math.ceil(missing / runs_per_packing), budget_runs // runs_per_packing)
         if own_runs + packings * runs_per_packing <= fitted_runs(result) or packings <= asked:
             break  # the budget is spent, or the packings it allows are those it has

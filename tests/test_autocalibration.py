@@ -613,3 +613,35 @@ def test_a_set_outside_the_goal_is_not_resolved(tmp_path, calibrate_config):
     best = run_calibration(calibrate_config, too_weak, log)
     assert not best["within_goal"]
     assert "resolve" not in {row["stage"] for row in log.rows}
+
+
+def test_a_set_outside_the_goal_is_found_out_early_in_the_resolve_stage(tmp_path, calibrate_config):
+    """A set 1.5 deg off in phi looks as if it may be within the goal on its own 8 runs (phi's
+    standard error is 0.71 deg there), and c's scatter asks for some 220 runs to resolve it.  The
+    resolve stage doubles its runs a step and stops at the step whose two standard errors put
+    phi outside the goal (at 32 runs), instead of running the 220."""
+    calibrate_config["calibrate"]["resolve_runs"] = 400
+    target_phi = calibrate_config["soil"]["friction_angle_deg"]
+    asked = []
+
+    def off_in_phi(fidelity, values, extra_packings=0):
+        asked.append(extra_packings)
+        runs = 4 * (2 + extra_packings)
+        return TrialResult(
+            cohesion=1e3 * calibrate_config["soil"]["cohesion_kpa"],
+            friction_angle_deg=target_phi + 1.5,
+            cohesion_standard_error=1600.0 / np.sqrt(runs),
+            friction_angle_standard_error_deg=2.0 / np.sqrt(runs),
+            peak_stresses=(1.0,) * runs,
+            dem_runs=runs,
+            cpu_time_s=1.0,
+        )
+
+    log = TrialLog.open(tmp_path / "trials.csv", SearchSpace.from_config(calibrate_config))
+    best = run_calibration(calibrate_config, off_in_phi, log)
+    goal = Goal.from_config(calibrate_config)
+    resolve = [row for row in log.rows if row["stage"] == "resolve"]
+    assert [extra for extra in asked if extra] == [2, 6]  # 16, then 32 runs
+    assert best is resolve[-1] and not best["resolved"] and not best["within_goal"]
+    assert not goal.may_meet(trial_result(best))
+    assert goal.may_meet(trial_result(resolve[0]))  # 16 runs could not tell yet
