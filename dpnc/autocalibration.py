@@ -869,7 +869,11 @@ class DirectShearTrials:
     Every trial shears the same packings (common random numbers, issue 29 points 1 and 2): the
     packing of each normal stress, seed and fidelity is consolidated once, with the config's
     consolidation friction (:func:`trial_config`), into ``workdir/packings/`` and loaded by
-    every run that shears it; a trial's CPU time includes the packings it prepared."""
+    every run that shears it; a trial's CPU time includes the packings it prepared.
+
+    ``progress`` (a callable taking one line of text) hears of a trial as it starts (its runs,
+    how many the run table already holds) and of every run that finishes, with its peak: a
+    quasi_static trial takes some 20 minutes and a resolve step hours."""
 
     def __init__(
         self,
@@ -878,10 +882,12 @@ class DirectShearTrials:
         workers: int = 1,
         timeout_s: float = 3600.0,
         run_table: RunTable | None = None,
+        progress: Callable[[str], None] = lambda line: None,
     ):
         self.config = config
         self.workdir = Path(workdir)
         self.run_table = run_table
+        self.progress = progress
         self.workers = max(1, int(workers))
         self.timeout_s = timeout_s
         self._packing_locks: dict[str, threading.Lock] = {}
@@ -950,15 +956,39 @@ class DirectShearTrials:
         window = 1e-3 * float(self.config["calibration"]["peak_window_mm"])
         cpu_at_start = _children_cpu_time()
         started = []
+        digests = {
+            (sigma, seed): None if self.run_table is None else self.run_digest(config, sigma, preset, seed)
+            for sigma, seed in runs
+        }
+        recorded = {
+            case for case, digest in digests.items() if digest and self.run_table.peak(digest) is not None
+        }
+        described = ", ".join(f"{name} {value:.6g}" for name, value in values.items())
+        self.progress(
+            f"{fidelity} trial of {described}: {len(runs)} runs, {len(recorded)} of them in the run "
+            f"table; {len(runs) - len(recorded)} to run or read, {self.workers} at a time (each "
+            f"run's progress: {folder}/*.log)"
+        )
+        finished_lock = threading.Lock()
+        finished = []
 
         def run(case):
+            peak = run_or_read(case)
+            if case not in recorded:
+                with finished_lock:
+                    finished.append(case)
+                    count = len(finished)
+                self.progress(
+                    f"  run {count} of {len(runs) - len(recorded)} ({case[0]:g} kPa, seed {case[1]}): "
+                    f"peak {peak / 1e3:.3f} kPa"
+                )
+            return peak
+
+        def run_or_read(case):
             sigma, seed = case
-            digest = None
-            if self.run_table is not None:
-                digest = self.run_digest(config, sigma, preset, seed)
-                recorded = self.run_table.peak(digest)
-                if recorded is not None:  # run on this machine or another, and recorded
-                    return recorded
+            digest = digests[case]
+            if case in recorded:  # run on this machine or another, and recorded
+                return self.run_table.peak(digest)
             name = f"direct_shear_{sigma:g}kpa_seed{seed}"
             scene = folder / f"{name}.py"
             packing = self.packing(config, sigma, preset, seed)

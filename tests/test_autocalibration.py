@@ -592,6 +592,33 @@ def test_a_trial_cut_short_resumes_run_by_run_from_the_run_table_on_another_mach
     assert other.dem_runs == runs and other.cohesion > whole.cohesion
 
 
+def test_a_trial_tells_of_its_runs_as_they_finish(tmp_path, calibrate_config, monkeypatch):
+    """A quasi_static trial takes some 20 minutes and a resolve step hours: the calibration's log
+    names each trial as it starts, with the runs the run table already holds, and each run
+    that finishes, with its peak."""
+    import dpnc.runner
+
+    monkeypatch.setattr(dpnc.runner, "run_scene", FakeDirectShear())
+    values = {"bond_strength_kpa": 20.0, "contact_friction": 0.01}
+    runs = len(trial_runs(calibrate_config))
+    lines = []
+    trials = DirectShearTrials(
+        calibrate_config, tmp_path, run_table=RunTable.open(tmp_path / "runs.csv"), progress=lines.append
+    )
+    trials("draft", values)
+    assert lines[0].startswith("draft trial of bond_strength_kpa 20, contact_friction 0.01")
+    assert f"{runs} runs, 0 of them in the run table" in lines[0]
+    assert [line.split(" (")[0].strip() for line in lines[1:]] == [
+        f"run {count} of {runs}" for count in range(1, runs + 1)
+    ]
+    assert all("peak" in line and "kPa, seed" in line for line in lines[1:])
+    lines.clear()
+    trials("draft", values, extra_packings=1)  # only the new packing's runs run
+    added = runs // len(calibrate_config["direct_shear"]["packing_seeds"])
+    assert f"{runs + added} runs, {runs} of them in the run table" in lines[0]
+    assert len(lines) == 1 + added and lines[-1].strip().startswith(f"run {added} of {added}")
+
+
 def test_a_set_outside_the_goal_is_not_resolved(tmp_path, calibrate_config):
     """The resolve stage buys a verdict's resolution with hundreds of runs at the study's
     fidelity: it runs for a best set that may be within the goal, not for one that two standard

@@ -64,6 +64,7 @@ evaluate = DirectShearTrials(
     workers=snakemake.threads,
     timeout_s=snakemake.params.timeout_s,
     run_table=runs,
+    progress=logging.info,  # each trial as it starts and each run as it finishes
 )
 best = run_calibration(config, evaluate, log, progress)
 document = write_calibrated_set(snakemake.output.calibrated, config, best, space)
