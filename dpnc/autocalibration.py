@@ -945,7 +945,7 @@ class DirectShearTrials:
 
     def __call__(self, fidelity: str, values: Mapping[str, float], extra_packings: int = 0) -> TrialResult:
         from dpnc.curves import peak_shear_stress, read_curve
-        from dpnc.runner import SceneFailed, run_scene
+        from dpnc.runner import NOT_A_RESULT, SceneFailed, run_scene
         from dpnc.scenes import render_scene
 
         config = trial_config(self.config, values)
@@ -1030,6 +1030,12 @@ class DirectShearTrials:
             with ThreadPoolExecutor(max_workers=self.workers) as pool:
                 peaks = list(pool.map(run, runs))
         except SceneFailed as failure:
+            if failure.reason in NOT_A_RESULT:
+                # a run stopped from outside (a cancelled job, a session's end) or a machine
+                # without YADE says nothing of the set: recorded as a failed trial, it would be
+                # a large residual the search steers away from. The calibration stops instead,
+                # and resumes from the runs the run table holds.
+                raise
             return TrialResult(
                 dem_runs=len(started), failure=failure.reason, cpu_time_s=_children_cpu_time() - cpu_at_start
             )

@@ -44,6 +44,9 @@ FAILURE_MARKER = "DPNC-FAILURE"
 # Signals that stop a scene from outside (a cancelled job, Ctrl-C): reason "killed", not a
 # result of the scene.  Other signals (a segmentation fault) are a "crash".
 KILL_SIGNALS = {signal.SIGTERM, signal.SIGKILL, signal.SIGINT, signal.SIGHUP}
+# Reasons that say nothing of the scene's parameters (the machine, or someone stopping the run):
+# a study that records failures as results (a fidelity level, a calibration trial) raises them
+NOT_A_RESULT = ("yade_missing", "killed", "unwritable_output")
 
 
 class SceneFailed(RuntimeError):
@@ -303,7 +306,7 @@ def run_scene_recording_failure(
                 script, {name: staging / name for name in file_names}, log_path, timeout_s, threads, precision
             )
         except SceneFailed as failure:
-            if failure.reason in ("yade_missing", "killed", "unwritable_output"):
+            if failure.reason in NOT_A_RESULT:
                 raise  # not a result of the level: no outcome is written
             with open(log_path, "a") as log:
                 print(f"scene failed, reason {failure.reason}: {failure.detail}", file=log)

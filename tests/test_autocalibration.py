@@ -28,6 +28,7 @@ from dpnc.autocalibration import (
     write_calibrated_set,
 )
 from dpnc.config import ConfigError, validate_config
+from dpnc.runner import SceneFailed
 from dpnc.scenes.direct_shear import direct_shear_packing_parameters
 from dpnc.scenes.geometry import grouser_normal_stress
 from dpnc.scenes.shared import SceneFidelity
@@ -590,6 +591,39 @@ def test_a_trial_cut_short_resumes_run_by_run_from_the_run_table_on_another_mach
     assert more.dem_runs == runs // len(seeds)
     other = second("draft", {**values, "bond_strength_kpa": 25.0})  # another set runs in full
     assert other.dem_runs == runs and other.cohesion > whole.cohesion
+
+
+@pytest.mark.parametrize("reason", ["killed", "yade_missing", "normal_stress_drift"])
+def test_only_a_failure_of_the_scene_is_recorded_as_a_failed_trial(
+    tmp_path, calibrate_config, monkeypatch, reason
+):
+    """A run stopped from outside (a cancelled job, a session's end) or a machine without YADE
+    says nothing of the set: the calibration stops with the reason and records no trial, which
+    would otherwise be a large residual that the search steers away from when it resumes. A
+    failure of the scene itself (the servo losing its stress) is a result: a failed trial."""
+    import dpnc.runner
+
+    fake = FakeDirectShear()
+
+    def stopped_after_four_runs(script, outputs, log_path, timeout_s, **options):
+        if "curve.csv" in outputs and sum(name.startswith("direct_shear_") for name in fake.scenes) >= 4:
+            raise SceneFailed(reason, f"{script} was stopped")
+        return fake(script, outputs, log_path, timeout_s, **options)
+
+    monkeypatch.setattr(dpnc.runner, "run_scene", stopped_after_four_runs)
+    runs = RunTable.open(tmp_path / "runs.csv")
+    evaluate = DirectShearTrials(calibrate_config, tmp_path / "work", run_table=runs)
+    space = SearchSpace.from_config(calibrate_config)
+    log = TrialLog.open(tmp_path / "trials.csv", space)
+    if reason == "normal_stress_drift":  # every trial fails so, and the search goes on to its budget
+        assert run_calibration(calibrate_config, evaluate, log) is None
+        assert len(log.rows) > 1 and {row["failure"] for row in log.rows} == {reason}
+        return
+    with pytest.raises(SceneFailed) as raised:
+        run_calibration(calibrate_config, evaluate, log)
+    assert raised.value.reason == reason
+    assert TrialLog.open(tmp_path / "trials.csv", space).rows == []
+    assert len(pd.read_csv(tmp_path / "runs.csv")) == 4  # the finished runs stay for the resume
 
 
 def test_a_trial_tells_of_its_runs_as_they_finish(tmp_path, calibrate_config, monkeypatch):
