@@ -525,8 +525,11 @@ def _observations(
     log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str
 ) -> tuple[Observations | None, np.ndarray, np.ndarray]:
     """The clean trials at ``fidelity`` as a Gaussian process's observations (``None`` if there
-    are none), the unit points of all its trials and of those that failed."""
-    rows = [row for row in log.rows if row["fidelity"] == fidelity]
+    are none), the unit points of all its trials and of those that failed.  A resolve step's row
+    is left out: it pools packings beyond the ones every trial shares, so it lacks their shared
+    offsets (some 70 % of a run's scatter, docs/calibration.md) and would sit at its trial's
+    point with another residual."""
+    rows = [row for row in log.rows if row["fidelity"] == fidelity and row["stage"] != "resolve"]
     dimension = len(space.names)
     tried = np.array([space.unit(row) for row in rows]).reshape(-1, dimension)
     clean = np.array([row["status"] == "ok" for row in rows], dtype=bool)

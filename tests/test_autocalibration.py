@@ -20,6 +20,7 @@ from dpnc.autocalibration import (
     calibrated_config,
     open_trial_table,
     read_calibrated_set,
+    residual_model,
     run_calibration,
     trial_config,
     trial_result,
@@ -624,6 +625,28 @@ def test_only_a_failure_of_the_scene_is_recorded_as_a_failed_trial(
     assert raised.value.reason == reason
     assert TrialLog.open(tmp_path / "trials.csv", space).rows == []
     assert len(pd.read_csv(tmp_path / "runs.csv")) == 4  # the finished runs stay for the resume
+
+
+def test_the_search_models_the_trials_on_shared_packings_not_the_resolve_steps(tmp_path, calibrate_config):
+    """A resolve step pools packings beyond the shared ones, so its residual at its trial's
+    point differs from the trial's by the shared packings' offsets: the model of the trials
+    leaves it out."""
+    calibrate_config["calibrate"]["resolve_runs"] = 400
+    space = SearchSpace.from_config(calibrate_config)
+    goal = Goal.from_config(calibrate_config)
+    log = TrialLog.open(tmp_path / "trials.csv", space)
+    run_calibration(calibrate_config, Packings(), log)
+    assert "resolve" in {row["stage"] for row in log.rows}
+    without = TrialLog.open(tmp_path / "without.csv", space)
+    for row in log.rows:
+        if row["stage"] != "resolve":
+            without.record(
+                row["stage"], row["fidelity"], space.values(space.unit(row)), trial_result(row), goal
+            )
+    points = np.random.default_rng(1).random((5, 2))
+    model = residual_model(log, space, goal, "standard")
+    expected = residual_model(without, space, goal, "standard")
+    np.testing.assert_allclose(model.predict(points)[0], expected.predict(points)[0])
 
 
 def test_a_trial_tells_of_its_runs_as_they_finish(tmp_path, calibrate_config, monkeypatch):
