@@ -605,10 +605,13 @@ def test_only_a_failure_of_the_scene_is_recorded_as_a_failed_trial(
     import dpnc.runner
 
     fake = FakeDirectShear()
+    attempts = []
 
     def stopped_after_four_runs(script, outputs, log_path, timeout_s, **options):
-        if "curve.csv" in outputs and sum(name.startswith("direct_shear_") for name in fake.scenes) >= 4:
-            raise SceneFailed(reason, f"{script} was stopped")
+        if "curve.csv" in outputs:
+            attempts.append(script)
+            if len(attempts) > 4:
+                raise SceneFailed(reason, f"{script} was stopped")
         return fake(script, outputs, log_path, timeout_s, **options)
 
     monkeypatch.setattr(dpnc.runner, "run_scene", stopped_after_four_runs)
@@ -623,6 +626,9 @@ def test_only_a_failure_of_the_scene_is_recorded_as_a_failed_trial(
     with pytest.raises(SceneFailed) as raised:
         run_calibration(calibrate_config, evaluate, log)
     assert raised.value.reason == reason
+    # the trial's other runs are not started (Executor.map cancels what no worker has taken):
+    # the failing run and at most the one the worker had already taken
+    assert len(attempts) <= 4 + 2
     assert TrialLog.open(tmp_path / "trials.csv", space).rows == []
     assert len(pd.read_csv(tmp_path / "runs.csv")) == 4  # the finished runs stay for the resume
 
