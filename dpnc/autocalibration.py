@@ -17,7 +17,11 @@ each (a trial is one parameter set: every normal stress on every packing seed):
    tolerances, two of them put the set outside the goal, or the runs are spent (each step at
    most doubles the runs, so a set outside the goal shows it early).  One trial at two
    packings cannot tell a set 5 % off from one on target (its c scatters by some 13 % at
-   standard); the resolved set's verdict stands at two standard errors.
+   standard); the resolved set's verdict stands at two standard errors.  With the Gaussian
+   process, a set that its steps put outside the goal sends the search back to the confirm
+   stage (within its budget): every trial shares its packings, so their residuals are shifted
+   by the offset the steps measured between those packings and new ones (:func:`packing_shift`),
+   and the best set not yet resolved is resolved in its turn.
 
 With ``calibrate.search: gaussian_process`` the explore and confirm stages choose their trials
 with :mod:`dpnc.gp_search` instead: a Gaussian-process model of the residuals over the unit cube,
@@ -521,6 +525,41 @@ def _search(
         pass
 
 
+def _resolved_sets(log: TrialLog, space: SearchSpace, fidelity: str) -> list[tuple[dict, dict]]:
+    """(its own trial, its latest clean resolve step) of every set at ``fidelity`` that has one."""
+    pairs, seen = [], set()
+    for row in log.rows:
+        if row["fidelity"] != fidelity or row["stage"] == "resolve" or row["status"] != "ok":
+            continue
+        values = {name: float(row[name]) for name in space.names}
+        if tuple(values.values()) in seen:
+            continue
+        seen.add(tuple(values.values()))
+        steps = [step for step in log.rows_of(fidelity, values, stage="resolve") if step["status"] == "ok"]
+        if steps:
+            pairs.append((row, steps[-1]))
+    return pairs
+
+
+def packing_shift(log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str) -> np.ndarray:
+    """The residuals' shift from the packings every trial shares to the ensemble over packings,
+    as the resolve steps measured it: per resolved set, the fit on its new packings alone less
+    its own trial's (the fits are linear in the peaks and every packing runs the same stresses,
+    so the new packings' fit is the pooled one with the own one taken out:
+    ``(N r_pooled - n r_own) / (N - n)``), averaged over the sets; zeros where no set has been
+    resolved.  Some 70 % of a run's scatter is its packing's own offset, which every trial
+    shares (docs/calibration.md): the trials' differences are precise, their level is not."""
+    shifts = []
+    for own, step in _resolved_sets(log, space, fidelity):
+        own_runs, all_runs = fitted_runs(trial_result(own)), fitted_runs(trial_result(step))
+        if all_runs <= own_runs:
+            continue
+        own_residuals, pooled = goal.residuals(trial_result(own)), goal.residuals(trial_result(step))
+        new_packings = (all_runs * pooled - own_runs * own_residuals) / (all_runs - own_runs)
+        shifts.append(new_packings - own_residuals)
+    return np.mean(shifts, axis=0) if shifts else np.zeros(2)
+
+
 def _observations(
     log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str
 ) -> tuple[Observations | None, np.ndarray, np.ndarray]:
@@ -528,7 +567,8 @@ def _observations(
     are none), the unit points of all its trials and of those that failed.  A resolve step's row
     is left out: it pools packings beyond the ones every trial shares, so it lacks their shared
     offsets (some 70 % of a run's scatter, docs/calibration.md) and would sit at its trial's
-    point with another residual."""
+    point with another residual; what it measured enters as :func:`packing_shift`, added to
+    every trial's residuals, so that the model is of the ensemble's residuals."""
     rows = [row for row in log.rows if row["fidelity"] == fidelity and row["stage"] != "resolve"]
     dimension = len(space.names)
     tried = np.array([space.unit(row) for row in rows]).reshape(-1, dimension)
@@ -537,9 +577,10 @@ def _observations(
     if not clean.any():
         return None, tried, failed
     results = [trial_result(row) for row, ok in zip(rows, clean, strict=True) if ok]
+    shift = packing_shift(log, space, goal, fidelity)
     observations = Observations.of(
         tried[clean],
-        [goal.residuals(result) for result in results],
+        [goal.residuals(result) + shift for result in results],
         [goal.residual_errors(result) for result in results],
     )
     return observations, tried, failed
@@ -645,9 +686,14 @@ def run_calibration(
     stages = _gaussian_process_calibration if plan.search == "gaussian_process" else _trust_region_calibration
     best = stages(space, goal, plan, log, evaluate, start, progress)
     # only a set that may be within the goal is worth its resolution (hundreds of runs at the
-    # study's fidelity): one that two standard errors already put outside it needs more search
-    if best is not None and plan.resolve_runs > 0 and goal.may_meet(trial_result(best)):
-        best = _resolve(
+    # study's fidelity): one that two standard errors already put outside it needs more search.
+    # With the Gaussian process, a set that its resolve steps put outside the goal sends the
+    # search on from the packings' shift they measured (packing_shift), within the confirm
+    # stage's budget, and the next best set is resolved in its turn
+    resolved = set()
+    while best is not None and plan.resolve_runs > 0 and _may_meet_in_the_ensemble(log, space, goal, best):
+        resolved.add(tuple(float(best[name]) for name in space.names))
+        step = _resolve(
             space,
             goal,
             log,
@@ -657,7 +703,21 @@ def run_calibration(
             len(calibration_normal_stresses_kpa(config)),
             progress,
         )
+        if plan.search != "gaussian_process" or goal.may_meet(trial_result(step)):
+            return step  # resolved, or the verdict still open when its runs were spent
+        best = stages(space, goal, plan, log, evaluate, start, progress)
+        if best is None or tuple(float(best[name]) for name in space.names) in resolved:
+            return step
     return best
+
+
+def _may_meet_in_the_ensemble(log: TrialLog, space: SearchSpace, goal: Goal, row: dict) -> bool:
+    """:meth:`Goal.may_meet` of a trial's residuals shifted from the shared packings to the
+    ensemble (:func:`packing_shift`; no shift before any set was resolved)."""
+    shift = packing_shift(log, space, goal, row["fidelity"])
+    errors = np.nan_to_num(goal.residual_errors(trial_result(row)), nan=0.0)
+    residuals = goal.residuals(trial_result(row)) + shift
+    return bool(np.all(np.abs(residuals) - 2.0 * errors <= 1.0))
 
 
 def explore(
@@ -688,6 +748,31 @@ def explore(
             plan.finite_difference_step,
             progress,
         )
+
+
+def _best_for_the_ensemble(
+    log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str, stages: Sequence[str]
+) -> dict | None:
+    """The clean trial of ``stages`` at ``fidelity`` whose residuals, shifted from the shared
+    packings to the ensemble (:func:`packing_shift`), are least, leaving out every set whose
+    resolve steps put it outside the goal (it has had its resolution); ``None`` if none is left."""
+    shift = packing_shift(log, space, goal, fidelity)
+    ruled_out = {
+        tuple(float(own[name]) for name in space.names)
+        for own, step in _resolved_sets(log, space, fidelity)
+        if not goal.may_meet(trial_result(step))
+    }
+    rows = [
+        row
+        for row in log.rows
+        if row["stage"] in stages
+        and row["fidelity"] == fidelity
+        and row["status"] == "ok"
+        and tuple(float(row[name]) for name in space.names) not in ruled_out
+    ]
+    return min(
+        rows, key=lambda row: float(np.sum((goal.residuals(trial_result(row)) + shift) ** 2)), default=None
+    )
 
 
 def _best_clean(log: TrialLog, fidelity: str, stages: Sequence[str]) -> dict | None:
@@ -782,7 +867,7 @@ def _gaussian_process_calibration(
         progress,
         prior=prior,
     )
-    return _best_clean(log, plan.confirm_fidelity, ("explore", "confirm"))
+    return _best_for_the_ensemble(log, space, goal, plan.confirm_fidelity, ("explore", "confirm"))
 
 
 def _resolve(

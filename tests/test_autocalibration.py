@@ -19,6 +19,7 @@ from dpnc.autocalibration import (
     TrialResult,
     calibrated_config,
     open_trial_table,
+    packing_shift,
     read_calibrated_set,
     residual_model,
     run_calibration,
@@ -633,10 +634,11 @@ def test_only_a_failure_of_the_scene_is_recorded_as_a_failed_trial(
     assert len(pd.read_csv(tmp_path / "runs.csv")) == 4  # the finished runs stay for the resume
 
 
-def test_the_search_models_the_trials_on_shared_packings_not_the_resolve_steps(tmp_path, calibrate_config):
+def test_the_search_models_the_trials_shifted_by_what_the_resolve_steps_measured(tmp_path, calibrate_config):
     """A resolve step pools packings beyond the shared ones, so its residual at its trial's
-    point differs from the trial's by the shared packings' offsets: the model of the trials
-    leaves it out."""
+    point differs from the trial's by the shared packings' offsets: the model is of the trials
+    (not of the steps, which would sit at their trials' points with other residuals), shifted
+    by the offset the steps measured."""
     calibrate_config["calibrate"]["resolve_runs"] = 400
     space = SearchSpace.from_config(calibrate_config)
     goal = Goal.from_config(calibrate_config)
@@ -652,7 +654,9 @@ def test_the_search_models_the_trials_on_shared_packings_not_the_resolve_steps(t
     points = np.random.default_rng(1).random((5, 2))
     model = residual_model(log, space, goal, "standard")
     expected = residual_model(without, space, goal, "standard")
-    np.testing.assert_allclose(model.predict(points)[0], expected.predict(points)[0])
+    shift = packing_shift(log, space, goal, "standard")
+    assert abs(shift[0]) > 0.01 and np.all(packing_shift(without, space, goal, "standard") == 0.0)
+    np.testing.assert_allclose(model.predict(points)[0], expected.predict(points)[0] + shift, atol=1e-9)
 
 
 def test_a_trial_tells_of_its_runs_as_they_finish(tmp_path, calibrate_config, monkeypatch):

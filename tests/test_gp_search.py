@@ -4,15 +4,18 @@ tests/test_autocalibration.py does for the trust-region search)."""
 
 import numpy as np
 import pytest
-from test_autocalibration import Counting
+from test_autocalibration import Counting, synthetic_soil
 
 from dpnc.autocalibration import (
     GP_STOP_PROBABILITY,
     Goal,
     SearchSpace,
     TrialLog,
+    TrialResult,
+    packing_shift,
     residual_model,
     run_calibration,
+    trial_result,
 )
 from dpnc.gp_search import (
     FAILED_CLEARANCE,
@@ -172,3 +175,54 @@ def test_a_failed_trial_is_avoided_and_the_gaussian_process_search_goes_on(tmp_p
     later = [log.space.unit(row) for row in log.rows[5:]]  # chosen by the model
     assert len(failed) == 1 and best is not None and best["within_goal"]
     assert all(np.abs(point - failed[0]).max() >= FAILED_CLEARANCE for point in later)
+
+
+class SharedPackingsOffset:
+    """The synthetic soil of ``synthetic_soil`` measured as the DEM measures it on shared packings:
+    a trial's own 8 runs (two packings) read phi 1 deg low and c 200 Pa low, the packings a resolve
+    step adds read the soil itself, and a fit pools them (a mean over runs); the standard errors
+    fall as one over the square root of the runs."""
+
+    def __init__(self):
+        self.calls = []
+
+    def __call__(self, fidelity, values, extra_packings=0):
+        self.calls.append((fidelity, dict(values), extra_packings))
+        soil = synthetic_soil(fidelity, values)
+        own, added = 8, 4 * extra_packings
+        share = own / (own + added)
+        return TrialResult(
+            cohesion=soil.cohesion - 200.0 * share,
+            friction_angle_deg=soil.friction_angle_deg - 1.0 * share,
+            cohesion_standard_error=1200.0 / np.sqrt(own + added),
+            friction_angle_standard_error_deg=1.6 / np.sqrt(own + added),
+            peak_stresses=(1.0,) * (own + added),
+            dem_runs=own + added,
+            cpu_time_s=1.0,
+        )
+
+
+def test_a_set_the_resolve_stage_puts_outside_the_goal_sends_the_search_on_from_the_packings_offset(
+    tmp_path, gp_config
+):
+    """The confirm stage finds a set on target on the packings every trial shares; the resolve
+    stage's new packings show that the ensemble reads phi 1 deg higher, outside the goal. The
+    search goes on with every trial shifted by that offset (within the confirm budget) and the
+    set it then finds is resolved within the goal."""
+    # direct_shear's four stresses, the four runs a packing of SharedPackingsOffset
+    gp_config["calibrate"].update(confirm_trials=8, resolve_runs=400, normal_stresses_kpa=None)
+    space, goal = SearchSpace.from_config(gp_config), Goal.from_config(gp_config)
+    log = TrialLog.open(tmp_path / "trials.csv", space)
+    best = run_calibration(gp_config, SharedPackingsOffset(), log)
+    resolved_sets = {
+        tuple(row[name] for name in space.names) for row in log.rows if row["stage"] == "resolve"
+    }
+    assert len(resolved_sets) >= 2
+    first = next(row for row in log.rows if row["stage"] == "resolve")
+    assert not goal.may_meet(
+        trial_result(log.rows_of("standard", space.values(space.unit(first)), "resolve")[-1])
+    )
+    assert best["stage"] == "resolve" and best["resolved"] and best["within_goal"]
+    assert packing_shift(log, space, goal, "standard") == pytest.approx(
+        [200.0 / (0.05 * 4320.0), 1.0 / 0.5], rel=1e-6
+    )
