@@ -182,13 +182,15 @@ class Goal:
         )
         return runs * ratio**2
 
-    def may_meet(self, result: TrialResult) -> bool:
+    def may_meet(self, result: TrialResult, shift: np.ndarray | None = None) -> bool:
         """Whether the goal is within two standard errors of the trial's c and phi (a trial
-        without standard errors: whether its estimates are within the goal)."""
+        without standard errors: whether its estimates are within the goal); ``shift`` is added
+        to its residuals first (:func:`packing_shift`)."""
         if result.failure:
             return False
         errors = np.nan_to_num(self.residual_errors(result), nan=0.0)
-        return bool(np.all(np.abs(self.residuals(result)) - 2.0 * errors <= 1.0))
+        residuals = self.residuals(result) + (0.0 if shift is None else shift)
+        return bool(np.all(np.abs(residuals) - 2.0 * errors <= 1.0))
 
     def resolves(self, result: TrialResult) -> bool:
         """Whether the trial's standard errors are within half the tolerances."""
@@ -525,16 +527,21 @@ def _search(
         pass
 
 
+def _set_of(space: SearchSpace, row: Mapping[str, Any]) -> tuple[float, ...]:
+    """A trial's searched values, as a key."""
+    return tuple(float(row[name]) for name in space.names)
+
+
 def _resolved_sets(log: TrialLog, space: SearchSpace, fidelity: str) -> list[tuple[dict, dict]]:
     """(its own trial, its latest clean resolve step) of every set at ``fidelity`` that has one."""
     pairs, seen = [], set()
     for row in log.rows:
         if row["fidelity"] != fidelity or row["stage"] == "resolve" or row["status"] != "ok":
             continue
-        values = {name: float(row[name]) for name in space.names}
-        if tuple(values.values()) in seen:
+        if _set_of(space, row) in seen:
             continue
-        seen.add(tuple(values.values()))
+        seen.add(_set_of(space, row))
+        values = dict(zip(space.names, _set_of(space, row), strict=True))
         steps = [step for step in log.rows_of(fidelity, values, stage="resolve") if step["status"] == "ok"]
         if steps:
             pairs.append((row, steps[-1]))
@@ -691,8 +698,12 @@ def run_calibration(
     # search on from the packings' shift they measured (packing_shift), within the confirm
     # stage's budget, and the next best set is resolved in its turn
     resolved = set()
-    while best is not None and plan.resolve_runs > 0 and _may_meet_in_the_ensemble(log, space, goal, best):
-        resolved.add(tuple(float(best[name]) for name in space.names))
+    while (
+        best is not None
+        and plan.resolve_runs > 0
+        and goal.may_meet(trial_result(best), packing_shift(log, space, goal, best["fidelity"]))
+    ):
+        resolved.add(_set_of(space, best))
         step = _resolve(
             space,
             goal,
@@ -706,18 +717,9 @@ def run_calibration(
         if plan.search != "gaussian_process" or goal.may_meet(trial_result(step)):
             return step  # resolved, or the verdict still open when its runs were spent
         best = stages(space, goal, plan, log, evaluate, start, progress)
-        if best is None or tuple(float(best[name]) for name in space.names) in resolved:
+        if best is None or _set_of(space, best) in resolved:
             return step
     return best
-
-
-def _may_meet_in_the_ensemble(log: TrialLog, space: SearchSpace, goal: Goal, row: dict) -> bool:
-    """:meth:`Goal.may_meet` of a trial's residuals shifted from the shared packings to the
-    ensemble (:func:`packing_shift`; no shift before any set was resolved)."""
-    shift = packing_shift(log, space, goal, row["fidelity"])
-    errors = np.nan_to_num(goal.residual_errors(trial_result(row)), nan=0.0)
-    residuals = goal.residuals(trial_result(row)) + shift
-    return bool(np.all(np.abs(residuals) - 2.0 * errors <= 1.0))
 
 
 def explore(
@@ -758,7 +760,7 @@ def _best_for_the_ensemble(
     resolve steps put it outside the goal (it has had its resolution); ``None`` if none is left."""
     shift = packing_shift(log, space, goal, fidelity)
     ruled_out = {
-        tuple(float(own[name]) for name in space.names)
+        _set_of(space, own)
         for own, step in _resolved_sets(log, space, fidelity)
         if not goal.may_meet(trial_result(step))
     }
@@ -768,7 +770,7 @@ def _best_for_the_ensemble(
         if row["stage"] in stages
         and row["fidelity"] == fidelity
         and row["status"] == "ok"
-        and tuple(float(row[name]) for name in space.names) not in ruled_out
+        and _set_of(space, row) not in ruled_out
     ]
     return min(
         rows, key=lambda row: float(np.sum((goal.residuals(trial_result(row)) + shift) ** 2)), default=None
