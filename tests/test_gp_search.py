@@ -226,3 +226,22 @@ def test_a_set_the_resolve_stage_puts_outside_the_goal_sends_the_search_on_from_
     assert packing_shift(log, space, goal, "standard") == pytest.approx(
         [200.0 / (0.05 * 4320.0), 1.0 / 0.5], rel=1e-6
     )
+
+
+def test_with_its_confirm_budget_spent_a_rerun_with_a_larger_one_goes_on_from_the_offset(tmp_path, gp_config):
+    """The confirm budget spent when the resolve stage rules the best set out: the calibration
+    ends outside the goal; raising calibrate.confirm_trials and rerunning goes on from the table
+    (no trial rerun), from the measured offset, to a set resolved within the goal."""
+    gp_config["calibrate"].update(confirm_trials=1, resolve_runs=400, normal_stresses_kpa=None)
+    space = SearchSpace.from_config(gp_config)
+    log = TrialLog.open(tmp_path / "trials.csv", space)
+    first = run_calibration(gp_config, SharedPackingsOffset(), log)
+    assert first["stage"] == "resolve" and not first["within_goal"]
+    ran = len(log.rows)
+    gp_config["calibrate"]["confirm_trials"] = 8
+    evaluate = SharedPackingsOffset()
+    log = TrialLog.open(tmp_path / "trials.csv", space)
+    best = run_calibration(gp_config, evaluate, log)
+    assert len(log.rows) > ran and all(row["trial"] > ran for row in log.rows[ran:])
+    assert len(evaluate.calls) == len(log.rows) - ran  # the recorded trials were read back
+    assert best["stage"] == "resolve" and best["resolved"] and best["within_goal"]
