@@ -739,3 +739,28 @@ def test_a_set_outside_the_goal_is_found_out_early_in_the_resolve_stage(tmp_path
     assert best is resolve[-1] and not best["resolved"] and not best["within_goal"]
     assert not goal.may_meet(trial_result(best))
     assert goal.may_meet(trial_result(resolve[0]))  # 16 runs could not tell yet
+
+
+def test_the_trial_table_report_reads_the_committed_table():
+    """benchmarks/calibration_table.py on the tracked table: the packing offsets' share of the
+    scatter per fidelity, and the model's prediction of every confirm trial from the others."""
+    import subprocess
+    import sys
+
+    repo = Path(__file__).resolve().parents[1]
+    result = subprocess.run(
+        [sys.executable, str(repo / "benchmarks/calibration_table.py")],
+        cwd=repo,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert result.returncode == 0, result.stderr[-3000:]
+    shares = [
+        float(line.split("(")[1].split("%")[0]) / 100
+        for line in result.stdout.splitlines()
+        if line.startswith(("draft", "quasi_static"))
+    ]
+    assert shares and all(0.0 < share < 1.0 for share in shares), result.stdout
+    errors = result.stdout.split("root mean square error: c ")[1].split()
+    assert np.isfinite(float(errors[0].rstrip(","))) and np.isfinite(float(errors[2])), result.stdout
