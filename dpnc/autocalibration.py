@@ -169,18 +169,26 @@ class Goal:
         )
 
     def runs_to_resolve(self, result: TrialResult) -> float:
-        """DEM runs a trial would need for its standard errors to be half the tolerances (so
-        that its verdict, within the goal or not, stands at two standard errors), from the runs
-        its fit rests on and its standard errors (they fall as one over the square root of the
-        runs); nan for a failed trial or one without standard errors."""
+        """DEM runs a trial would need for its verdict to stand at two standard errors, were its
+        estimates to stay where they are: within the goal, every residual's two standard errors
+        inside the tolerance (``|r| + 2 e <= 1``); outside it, one residual's beyond it
+        (``|r| - 2 e > 1``).  From the runs its fit rests on and its standard errors, which fall
+        as one over the square root of the runs; on target that is the runs at which the errors
+        are half the tolerances, and the nearer an estimate is to the goal's edge the more runs
+        it takes (inf on the edge).  nan for a failed trial or one without standard errors."""
         runs = fitted_runs(result)
         if result.failure or not runs:
             return math.nan
-        ratio = max(
-            result.cohesion_standard_error / (0.5 * self.cohesion_tolerance * self.cohesion),
-            result.friction_angle_standard_error_deg / (0.5 * self.friction_angle_tolerance_deg),
-        )
-        return runs * ratio**2
+        residuals, errors = np.abs(self.residuals(result)), self.residual_errors(result)
+        if not np.all(np.isfinite(errors)):
+            return math.nan
+        with np.errstate(divide="ignore"):
+            outside = residuals > 1.0
+            if outside.any():  # one residual beyond the goal suffices for the verdict
+                needed = errors[outside] / (0.5 * (residuals[outside] - 1.0))
+                return float(runs * np.min(needed) ** 2)
+            needed = errors / (0.5 * (1.0 - residuals))
+            return float(runs * np.max(needed) ** 2)
 
     def may_meet(self, result: TrialResult, shift: np.ndarray | None = None) -> bool:
         """Whether the goal is within two standard errors of the trial's c and phi (a trial
@@ -193,8 +201,14 @@ class Goal:
         return bool(np.all(np.abs(residuals) - 2.0 * errors <= 1.0))
 
     def resolves(self, result: TrialResult) -> bool:
-        """Whether the trial's standard errors are within half the tolerances."""
-        return bool(self.runs_to_resolve(result) <= fitted_runs(result))
+        """Whether the trial's verdict stands at two standard errors: within the goal (every
+        residual's two standard errors inside the tolerance) or outside it (one's beyond)."""
+        if result.failure:
+            return False
+        residuals, errors = np.abs(self.residuals(result)), self.residual_errors(result)
+        if not np.all(np.isfinite(errors)):
+            return False
+        return bool(np.all(residuals + 2.0 * errors <= 1.0) or np.any(residuals - 2.0 * errors > 1.0))
 
     def residual_errors(self, result: TrialResult) -> np.ndarray:
         """The residuals' standard errors (of the trial's fit over its packings), in the
@@ -904,8 +918,11 @@ def _resolve(
         if goal.resolves(result) or not goal.may_meet(result):
             break  # the verdict stands: resolved, or outside the goal at two standard errors
         needed = goal.runs_to_resolve(result)
-        if not math.isfinite(needed):  # no standard errors yet (a fit through two peaks)
+        if not math.isfinite(needed):  # no standard errors yet, or an estimate on the goal's edge
             needed = fitted_runs(result) + runs_per_packing
+        # not resolved, so at least one packing more (on the verdict's very edge the runs
+        # needed can come out as those it has)
+        needed = max(needed, fitted_runs(result) + runs_per_packing)
         missing = min(math.ceil(needed), 2 * fitted_runs(result)) - own_runs
         packings = min(math.ceil(missing / runs_per_packing), budget_runs // runs_per_packing)
         if own_runs + packings * runs_per_packing <= fitted_runs(result) or packings <= asked:

@@ -3,6 +3,7 @@ a set within the goal within its budget, records every trial, resumes without re
 trials, and carries on past a failed one."""
 
 import copy
+import math
 from pathlib import Path
 
 import numpy as np
@@ -711,9 +712,10 @@ def test_a_set_outside_the_goal_is_not_resolved(tmp_path, calibrate_config):
 
 def test_a_set_outside_the_goal_is_found_out_early_in_the_resolve_stage(tmp_path, calibrate_config):
     """A set 1.5 deg off in phi looks as if it may be within the goal on its own 8 runs (phi's
-    standard error is 0.71 deg there), and c's scatter asks for some 220 runs to resolve it.  The
-    resolve stage doubles its runs a step and stops at the step whose two standard errors put
-    phi outside the goal (at 32 runs), instead of running the 220."""
+    standard error is 0.71 deg there), and c's scatter would ask for some 220 runs to resolve a
+    set on target.  The resolve stage doubles its runs at most a step and stops at the step whose
+    two standard errors put phi outside the goal (at 20 runs; at 16 phi sits on the edge,
+    1.5 - 2 x 0.5 = 0.5 deg off), instead of running the 220."""
     calibrate_config["calibrate"]["resolve_runs"] = 400
     target_phi = calibrate_config["soil"]["friction_angle_deg"]
     asked = []
@@ -735,8 +737,8 @@ def test_a_set_outside_the_goal_is_found_out_early_in_the_resolve_stage(tmp_path
     best = run_calibration(calibrate_config, off_in_phi, log)
     goal = Goal.from_config(calibrate_config)
     resolve = [row for row in log.rows if row["stage"] == "resolve"]
-    assert [extra for extra in asked if extra] == [2, 6]  # 16, then 32 runs
-    assert best is resolve[-1] and not best["resolved"] and not best["within_goal"]
+    assert [extra for extra in asked if extra] == [2, 3]  # 16, then 20 runs
+    assert best is resolve[-1] and best["resolved"] and not best["within_goal"]  # resolved: outside
     assert not goal.may_meet(trial_result(best))
     assert goal.may_meet(trial_result(resolve[0]))  # 16 runs could not tell yet
 
@@ -764,3 +766,34 @@ def test_the_trial_table_report_reads_the_committed_table():
     assert shares and all(0.0 < share < 1.0 for share in shares), result.stdout
     errors = result.stdout.split("root mean square error: c ")[1].split()
     assert np.isfinite(float(errors[0].rstrip(","))) and np.isfinite(float(errors[2])), result.stdout
+
+
+@pytest.mark.parametrize(
+    "cohesion, angle, resolved, runs",
+    [
+        # c 4 % low (0.8 of its tolerance) with a standard error of 2.5 % (0.5): its interval
+        # reaches 9 %, so not resolved within; the 0.2 left takes (0.5 / 0.1)^2 = 25 times the runs
+        (0.96 * 4320.0, 3.76, False, 8.0 * 25.0),
+        # c 9 % low (1.8) with the same error: 1.8 - 2 x 0.5 = 0.8, not beyond the edge yet; out at
+        # an error of 0.4, (0.5 / 0.4)^2 times the runs
+        (0.91 * 4320.0, 3.76, False, 8.0 * 1.5625),
+        (0.85 * 4320.0, 3.76, True, 8.0 * 0.25),  # 15 % low (3.0): outside at two standard errors
+        (4320.0, 3.76 + 0.5, False, math.inf),  # phi on the goal's edge: no run count settles it
+    ],
+)
+def test_a_verdict_is_resolved_where_it_stands_at_two_standard_errors(
+    config, cohesion, angle, resolved, runs
+):
+    """Within the goal means |error| + 2 standard errors inside the tolerance, outside it one
+    residual's |error| - 2 standard errors beyond it; a standard error of half the tolerance
+    settles only an estimate on target."""
+    goal = Goal.from_config(config)
+    result = TrialResult(
+        cohesion=cohesion,
+        friction_angle_deg=angle,
+        cohesion_standard_error=0.5 * 0.05 * 4320.0,  # half the tolerance: 0.5 in its units
+        friction_angle_standard_error_deg=0.05,
+        dem_runs=8,
+    )
+    assert goal.resolves(result) is resolved
+    assert goal.runs_to_resolve(result) == pytest.approx(runs)
