@@ -13,8 +13,8 @@ each (a trial is one parameter set: every normal stress on every packing seed):
    best of them at that fidelity for the rest of its budget, with the sensitivities (an affine
    fit to the explored trials) learnt while exploring, so each step costs one trial;
 3. resolve (with ``calibrate.resolve_runs``): the best confirmed set runs on further packings,
-   its peaks pooled with those it has, until the standard errors of c and phi are half the
-   tolerances, two of them put the set outside the goal, or the runs are spent (each step at
+   its peaks pooled with those it has, until its verdict stands at two standard errors
+   (within the goal or outside it: :meth:`Goal.resolves`) or the runs are spent (each step at
    most doubles the runs, so a set outside the goal shows it early).  One trial at two
    packings cannot tell a set 5 % off from one on target (its c scatters by some 13 % at
    standard); the resolved set's verdict stands at two standard errors.  With the Gaussian
@@ -552,10 +552,11 @@ def _resolved_sets(log: TrialLog, space: SearchSpace, fidelity: str) -> list[tup
     for row in log.rows:
         if row["fidelity"] != fidelity or row["stage"] == "resolve" or row["status"] != "ok":
             continue
-        if _set_of(space, row) in seen:
+        key = _set_of(space, row)
+        if key in seen:
             continue
-        seen.add(_set_of(space, row))
-        values = dict(zip(space.names, _set_of(space, row), strict=True))
+        seen.add(key)
+        values = dict(zip(space.names, key, strict=True))
         steps = [step for step in log.rows_of(fidelity, values, stage="resolve") if step["status"] == "ok"]
         if steps:
             pairs.append((row, steps[-1]))
@@ -791,16 +792,6 @@ def _best_for_the_ensemble(
     )
 
 
-def _best_clean(log: TrialLog, fidelity: str, stages: Sequence[str]) -> dict | None:
-    """The clean trial of least objective among those of ``stages`` at ``fidelity``."""
-    rows = [
-        row
-        for row in log.rows
-        if row["stage"] in stages and row["fidelity"] == fidelity and row["status"] == "ok"
-    ]
-    return min(rows, key=lambda row: row["objective"]) if rows else None
-
-
 def _trust_region_calibration(
     space: SearchSpace,
     goal: Goal,
@@ -841,7 +832,7 @@ def _trust_region_calibration(
             progress,
             jacobian=affine_jacobian(log, space, goal, "explore"),
         )
-    return _best_clean(log, plan.confirm_fidelity, ("confirm", "refine"))
+    return _best_for_the_ensemble(log, space, goal, plan.confirm_fidelity, ("confirm", "refine"))
 
 
 def _gaussian_process_calibration(
@@ -899,9 +890,9 @@ def _resolve(
     """The resolve stage: the ``confirmed`` set on more packings (``evaluate(fidelity, values,
     extra_packings=k)`` pools the peaks of its runs on k packings beyond its own), each step
     adding what its latest standard errors say it still needs, but at most doubling the runs it
-    rests on, until they are half the tolerances, two standard errors put the set outside the
-    goal, or ``budget_runs`` more runs would be exceeded.  A step runs only its new packings, so
-    the doubling costs no run; it lets a set that only looked within the goal on its own
+    rests on, until its verdict stands at two standard errors (:meth:`Goal.resolves`: within
+    the goal or outside it) or ``budget_runs`` more runs would be exceeded.  A step runs only
+    its new packings, so the doubling costs no run; it lets a set that only looked within the goal on its own
     packings show that it is not after some tens of runs, not the hundreds a verdict within the
     goal needs.  Returns its latest clean row (the confirmed one if none ran cleanly; a failed
     step ends the stage).  Recorded steps are read back, so it resumes."""
@@ -917,12 +908,10 @@ def _resolve(
         result = trial_result(latest)
         if goal.resolves(result) or not goal.may_meet(result):
             break  # the verdict stands: resolved, or outside the goal at two standard errors
-        needed = goal.runs_to_resolve(result)
-        if not math.isfinite(needed):  # no standard errors yet, or an estimate on the goal's edge
-            needed = fitted_runs(result) + runs_per_packing
-        # not resolved, so at least one packing more (on the verdict's very edge the runs
-        # needed can come out as those it has)
-        needed = max(needed, fitted_runs(result) + runs_per_packing)
+        # not resolved, so at least one packing more: without standard errors, on the goal's
+        # edge (inf), or on the verdict's very edge, where the runs needed come out as those it has
+        needed, least = goal.runs_to_resolve(result), fitted_runs(result) + runs_per_packing
+        needed = max(needed, least) if math.isfinite(needed) else least
         missing = min(math.ceil(needed), 2 * fitted_runs(result)) - own_runs
         packings = min(math.ceil(missing / runs_per_packing), budget_runs // runs_per_packing)
         if own_runs + packings * runs_per_packing <= fitted_runs(result) or packings <= asked:
