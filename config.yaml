@@ -261,8 +261,9 @@ calibrate:
   normal_stresses_kpa: [null, 25, 50, 75, 100]  # a trial's stresses, kPa (null alone:
                                 # direct_shear's; a null among them: the grouser scenes' 3.6 kPa,
                                 # where the vehicle works, as issue 29 asks the set to hold too)
-  resolve_runs: 500             # DEM runs the best confirmed set may add (more packings) until
-                                # c and phi are resolved to half the tolerances, if it is within the
-                                # goal; 0: no such stage. At quasi_static a set takes some 300-500
-                                # (benchmarks/bench_calibration.py), 20-30 CPU-h: runs.csv keeps
+  resolve_runs: 500             # DEM runs the best confirmed set may add (more packings, most at
+                                # the lowest and highest stresses) until its verdict stands at two
+                                # standard errors, if it may be within the goal; 0: no such stage.
+                                # At quasi_static a set on target takes some 180 runs, 13 CPU-h
+                                # (benchmarks/calibration_table.py --report design): runs.csv keeps
                                 # each run, so the stage accumulates from session to session

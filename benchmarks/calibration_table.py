@@ -14,11 +14,17 @@ Two reports on the trial table (``validation/calibration/trials.csv``), for issu
   fit to the other trials (the explore fidelity's model as its prior where the fidelities
   differ, the packing shift the resolve steps measured: :func:`dpnc.autocalibration.
   residual_model`) predicts the one left out, in tolerance units (1 = the goal's edge).
+- the resolve design (point 5): the runs and CPU a set needs for its verdict to stand at two
+  standard errors when the resolve steps add runs where :func:`dpnc.autocalibration.
+  resolve_step_runs` puts them, against a packing at every stress at a time, for sets whose
+  estimates stay put (on target, and off it). The peaks' scatter is the confirm trials'
+  about their lines, pooled (what the fit assumes); the chosen design's errors are also given
+  with each stress's own scatter, which the fit does not assume.
 
 A script, not a test: it prints figures and asserts nothing. Run from the repository root:
 
     .venv/bin/python benchmarks/calibration_table.py [validation/calibration/trials.csv]
-        [--report packing_offsets|model]
+        [--report packing_offsets|model|design]
 """
 
 from __future__ import annotations
@@ -37,8 +43,10 @@ from dpnc.autocalibration import (
     Goal,
     SearchSpace,
     TrialLog,
+    TrialResult,
     open_trial_table,
     residual_model,
+    resolve_step_runs,
     trial_runs,
 )
 
@@ -119,7 +127,116 @@ def report_model(path: Path, config: dict) -> None:
         print(f"root mean square error: c {rms[0]:.2f}, phi {rms[1]:.2f} (tolerance units)")
 
 
-REPORTS = {"packing_offsets": report_packing_offsets, "model": report_model}
+def _confirm_residuals(path: Path, config: dict) -> tuple[np.ndarray, np.ndarray]:
+    """The stresses (kPa) of a trial's runs and every clean confirm trial's peaks about its line."""
+    plan = CalibrationPlan.from_config(config)
+    stresses = np.array([stress for stress, _ in trial_runs(config)])
+    trials = pd.read_csv(path)
+    clean = trials[
+        (trials["status"] == "ok")
+        & (trials["fidelity"] == plan.confirm_fidelity)
+        & (trials["stage"] != "resolve")
+        & trials["peak_stresses_kpa"].notna()
+    ]
+    peaks = [np.array([float(p) for p in str(text).split(";")]) for text in clean["peak_stresses_kpa"]]
+    peaks = np.array([p for p in peaks if len(p) == len(stresses)])
+    return stresses, residuals_about_lines(peaks, stresses)
+
+
+def _errors(goal: Goal, stresses_kpa: np.ndarray, scatter_kpa: np.ndarray) -> tuple[float, float]:
+    """c's (Pa) and phi's (deg) standard errors of the line through runs at these stresses whose
+    peaks scatter by ``scatter_kpa`` (one per run), by the least squares' own formula."""
+    design = np.column_stack([np.ones(len(stresses_kpa)), stresses_kpa])
+    inverse = np.linalg.inv(design.T @ design)
+    covariance = inverse @ design.T @ np.diag(np.square(scatter_kpa)) @ design @ inverse
+    slope = np.tan(np.radians(goal.friction_angle_deg))
+    cohesion_error, slope_error = np.sqrt(np.diag(covariance))
+    return 1e3 * cohesion_error, float(np.degrees(slope_error / (1.0 + slope**2)))
+
+
+def _set(goal: Goal, offsets: tuple[float, float], stresses_kpa: np.ndarray, scatter: float) -> TrialResult:
+    """A set at the goal plus ``offsets`` (tolerance units) measured by runs at these stresses."""
+    cohesion_error, angle_error = _errors(goal, stresses_kpa, np.full(len(stresses_kpa), scatter))
+    return TrialResult(
+        cohesion=goal.cohesion * (1.0 + offsets[0] * goal.cohesion_tolerance),
+        friction_angle_deg=goal.friction_angle_deg + offsets[1] * goal.friction_angle_tolerance_deg,
+        cohesion_standard_error=cohesion_error,
+        friction_angle_standard_error_deg=angle_error,
+        peak_stresses=(1.0,) * len(stresses_kpa),
+        normal_stresses=tuple(1e3 * stresses_kpa),
+        packing_seeds=(1,) * len(stresses_kpa),
+    )
+
+
+def report_design(path: Path, config: dict) -> None:
+    goal, plan = Goal.from_config(config), CalibrationPlan.from_config(config)
+    stresses, residuals = _confirm_residuals(path, config)
+    if len(residuals) < 3:
+        print(f"{path}: fewer than 3 clean {plan.confirm_fidelity} trials; no design report")
+        return
+    dof = len(stresses) / (len(stresses) - 2)  # the line's two lost degrees of freedom
+    pooled = float(np.sqrt(dof * np.mean(residuals**2)))
+    levels = sorted(set(stresses))
+    own_scatter = {
+        level: float(np.sqrt(dof * np.mean(residuals[:, stresses == level] ** 2))) for level in levels
+    }
+    runs_table = path.parent / "runs.csv"
+    cpu = {}
+    if runs_table.is_file():
+        runs = pd.read_csv(runs_table)
+        runs = runs[runs["fidelity"] == plan.confirm_fidelity]
+        for level in levels:
+            near = runs[np.isclose(runs["normal_stress_kpa"], level, rtol=1e-4)]
+            cpu[level] = float(near["wall_time_s"].mean()) if len(near) else float("nan")
+    print(
+        f"{path}: {len(residuals)} clean {plan.confirm_fidelity} trials; a peak's scatter about its line "
+        f"{pooled:.2f} kPa pooled; by stress: "
+        + ", ".join(f"{level:g} kPa {own_scatter[level]:.2f}" for level in levels)
+    )
+    print(
+        "a run's CPU-s by stress (runs.csv): "
+        + ", ".join(f"{level:g} {cpu.get(level, float('nan')):.0f}" for level in levels)
+    )
+    print(
+        "set (c, phi off, tolerances)  design     runs  CPU-h  2 se / margin, each stress's scatter (c, phi)"
+    )
+    for offsets in [(0.0, 0.0), (-0.4, 0.0), (0.0, -0.6), (-0.36, -0.86)]:
+        for design in ("by_design", "alike"):
+            at = stresses.copy()
+            while True:
+                result = _set(goal, offsets, at, pooled)
+                if goal.resolves(result) or len(at) > 20000:
+                    break
+                if design == "by_design":
+                    added = resolve_step_runs(goal, result, len(at))
+                    at = np.concatenate(
+                        [at, *[np.full(count, sigma / 1e3) for sigma, count in added.items()]]
+                    )
+                else:
+                    at = np.concatenate([at, np.array(levels)])
+            own = _errors(
+                goal, at, np.array([own_scatter[min(levels, key=lambda x: abs(x - s))] for s in at])
+            )
+            margins = 1.0 - np.abs(offsets)
+            ratio = (
+                2.0
+                * np.array(
+                    [
+                        own[0] / (goal.cohesion_tolerance * goal.cohesion),
+                        own[1] / goal.friction_angle_tolerance_deg,
+                    ]
+                )
+                / margins
+            )
+            hours = sum(cpu.get(min(levels, key=lambda x: abs(x - s)), float("nan")) for s in at) / 3600.0
+            print(
+                f"({offsets[0]:+.2f}, {offsets[1]:+.2f})                {design:<9} {len(at):>5}  "
+                f"{hours:5.1f}  {ratio[0]:.2f}, {ratio[1]:.2f}"
+            )
+    print("(runs: the set's own and the steps', until its verdict stands; a ratio of 1 or less: it stands)")
+
+
+REPORTS = {"packing_offsets": report_packing_offsets, "model": report_model, "design": report_design}
 
 
 def main(argv=None) -> int:

@@ -43,6 +43,7 @@ import json
 import math
 import resource
 import threading
+from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -96,6 +97,8 @@ TRIAL_COLUMNS = (
     "dem_runs",
     "cpu_time_s",
     "peak_stresses_kpa",
+    "normal_stresses_kpa",
+    "packing_seeds",
 )
 
 
@@ -148,6 +151,28 @@ class TrialResult:
     failure: str = ""
     cohesion_standard_error: float = math.nan  # Pa, of the fit (its peaks' scatter)
     friction_angle_standard_error_deg: float = math.nan
+    # Pa and seed of each peak (a table written before 2026-12-24 lacks them: run_layout)
+    normal_stresses: tuple = ()
+    packing_seeds: tuple = ()
+
+    @classmethod
+    def of_runs(
+        cls, runs: Sequence[tuple[float, int]], peaks: Sequence[float], dem_runs: int, cpu_time_s: float
+    ) -> TrialResult:
+        """The Mohr-Coulomb line through ``peaks`` (Pa) of ``runs`` ((normal stress Pa, packing
+        seed) each), with its standard errors and the runs' layout."""
+        fit = fit_mohr_coulomb([sigma for sigma, _ in runs], peaks)
+        return cls(
+            cohesion=fit.cohesion,
+            friction_angle_deg=fit.friction_angle_deg,
+            cohesion_standard_error=fit.cohesion_standard_error,
+            friction_angle_standard_error_deg=fit.friction_angle_standard_error_deg,
+            peak_stresses=tuple(peaks),
+            dem_runs=dem_runs,
+            cpu_time_s=cpu_time_s,
+            normal_stresses=tuple(sigma for sigma, _ in runs),
+            packing_seeds=tuple(seed for _, seed in runs),
+        )
 
 
 @dataclass(frozen=True)
@@ -256,17 +281,29 @@ def calibration_normal_stresses_kpa(config: Mapping[str, Any]) -> list[float]:
     return [grouser_kpa if sigma is None else float(sigma) for sigma in stresses]
 
 
-def trial_runs(config: Mapping[str, Any], extra_packings: int = 0) -> list[tuple[float, int]]:
+def trial_runs(config: Mapping[str, Any], extra_packings: int | Sequence[int] = 0) -> list[tuple[float, int]]:
     """(normal stress kPa, packing seed) of every run of a trial: each of
     :func:`calibration_normal_stresses_kpa` on each of the calibration's packing seeds
     (``calibrate.packing_seeds``, else ``direct_shear``'s) and ``extra_packings`` seeds after the
-    largest (the resolve stage)."""
+    largest (the resolve stage): as many at every stress, or (a sequence, one count per stress
+    in that order) a count of its own at each (:func:`resolve_step_runs`)."""
     seeds = [
         int(seed)
         for seed in config["calibrate"].get("packing_seeds") or config["direct_shear"]["packing_seeds"]
     ]
-    seeds += [max(seeds) + extra for extra in range(1, int(extra_packings) + 1)]
-    return [(sigma, seed) for sigma in calibration_normal_stresses_kpa(config) for seed in seeds]
+    stresses = calibration_normal_stresses_kpa(config)
+    if isinstance(extra_packings, int | np.integer):
+        extra_packings = [int(extra_packings)] * len(stresses)
+    if len(extra_packings) != len(stresses):
+        raise ValueError(
+            f"extra_packings: {len(extra_packings)} counts for the calibration's "
+            f"{len(stresses)} normal stresses"
+        )
+    return [
+        (sigma, seed)
+        for sigma, extra in zip(stresses, extra_packings, strict=True)
+        for seed in seeds + [max(seeds) + added for added in range(1, int(extra) + 1)]
+    ]
 
 
 def trial_scene_digest(config: Mapping[str, Any], space: SearchSpace, fidelity: str) -> str:
@@ -372,6 +409,8 @@ class TrialLog:
             "dem_runs": result.dem_runs,
             "cpu_time_s": result.cpu_time_s,
             "peak_stresses_kpa": ";".join(f"{tau / 1e3:.4f}" for tau in result.peak_stresses),
+            "normal_stresses_kpa": ";".join(f"{sigma / 1e3:.6g}" for sigma in result.normal_stresses),
+            "packing_seeds": ";".join(str(int(seed)) for seed in result.packing_seeds),
         }
         if self.digest is not None:
             row.update(scene_digest=self.digest(fidelity), **self.provenance)
@@ -446,6 +485,8 @@ def trial_result(row: Mapping[str, Any]) -> TrialResult:
     """The result of a recorded trial (a row of the trial table)."""
     failure = row["failure"] if isinstance(row["failure"], str) else ""
     peaks = tuple(1e3 * float(p) for p in str(row["peak_stresses_kpa"]).split(";") if p not in ("", "nan"))
+    stresses = tuple(1e3 * float(p) for p in _listed(row.get("normal_stresses_kpa")))
+    seeds = tuple(int(float(p)) for p in _listed(row.get("packing_seeds")))
     # (a table written before the standard errors were recorded lacks them)
     return TrialResult(
         cohesion=1e3 * float(row["cohesion_kpa"]),
@@ -456,7 +497,26 @@ def trial_result(row: Mapping[str, Any]) -> TrialResult:
         dem_runs=int(row["dem_runs"]),
         cpu_time_s=float(row["cpu_time_s"]),
         failure=failure,
+        normal_stresses=stresses,
+        packing_seeds=seeds,
     )
+
+
+def _listed(cell) -> list[str]:
+    """The items of a ';'-joined cell of the trial table (none for an empty or missing one)."""
+    if cell is None or (isinstance(cell, float) and math.isnan(cell)):
+        return []
+    return [item for item in str(cell).split(";") if item not in ("", "nan")]
+
+
+def run_layout(result: TrialResult) -> list[tuple[float, int]] | None:
+    """(normal stress Pa, packing seed) of every peak a trial's fit rests on, in its order;
+    ``None`` where the trial does not record them (a table written before 2026-12-24, or an
+    evaluation that does not say)."""
+    runs = len(result.peak_stresses)
+    if runs and len(result.normal_stresses) == runs and len(result.packing_seeds) == runs:
+        return list(zip(result.normal_stresses, result.packing_seeds, strict=True))
+    return None
 
 
 # evaluate(fidelity, values) -> the trial's result; the resolve stage also passes
@@ -570,9 +630,19 @@ def packing_shift(log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str) 
     so the new packings' fit is the pooled one with the own one taken out:
     ``(N r_pooled - n r_own) / (N - n)``), averaged over the sets; zeros where no set has been
     resolved.  Some 70 % of a run's scatter is its packing's own offset, which every trial
-    shares (docs/calibration.md): the trials' differences are precise, their level is not."""
+    shares (docs/calibration.md): the trials' differences are precise, their level is not.
+
+    Where the set's trial and step record their runs' stresses and seeds (:func:`run_layout`;
+    a step then adds runs at some stresses more than at others), the new packings' line is
+    fitted to their runs alone; a step whose new runs do not span two stresses measures no
+    shift yet."""
     shifts = []
     for own, step in _resolved_sets(log, space, fidelity):
+        if run_layout(trial_result(own)) is not None and run_layout(trial_result(step)) is not None:
+            new_packings = _new_packings_residuals(goal, trial_result(own), trial_result(step))
+            if new_packings is not None:
+                shifts.append(new_packings - goal.residuals(trial_result(own)))
+            continue
         own_runs, all_runs = fitted_runs(trial_result(own)), fitted_runs(trial_result(step))
         if all_runs <= own_runs:
             continue
@@ -580,6 +650,21 @@ def packing_shift(log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str) 
         new_packings = (all_runs * pooled - own_runs * own_residuals) / (all_runs - own_runs)
         shifts.append(new_packings - own_residuals)
     return np.mean(shifts, axis=0) if shifts else np.zeros(2)
+
+
+def _new_packings_residuals(goal: Goal, own: TrialResult, step: TrialResult) -> np.ndarray | None:
+    """The residuals of the line through a resolve step's runs on packings its set's own trial
+    did not shear (``None`` if those runs span fewer than two stresses)."""
+    shared = {(round(sigma), seed) for sigma, seed in run_layout(own)}
+    new = [
+        (sigma, peak)
+        for (sigma, seed), peak in zip(run_layout(step), step.peak_stresses, strict=True)
+        if (round(sigma), seed) not in shared
+    ]
+    if len({round(sigma) for sigma, _ in new}) < 2:
+        return None
+    fit = fit_mohr_coulomb([sigma for sigma, _ in new], [peak for _, peak in new])
+    return goal.residuals(TrialResult(cohesion=fit.cohesion, friction_angle_deg=fit.friction_angle_deg))
 
 
 def _observations(
@@ -726,7 +811,7 @@ def run_calibration(
             evaluate,
             best,
             plan.resolve_runs,
-            len(calibration_normal_stresses_kpa(config)),
+            calibration_normal_stresses_kpa(config),
             progress,
         )
         if plan.search != "gaussian_process" or goal.may_meet(trial_result(step)):
@@ -884,7 +969,7 @@ def _resolve(
     evaluate: Evaluate,
     confirmed: dict,
     budget_runs: int,
-    runs_per_packing: int,
+    normal_stresses_kpa: Sequence[float],
     progress,
 ) -> dict:
     """The resolve stage: the ``confirmed`` set on more packings (``evaluate(fidelity, values,
@@ -895,12 +980,21 @@ def _resolve(
     its new packings, so the doubling costs no run; it lets a set that only looked within the goal on its own
     packings show that it is not after some tens of runs, not the hundreds a verdict within the
     goal needs.  Returns its latest clean row (the confirmed one if none ran cleanly; a failed
-    step ends the stage).  Recorded steps are read back, so it resumes."""
+    step ends the stage).  Recorded steps are read back, so it resumes.
+
+    A set whose trial records its runs' stresses and seeds (:func:`run_layout`) adds at each
+    stress the runs :func:`resolve_step_runs` chooses; one recorded without them, a packing at
+    every stress at a time."""
     values = {name: float(confirmed[name]) for name in space.names}
     latest = clean = confirmed
     for row in log.rows_of(confirmed["fidelity"], values, stage="resolve"):
         latest = row
         clean = row if row["status"] == "ok" else clean
+    if run_layout(trial_result(confirmed)) is not None:
+        return _resolve_by_design(
+            goal, log, evaluate, confirmed, values, latest, clean, budget_runs, normal_stresses_kpa, progress
+        )
+    runs_per_packing = len(normal_stresses_kpa)
     own_runs = fitted_runs(trial_result(confirmed))
     asked = 0  # the packings of the latest step: a step asking no more cannot change the verdict
     while latest["status"] == "ok":
@@ -926,6 +1020,108 @@ def _resolve(
         )
         progress(latest)
     return clean
+
+
+def _resolve_by_design(
+    goal: Goal,
+    log: TrialLog,
+    evaluate: Evaluate,
+    confirmed: dict,
+    values: dict,
+    latest: dict,
+    clean: dict,
+    budget_runs: int,
+    normal_stresses_kpa: Sequence[float],
+    progress,
+) -> dict:
+    """:func:`_resolve` for a set whose runs' stresses and seeds are recorded: each step asks,
+    per stress, the packings beyond the set's own that the steps before it added and those
+    :func:`resolve_step_runs` adds, at most as many runs as the set rests on and within
+    ``budget_runs`` added in all (``latest``: its latest step, ``clean``: its latest clean one)."""
+    own = Counter(
+        _stress_index(sigma, normal_stresses_kpa) for sigma, _ in run_layout(trial_result(confirmed))
+    )
+    while latest["status"] == "ok":
+        clean = latest
+        result = trial_result(latest)
+        if goal.resolves(result) or not goal.may_meet(result):
+            break  # the verdict stands: resolved, or outside the goal at two standard errors
+        layout = run_layout(result)
+        if layout is None:
+            break  # a step that does not say where its runs were cannot be extended
+        now = Counter(_stress_index(sigma, normal_stresses_kpa) for sigma, _ in layout)
+        extra = [now[index] - own[index] for index in range(len(normal_stresses_kpa))]
+        most = min(fitted_runs(result), budget_runs - sum(extra))
+        if most <= 0:
+            break  # the budget is spent
+        for sigma, count in resolve_step_runs(goal, result, most).items():
+            extra[_stress_index(sigma, normal_stresses_kpa)] += count
+        step = evaluate(confirmed["fidelity"], values, extra_packings=tuple(extra))
+        latest = log.record("resolve", confirmed["fidelity"], values, step, goal)
+        progress(latest)
+    return clean
+
+
+def _stress_index(sigma_pa: float, normal_stresses_kpa: Sequence[float]) -> int:
+    """The place of a recorded run's normal stress among the calibration's (the table keeps six
+    digits)."""
+    for index, sigma_kpa in enumerate(normal_stresses_kpa):
+        if math.isclose(sigma_pa, 1e3 * float(sigma_kpa), rel_tol=1e-5):
+            return index
+    raise ValueError(
+        f"a recorded run at {sigma_pa / 1e3:g} kPa is at none of calibrate.normal_stresses_kpa "
+        f"({', '.join(f'{sigma:g}' for sigma in normal_stresses_kpa)} kPa)"
+    )
+
+
+def _line_variances(stresses_kpa: np.ndarray) -> np.ndarray:
+    """The diagonal of (X^T X)^-1 for a line fitted through peaks at these stresses: the squared
+    standard errors of its intercept and slope per unit variance of a peak."""
+    design = np.column_stack([np.ones(len(stresses_kpa)), stresses_kpa])
+    return np.diag(np.linalg.inv(design.T @ design))
+
+
+def resolve_step_runs(goal: Goal, result: TrialResult, most_runs: int) -> dict[float, int]:
+    """The runs a resolve step adds at each normal stress (Pa) of ``result`` (a trial whose
+    :func:`run_layout` is recorded), at most ``most_runs`` of them: one at the lowest and one at
+    the highest stress, then, one run at a time, the stress whose run brings the verdict
+    nearest to standing at two standard errors, until the standard errors the fit would then
+    have put it there (:meth:`Goal.resolves`).
+
+    The standard errors are projected from the set's own: the fit's peaks scatter alike at
+    every stress (the line's least squares assume so), so a design's errors scale with the
+    square roots of the diagonal of its (X^T X)^-1.  Within the goal every residual's margin
+    (1 - |r|, in tolerances) must hold two of its errors, so the step shrinks the largest
+    error-to-margin ratio; outside it, one residual's excess (|r| - 1) must, so the smallest.
+    c is the line's intercept and rests on the lowest stress, phi on the two ends: a set on
+    target takes about a third of the runs of adding every stress alike
+    (``benchmarks/calibration_table.py --report design``)."""
+    layout = run_layout(result)
+    if layout is None:
+        raise ValueError("resolve_step_runs: the trial does not record its runs' stresses and seeds")
+    stresses = np.array([sigma for sigma, _ in layout]) / 1e3
+    candidates = sorted({float(sigma) for sigma, _ in layout})
+    residuals, errors = np.abs(goal.residuals(result)), goal.residual_errors(result)
+    own = _line_variances(stresses)
+    outside = residuals > 1.0
+
+    def ratio(added: np.ndarray) -> float:
+        pooled = np.concatenate([stresses, np.repeat(np.array(candidates) / 1e3, added)])
+        projected = errors * np.sqrt(_line_variances(pooled) / own)
+        if outside.any():
+            return float(np.min(projected[outside] / (residuals[outside] - 1.0)))
+        return float(np.max(projected / np.maximum(1.0 - residuals, 1e-9)))
+
+    added = np.zeros(len(candidates), dtype=int)
+    for end in (0, len(candidates) - 1)[: max(0, min(2, most_runs))]:
+        added[end] += 1
+    # without standard errors (nan) the ratio is never below a half: the ends only
+    while added.sum() < most_runs and np.isfinite(ratio(added)) and ratio(added) > 0.5:
+        trials = [
+            ratio(added + np.eye(len(candidates), dtype=int)[index]) for index in range(len(candidates))
+        ]
+        added[int(np.argmin(trials))] += 1
+    return {sigma: int(count) for sigma, count in zip(candidates, added, strict=True)}
 
 
 def calibrated_config(config: Mapping[str, Any], values: Mapping[str, float]) -> dict:
@@ -957,9 +1153,10 @@ class DirectShearTrials:
     """Evaluate a parameter set with real DEM runs: the direct-shear scene at every normal stress
     on every packing seed, ``workers`` runs at a time, peaks fitted with a Mohr-Coulomb line.
 
-    ``extra_packings`` adds that many seeds after the largest configured one (the resolve
-    stage).  A run whose curve is already in the set's folder, from the same rendered scene, is
-    read back rather than run again (an interrupted trial, or a resolve step pooling the runs
+    ``extra_packings`` adds that many seeds after the largest configured one, at every stress or
+    (one count per stress) at each its own (the resolve stage, :func:`trial_runs`).  A run whose
+    curve is already in the set's folder, from the same rendered scene, is read back rather than
+    run again (an interrupted trial, or a resolve step pooling the runs
     before it); ``dem_runs`` counts the runs that ran.
 
     Every trial shears the same packings (common random numbers, issue 29 points 1 and 2): the
@@ -1039,7 +1236,9 @@ class DirectShearTrials:
                 )
         return state
 
-    def __call__(self, fidelity: str, values: Mapping[str, float], extra_packings: int = 0) -> TrialResult:
+    def __call__(
+        self, fidelity: str, values: Mapping[str, float], extra_packings: int | Sequence[int] = 0
+    ) -> TrialResult:
         from dpnc.curves import peak_shear_stress, read_curve
         from dpnc.runner import NOT_A_RESULT, SceneFailed, run_scene
         from dpnc.scenes import render_scene
@@ -1135,13 +1334,9 @@ class DirectShearTrials:
             return TrialResult(
                 dem_runs=len(started), failure=failure.reason, cpu_time_s=_children_cpu_time() - cpu_at_start
             )
-        fit = fit_mohr_coulomb([1e3 * sigma for sigma, _ in runs], peaks)
-        return TrialResult(
-            cohesion=fit.cohesion,
-            friction_angle_deg=fit.friction_angle_deg,
-            cohesion_standard_error=fit.cohesion_standard_error,
-            friction_angle_standard_error_deg=fit.friction_angle_standard_error_deg,
-            peak_stresses=tuple(peaks),
+        return TrialResult.of_runs(
+            [(1e3 * sigma, seed) for sigma, seed in runs],
+            peaks,
             dem_runs=len(started),
             cpu_time_s=_children_cpu_time() - cpu_at_start,
         )

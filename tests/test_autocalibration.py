@@ -3,6 +3,7 @@ a set within the goal within its budget, records every trial, resumes without re
 trials, and carries on past a failed one."""
 
 import copy
+import dataclasses
 import math
 from pathlib import Path
 
@@ -19,11 +20,13 @@ from dpnc.autocalibration import (
     TrialLog,
     TrialResult,
     calibrated_config,
+    fitted_runs,
     open_trial_table,
     packing_shift,
     read_calibrated_set,
     residual_model,
     run_calibration,
+    run_layout,
     trial_config,
     trial_result,
     trial_runs,
@@ -797,3 +800,68 @@ def test_a_verdict_is_resolved_where_it_stands_at_two_standard_errors(
     )
     assert goal.resolves(result) is resolved
     assert goal.runs_to_resolve(result) == pytest.approx(runs)
+
+
+class MeasuredSoil:
+    """The synthetic soil measured run by run at each stress and seed, as the DEM measures it:
+    each run's peak is the soil's line plus its packing's offset (+300 Pa on an odd seed, -300 Pa
+    on an even one: a trial's own two packings are not biased) and the trial's own noise
+    (100 Pa); c, phi and their standard errors are the fitted line's.  ``with_layout`` False: a
+    table that does not record the runs' stresses and seeds (the resolve stage adds every stress
+    alike)."""
+
+    def __init__(self, normal_stresses_kpa, seeds=(1, 2), with_layout=True):
+        self.normal_stresses_kpa, self.seeds, self.with_layout = list(normal_stresses_kpa), seeds, with_layout
+        self.calls = []
+
+    def __call__(self, fidelity, values, extra_packings=0):
+        self.calls.append((fidelity, dict(values), extra_packings))
+        counts = (
+            extra_packings
+            if isinstance(extra_packings, tuple)
+            else (extra_packings,) * len(self.normal_stresses_kpa)
+        )
+        runs = [
+            (1e3 * sigma, seed)
+            for sigma, extra in zip(self.normal_stresses_kpa, counts, strict=True)
+            for seed in (*self.seeds, *range(max(self.seeds) + 1, max(self.seeds) + 1 + extra))
+        ]
+        soil = synthetic_soil(fidelity, values)
+        key = int(1e6 * sum(values.values())) % 2**32
+        peaks = [
+            soil.cohesion
+            + sigma * math.tan(math.radians(soil.friction_angle_deg))
+            + (300.0 if seed % 2 else -300.0)
+            + np.random.default_rng([key, round(sigma), seed]).normal(0.0, 100.0)
+            for sigma, seed in runs
+        ]
+        result = TrialResult.of_runs(runs, peaks, dem_runs=len(runs), cpu_time_s=1.0)
+        return (
+            result if self.with_layout else dataclasses.replace(result, normal_stresses=(), packing_seeds=())
+        )
+
+
+def test_the_resolve_steps_add_runs_where_the_line_is_measured(tmp_path, calibrate_config):
+    """c is the line's intercept: most of a resolve step's new runs go to the lowest stress, phi's
+    to both ends (resolve_step_runs). On the same soil and the same confirmed set, the stage
+    then reaches its verdict with fewer runs than adding every stress alike, and the steps'
+    rows record where each run was."""
+    stresses = [grouser_normal_stress(calibrate_config) / 1e3, 25.0, 50.0, 75.0, 100.0]
+    calibrate_config["calibrate"].update(resolve_runs=1000, normal_stresses_kpa=[None, 25, 50, 75, 100])
+    space, goal = SearchSpace.from_config(calibrate_config), Goal.from_config(calibrate_config)
+    by_design = MeasuredSoil(stresses)
+    best = run_calibration(calibrate_config, by_design, TrialLog.open(tmp_path / "design.csv", space))
+    alike = MeasuredSoil(stresses, with_layout=False)
+    old = run_calibration(calibrate_config, alike, TrialLog.open(tmp_path / "alike.csv", space))
+    assert best["stage"] == old["stage"] == "resolve"
+    assert {name: best[name] for name in space.names} == {name: old[name] for name in space.names}
+    assert best["resolved"] and old["resolved"]
+    assert goal.resolves(trial_result(best))
+    design_runs, alike_runs = fitted_runs(trial_result(best)), fitted_runs(trial_result(old))
+    assert design_runs < 0.7 * alike_runs, (design_runs, alike_runs)
+    steps = [extra for _, _, extra in by_design.calls if extra != 0]
+    assert steps and all(isinstance(step, tuple) for step in steps)
+    added = np.array(steps[-1])
+    assert added[0] > max(added[1:4]) and added[-1] >= max(added[1:4])
+    layout = run_layout(trial_result(best))
+    assert len(layout) == design_runs and sorted({seed for _, seed in layout})[:2] == [1, 2]
