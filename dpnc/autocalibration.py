@@ -46,7 +46,7 @@ import threading
 from collections import Counter
 from collections.abc import Callable, Mapping, Sequence
 from concurrent.futures import ThreadPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -711,6 +711,7 @@ def _gaussian_process_search(
     budget: int,
     progress,
     prior=None,
+    resolve_budget: int = 0,
 ) -> None:
     """Trials chosen by a Gaussian-process model of the residuals (:mod:`dpnc.gp_search`) until
     ``budget`` trials of ``stage`` ran at ``fidelity`` or the model gives one of its trials a
@@ -719,7 +720,9 @@ def _gaussian_process_search(
     the first 2 d + 1 trials are ``start`` and a Sobol design; with one (a cheaper fidelity's
     model) the first is ``start`` and every later one is chosen by the model of how this
     fidelity departs from the cheaper.  Every clean trial at ``fidelity`` in the table informs
-    the model, whichever stage or machine ran it, so the search resumes from the table."""
+    the model, whichever stage or machine ran it, so the search resumes from the table.  A set
+    that has had its resolution (:func:`_excluded_sets`, with ``resolve_budget``) does not stop
+    the search."""
     dimension = len(space.names)
     design = initial_design(dimension, 1 if prior is not None else 2 * dimension + 1, start)
     ran = sum(row["stage"] == stage and row["fidelity"] == fidelity for row in log.rows)
@@ -733,7 +736,18 @@ def _gaussian_process_search(
         else:
             model = ResidualModel(observations, prior)
             mean, deviation = model.predict(observations.points)
-            if within_tolerance_probability(mean, deviation).max() >= GP_STOP_PROBABILITY:
+            excluded = [
+                space.unit(dict(zip(space.names, key, strict=True)))
+                for key in _excluded_sets(log, space, goal, fidelity, resolve_budget)
+            ]
+            open_sets = np.array(
+                [
+                    not any(np.allclose(point, other, atol=1e-9) for other in excluded)
+                    for point in observations.points
+                ]
+            )
+            probability = within_tolerance_probability(mean, deviation)
+            if open_sets.any() and probability[open_sets].max() >= GP_STOP_PROBABILITY:
                 return
             point, _ = propose(model, tried, failed, dimension)
         values = space.values(point)
@@ -814,8 +828,10 @@ def run_calibration(
             calibration_normal_stresses_kpa(config),
             progress,
         )
-        if plan.search != "gaussian_process" or goal.may_meet(trial_result(step)):
-            return step  # resolved, or the verdict still open when its runs were spent
+        result = trial_result(step)
+        if plan.search != "gaussian_process" or (goal.resolves(result) and goal.may_meet(result)):
+            return step  # resolved within the goal (the trust-region search: whatever it gave)
+        # outside the goal, or its verdict would not stand within the budget: the search goes on
         best = stages(space, goal, plan, log, evaluate, start, progress)
         if best is None or _set_of(space, best) in resolved:
             return step
@@ -852,18 +868,37 @@ def explore(
         )
 
 
+def _excluded_sets(
+    log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str, resolve_budget: int
+) -> set[tuple[float, ...]]:
+    """The sets at ``fidelity`` that have had their resolution: their resolve steps put them
+    outside the goal, or (recorded with their runs' layout) their open verdict would not stand
+    within ``resolve_budget`` runs were the estimates to stay (:func:`projected_resolve_runs`)."""
+    excluded = set()
+    for own, step in _resolved_sets(log, space, fidelity):
+        result = trial_result(step)
+        if not goal.may_meet(result):
+            excluded.add(_set_of(space, own))
+        elif not goal.resolves(result) and run_layout(result) is not None:
+            spent = fitted_runs(result) - fitted_runs(trial_result(own))
+            if math.isinf(projected_resolve_runs(goal, result, resolve_budget - spent)):
+                excluded.add(_set_of(space, own))
+    return excluded
+
+
 def _best_for_the_ensemble(
-    log: TrialLog, space: SearchSpace, goal: Goal, fidelity: str, stages: Sequence[str]
+    log: TrialLog,
+    space: SearchSpace,
+    goal: Goal,
+    fidelity: str,
+    stages: Sequence[str],
+    resolve_budget: int = 0,
 ) -> dict | None:
     """The clean trial of ``stages`` at ``fidelity`` whose residuals, shifted from the shared
-    packings to the ensemble (:func:`packing_shift`), are least, leaving out every set whose
-    resolve steps put it outside the goal (it has had its resolution); ``None`` if none is left."""
+    packings to the ensemble (:func:`packing_shift`), are least, leaving out every set that has
+    had its resolution (:func:`_excluded_sets`); ``None`` if none is left."""
     shift = packing_shift(log, space, goal, fidelity)
-    ruled_out = {
-        _set_of(space, own)
-        for own, step in _resolved_sets(log, space, fidelity)
-        if not goal.may_meet(trial_result(step))
-    }
+    ruled_out = _excluded_sets(log, space, goal, fidelity, resolve_budget)
     rows = [
         row
         for row in log.rows
@@ -917,7 +952,9 @@ def _trust_region_calibration(
             progress,
             jacobian=affine_jacobian(log, space, goal, "explore"),
         )
-    return _best_for_the_ensemble(log, space, goal, plan.confirm_fidelity, ("confirm", "refine"))
+    return _best_for_the_ensemble(
+        log, space, goal, plan.confirm_fidelity, ("confirm", "refine"), plan.resolve_runs
+    )
 
 
 def _gaussian_process_calibration(
@@ -958,8 +995,11 @@ def _gaussian_process_calibration(
         plan.confirm_trials,
         progress,
         prior=prior,
+        resolve_budget=plan.resolve_runs,
     )
-    return _best_for_the_ensemble(log, space, goal, plan.confirm_fidelity, ("explore", "confirm"))
+    return _best_for_the_ensemble(
+        log, space, goal, plan.confirm_fidelity, ("explore", "confirm"), plan.resolve_runs
+    )
 
 
 def _resolve(
@@ -1054,6 +1094,13 @@ def _resolve_by_design(
         most = min(fitted_runs(result), budget_runs - sum(extra))
         if most <= 0:
             break  # the budget is spent
+        if latest is not confirmed and math.isinf(
+            projected_resolve_runs(goal, result, budget_runs - sum(extra))
+        ):
+            # its verdict would not stand within the budget, were its estimates to stay (a set
+            # near the goal's edge): after one step, which measured the packings' offset, the
+            # search looks for a set nearer the goal's centre instead (_excluded_sets)
+            break
         for sigma, count in resolve_step_runs(goal, result, most).items():
             extra[_stress_index(sigma, normal_stresses_kpa)] += count
         step = evaluate(confirmed["fidelity"], values, extra_packings=tuple(extra))
@@ -1122,6 +1169,36 @@ def resolve_step_runs(goal: Goal, result: TrialResult, most_runs: int) -> dict[f
         ]
         added[int(np.argmin(trials))] += 1
     return {sigma: int(count) for sigma, count in zip(candidates, added, strict=True)}
+
+
+def projected_resolve_runs(goal: Goal, result: TrialResult, budget_runs: float) -> float:
+    """The runs the resolve steps would add to ``result`` (a trial whose :func:`run_layout` is
+    recorded) before its verdict stands at two standard errors, were its estimates to stay: its
+    steps replayed with :func:`resolve_step_runs` on the standard errors projected from its own
+    (0 if it stands already; inf if the steps would pass ``budget_runs``)."""
+    layout = run_layout(result)
+    if layout is None:
+        raise ValueError("projected_resolve_runs: the trial does not record its runs' stresses and seeds")
+    own = _line_variances(np.array([sigma for sigma, _ in layout]) / 1e3)
+    added = 0
+    while True:
+        variances = _line_variances(np.array([sigma for sigma, _ in layout]) / 1e3)
+        scale = np.sqrt(variances / own)
+        projected = replace(
+            result,
+            cohesion_standard_error=result.cohesion_standard_error * scale[0],
+            friction_angle_standard_error_deg=result.friction_angle_standard_error_deg * scale[1],
+            peak_stresses=(0.0,) * len(layout),
+            normal_stresses=tuple(sigma for sigma, _ in layout),
+            packing_seeds=tuple(seed for _, seed in layout),
+        )
+        if goal.resolves(projected):
+            return float(added)
+        if added >= budget_runs or not np.all(np.isfinite(goal.residual_errors(projected))):
+            return math.inf
+        step = resolve_step_runs(goal, projected, int(min(len(layout), budget_runs - added)))
+        layout = layout + [(sigma, 0) for sigma, count in step.items() for _ in range(count)]
+        added += sum(step.values())
 
 
 def calibrated_config(config: Mapping[str, Any], values: Mapping[str, float]) -> dict:

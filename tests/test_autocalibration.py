@@ -806,12 +806,14 @@ class MeasuredSoil:
     """The synthetic soil measured run by run at each stress and seed, as the DEM measures it:
     each run's peak is the soil's line plus its packing's offset (+300 Pa on an odd seed, -300 Pa
     on an even one: a trial's own two packings are not biased) and the trial's own noise
-    (100 Pa); c, phi and their standard errors are the fitted line's.  ``with_layout`` False: a
+    (100 Pa), and ``shared_bias_pa`` on the trials' own packings; c, phi and their standard errors
+    are the fitted line's.  ``with_layout`` False: a
     table that does not record the runs' stresses and seeds (the resolve stage adds every stress
     alike)."""
 
-    def __init__(self, normal_stresses_kpa, seeds=(1, 2), with_layout=True):
+    def __init__(self, normal_stresses_kpa, seeds=(1, 2), with_layout=True, shared_bias_pa=0.0):
         self.normal_stresses_kpa, self.seeds, self.with_layout = list(normal_stresses_kpa), seeds, with_layout
+        self.shared_bias_pa = shared_bias_pa
         self.calls = []
 
     def __call__(self, fidelity, values, extra_packings=0):
@@ -832,6 +834,7 @@ class MeasuredSoil:
             soil.cohesion
             + sigma * math.tan(math.radians(soil.friction_angle_deg))
             + (300.0 if seed % 2 else -300.0)
+            + (self.shared_bias_pa if seed in self.seeds else 0.0)
             + np.random.default_rng([key, round(sigma), seed]).normal(0.0, 100.0)
             for sigma, seed in runs
         ]

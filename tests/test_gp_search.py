@@ -2,9 +2,11 @@
 the calibration it drives, with a synthetic soil in place of the DEM runs (as
 tests/test_autocalibration.py does for the trust-region search)."""
 
+import math
+
 import numpy as np
 import pytest
-from test_autocalibration import Counting, synthetic_soil
+from test_autocalibration import Counting, MeasuredSoil, synthetic_soil
 
 from dpnc.autocalibration import (
     GP_STOP_PROBABILITY,
@@ -12,7 +14,9 @@ from dpnc.autocalibration import (
     SearchSpace,
     TrialLog,
     TrialResult,
+    fitted_runs,
     packing_shift,
+    projected_resolve_runs,
     residual_model,
     run_calibration,
     trial_result,
@@ -245,3 +249,36 @@ def test_with_its_confirm_budget_spent_a_rerun_with_a_larger_one_goes_on_from_th
     assert len(log.rows) > ran and all(row["trial"] > ran for row in log.rows[ran:])
     assert len(evaluate.calls) == len(log.rows) - ran  # the recorded trials were read back
     assert best["stage"] == "resolve" and best["resolved"] and best["within_goal"]
+
+
+def test_a_set_whose_verdict_would_not_stand_within_the_budget_sends_the_search_on(tmp_path, gp_config):
+    """The trials' own packings read c 190 Pa (4.4 %) low, so the set the confirm stage finds on
+    target sits near the goal's edge in the ensemble (c some 4 % high): its verdict would take
+    more runs than calibrate.resolve_runs has left. Once its steps (which measure the packings'
+    offset) show that (projected_resolve_runs), the stage leaves it, and the search goes on from
+    the offset."""
+    from dpnc.scenes.geometry import grouser_normal_stress
+
+    stresses = [grouser_normal_stress(gp_config) / 1e3, 25.0, 50.0, 75.0, 100.0]
+    gp_config["calibrate"].update(
+        confirm_trials=8, resolve_runs=150, normal_stresses_kpa=[None, 25, 50, 75, 100]
+    )
+    space, goal = SearchSpace.from_config(gp_config), Goal.from_config(gp_config)
+    log = TrialLog.open(tmp_path / "trials.csv", space)
+    best = run_calibration(gp_config, MeasuredSoil(stresses, shared_bias_pa=-340.0), log)
+    resolve = [row for row in log.rows if row["stage"] == "resolve"]
+    sets = []
+    for row in resolve:
+        key = tuple(row[name] for name in space.names)
+        if key not in sets:
+            sets.append(key)
+    first = [row for row in resolve if tuple(row[name] for name in space.names) == sets[0]]
+    last = trial_result(first[-1])
+    spent = fitted_runs(last) - 10
+    assert goal.may_meet(last) and not goal.resolves(last)  # its verdict still open ...
+    assert spent < 150  # ... with runs of its budget left, ...
+    assert math.isinf(projected_resolve_runs(goal, last, 150 - spent))  # ... but not enough of them
+    later = [row for row in log.rows if row["stage"] == "confirm" and row["trial"] > first[-1]["trial"]]
+    assert later  # the search went on
+    assert packing_shift(log, space, goal, "standard")[0] > 0.3  # from the offset: c reads higher
+    assert tuple(best[name] for name in space.names) != sets[0]
