@@ -77,5 +77,7 @@ logging.info(
     "within" if document["within_goal"] else "OUTSIDE",
     "resolved"
     if document["resolved"]
-    else "not resolved: the verdict is within the trial's scatter (calibrate.resolve_runs adds packings)",
+    else "not resolved: its two standard errors straddle the goal's edge (calibrate.resolve_runs adds "
+    "packings; a set whose verdict would take more runs than that is left, and a larger "
+    "calibrate.confirm_trials lets the search go on)",
 )
