@@ -51,11 +51,25 @@ def test_every_trial_is_in_the_table_with_its_cost(calibration):
     assert list(trials["stage"]) == ["explore"] * 3 + ["confirm", "resolve"]
     assert list(trials["fidelity"]) == ["coarse"] * 3 + ["smoke"] * 2
     assert (trials["dem_runs"] == 4).all() and (trials["cpu_time_s"] > 0).all()
-    # the resolve trial ran seeds 3 and 4 and pooled their peaks with the confirmed trial's
+    # the resolve trial ran four new packings (seeds from 3, at least one at each stress:
+    # resolve_step_runs) and pooled their peaks with the confirmed trial's, as its row records
     confirmed, resolved = trials.iloc[3], trials.iloc[4]
     assert resolved["bond_strength_kpa"] == confirmed["bond_strength_kpa"]
-    assert resolved["peak_stresses_kpa"].split(";")[0::4] == confirmed["peak_stresses_kpa"].split(";")[0::2]
-    assert len(resolved["peak_stresses_kpa"].split(";")) == 8 and not resolved["resolved"]
+
+    def runs(row):
+        return dict(
+            zip(
+                zip(str(row["normal_stresses_kpa"]).split(";"), str(row["packing_seeds"]).split(";")),
+                str(row["peak_stresses_kpa"]).split(";"),
+            )
+        )
+
+    own, pooled = runs(confirmed), runs(resolved)
+    assert len(own) == 4 and len(pooled) == 8 and not resolved["resolved"]
+    assert all(pooled[case] == peak for case, peak in own.items())
+    added = [case for case in pooled if case not in own]
+    assert {seed for _, seed in added} >= {"3"} and all(int(seed) >= 3 for _, seed in added)
+    assert {stress for stress, _ in added} == {stress for stress, _ in own}
     assert resolved["cohesion_standard_error_kpa"] != confirmed["cohesion_standard_error_kpa"]
     ok = trials[trials["status"] == "ok"]
     assert (ok["cohesion_kpa"].notna()).all() and ok["friction_angle_deg"].between(-45, 45).all()
