@@ -264,6 +264,6 @@ calibrate:
   resolve_runs: 500             # DEM runs the best confirmed set may add (more packings, most at
                                 # the lowest and highest stresses) until its verdict stands at two
                                 # standard errors, if it may be within the goal; 0: no such stage.
-                                # At quasi_static a set on target takes some 180 runs, 13 CPU-h
+                                # At quasi_static a set on target takes some 180 runs, 14 CPU-h
                                 # (benchmarks/calibration_table.py --report design): runs.csv keeps
                                 # each run, so the stage accumulates from session to session

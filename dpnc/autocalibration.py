@@ -1121,11 +1121,17 @@ def _stress_index(sigma_pa: float, normal_stresses_kpa: Sequence[float]) -> int:
     )
 
 
-def _line_variances(stresses_kpa: np.ndarray) -> np.ndarray:
-    """The diagonal of (X^T X)^-1 for a line fitted through peaks at these stresses: the squared
-    standard errors of its intercept and slope per unit variance of a peak."""
-    design = np.column_stack([np.ones(len(stresses_kpa)), stresses_kpa])
-    return np.diag(np.linalg.inv(design.T @ design))
+def _line_variances(stresses_kpa: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """The diagonal of (X^T X)^-1 for a line fitted through ``counts`` peaks at each of these
+    stresses: the squared standard errors of its intercept and slope per unit variance of a peak."""
+    runs, first, second = counts.sum(), counts @ stresses_kpa, counts @ stresses_kpa**2
+    return np.array([second, runs]) / (runs * second - first**2)
+
+
+def _design_of(layout: Sequence[tuple[float, int]]) -> tuple[np.ndarray, np.ndarray]:
+    """The distinct stresses (Pa, ascending) of a trial's runs and the runs at each."""
+    stresses, counts = np.unique(np.array([sigma for sigma, _ in layout]), return_counts=True)
+    return stresses, counts
 
 
 def resolve_step_runs(goal: Goal, result: TrialResult, most_runs: int) -> dict[float, int]:
@@ -1146,29 +1152,26 @@ def resolve_step_runs(goal: Goal, result: TrialResult, most_runs: int) -> dict[f
     layout = run_layout(result)
     if layout is None:
         raise ValueError("resolve_step_runs: the trial does not record its runs' stresses and seeds")
-    stresses = np.array([sigma for sigma, _ in layout]) / 1e3
-    candidates = sorted({float(sigma) for sigma, _ in layout})
+    stresses, counts = _design_of(layout)
+    levels = stresses / 1e3
     residuals, errors = np.abs(goal.residuals(result)), goal.residual_errors(result)
-    own = _line_variances(stresses)
+    own = _line_variances(levels, counts)
     outside = residuals > 1.0
 
     def ratio(added: np.ndarray) -> float:
-        pooled = np.concatenate([stresses, np.repeat(np.array(candidates) / 1e3, added)])
-        projected = errors * np.sqrt(_line_variances(pooled) / own)
+        projected = errors * np.sqrt(_line_variances(levels, counts + added) / own)
         if outside.any():
             return float(np.min(projected[outside] / (residuals[outside] - 1.0)))
         return float(np.max(projected / np.maximum(1.0 - residuals, 1e-9)))
 
-    added = np.zeros(len(candidates), dtype=int)
-    for end in (0, len(candidates) - 1)[: max(0, min(2, most_runs))]:
+    added = np.zeros(len(levels), dtype=int)
+    for end in (0, len(levels) - 1)[: max(0, min(2, most_runs))]:
         added[end] += 1
     # without standard errors (nan) the ratio is never below a half: the ends only
+    one_more = np.eye(len(levels), dtype=int)
     while added.sum() < most_runs and np.isfinite(ratio(added)) and ratio(added) > 0.5:
-        trials = [
-            ratio(added + np.eye(len(candidates), dtype=int)[index]) for index in range(len(candidates))
-        ]
-        added[int(np.argmin(trials))] += 1
-    return {sigma: int(count) for sigma, count in zip(candidates, added, strict=True)}
+        added[int(np.argmin([ratio(added + one) for one in one_more]))] += 1
+    return {float(sigma): int(count) for sigma, count in zip(stresses, added, strict=True)}
 
 
 def projected_resolve_runs(goal: Goal, result: TrialResult, budget_runs: float) -> float:
@@ -1179,26 +1182,26 @@ def projected_resolve_runs(goal: Goal, result: TrialResult, budget_runs: float) 
     layout = run_layout(result)
     if layout is None:
         raise ValueError("projected_resolve_runs: the trial does not record its runs' stresses and seeds")
-    own = _line_variances(np.array([sigma for sigma, _ in layout]) / 1e3)
-    added = 0
+    stresses, own_counts = _design_of(layout)
+    own = _line_variances(stresses / 1e3, own_counts)
+    counts = own_counts.copy()
     while True:
-        variances = _line_variances(np.array([sigma for sigma, _ in layout]) / 1e3)
-        scale = np.sqrt(variances / own)
+        scale = np.sqrt(_line_variances(stresses / 1e3, counts) / own)
+        added = int(counts.sum() - own_counts.sum())
         projected = replace(
             result,
             cohesion_standard_error=result.cohesion_standard_error * scale[0],
             friction_angle_standard_error_deg=result.friction_angle_standard_error_deg * scale[1],
-            peak_stresses=(0.0,) * len(layout),
-            normal_stresses=tuple(sigma for sigma, _ in layout),
-            packing_seeds=tuple(seed for _, seed in layout),
+            peak_stresses=(0.0,) * int(counts.sum()),
+            normal_stresses=tuple(np.repeat(stresses, counts)),
+            packing_seeds=(0,) * int(counts.sum()),
         )
         if goal.resolves(projected):
             return float(added)
         if added >= budget_runs or not np.all(np.isfinite(goal.residual_errors(projected))):
             return math.inf
-        step = resolve_step_runs(goal, projected, int(min(len(layout), budget_runs - added)))
-        layout = layout + [(sigma, 0) for sigma, count in step.items() for _ in range(count)]
-        added += sum(step.values())
+        step = resolve_step_runs(goal, projected, int(min(counts.sum(), budget_runs - added)))
+        counts = counts + np.array([step[float(sigma)] for sigma in stresses])
 
 
 def calibrated_config(config: Mapping[str, Any], values: Mapping[str, float]) -> dict:
