@@ -16,7 +16,17 @@ from pathlib import Path
 import pandas as pd
 import yaml
 
-from dpnc.autocalibration import Goal, fitted_runs, trial_result
+from dpnc.autocalibration import Goal, fitted_runs, projected_resolve_runs, run_layout, trial_result
+
+DESIGN_RUNS_SHOWN = 5000  # a verdict that would take more runs than this shows as inf
+
+
+def _by_design(goal: Goal, result) -> float:
+    """The runs a trial's verdict would rest on by the resolve stage's design (its own and the
+    steps'), nan where the trial does not record its runs' layout."""
+    if run_layout(result) is None:
+        return float("nan")
+    return fitted_runs(result) + projected_resolve_runs(goal, result, DESIGN_RUNS_SHOWN)
 
 
 def main(argv=None) -> int:
@@ -56,11 +66,16 @@ def main(argv=None) -> int:
     print()
     print("resolution: c and phi +- the standard errors of a trial's fit (its packing scatter), and the")
     print(
-        "DEM runs a trial would need for them to be half the goal's tolerances "
-        f"({100 * goal.cohesion_tolerance:g} %, {goal.friction_angle_tolerance_deg:g} deg)"
+        "DEM runs a trial would need for its verdict to stand at two standard errors against the goal "
+        f"({100 * goal.cohesion_tolerance:g} %, {goal.friction_angle_tolerance_deg:g} deg), were its"
     )
     print(
-        f"{'trial':>5} {'fidelity':10} {'runs':>4} {'c (kPa)':>15} {'phi (deg)':>13} {'runs to resolve':>15}"
+        "estimates to stay: adding every stress alike, and adding runs where the resolve stage puts them "
+        f"(by design; inf beyond {DESIGN_RUNS_SHOWN} more)"
+    )
+    print(
+        f"{'trial':>5} {'fidelity':10} {'runs':>4} {'c (kPa)':>15} {'phi (deg)':>13} {'alike':>8} "
+        f"{'by design':>9}"
     )
     for _, row in trials[trials["status"] == "ok"].iterrows():
         result = trial_result(row.to_dict())
@@ -68,7 +83,7 @@ def main(argv=None) -> int:
             f"{row['trial']:5d} {row['fidelity']:10} {fitted_runs(result):4d} "
             f"{result.cohesion / 1e3:6.2f} +- {result.cohesion_standard_error / 1e3:5.2f} "
             f"{result.friction_angle_deg:5.2f} +- {result.friction_angle_standard_error_deg:4.2f} "
-            f"{goal.runs_to_resolve(result):15.0f}"
+            f"{goal.runs_to_resolve(result):8.0f} {_by_design(goal, result):9.0f}"
         )
     final = trials[trials["stage"].isin(["confirm", "refine"]) & (trials["status"] == "ok")]
     if final.empty:
