@@ -160,8 +160,12 @@ class TrialResult:
         cls, runs: Sequence[tuple[float, int]], peaks: Sequence[float], dem_runs: int, cpu_time_s: float
     ) -> TrialResult:
         """The Mohr-Coulomb line through ``peaks`` (Pa) of ``runs`` ((normal stress Pa, packing
-        seed) each), with its standard errors and the runs' layout."""
-        fit = fit_mohr_coulomb([sigma for sigma, _ in runs], peaks)
+        seed) each), with its standard errors and the runs' layout.  Where the stresses do not all
+        have as many runs (a resolve step's design), the standard errors are the ones that do not
+        assume every stress scatters alike (``fit_mohr_coulomb(robust=True)``): most of those
+        runs sit at the grouser's stress, whose peaks scatter less than the others'."""
+        _, counts = np.unique(np.array([sigma for sigma, _ in runs]), return_counts=True)
+        fit = fit_mohr_coulomb([sigma for sigma, _ in runs], peaks, robust=bool(np.ptp(counts) > 0))
         return cls(
             cohesion=fit.cohesion,
             friction_angle_deg=fit.friction_angle_deg,

@@ -31,8 +31,13 @@ class MohrCoulombFit:
         return self.cohesion + np.asarray(normal_stress) * np.tan(np.radians(self.friction_angle_deg))
 
 
-def fit_mohr_coulomb(normal_stresses, peak_stresses) -> MohrCoulombFit:
-    """Fit tau = c + sigma tan(phi) to peaks at two or more distinct normal stresses (Pa)."""
+def fit_mohr_coulomb(normal_stresses, peak_stresses, robust: bool = False) -> MohrCoulombFit:
+    """Fit tau = c + sigma tan(phi) to peaks at two or more distinct normal stresses (Pa).
+
+    ``robust``: standard errors that do not assume the peaks scatter alike at every stress
+    (HC3, :func:`_robust_line_standard_errors`), for a fit whose runs crowd some stresses: the
+    least squares' own pool the scatter of every run, so where most runs sit at a stress that
+    scatters less, they understate the error of what the others measure."""
     sigma = np.asarray(normal_stresses, dtype=float)
     tau = np.asarray(peak_stresses, dtype=float)
     if sigma.shape != tau.shape or sigma.ndim != 1:
@@ -45,7 +50,8 @@ def fit_mohr_coulomb(normal_stresses, peak_stresses) -> MohrCoulombFit:
     residual = tau - (intercept + slope * sigma)
     spread = np.sum((tau - tau.mean()) ** 2)
     r2 = 1.0 - np.sum(residual**2) / spread if spread > 0 else float("nan")
-    cohesion_error, slope_error = _line_standard_errors(sigma, residual)
+    errors = _robust_line_standard_errors if robust else _line_standard_errors
+    cohesion_error, slope_error = errors(sigma, residual)
     return MohrCoulombFit(
         cohesion=float(intercept),
         friction_angle_deg=float(np.degrees(np.arctan(slope))),
@@ -70,6 +76,22 @@ def _line_standard_errors(sigma: np.ndarray, residual: np.ndarray) -> tuple[floa
         float(np.sqrt(variance * (1.0 / sigma.size + sigma.mean() ** 2 / spread))),
         float(np.sqrt(variance / spread)),
     )
+
+
+def _robust_line_standard_errors(sigma: np.ndarray, residual: np.ndarray) -> tuple[float, float]:
+    """Heteroscedasticity-consistent (HC3: each squared residual over (1 - its leverage)^2)
+    standard errors of the intercept and slope of a least-squares line; nan with fewer than
+    three points or a point of leverage 1 (the only one at its abscissa among two)."""
+    if sigma.size < 3:
+        return float("nan"), float("nan")
+    design = np.column_stack([np.ones(sigma.size), sigma])
+    inverse = np.linalg.inv(design.T @ design)
+    leverage = np.einsum("ij,jk,ik->i", design, inverse, design)
+    if np.any(leverage >= 1.0 - 1e-12):
+        return float("nan"), float("nan")
+    weights = (residual / (1.0 - leverage)) ** 2
+    covariance = inverse @ (design.T * weights) @ design @ inverse
+    return float(np.sqrt(covariance[0, 0])), float(np.sqrt(covariance[1, 1]))
 
 
 @dataclass(frozen=True)

@@ -126,3 +126,31 @@ def test_curve_features_of_a_hump():
 def test_curve_features_refuse_a_bad_fraction():
     with pytest.raises(ValueError, match="residual_fraction"):
         curve_features(np.linspace(0, 1, 10), np.ones(10), 0.1, residual_fraction=0)
+
+
+def test_robust_standard_errors_hold_where_runs_crowd_the_stress_that_scatters_least():
+    """A resolve step's design: 160 runs at 3.6 kPa (peaks scattering by 0.86 kPa), 9 at 100 kPa
+    (1.36) and 2 at each of 25-75 (1.1). The least squares' own slope error pools the scatter,
+    mostly 3.6 kPa's, and understates phi's error; the robust one (HC3) does not. With every
+    stress alike (2 runs each, one scatter), the two agree."""
+    rng = np.random.default_rng(7)
+
+    def spread(stresses_kpa, scatter_kpa, robust):
+        slopes, errors = [], []
+        for _ in range(400):
+            peaks = 4.3e3 + 66.0 * np.asarray(stresses_kpa) + rng.normal(0.0, 1e3 * np.asarray(scatter_kpa))
+            fit = fit_mohr_coulomb(1e3 * np.asarray(stresses_kpa), peaks, robust=robust)
+            slopes.append(fit.friction_angle_deg)
+            errors.append(fit.friction_angle_standard_error_deg)
+        return np.std(slopes), np.mean(errors)
+
+    crowded = [3.567] * 160 + [25.0] * 2 + [50.0] * 2 + [75.0] * 2 + [100.0] * 9
+    scatter = [0.86] * 160 + [1.1] * 6 + [1.36] * 9
+    actual, least_squares = spread(crowded, scatter, robust=False)
+    assert least_squares < 0.8 * actual
+    actual, robust = spread(crowded, scatter, robust=True)
+    assert robust == pytest.approx(actual, rel=0.15)
+    alike = [3.567, 3.567, 25.0, 25.0, 50.0, 50.0, 75.0, 75.0, 100.0, 100.0]
+    _, least_squares = spread(alike, [1.0] * 10, robust=False)
+    actual, robust = spread(alike, [1.0] * 10, robust=True)
+    assert least_squares == pytest.approx(actual, rel=0.15) and robust == pytest.approx(actual, rel=0.3)
