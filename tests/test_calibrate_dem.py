@@ -113,7 +113,9 @@ def test_the_benchmark_prints_the_cost(calibration):
     )
     assert result.returncode == 0, result.stderr
     assert "explore  coarse" in result.stdout and "total" in result.stdout
-    # every clean trial's resolution: c +- its standard error, and the runs it would need
-    resolution = result.stdout.split("runs to resolve")[1].splitlines()[1:]
+    # every clean trial's resolution: c +- its standard error, and the runs it would need, adding
+    # every stress alike and by the resolve stage's design (its own runs at least)
+    resolution = result.stdout.split("by design\n")[1].splitlines()
     rows = [line.split() for line in resolution if line.split() and line.split()[0].isdigit()]
-    assert rows and all(float(row[-1]) > 0 for row in rows), result.stdout
+    assert rows and all(float(row[-2]) > 0 for row in rows), result.stdout
+    assert all(float(row[-1]) >= float(row[2]) for row in rows), result.stdout
