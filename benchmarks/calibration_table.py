@@ -45,8 +45,8 @@ from dpnc.autocalibration import (
     TrialLog,
     TrialResult,
     open_trial_table,
+    projected_resolve_design,
     residual_model,
-    resolve_step_runs,
     trial_runs,
 )
 
@@ -127,6 +127,9 @@ def report_model(path: Path, config: dict) -> None:
         print(f"root mean square error: c {rms[0]:.2f}, phi {rms[1]:.2f} (tolerance units)")
 
 
+MOST_RUNS = 20000  # the runs a design may add before the report gives up on it
+
+
 def _confirm_residuals(path: Path, config: dict) -> tuple[np.ndarray, np.ndarray]:
     """The stresses (kPa) of a trial's runs and every clean confirm trial's peaks about its line."""
     plan = CalibrationPlan.from_config(config)
@@ -203,16 +206,16 @@ def report_design(path: Path, config: dict) -> None:
     for offsets in [(0.0, 0.0), (-0.4, 0.0), (0.0, -0.6), (-0.36, -0.86)]:
         for design in ("by_design", "alike"):
             at = stresses.copy()
-            while True:
-                result = _set(goal, offsets, at, pooled)
-                if goal.resolves(result) or len(at) > 20000:
-                    break
-                if design == "by_design":
-                    added = resolve_step_runs(goal, result, len(at))
-                    at = np.concatenate(
-                        [at, *[np.full(count, sigma / 1e3) for sigma, count in added.items()]]
+            if design == "by_design":
+                resolved = projected_resolve_design(goal, _set(goal, offsets, at, pooled), MOST_RUNS)
+                if resolved is None:
+                    print(
+                        f"({offsets[0]:+.2f}, {offsets[1]:+.2f})                {design} beyond {MOST_RUNS}"
                     )
-                else:
+                    continue
+                at = np.concatenate([np.full(count, sigma / 1e3) for sigma, count in resolved.items()])
+            else:
+                while not goal.resolves(_set(goal, offsets, at, pooled)) and len(at) <= MOST_RUNS:
                     at = np.concatenate([at, np.array(levels)])
             own = _errors(
                 goal, at, np.array([own_scatter[min(levels, key=lambda x: abs(x - s))] for s in at])

@@ -164,7 +164,7 @@ class TrialResult:
         have as many runs (a resolve step's design), the standard errors are the ones that do not
         assume every stress scatters alike (``fit_mohr_coulomb(robust=True)``): most of those
         runs sit at the grouser's stress, whose peaks scatter less than the others'."""
-        _, counts = np.unique(np.array([sigma for sigma, _ in runs]), return_counts=True)
+        _, counts = _design_of(runs)
         fit = fit_mohr_coulomb([sigma for sigma, _ in runs], peaks, robust=bool(np.ptp(counts) > 0))
         return cls(
             cohesion=fit.cohesion,
@@ -883,10 +883,12 @@ def _excluded_sets(
         result = trial_result(step)
         if not goal.may_meet(result):
             excluded.add(_set_of(space, own))
-        elif not goal.resolves(result) and run_layout(result) is not None:
-            spent = fitted_runs(result) - fitted_runs(trial_result(own))
-            if math.isinf(projected_resolve_runs(goal, result, resolve_budget - spent)):
-                excluded.add(_set_of(space, own))
+        elif (
+            not goal.resolves(result)
+            and run_layout(result) is not None
+            and _beyond_the_budget(goal, trial_result(own), result, resolve_budget)
+        ):
+            excluded.add(_set_of(space, own))
     return excluded
 
 
@@ -1098,9 +1100,7 @@ def _resolve_by_design(
         most = min(fitted_runs(result), budget_runs - sum(extra))
         if most <= 0:
             break  # the budget is spent
-        if latest is not confirmed and math.isinf(
-            projected_resolve_runs(goal, result, budget_runs - sum(extra))
-        ):
+        if latest is not confirmed and _beyond_the_budget(goal, trial_result(confirmed), result, budget_runs):
             # its verdict would not stand within the budget, were its estimates to stay (a set
             # near the goal's edge): after one step, which measured the packings' offset, the
             # search looks for a set nearer the goal's centre instead (_excluded_sets)
@@ -1157,55 +1157,78 @@ def resolve_step_runs(goal: Goal, result: TrialResult, most_runs: int) -> dict[f
     if layout is None:
         raise ValueError("resolve_step_runs: the trial does not record its runs' stresses and seeds")
     stresses, counts = _design_of(layout)
-    levels = stresses / 1e3
+    added = _added_runs(goal, result, stresses / 1e3, counts, most_runs)
+    return {float(sigma): int(count) for sigma, count in zip(stresses, added, strict=True)}
+
+
+def _added_runs(
+    goal: Goal, result: TrialResult, levels_kpa: np.ndarray, counts: np.ndarray, most_runs: int
+) -> np.ndarray:
+    """:func:`resolve_step_runs` for a result whose standard errors are those of ``counts`` runs
+    at each of ``levels_kpa``: the runs to add at each."""
     residuals, errors = np.abs(goal.residuals(result)), goal.residual_errors(result)
-    own = _line_variances(levels, counts)
+    own = _line_variances(levels_kpa, counts)
     outside = residuals > 1.0
 
     def ratio(added: np.ndarray) -> float:
-        projected = errors * np.sqrt(_line_variances(levels, counts + added) / own)
+        projected = errors * np.sqrt(_line_variances(levels_kpa, counts + added) / own)
         if outside.any():
             return float(np.min(projected[outside] / (residuals[outside] - 1.0)))
         return float(np.max(projected / np.maximum(1.0 - residuals, 1e-9)))
 
-    added = np.zeros(len(levels), dtype=int)
-    for end in (0, len(levels) - 1)[: max(0, min(2, most_runs))]:
+    added = np.zeros(len(levels_kpa), dtype=int)
+    for end in (0, len(levels_kpa) - 1)[: max(0, min(2, most_runs))]:
         added[end] += 1
     # without standard errors (nan) the ratio is never below a half: the ends only
-    one_more = np.eye(len(levels), dtype=int)
+    one_more = np.eye(len(levels_kpa), dtype=int)
     while added.sum() < most_runs and np.isfinite(ratio(added)) and ratio(added) > 0.5:
         added[int(np.argmin([ratio(added + one) for one in one_more]))] += 1
-    return {float(sigma): int(count) for sigma, count in zip(stresses, added, strict=True)}
+    return added
 
 
-def projected_resolve_runs(goal: Goal, result: TrialResult, budget_runs: float) -> float:
-    """The runs the resolve steps would add to ``result`` (a trial whose :func:`run_layout` is
-    recorded) before its verdict stands at two standard errors, were its estimates to stay: its
-    steps replayed with :func:`resolve_step_runs` on the standard errors projected from its own
-    (0 if it stands already; inf if the steps would pass ``budget_runs``)."""
+def projected_resolve_design(goal: Goal, result: TrialResult, budget_runs: float) -> dict[float, int] | None:
+    """The runs at each normal stress (Pa) that ``result`` (a trial whose :func:`run_layout` is
+    recorded) would rest on once its verdict stands at two standard errors, were its estimates
+    to stay: its resolve steps replayed with :func:`resolve_step_runs` on the standard errors
+    projected from its own; ``None`` if the steps would add more than ``budget_runs``."""
     layout = run_layout(result)
     if layout is None:
-        raise ValueError("projected_resolve_runs: the trial does not record its runs' stresses and seeds")
+        raise ValueError("projected_resolve_design: the trial does not record its runs' stresses and seeds")
     stresses, own_counts = _design_of(layout)
-    own = _line_variances(stresses / 1e3, own_counts)
+    levels = stresses / 1e3
+    own = _line_variances(levels, own_counts)
     counts = own_counts.copy()
     while True:
-        scale = np.sqrt(_line_variances(stresses / 1e3, counts) / own)
-        added = int(counts.sum() - own_counts.sum())
+        scale = np.sqrt(_line_variances(levels, counts) / own)
         projected = replace(
             result,
             cohesion_standard_error=result.cohesion_standard_error * scale[0],
             friction_angle_standard_error_deg=result.friction_angle_standard_error_deg * scale[1],
-            peak_stresses=(0.0,) * int(counts.sum()),
-            normal_stresses=tuple(np.repeat(stresses, counts)),
-            packing_seeds=(0,) * int(counts.sum()),
         )
         if goal.resolves(projected):
-            return float(added)
+            return {float(sigma): int(count) for sigma, count in zip(stresses, counts, strict=True)}
+        added = int(counts.sum() - own_counts.sum())
         if added >= budget_runs or not np.all(np.isfinite(goal.residual_errors(projected))):
-            return math.inf
-        step = resolve_step_runs(goal, projected, int(min(counts.sum(), budget_runs - added)))
-        counts = counts + np.array([step[float(sigma)] for sigma in stresses])
+            return None
+        counts = counts + _added_runs(
+            goal, projected, levels, counts, int(min(counts.sum(), budget_runs - added))
+        )
+
+
+def projected_resolve_runs(goal: Goal, result: TrialResult, budget_runs: float) -> float:
+    """The runs the resolve steps would add to ``result`` before its verdict stands at two
+    standard errors, were its estimates to stay (:func:`projected_resolve_design`; 0 if it
+    stands already; inf if the steps would pass ``budget_runs``)."""
+    design = projected_resolve_design(goal, result, budget_runs)
+    return math.inf if design is None else float(sum(design.values()) - fitted_runs(result))
+
+
+def _beyond_the_budget(goal: Goal, own: TrialResult, step: TrialResult, budget_runs: int) -> bool:
+    """Whether a set's open verdict, at its latest resolve ``step``, would not stand within the
+    ``budget_runs`` its steps may add beyond its ``own`` trial's runs, were the estimates to
+    stay (:func:`projected_resolve_runs`)."""
+    spent = fitted_runs(step) - fitted_runs(own)
+    return math.isinf(projected_resolve_runs(goal, step, budget_runs - spent))
 
 
 def calibrated_config(config: Mapping[str, Any], values: Mapping[str, float]) -> dict:
