@@ -18,10 +18,12 @@ each (a trial is one parameter set: every normal stress on every packing seed):
    most doubles the runs, so a set outside the goal shows it early).  One trial at two
    packings cannot tell a set 5 % off from one on target (its c scatters by some 13 % at
    standard); the resolved set's verdict stands at two standard errors.  With the Gaussian
-   process, a set that its steps put outside the goal sends the search back to the confirm
-   stage (within its budget): every trial shares its packings, so their residuals are shifted
-   by the offset the steps measured between those packings and new ones (:func:`packing_shift`),
-   and the best set not yet resolved is resolved in its turn.
+   process, the stage goes one step at a time, each on the set best for the ensemble given
+   the steps before it: every trial shares its packings, so their residuals are shifted by
+   the offset the steps measured between those packings and new ones (:func:`packing_shift`),
+   which may re-rank them.  A set that its steps put outside the goal, or whose verdict would
+   not stand within the budget, is left, and the search goes back to the confirm stage
+   (within its budget) from the offset.
 
 With ``calibrate.search: gaussian_process`` the explore and confirm stages choose their trials
 with :mod:`dpnc.gp_search` instead: a Gaussian-process model of the residuals over the unit cube,
@@ -810,36 +812,45 @@ def run_calibration(
     start = space.unit({name: config["dem_soil"][name] for name in space.names})
     stages = _gaussian_process_calibration if plan.search == "gaussian_process" else _trust_region_calibration
     best = stages(space, goal, plan, log, evaluate, start, progress)
-    # only a set that may be within the goal is worth its resolution (hundreds of runs at the
-    # study's fidelity): one that two standard errors already put outside it needs more search.
-    # With the Gaussian process, a set that its resolve steps put outside the goal sends the
-    # search on from the packings' shift they measured (packing_shift), within the confirm
-    # stage's budget, and the next best set is resolved in its turn
-    resolved = set()
-    while (
-        best is not None
-        and plan.resolve_runs > 0
-        and goal.may_meet(trial_result(best), packing_shift(log, space, goal, best["fidelity"]))
-    ):
-        resolved.add(_set_of(space, best))
-        step = _resolve(
-            space,
-            goal,
-            log,
-            evaluate,
-            best,
-            plan.resolve_runs,
-            calibration_normal_stresses_kpa(config),
-            progress,
+    if plan.resolve_runs <= 0 or best is None:
+        return best
+    stresses_kpa = calibration_normal_stresses_kpa(config)
+
+    def resolve(confirmed: dict, one_step: bool) -> dict:
+        return _resolve(
+            space, goal, log, evaluate, confirmed, plan.resolve_runs, stresses_kpa, progress, one_step
         )
+
+    if plan.search != "gaussian_process":
+        # the trust-region search resolves its best set, whatever the verdict
+        return resolve(best, one_step=False) if goal.may_meet(trial_result(best)) else best
+    # With the Gaussian process, the resolve stage goes one step at a time, each on the set best
+    # for the ensemble given every step so far: the offset a step measures between the shared
+    # packings and new ones (packing_shift) re-ranks every trial, so the set resolved on is the
+    # one the evidence favours, and a resumed calibration replays its path from the table. Only
+    # a set that may be within the goal is worth its resolution (hundreds of runs at the study's
+    # fidelity); a set that its steps put outside the goal, or whose verdict would not stand
+    # within the budget, is left (_excluded_sets) and the search goes on from the offset, within
+    # the confirm stage's budget.
+    step, halted = None, {}  # the set -> its latest step, of sets no step more can be added to
+    while best is not None:
+        if _set_of(space, best) in halted:
+            return halted[_set_of(space, best)]
+        values = {name: float(best[name]) for name in space.names}
+        begun = bool(log.rows_of(best["fidelity"], values, stage="resolve"))
+        if not begun and not goal.may_meet(
+            trial_result(best), packing_shift(log, space, goal, best["fidelity"])
+        ):
+            return best  # two standard errors put the best set outside the goal: no set is worth it
+        recorded = len(log.rows)
+        step = resolve(best, one_step=True)
         result = trial_result(step)
-        if plan.search != "gaussian_process" or (goal.resolves(result) and goal.may_meet(result)):
-            return step  # resolved within the goal (the trust-region search: whatever it gave)
-        # outside the goal, or its verdict would not stand within the budget: the search goes on
+        if goal.resolves(result) and goal.may_meet(result):
+            return step  # resolved within the goal
+        if len(log.rows) == recorded:
+            halted[_set_of(space, best)] = step  # no step more: budget spent, a failed step, ...
         best = stages(space, goal, plan, log, evaluate, start, progress)
-        if best is None or _set_of(space, best) in resolved:
-            return step
-    return best
+    return step
 
 
 def explore(
@@ -1017,6 +1028,7 @@ def _resolve(
     budget_runs: int,
     normal_stresses_kpa: Sequence[float],
     progress,
+    one_step: bool = False,
 ) -> dict:
     """The resolve stage: the ``confirmed`` set on more packings (``evaluate(fidelity, values,
     extra_packings=k)`` pools the peaks of its runs on k packings beyond its own), each step
@@ -1029,8 +1041,9 @@ def _resolve(
     step ends the stage).  Recorded steps are read back, so it resumes.
 
     A set whose trial records its runs' stresses and seeds (:func:`run_layout`) adds at each
-    stress the runs :func:`resolve_step_runs` chooses; one recorded without them, a packing at
-    every stress at a time."""
+    stress the runs :func:`resolve_step_runs` chooses, and with ``one_step`` it returns after
+    one new step (the Gaussian-process search chooses the set anew after each); one recorded
+    without them, a packing at every stress at a time, to its verdict."""
     values = {name: float(confirmed[name]) for name in space.names}
     latest = clean = confirmed
     for row in log.rows_of(confirmed["fidelity"], values, stage="resolve"):
@@ -1038,7 +1051,17 @@ def _resolve(
         clean = row if row["status"] == "ok" else clean
     if run_layout(trial_result(confirmed)) is not None:
         return _resolve_by_design(
-            goal, log, evaluate, confirmed, values, latest, clean, budget_runs, normal_stresses_kpa, progress
+            goal,
+            log,
+            evaluate,
+            confirmed,
+            values,
+            latest,
+            clean,
+            budget_runs,
+            normal_stresses_kpa,
+            progress,
+            one_step,
         )
     runs_per_packing = len(normal_stresses_kpa)
     own_runs = fitted_runs(trial_result(confirmed))
@@ -1079,6 +1102,7 @@ def _resolve_by_design(
     budget_runs: int,
     normal_stresses_kpa: Sequence[float],
     progress,
+    one_step: bool = False,
 ) -> dict:
     """:func:`_resolve` for a set whose runs' stresses and seeds are recorded: each step asks,
     per stress, the packings beyond the set's own that the steps before it added and those
@@ -1110,7 +1134,9 @@ def _resolve_by_design(
         step = evaluate(confirmed["fidelity"], values, extra_packings=tuple(extra))
         latest = log.record("resolve", confirmed["fidelity"], values, step, goal)
         progress(latest)
-    return clean
+        if one_step:
+            break
+    return latest if latest["status"] == "ok" else clean
 
 
 def _stress_index(sigma_pa: float, normal_stresses_kpa: Sequence[float]) -> int:
