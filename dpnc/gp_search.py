@@ -26,6 +26,7 @@ from __future__ import annotations
 import warnings
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.stats import norm, qmc
@@ -112,18 +113,11 @@ class ResidualModel:
             largest_noise = max(
                 float(np.max(observations.errors[:, column]) / scale) ** 2, 2 * NOISE_FLOOR**2
             )
-            kernel = ConstantKernel(1.0, (1e-2, 1e2)) * Matern(
-                length_scale=np.full(dimension, 0.5), length_scale_bounds=(0.05, 20.0), nu=2.5
-            ) + WhiteKernel(noise_level=largest_noise, noise_level_bounds=(NOISE_FLOOR**2, largest_noise))
-            process = GaussianProcessRegressor(
-                kernel=kernel, alpha=1e-10, n_restarts_optimizer=3, random_state=DESIGN_SEED
+            points = np.ascontiguousarray(observations.points, dtype=float)
+            normalised = np.ascontiguousarray((values - offset) / scale, dtype=float)
+            self.processes.append(
+                _fitted_process(points.tobytes(), points.shape, normalised.tobytes(), largest_noise)
             )
-            with warnings.catch_warnings():
-                # a length scale at its bound is a flat residual along that parameter: the
-                # model is still the best fit within the bounds
-                warnings.simplefilter("ignore", ConvergenceWarning)
-                process.fit(observations.points, (values - offset) / scale)
-            self.processes.append(process)
             self.offsets.append(offset)
             self.scales.append(scale)
 
@@ -147,6 +141,29 @@ class ResidualModel:
             trend_variance = np.einsum("ni,mij,nj->nm", design, self.trend_covariance, design)
             deviation = np.sqrt(deviation**2 + trend_variance)
         return mean, deviation
+
+
+@lru_cache(maxsize=512)
+def _fitted_process(
+    points: bytes, shape: tuple[int, int], values: bytes, largest_noise: float
+) -> GaussianProcessRegressor:
+    """One residual's Gaussian process fitted to ``values`` (normalised) at ``points`` (the
+    arrays' bytes, so that the fit is cached: the fit is deterministic, and a resumed or
+    re-entered search refits the same trials at every step it replays)."""
+    points = np.frombuffer(points, dtype=float).reshape(shape)
+    values = np.frombuffer(values, dtype=float)
+    kernel = ConstantKernel(1.0, (1e-2, 1e2)) * Matern(
+        length_scale=np.full(shape[1], 0.5), length_scale_bounds=(0.05, 20.0), nu=2.5
+    ) + WhiteKernel(noise_level=largest_noise, noise_level_bounds=(NOISE_FLOOR**2, largest_noise))
+    process = GaussianProcessRegressor(
+        kernel=kernel, alpha=1e-10, n_restarts_optimizer=3, random_state=DESIGN_SEED
+    )
+    with warnings.catch_warnings():
+        # a length scale at its bound is a flat residual along that parameter: the model is
+        # still the best fit within the bounds
+        warnings.simplefilter("ignore", ConvergenceWarning)
+        process.fit(points, values)
+    return process
 
 
 def within_tolerance_probability(mean: np.ndarray, deviation: np.ndarray) -> np.ndarray:

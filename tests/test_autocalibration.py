@@ -809,14 +809,18 @@ class MeasuredSoil:
     (100 Pa), and ``shared_bias_pa`` on the trials' own packings; c, phi and their standard errors
     are the fitted line's.  ``with_layout`` False: a
     table that does not record the runs' stresses and seeds (the resolve stage adds every stress
-    alike)."""
+    alike).  ``stop_after``: the calibration is interrupted at that call."""
 
-    def __init__(self, normal_stresses_kpa, seeds=(1, 2), with_layout=True, shared_bias_pa=0.0):
+    def __init__(
+        self, normal_stresses_kpa, seeds=(1, 2), with_layout=True, shared_bias_pa=0.0, stop_after=None
+    ):
         self.normal_stresses_kpa, self.seeds, self.with_layout = list(normal_stresses_kpa), seeds, with_layout
-        self.shared_bias_pa = shared_bias_pa
+        self.shared_bias_pa, self.stop_after = shared_bias_pa, stop_after
         self.calls = []
 
     def __call__(self, fidelity, values, extra_packings=0):
+        if self.stop_after is not None and len(self.calls) >= self.stop_after:
+            raise KeyboardInterrupt("the calibration was interrupted")
         self.calls.append((fidelity, dict(values), extra_packings))
         counts = (
             extra_packings

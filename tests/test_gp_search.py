@@ -2,6 +2,7 @@
 the calibration it drives, with a synthetic soil in place of the DEM runs (as
 tests/test_autocalibration.py does for the trust-region search)."""
 
+import copy
 import math
 
 import numpy as np
@@ -14,6 +15,8 @@ from dpnc.autocalibration import (
     SearchSpace,
     TrialLog,
     TrialResult,
+    _best_for_the_ensemble,
+    _set_of,
     fitted_runs,
     packing_shift,
     projected_resolve_runs,
@@ -282,3 +285,84 @@ def test_a_set_whose_verdict_would_not_stand_within_the_budget_sends_the_search_
     assert later  # the search went on
     assert packing_shift(log, space, goal, "standard")[0] > 0.3  # from the offset: c reads higher
     assert tuple(best[name] for name in space.names) != sets[0]
+
+
+def _ensemble_offset_study(config, stop_after=None):
+    """The study's five stresses on a soil whose trials' own packings read 400 Pa high: each
+    resolve step's new packings shift every trial's residuals (packing_shift), enough to re-rank
+    them while a set is being resolved."""
+    from dpnc.scenes.geometry import grouser_normal_stress
+
+    stresses = [grouser_normal_stress(config) / 1e3, 25.0, 50.0, 75.0, 100.0]
+    return MeasuredSoil(stresses, shared_bias_pa=400.0, stop_after=stop_after)
+
+
+@pytest.fixture(scope="module")
+def ensemble_offset_calibration(study_config, tmp_path_factory):
+    """The Gaussian-process calibration of _ensemble_offset_study, run once: (its config, its
+    table, its evaluate)."""
+    config = copy.deepcopy(study_config)
+    config["fidelity"] = "standard"
+    config["calibrate"].update(
+        explore_trials=10,
+        confirm_candidates=1,
+        confirm_trials=4,
+        search="gaussian_process",
+        resolve_runs=400,
+        normal_stresses_kpa=[None, 25, 50, 75, 100],
+    )
+    evaluate = _ensemble_offset_study(config)
+    log = TrialLog.open(
+        tmp_path_factory.mktemp("ensemble_offset") / "trials.csv", SearchSpace.from_config(config)
+    )
+    best = run_calibration(config, evaluate, log)
+    return config, log, evaluate, best
+
+
+def test_every_resolve_step_is_on_the_set_best_for_the_ensemble_given_the_steps_before_it(
+    tmp_path, ensemble_offset_calibration
+):
+    """The Gaussian-process calibration resolves one step at a time, on the set that the trials,
+    shifted by the offset every step so far measured, rank best: a step that re-ranks them moves
+    the stage to the set the evidence now favours (resolving each set to its verdict first took a
+    step on a set the offset no longer favoured here)."""
+    config, log, _, best = ensemble_offset_calibration
+    space, goal = log.space, Goal.from_config(config)
+    resolve_sets = []
+    for index, row in enumerate(log.rows):
+        if row["stage"] != "resolve":
+            continue
+        before = TrialLog(path=tmp_path / "before.csv", space=space, rows=log.rows[:index])
+        ranked = _best_for_the_ensemble(
+            before, space, goal, "standard", ("explore", "confirm"), config["calibrate"]["resolve_runs"]
+        )
+        assert ranked is not None and _set_of(space, ranked) == _set_of(space, row), row["trial"]
+        resolve_sets.append(_set_of(space, row))
+    assert len(set(resolve_sets)) >= 2  # the offset moved the stage on
+    assert best["stage"] == "resolve" and best["resolved"] and best["within_goal"]
+
+
+@pytest.mark.parametrize("after_first_step", [1, 2])
+def test_a_calibration_cut_short_in_its_resolve_stage_resumes_on_the_same_path(
+    tmp_path, ensemble_offset_calibration, after_first_step
+):
+    """A resolve step takes hours at the study's fidelity, so the calibration is cut short
+    between steps and resumed from the table, perhaps on another machine: the resumed
+    calibration takes the same steps on the same sets as one never cut, and runs only those it
+    had not run (resolving each set to its verdict went on with the set being resolved
+    uncut, but resumed on the set the table ranked best)."""
+    config, whole, whole_evaluate, _ = ensemble_offset_calibration
+    space = whole.space
+
+    def path_of(log):
+        return [(row["stage"], _set_of(space, row), row["dem_runs"]) for row in log.rows]
+
+    cut = next(index for index, row in enumerate(whole.rows) if row["stage"] == "resolve") + after_first_step
+    table = tmp_path / "trials.csv"
+    with pytest.raises(KeyboardInterrupt):
+        run_calibration(config, _ensemble_offset_study(config, stop_after=cut), TrialLog.open(table, space))
+    resumed_evaluate = _ensemble_offset_study(config)
+    resumed = TrialLog.open(table, space)
+    run_calibration(config, resumed_evaluate, resumed)
+    assert path_of(resumed) == path_of(whole)
+    assert len(resumed_evaluate.calls) == len(whole_evaluate.calls) - cut
