@@ -251,7 +251,7 @@ calibrate:
   confirm_fidelity: null        # null: the study's fidelity
   explore_trials: 12
   confirm_candidates: 2
-  confirm_trials: 12            # trials at the confirm fidelity (quasi_static: about 40 CPU-min each)
+  confirm_trials: 16            # trials at the confirm fidelity (quasi_static: about 40 CPU-min each)
   finite_difference_step: 0.1
   cohesion_tolerance: 0.05
   friction_angle_tolerance_deg: 0.5
