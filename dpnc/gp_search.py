@@ -102,6 +102,7 @@ class ResidualModel:
             # from the trials than near them
             spread = (target**2).sum(axis=0) / (observations.count - dimension - 1)
             self.trend_covariance = np.linalg.pinv(design.T @ design)[None, :, :] * spread[:, None, None]
+        points = np.ascontiguousarray(observations.points, dtype=float)  # the fits' cache key
         self.processes = []
         self.offsets = []
         self.scales = []
@@ -113,7 +114,6 @@ class ResidualModel:
             largest_noise = max(
                 float(np.max(observations.errors[:, column]) / scale) ** 2, 2 * NOISE_FLOOR**2
             )
-            points = np.ascontiguousarray(observations.points, dtype=float)
             normalised = np.ascontiguousarray((values - offset) / scale, dtype=float)
             self.processes.append(
                 _fitted_process(points.tobytes(), points.shape, normalised.tobytes(), largest_noise)

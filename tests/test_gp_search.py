@@ -147,12 +147,14 @@ def test_observations_refuse_what_they_cannot_model():
     assert observations.errors[0, 1] == pytest.approx(0.3)
 
 
+# the Gaussian-process calibration on a small budget, at standard fidelity
+GP_CALIBRATE = dict(explore_trials=10, confirm_candidates=1, confirm_trials=4, search="gaussian_process")
+
+
 @pytest.fixture
 def gp_config(config):
     config["fidelity"] = "standard"
-    config["calibrate"].update(
-        explore_trials=10, confirm_candidates=1, confirm_trials=4, search="gaussian_process"
-    )
+    config["calibrate"].update(GP_CALIBRATE)
     return config
 
 
@@ -303,14 +305,7 @@ def ensemble_offset_calibration(study_config, tmp_path_factory):
     table, its evaluate)."""
     config = copy.deepcopy(study_config)
     config["fidelity"] = "standard"
-    config["calibrate"].update(
-        explore_trials=10,
-        confirm_candidates=1,
-        confirm_trials=4,
-        search="gaussian_process",
-        resolve_runs=400,
-        normal_stresses_kpa=[None, 25, 50, 75, 100],
-    )
+    config["calibrate"].update(GP_CALIBRATE, resolve_runs=400, normal_stresses_kpa=[None, 25, 50, 75, 100])
     evaluate = _ensemble_offset_study(config)
     log = TrialLog.open(
         tmp_path_factory.mktemp("ensemble_offset") / "trials.csv", SearchSpace.from_config(config)
